@@ -1,0 +1,2 @@
+//! Benchmark placeholder for learner, replaced by the real benchmark.
+fn main() {}

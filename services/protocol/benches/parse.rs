@@ -1,0 +1,2 @@
+//! Benchmark placeholder for protocol, replaced by the real benchmark.
+fn main() {}

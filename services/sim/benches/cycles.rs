@@ -1,0 +1,2 @@
+//! Benchmark placeholder for sim, replaced by the real benchmark.
+fn main() {}

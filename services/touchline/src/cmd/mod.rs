@@ -1,0 +1,4 @@
+//! One module per top-level subcommand; each exposes its clap `Args` and a `run` function.
+
+pub mod sim;
+pub mod train;

@@ -1,0 +1,47 @@
+//! The `touchline` binary: a thin clap front end over the library crates.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Record-replay observability for behavioural cloning in RoboCup 2D soccer.
+#[derive(Debug, Parser)]
+#[command(name = "touchline", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// The embedded simulator: episodes, command scripts, serving the rcssserver protocol.
+    Sim(cmd::sim::SimArgs),
+    /// Learn a PART rule list from an ARFF file, as Weka 3.6's PART does.
+    Train(cmd::train::TrainArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    init_tracing();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sim(args) => cmd::sim::run(args),
+        Command::Train(args) => cmd::train::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Logs go to stderr so that stdout stays scriptable; `RUST_LOG` selects the level.
+fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+}
