@@ -1,0 +1,2 @@
+//! Benchmark placeholder for the agent, replaced by the real benchmark.
+fn main() {}

@@ -1,0 +1,148 @@
+//! The paper's Table 2 attributes plus the memory ("hidden variable") attributes, in
+//! Touchline's attribute frame, with their names as the data sets spell them.
+//!
+//! Frame: the controlled player's attack frame (+x towards the goal it attacks, +y to its left
+//! when facing that goal, angles counter-clockwise positive), so `Angle_Ball > 0` means the
+//! ball is on the player's left. Units: metres and degrees.
+
+/// Number of Table 2 attributes (the frame of `shared/reference/weka/robosoccer_*.arff`).
+pub const TABLE2_COUNT: usize = 14;
+
+/// Every attribute name, Table 2 first (in the ARFF order), then Touchline's extras.
+pub const NAMES: [&str; 24] = [
+    "X",
+    "Y",
+    "Angle",
+    "Angle_Ball",
+    "Distance_Ball",
+    "Distance_Opposite1",
+    "Angle_Opposite1",
+    "Valid_Opposite1",
+    "Distance_Opposite2",
+    "Angle_Opposite2",
+    "Valid_Opposite2",
+    "Angle_Opponent_goal",
+    "Distance_Opponent_Goal",
+    "Valid_Opponent_Goal",
+    "Valid_Ball",
+    "Mem_Ball_X",
+    "Mem_Ball_Y",
+    "Mem_Ball_Age",
+    "Mem_Opposite1_X",
+    "Mem_Opposite1_Y",
+    "Mem_Opposite1_Age",
+    "Mem_Opposite2_X",
+    "Mem_Opposite2_Y",
+    "Mem_Opposite2_Age",
+];
+
+/// The `Mem_*_Age` value of an object never seen (and then its `Mem_*_X/Y` are 0).
+pub const MEM_AGE_NEVER: f64 = 999.0;
+
+/// One cycle's attribute vector.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Attributes {
+    /// `X`: own position, attack frame, metres.
+    pub x_m: f64,
+    /// `Y`: own position, attack frame, metres (+y to the left when facing the opponent goal).
+    pub y_m: f64,
+    /// `Angle`: direction of the view line (body + neck), attack frame, degrees in (-180, 180].
+    pub angle_deg: f64,
+    /// `Angle_Ball`: ball direction relative to the view line, degrees, positive to the left.
+    pub angle_ball_deg: f64,
+    /// `Distance_Ball`: metres.
+    pub distance_ball_m: f64,
+    /// `Distance_Opposite1`: nearest opponent of the latest see, metres (0 when none).
+    pub distance_opposite1_m: f64,
+    /// `Angle_Opposite1`: degrees relative to the view line, positive to the left (0 when none).
+    pub angle_opposite1_deg: f64,
+    /// `Valid_Opposite1`: 1 when at least one opponent was in the latest see, else 0.
+    pub valid_opposite1: f64,
+    /// `Distance_Opposite2`: second-nearest opponent of the latest see, metres (0 when none).
+    pub distance_opposite2_m: f64,
+    /// `Angle_Opposite2`: degrees, positive to the left (0 when none).
+    pub angle_opposite2_deg: f64,
+    /// `Valid_Opposite2`: 1 when at least two opponents were in the latest see, else 0.
+    pub valid_opposite2: f64,
+    /// `Angle_Opponent_goal`: direction of the attacked goal's centre relative to the view
+    /// line, degrees, positive to the left (0 when not seen).
+    pub angle_opponent_goal_deg: f64,
+    /// `Distance_Opponent_Goal`: metres (0 when not seen).
+    pub distance_opponent_goal_m: f64,
+    /// `Valid_Opponent_Goal`: 1 when the goal was in the latest see, else 0.
+    pub valid_opponent_goal: f64,
+    /// `Valid_Ball` (extra): 1 when the ball was in the latest see; when 0, `Angle_Ball` and
+    /// `Distance_Ball` come from the remembered ball position (0 and 0 if never seen).
+    pub valid_ball: f64,
+    /// `Mem_Ball_X` (extra): last seen ball position, attack frame, metres.
+    pub mem_ball_x_m: f64,
+    /// `Mem_Ball_Y` (extra): metres.
+    pub mem_ball_y_m: f64,
+    /// `Mem_Ball_Age` (extra): cycles since the ball was last seen (0 = this cycle's see).
+    pub mem_ball_age_cycles: f64,
+    /// `Mem_Opposite1_X` (extra): remembered opponent nearest to the player now, metres.
+    pub mem_opposite1_x_m: f64,
+    /// `Mem_Opposite1_Y` (extra): metres.
+    pub mem_opposite1_y_m: f64,
+    /// `Mem_Opposite1_Age` (extra): cycles since that opponent was last seen.
+    pub mem_opposite1_age_cycles: f64,
+    /// `Mem_Opposite2_X` (extra): second-nearest remembered opponent, metres.
+    pub mem_opposite2_x_m: f64,
+    /// `Mem_Opposite2_Y` (extra): metres.
+    pub mem_opposite2_y_m: f64,
+    /// `Mem_Opposite2_Age` (extra): cycles.
+    pub mem_opposite2_age_cycles: f64,
+}
+
+impl Attributes {
+    /// All values in [`NAMES`] order.
+    pub fn values(&self) -> [f64; 24] {
+        [
+            self.x_m,
+            self.y_m,
+            self.angle_deg,
+            self.angle_ball_deg,
+            self.distance_ball_m,
+            self.distance_opposite1_m,
+            self.angle_opposite1_deg,
+            self.valid_opposite1,
+            self.distance_opposite2_m,
+            self.angle_opposite2_deg,
+            self.valid_opposite2,
+            self.angle_opponent_goal_deg,
+            self.distance_opponent_goal_m,
+            self.valid_opponent_goal,
+            self.valid_ball,
+            self.mem_ball_x_m,
+            self.mem_ball_y_m,
+            self.mem_ball_age_cycles,
+            self.mem_opposite1_x_m,
+            self.mem_opposite1_y_m,
+            self.mem_opposite1_age_cycles,
+            self.mem_opposite2_x_m,
+            self.mem_opposite2_y_m,
+            self.mem_opposite2_age_cycles,
+        ]
+    }
+
+    /// The Table 2 values only, in the ARFF order.
+    pub fn table2(&self) -> [f64; TABLE2_COUNT] {
+        let v = self.values();
+        let mut out = [0.0; TABLE2_COUNT];
+        out.copy_from_slice(&v[..TABLE2_COUNT]);
+        out
+    }
+
+    /// The value of the attribute called `name` (exact spelling of [`NAMES`]).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| self.values()[i])
+    }
+
+    /// `(name, value)` pairs in [`NAMES`] order.
+    pub fn named(&self) -> impl Iterator<Item = (&'static str, f64)> {
+        NAMES.into_iter().zip(self.values())
+    }
+}

@@ -1,0 +1,14 @@
+//! Touchline's player agent, pure like the simulator: a world model built only from `see` and
+//! `sense_body`, the paper's Table 2 attributes and discrete actions, the policies that choose
+//! actions (rule sets, the scripted demonstrator, static and zone-defence opponents), and the
+//! trainer scenarios with an episode runner over the embedded simulator.
+//!
+//! No sockets, no files, no clock: the binary and the network client drive these types.
+
+pub mod action;
+pub mod attributes;
+pub mod geometry;
+pub mod landmarks;
+pub mod sense;
+pub mod text;
+pub mod world;
