@@ -3,4 +3,24 @@
 //! The crate is a set of pure functions over plain data: the same seed and the same commands
 //! give the same trajectory bit for bit.
 
+pub mod command;
+pub mod field;
+pub mod geom;
+pub mod ids;
+pub mod params;
+pub mod playmode;
+pub mod referee;
 pub mod rng;
+mod step;
+pub mod world;
+
+pub use command::{Command, CommandOutcome};
+pub use geom::Vec2;
+pub use ids::{PlayerId, Side, Unum};
+pub use params::{NoiseConfig, PlayerType, ServerParams};
+pub use playmode::PlayMode;
+pub use referee::RefereeEvent;
+pub use world::{
+    Ball, Player, PlayerFlags, RefereeMode, Role, Score, ViewQuality, ViewWidth, World,
+    WorldConfig, WorldError,
+};

@@ -1,0 +1,301 @@
+//! The referee of a one-against-many game: kick-off, goals, balls out, set plays, drop balls,
+//! half time and time up (rcssserver.md section 10).
+//!
+//! With [`RefereeMode::Off`] only the play-mode changes caused by players remain: a catch gives
+//! the goalie's team a free kick, and a kick in a set play restarts play (the server does this
+//! even with the referee removed; the goalie's moves after a catch rely on it).
+
+use crate::command::in_own_penalty_area;
+use crate::field::{
+    CENTER_CIRCLE_R, GOAL_AREA_LENGTH, GOAL_AREA_WIDTH, GOAL_POST_RADIUS, PITCH_LENGTH,
+    PITCH_MARGIN, PITCH_WIDTH,
+};
+use crate::geom::Vec2;
+use crate::ids::{PlayerId, Side};
+use crate::playmode::PlayMode;
+use crate::world::{RefereeMode, World};
+
+/// Cycles the after-goal pause lasts before the kick-off.
+const AFTER_GOAL_CYCLES: u32 = 50;
+/// Cycles a foul-like stopped mode lasts before the free kick.
+const FOUL_PAUSE_CYCLES: u32 = 30;
+
+/// What the referee announced, as the server's `(hear T referee ...)` text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RefereeEvent {
+    /// The play mode changed (announced by its name).
+    Mode(PlayMode),
+    /// `side` scored its `count`-th goal: `goal_l_1`.
+    Goal {
+        /// The scoring side.
+        side: Side,
+        /// That side's goals so far.
+        count: u32,
+    },
+    /// The first half ended: `half_time`.
+    HalfTime,
+    /// The game ended: `time_up`.
+    TimeUp,
+}
+
+impl RefereeEvent {
+    /// The message text, e.g. `goal_l_1`, `kick_in_r`, `time_up`.
+    pub fn message(&self) -> String {
+        match self {
+            RefereeEvent::Mode(m) => m.name(),
+            RefereeEvent::Goal { side, count } => format!("goal_{}_{count}", side.letter()),
+            RefereeEvent::HalfTime => "half_time".to_string(),
+            RefereeEvent::TimeUp => "time_up".to_string(),
+        }
+    }
+}
+
+/// Referee memory: who touched the ball last and how long the mode has lasted.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct RefereeState {
+    pub(crate) last_touch: Option<PlayerId>,
+    pub(crate) mode_cycles: u32,
+}
+
+impl World {
+    fn announce_mode(&mut self, mode: PlayMode) {
+        if self.mode != mode {
+            self.set_mode(mode);
+            self.events.push(RefereeEvent::Mode(mode));
+        }
+    }
+
+    pub(crate) fn on_ball_kicked(&mut self, by: PlayerId) {
+        self.referee.last_touch = Some(by);
+        if self.mode.is_set_play() || self.mode == PlayMode::DropBall {
+            self.announce_mode(PlayMode::PlayOn);
+        }
+    }
+
+    pub(crate) fn on_ball_caught(&mut self, by: PlayerId) {
+        self.referee.last_touch = Some(by);
+        let ball = self.ball.pos;
+        if self.referee_mode == RefereeMode::On && !in_own_penalty_area(ball, by.side) {
+            self.announce_mode(PlayMode::CatchFault(by.side));
+        } else {
+            self.announce_mode(PlayMode::FreeKick(by.side));
+        }
+    }
+
+    /// The referee's judgement at the end of a step's movement.
+    pub(crate) fn referee_analyse(&mut self, ball_before: Vec2) {
+        self.referee.mode_cycles = self.referee.mode_cycles.saturating_add(1);
+        if self.referee_mode == RefereeMode::Off {
+            return;
+        }
+        self.keep_players_in_area();
+        match self.mode {
+            PlayMode::PlayOn => self.judge_ball(ball_before),
+            PlayMode::AfterGoal(scorer) => {
+                if self.referee.mode_cycles >= AFTER_GOAL_CYCLES {
+                    self.reset_for_kick_off();
+                    self.announce_mode(PlayMode::KickOff(scorer.opponent()));
+                }
+            }
+            PlayMode::BeforeKickOff => self.keep_in_own_half(),
+            m if m.is_set_play() || matches!(m, PlayMode::GoalKick(_)) => {
+                self.set_play(m, ball_before)
+            }
+            PlayMode::Offside(s)
+            | PlayMode::CatchFault(s)
+            | PlayMode::BackPass(s)
+            | PlayMode::FreeKickFault(s)
+            | PlayMode::FoulCharge(s)
+            | PlayMode::FoulPush(s)
+            | PlayMode::IllegalDefense(s) => {
+                if self.referee.mode_cycles >= FOUL_PAUSE_CYCLES {
+                    self.ball_catcher = None;
+                    self.ball.vel = Vec2::ZERO;
+                    self.announce_mode(PlayMode::FreeKick(s.opponent()));
+                }
+            }
+            _ => {}
+        }
+        self.judge_time();
+    }
+
+    fn judge_time(&mut self) {
+        let half = self.params.half_time_cycles();
+        if half == 0 || self.time == 0 || self.time % half != 0 {
+            return;
+        }
+        if matches!(self.mode, PlayMode::TimeOver | PlayMode::BeforeKickOff) {
+            return;
+        }
+        if self.time >= half * self.params.nr_normal_halfs {
+            self.announce_mode(PlayMode::TimeOver);
+            self.events.push(RefereeEvent::TimeUp);
+        } else {
+            self.events.push(RefereeEvent::HalfTime);
+            self.reset_for_kick_off();
+            self.announce_mode(PlayMode::BeforeKickOff);
+        }
+    }
+
+    /// Goals, and balls over the goal lines or touchlines, in play_on.
+    fn judge_ball(&mut self, before: Vec2) {
+        let bs = self.params.ball_size;
+        let goal_line = PITCH_LENGTH / 2.0 + bs;
+        let touch_line = PITCH_WIDTH / 2.0 + bs;
+        let now = self.ball.pos;
+        if now.x.abs() > goal_line {
+            let sign = now.x.signum();
+            // Where the path crossed the goal line decides goal or not.
+            let y_cross = if (before.x * sign) < goal_line && now.x != before.x {
+                let t = (goal_line * sign - before.x) / (now.x - before.x);
+                before.y + t * (now.y - before.y)
+            } else {
+                now.y
+            };
+            let attacker = if sign > 0.0 { Side::Left } else { Side::Right };
+            if y_cross.abs() <= self.params.goal_width / 2.0 + GOAL_POST_RADIUS {
+                let count = match attacker {
+                    Side::Left => {
+                        self.score.left += 1;
+                        self.score.left
+                    }
+                    Side::Right => {
+                        self.score.right += 1;
+                        self.score.right
+                    }
+                };
+                self.events.push(RefereeEvent::Goal {
+                    side: attacker,
+                    count,
+                });
+                self.referee.last_touch = None;
+                self.announce_mode(PlayMode::AfterGoal(attacker));
+                return;
+            }
+            let defender = attacker.opponent();
+            let ysign = if y_cross < 0.0 { -1.0 } else { 1.0 };
+            let touched_by_defender = self.referee.last_touch.map(|p| p.side) == Some(defender);
+            if touched_by_defender {
+                let m = self.params.ckick_margin;
+                self.place_ball_for_set_play(Vec2::new(
+                    sign * (PITCH_LENGTH / 2.0 - m),
+                    ysign * (PITCH_WIDTH / 2.0 - m),
+                ));
+                self.announce_mode(PlayMode::CornerKick(attacker));
+            } else {
+                self.place_ball_for_set_play(Vec2::new(
+                    sign * (PITCH_LENGTH / 2.0 - GOAL_AREA_LENGTH),
+                    ysign * GOAL_AREA_WIDTH / 2.0,
+                ));
+                self.announce_mode(PlayMode::GoalKick(defender));
+            }
+            return;
+        }
+        if now.y.abs() > touch_line {
+            let sign = now.y.signum();
+            let x_cross = if (before.y * sign) < touch_line && now.y != before.y {
+                let t = (touch_line * sign - before.y) / (now.y - before.y);
+                before.x + t * (now.x - before.x)
+            } else {
+                now.x
+            };
+            let spot = Vec2::new(
+                x_cross.clamp(-PITCH_LENGTH / 2.0, PITCH_LENGTH / 2.0),
+                sign * PITCH_WIDTH / 2.0,
+            );
+            self.place_ball_for_set_play(spot);
+            match self.referee.last_touch {
+                Some(p) => self.announce_mode(PlayMode::KickIn(p.side.opponent())),
+                None => self.drop_ball(),
+            }
+        }
+    }
+
+    fn drop_ball(&mut self) {
+        self.announce_mode(PlayMode::DropBall);
+        self.announce_mode(PlayMode::PlayOn);
+    }
+
+    fn place_ball_for_set_play(&mut self, spot: Vec2) {
+        self.ball_catcher = None;
+        self.ball.pos = spot;
+        self.ball.vel = Vec2::ZERO;
+        self.ball.accel = Vec2::ZERO;
+    }
+
+    fn set_play(&mut self, mode: PlayMode, _before: Vec2) {
+        let Some(kicker) = mode.side() else {
+            return;
+        };
+        let moving = self.ball.vel.length() > 0.0 && self.ball_catcher.is_none();
+        if let PlayMode::GoalKick(side) = mode {
+            if !in_own_penalty_area(self.ball.pos, side) {
+                self.announce_mode(PlayMode::PlayOn);
+                return;
+            }
+        } else if moving {
+            self.announce_mode(PlayMode::PlayOn);
+            return;
+        }
+        if self.referee.mode_cycles >= self.params.drop_ball_time && self.ball_catcher.is_none() {
+            self.drop_ball();
+            return;
+        }
+        // Defenders keep 9.15 m from the ball.
+        let ball = self.ball.pos;
+        for p in &mut self.players {
+            if p.id.side == kicker {
+                continue;
+            }
+            let d = p.pos - ball;
+            if d.length() < CENTER_CIRCLE_R {
+                let away = if d.length() > 0.0 {
+                    d.with_length(1.0)
+                } else {
+                    Vec2::new(-kicker.sign(), 0.0)
+                };
+                p.pos = ball + away * CENTER_CIRCLE_R;
+            }
+        }
+    }
+
+    /// Every player is kept inside the pitch plus its 5 m margin.
+    fn keep_players_in_area(&mut self) {
+        let max_x = PITCH_LENGTH / 2.0 + PITCH_MARGIN;
+        let max_y = PITCH_WIDTH / 2.0 + PITCH_MARGIN;
+        for p in &mut self.players {
+            p.pos.x = p.pos.x.clamp(-max_x, max_x);
+            p.pos.y = p.pos.y.clamp(-max_y, max_y);
+        }
+    }
+
+    /// Before kick-off the referee sends players standing in the opponents' half to a random
+    /// spot of their own half.
+    fn keep_in_own_half(&mut self) {
+        for p in &mut self.players {
+            let s = p.id.side.sign();
+            if p.pos.x * s > 0.0 {
+                let x = self.rng.referee.uniform(0.0, PITCH_LENGTH / 2.0);
+                let y = self
+                    .rng
+                    .referee
+                    .uniform(-PITCH_WIDTH / 2.0, PITCH_WIDTH / 2.0);
+                p.pos = Vec2::new(-s * x, y);
+            }
+        }
+    }
+
+    /// Ball to the centre spot at rest; players in the opponents' half are mirrored back into
+    /// their own half.
+    fn reset_for_kick_off(&mut self) {
+        self.place_ball_for_set_play(Vec2::ZERO);
+        self.referee.last_touch = None;
+        for p in &mut self.players {
+            let s = p.id.side.sign();
+            if p.pos.x * s > 0.0 {
+                p.pos.x = -p.pos.x;
+            }
+            p.vel = Vec2::ZERO;
+        }
+    }
+}

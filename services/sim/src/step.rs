@@ -1,0 +1,356 @@
+//! The simulation step in the server's order: queued dashes, movement (accelerate, cap, noise,
+//! goal posts, move, decay), collisions, the held ball, the referee, stamina.
+//!
+//! rcssserver.md section 5 and sim-script.md sections 2 and 6 are the sources.
+
+use crate::field::{goal_posts, GOAL_POST_RADIUS};
+use crate::geom::Vec2;
+use crate::playmode::{Motion, PlayMode};
+use crate::rng::SimRng;
+use crate::world::World;
+
+/// Players pushed apart end this far beyond touching (sim-script.md 6.3: 2e-10).
+const COLLISION_GAP_M: f64 = 2e-10;
+/// Collision passes per resolution.
+const COLLISION_PASSES: usize = 10;
+
+/// One moving object's parameters for the movement update.
+struct Mover {
+    accel_max: f64,
+    speed_max: f64,
+    rand: f64,
+    decay: f64,
+    radius: f64,
+}
+
+impl World {
+    /// Runs one simulation step: the state after it is the server's `show T`.
+    pub fn step(&mut self) {
+        self.clear_stale_flags();
+        self.events.clear();
+        self.apply_dashes();
+        let motion = self.mode.motion();
+        let mode_at_start = self.mode;
+        let ball_before = self.ball.pos;
+        match motion {
+            Motion::Frozen => {
+                for p in &mut self.players {
+                    p.body_dir_deg = p.pending_body_deg;
+                    p.neck_dir_deg = p.pending_neck_deg;
+                    p.vel = Vec2::ZERO;
+                    p.accel = Vec2::ZERO;
+                }
+                self.ball.vel = Vec2::ZERO;
+                self.ball.accel = Vec2::ZERO;
+            }
+            Motion::Halted => {
+                for p in &mut self.players {
+                    p.accel = Vec2::ZERO;
+                }
+                self.ball.accel = Vec2::ZERO;
+            }
+            Motion::Stopped | Motion::Running => {
+                self.move_objects();
+                self.resolve_collisions();
+                self.place_held_ball();
+            }
+        }
+        match motion {
+            Motion::Running => self.time += 1,
+            Motion::Stopped => self.stoppage += 1,
+            Motion::Frozen | Motion::Halted => {}
+        }
+        self.referee_analyse(ball_before);
+        if motion == Motion::Stopped && self.mode != mode_at_start {
+            self.time += 1;
+            self.stoppage = 0;
+        }
+        self.update_stamina();
+        for p in &mut self.players {
+            p.command_done = false;
+            p.turn_neck_done = false;
+            p.catch_ban_cycles = p.catch_ban_cycles.saturating_sub(1);
+            p.tackle_cycles_left = p.tackle_cycles_left.saturating_sub(1);
+        }
+        self.flags_stale = true;
+    }
+
+    fn move_objects(&mut self) {
+        let posts = goal_posts(&self.params);
+        let ball_mover = Mover {
+            accel_max: self.params.ball_accel_max,
+            speed_max: self.params.ball_speed_max,
+            rand: self.noise.ball_rand,
+            decay: self.params.ball_decay,
+            radius: self.params.ball_size,
+        };
+        let (pos, vel, accel) = (self.ball.pos, self.ball.vel, self.ball.accel);
+        let (pos, vel, _) = move_one(&ball_mover, pos, vel, accel, &posts, &mut self.rng.movement);
+        self.ball.pos = pos;
+        self.ball.vel = vel;
+        self.ball.accel = Vec2::ZERO;
+        let player_mover = Mover {
+            accel_max: self.params.player_accel_max,
+            speed_max: self.ptype.player_speed_max,
+            rand: self.noise.player_rand,
+            decay: self.ptype.player_decay,
+            radius: self.ptype.player_size,
+        };
+        for p in &mut self.players {
+            p.body_dir_deg = p.pending_body_deg;
+            p.neck_dir_deg = p.pending_neck_deg;
+            let (pos, vel, hit_post) = move_one(
+                &player_mover,
+                p.pos,
+                p.vel,
+                p.accel,
+                &posts,
+                &mut self.rng.movement,
+            );
+            p.pos = pos;
+            p.vel = vel;
+            p.accel = Vec2::ZERO;
+            if hit_post {
+                p.flags.post_collision = true;
+            }
+        }
+    }
+
+    /// Separates overlapping objects (up to 10 passes), then multiplies the velocity of every
+    /// object that collided by -0.1. Positions only, no momentum transfer (sim-script.md 6.3).
+    pub(crate) fn resolve_collisions(&mut self) {
+        let ball_r = self.params.ball_size;
+        let player_r = self.ptype.player_size;
+        let push_ball = self.mode == PlayMode::PlayOn;
+        let n = self.players.len();
+        let mut ball_collided = false;
+        // Indices of collided players: a small bitset (at most 22 players).
+        let mut collided: u32 = 0;
+        let mut ball_hit: u32 = 0;
+        let mut player_hit: u32 = 0;
+        for _ in 0..COLLISION_PASSES {
+            let mut sums = [Vec2::ZERO; 23];
+            let mut counts = [0u32; 23];
+            let mut any = false;
+            let ball_pos = self.ball.pos;
+            for (i, p) in self.players.iter().enumerate() {
+                if self.ball_catcher == Some(i) {
+                    continue;
+                }
+                let min_d = ball_r + player_r;
+                if p.pos.dist(ball_pos) < min_d {
+                    any = true;
+                    ball_collided = true;
+                    collided |= 1 << i;
+                    ball_hit |= 1 << i;
+                    let dir = separation_dir(p.pos, ball_pos, &mut self.rng.collision);
+                    let gap = min_d + COLLISION_GAP_M;
+                    if push_ball {
+                        let mid = (p.pos + ball_pos) * 0.5;
+                        sums[0] += mid - dir * (gap / 2.0);
+                        counts[0] += 1;
+                        sums[i + 1] += mid + dir * (gap / 2.0);
+                    } else {
+                        sums[i + 1] += ball_pos + dir * gap;
+                    }
+                    counts[i + 1] += 1;
+                }
+            }
+            for i in 0..n {
+                for j in (i + 1)..n {
+                    let (a, b) = (self.players[i].pos, self.players[j].pos);
+                    let min_d = 2.0 * player_r;
+                    if a.dist(b) < min_d {
+                        any = true;
+                        collided |= (1 << i) | (1 << j);
+                        player_hit |= (1 << i) | (1 << j);
+                        let dir = separation_dir(a, b, &mut self.rng.collision);
+                        let mid = (a + b) * 0.5;
+                        let half = (min_d + COLLISION_GAP_M) / 2.0;
+                        sums[i + 1] += mid + dir * half;
+                        counts[i + 1] += 1;
+                        sums[j + 1] += mid - dir * half;
+                        counts[j + 1] += 1;
+                    }
+                }
+            }
+            if !any {
+                break;
+            }
+            if counts[0] > 0 {
+                self.ball.pos = sums[0] * (1.0 / f64::from(counts[0]));
+            }
+            for (i, p) in self.players.iter_mut().enumerate() {
+                if counts[i + 1] > 0 {
+                    p.pos = sums[i + 1] * (1.0 / f64::from(counts[i + 1]));
+                }
+            }
+        }
+        if ball_collided {
+            self.ball.vel *= -0.1;
+        }
+        for (i, p) in self.players.iter_mut().enumerate() {
+            if collided & (1 << i) != 0 {
+                p.vel *= -0.1;
+            }
+            if ball_hit & (1 << i) != 0 {
+                p.flags.ball_collision = true;
+            }
+            if player_hit & (1 << i) != 0 {
+                p.flags.player_collision = true;
+            }
+        }
+    }
+
+    /// A held ball sits at the goalie's edge along its body direction.
+    pub(crate) fn place_held_ball(&mut self) {
+        if let Some(i) = self.ball_catcher {
+            let g = &self.players[i];
+            let r = self.ptype.player_size + self.params.ball_size;
+            self.ball.pos = g.pos + Vec2::polar_deg(r, g.body_dir_deg);
+            self.ball.vel = Vec2::ZERO;
+            self.ball.accel = Vec2::ZERO;
+        }
+    }
+
+    /// Stamina, effort, recovery and capacity after the movement (rcssserver.md 5.3; the
+    /// thresholds are inclusive, sim-script.md 6.7).
+    fn update_stamina(&mut self) {
+        let prm = &self.params;
+        let pt = &self.ptype;
+        let dec_thr = prm.recover_dec_thr * prm.stamina_max;
+        let eff_dec_thr = prm.effort_dec_thr * prm.stamina_max;
+        let eff_inc_thr = prm.effort_inc_thr * prm.stamina_max;
+        for p in &mut self.players {
+            if p.stamina <= dec_thr && p.recovery > prm.recover_min {
+                p.recovery = (p.recovery - prm.recover_dec).max(prm.recover_min);
+            }
+            if p.stamina <= eff_dec_thr && p.effort > pt.effort_min {
+                p.effort = (p.effort - prm.effort_dec).max(pt.effort_min);
+            }
+            if p.stamina >= eff_inc_thr && p.effort < pt.effort_max {
+                p.effort = (p.effort + prm.effort_inc).min(pt.effort_max);
+            }
+            let mut inc = (p.recovery * pt.stamina_inc_max).min(prm.stamina_max - p.stamina);
+            if prm.stamina_capacity >= 0.0 {
+                inc = inc.min(p.capacity);
+                p.capacity = (p.capacity - inc).max(0.0);
+            }
+            p.stamina += inc;
+        }
+    }
+}
+
+/// Unit vector from `b` towards `a`; a random one when the centres coincide.
+fn separation_dir(a: Vec2, b: Vec2, rng: &mut SimRng) -> Vec2 {
+    let d = a - b;
+    let len = d.length();
+    if len > 0.0 {
+        d * (1.0 / len)
+    } else {
+        Vec2::polar(
+            1.0,
+            rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
+        )
+    }
+}
+
+/// The per-object movement update (rcssserver.md 5.1); returns the new position, the new
+/// (decayed) velocity and whether a goal post was hit.
+fn move_one(
+    m: &Mover,
+    pos: Vec2,
+    mut vel: Vec2,
+    accel: Vec2,
+    posts: &[Vec2; 4],
+    rng: &mut SimRng,
+) -> (Vec2, Vec2, bool) {
+    if accel.x != 0.0 || accel.y != 0.0 {
+        let mut a = accel;
+        if a.length() > m.accel_max {
+            a = a.with_length(m.accel_max);
+        }
+        vel += a;
+        if vel.length() > m.speed_max {
+            vel = vel.with_length(m.speed_max);
+        }
+    }
+    if m.rand > 0.0 {
+        let speed = vel.length();
+        if speed > 0.0 {
+            let r = rng.uniform(0.0, m.rand * speed);
+            let th = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+            vel += Vec2::polar(r, th);
+        }
+    }
+    let (new_pos, new_vel, hit) = post_bounce(pos, vel, m.radius, posts);
+    (new_pos, new_vel * m.decay, hit)
+}
+
+/// Moves `pos` by `vel`, bouncing elastically off the goal posts.
+fn post_bounce(mut pos: Vec2, mut vel: Vec2, radius: f64, posts: &[Vec2; 4]) -> (Vec2, Vec2, bool) {
+    let reach = GOAL_POST_RADIUS + radius;
+    // Only objects near a goal mouth can touch a post.
+    if pos.x.abs() < 50.0 && (pos + vel).x.abs() < 50.0 {
+        return (pos + vel, vel, false);
+    }
+    let mut hit = false;
+    let nearest = posts
+        .iter()
+        .copied()
+        .min_by(|a, b| a.dist(pos).total_cmp(&b.dist(pos)))
+        .unwrap_or(Vec2::ZERO);
+    // Already overlapping: push out radially and mirror the velocity component towards it.
+    let d = pos - nearest;
+    if d.length() < reach {
+        hit = true;
+        let n = if d.length() > 0.0 {
+            d * (1.0 / d.length())
+        } else {
+            Vec2::new(1.0, 0.0)
+        };
+        pos = nearest + n * reach;
+        let vn = vel.dot(n);
+        if vn < 0.0 {
+            vel -= n * (2.0 * vn);
+        }
+    }
+    // First contact along the path p -> p + v.
+    let mut best: Option<(f64, Vec2)> = None;
+    for &c in posts {
+        if let Some(t) = segment_circle_hit(pos, vel, c, reach) {
+            if best.is_none_or(|(bt, _)| t < bt) {
+                best = Some((t, c));
+            }
+        }
+    }
+    match best {
+        Some((t, c)) => {
+            let contact = pos + vel * t;
+            let n = (contact - c).with_length(1.0);
+            let reflected = vel - n * (2.0 * vel.dot(n));
+            (contact + reflected * (1.0 - t), reflected, true)
+        }
+        None => (pos + vel, vel, hit),
+    }
+}
+
+/// The smallest t in [0, 1] where `p + t v` enters the circle (c, r), if it does.
+fn segment_circle_hit(p: Vec2, v: Vec2, c: Vec2, r: f64) -> Option<f64> {
+    let a = v.length_sq();
+    if a == 0.0 {
+        return None;
+    }
+    let f = p - c;
+    let b = 2.0 * f.dot(v);
+    let cc = f.length_sq() - r * r;
+    if cc < 0.0 {
+        return None;
+    }
+    let disc = b * b - 4.0 * a * cc;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = (-b - disc.sqrt()) / (2.0 * a);
+    (0.0..=1.0).contains(&t).then_some(t)
+}
