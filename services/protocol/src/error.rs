@@ -1,0 +1,44 @@
+//! The codec's error type: every failure names the offending input and what was expected.
+
+/// Why a message or command could not be parsed.
+///
+/// Parsing never panics; any byte string gives either a value or one of these.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ParseError {
+    /// The input did not match the grammar at `offset`.
+    #[error("byte {offset}: expected {expected}, got `{excerpt}`")]
+    Unexpected {
+        /// Byte offset into the parsed message where the problem starts.
+        offset: usize,
+        /// What the grammar wanted there.
+        expected: &'static str,
+        /// Up to 40 bytes of the input from `offset` (lossy UTF-8), or `end of input`.
+        excerpt: String,
+    },
+    /// A well-formed server message whose head word this codec does not know.
+    #[error("unknown server message `{name}`")]
+    UnknownMessage {
+        /// The head word, e.g. `fullstate`.
+        name: String,
+    },
+    /// A well-formed client command whose head word this codec does not know
+    /// (the real server answers `(error unknown_command)`).
+    #[error("unknown command `{name}`")]
+    UnknownCommand {
+        /// The head word, e.g. `jump`.
+        name: String,
+    },
+}
+
+impl ParseError {
+    /// The reply the real rcssserver sends to a client whose command failed this way:
+    /// `unknown_command` for an unknown head word, `illegal_command_form` otherwise.
+    pub fn server_reply(&self) -> crate::ServerMessage {
+        match self {
+            ParseError::UnknownCommand { .. } => {
+                crate::ServerMessage::Error(crate::ServerError::UnknownCommand)
+            }
+            _ => crate::ServerMessage::Error(crate::ServerError::IllegalCommandForm),
+        }
+    }
+}
