@@ -1,0 +1,726 @@
+//! The SQLite catalogue (sqlx, WAL mode): opening and migrating it, session rows and queries.
+
+use crate::schema::{ControlledPlayer, Outcome, ServerInfo, ServerMode, SessionKind, Side};
+use crate::{time, RuleSetVersion, SessionId, StoreError};
+use serde::Serialize;
+use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
+use sqlx::{QueryBuilder, Sqlite, SqlitePool};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Name of the catalogue file inside the data directory.
+pub const CATALOGUE_FILE: &str = "touchline.sqlite";
+/// Name of the folder of MCAP files inside the data directory.
+pub const MCAP_DIR: &str = "mcap";
+
+/// Where a session is in its life.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionStatus {
+    /// A recorder is writing it now.
+    Recording,
+    /// Finished normally; its file is final and never rewritten.
+    Complete,
+    /// Its writer died; the file reads up to the last flushed chunk until repaired.
+    Interrupted,
+    /// Deleted by the operator; the row stays, the file may have been purged.
+    Deleted,
+}
+
+impl SessionStatus {
+    /// The stored name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SessionStatus::Recording => "recording",
+            SessionStatus::Complete => "complete",
+            SessionStatus::Interrupted => "interrupted",
+            SessionStatus::Deleted => "deleted",
+        }
+    }
+
+    /// Parses a stored or command-line name.
+    pub fn parse(text: &str) -> Result<SessionStatus, StoreError> {
+        match text {
+            "recording" => Ok(SessionStatus::Recording),
+            "complete" => Ok(SessionStatus::Complete),
+            "interrupted" => Ok(SessionStatus::Interrupted),
+            "deleted" => Ok(SessionStatus::Deleted),
+            _ => Err(StoreError::BadName {
+                what: "session status",
+                value: text.to_string(),
+                expected: "recording, complete, interrupted, deleted",
+            }),
+        }
+    }
+}
+
+impl fmt::Display for SessionStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What the caller says about a session it starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionMeta {
+    /// Who plays.
+    pub kind: SessionKind,
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of every random source.
+    pub seed: u64,
+    /// Name of the controlling policy.
+    pub policy: Option<String>,
+    /// Rule set the agent uses.
+    pub rule_set_version: Option<RuleSetVersion>,
+    /// The server.
+    pub server: ServerInfo,
+    /// The controlled player.
+    pub controlled: ControlledPlayer,
+    /// Free-form tags (no control characters).
+    pub tags: Vec<String>,
+}
+
+impl SessionMeta {
+    /// A session on the embedded simulator (protocol 19), controlling left player 1, no tags.
+    pub fn new(kind: SessionKind, scenario: impl Into<String>, seed: u64) -> SessionMeta {
+        SessionMeta {
+            kind,
+            scenario: scenario.into(),
+            seed,
+            policy: None,
+            rule_set_version: None,
+            server: ServerInfo {
+                mode: ServerMode::Embedded,
+                address: None,
+                protocol_version: 19,
+            },
+            controlled: ControlledPlayer {
+                side: Side::Left,
+                unum: 1,
+            },
+            tags: Vec::new(),
+        }
+    }
+}
+
+/// One session as the catalogue holds it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SessionRow {
+    /// Catalogue id.
+    pub id: SessionId,
+    /// Who played.
+    pub kind: SessionKind,
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed.
+    pub seed: u64,
+    /// Controlling policy.
+    pub policy: Option<String>,
+    /// Rule set used.
+    pub rule_set_version: Option<RuleSetVersion>,
+    /// Server.
+    pub server: ServerInfo,
+    /// Controlled player.
+    pub controlled: ControlledPlayer,
+    /// Wall-clock start, Unix ms.
+    pub started_at_ms: i64,
+    /// Wall-clock end, Unix ms (finish, or when found interrupted).
+    pub ended_at_ms: Option<i64>,
+    /// Cycles recorded (for interrupted sessions: cycles readable from the file).
+    pub cycles: u64,
+    /// How it ended.
+    pub result: Option<Outcome>,
+    /// Goals for over all episodes.
+    pub goals_for: u32,
+    /// Goals against over all episodes.
+    pub goals_against: u32,
+    /// Life-cycle status.
+    pub status: SessionStatus,
+    /// The MCAP file (absolute when the data directory was given absolute).
+    pub mcap_path: PathBuf,
+    /// Size of the MCAP file when last known, bytes.
+    pub mcap_size_bytes: u64,
+    /// When `sessions repair` last rewrote the file.
+    pub repaired_at_ms: Option<i64>,
+    /// Whether `delete --purge` removed the file.
+    pub purged: bool,
+    /// Tags, sorted.
+    pub tags: Vec<String>,
+}
+
+/// One episode (trial) of a session.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct EpisodeRow {
+    /// Its session.
+    pub session_id: SessionId,
+    /// 0-based index within the session.
+    pub index: u32,
+    /// First server cycle.
+    pub first_cycle: u32,
+    /// Last server cycle.
+    pub last_cycle: u32,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Goals for.
+    pub goals_for: u32,
+    /// Goals against.
+    pub goals_against: u32,
+}
+
+/// Which sessions a query selects; every field narrows the selection.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SessionFilter {
+    /// Only this kind.
+    pub kind: Option<SessionKind>,
+    /// Only this scenario.
+    pub scenario: Option<String>,
+    /// Only this status; `None` selects every status but `deleted`.
+    pub status: Option<SessionStatus>,
+    /// Started at or after this time, Unix ms.
+    pub since_ms: Option<i64>,
+    /// Started before this time, Unix ms.
+    pub until_ms: Option<i64>,
+    /// Only sessions with every one of these tags.
+    pub tags: Vec<String>,
+    /// At most this many rows.
+    pub limit: Option<u32>,
+    /// Skip this many rows first (paging).
+    pub offset: Option<u32>,
+}
+
+/// Options of [`Store::delete_session`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DeleteOptions {
+    /// Remove the MCAP file too (the row stays, marked purged).
+    pub purge: bool,
+}
+
+#[derive(sqlx::FromRow)]
+struct RawSession {
+    id: i64,
+    kind: String,
+    scenario: String,
+    seed: i64,
+    policy: Option<String>,
+    rule_set_version: Option<i64>,
+    server_mode: String,
+    server_address: Option<String>,
+    protocol_version: i64,
+    controlled_side: String,
+    controlled_unum: i64,
+    started_at_ms: i64,
+    ended_at_ms: Option<i64>,
+    cycles: i64,
+    result: Option<String>,
+    goals_for: i64,
+    goals_against: i64,
+    status: String,
+    mcap_path: String,
+    mcap_size_bytes: i64,
+    repaired_at_ms: Option<i64>,
+    purged: i64,
+    tags: Option<String>,
+}
+
+const SESSION_COLUMNS: &str = "s.id, s.kind, s.scenario, s.seed, s.policy, s.rule_set_version, \
+     s.server_mode, s.server_address, s.protocol_version, s.controlled_side, s.controlled_unum, \
+     s.started_at_ms, s.ended_at_ms, s.cycles, s.result, s.goals_for, s.goals_against, s.status, \
+     s.mcap_path, s.mcap_size_bytes, s.repaired_at_ms, s.purged, \
+     (SELECT group_concat(t.tag, char(31)) FROM (SELECT tag FROM session_tags \
+      WHERE session_id = s.id ORDER BY tag) t) AS tags";
+
+/// Separator of tags inside one `group_concat` value; tags may not contain it.
+const TAG_SEPARATOR: char = '\u{1f}';
+
+fn to_u32(id: SessionId, column: &'static str, value: i64) -> Result<u32, StoreError> {
+    u32::try_from(value).map_err(|_| StoreError::BadRow {
+        id,
+        column,
+        value: value.to_string(),
+        expected: "a non-negative 32-bit integer",
+    })
+}
+
+fn to_u64(id: SessionId, column: &'static str, value: i64) -> Result<u64, StoreError> {
+    u64::try_from(value).map_err(|_| StoreError::BadRow {
+        id,
+        column,
+        value: value.to_string(),
+        expected: "a non-negative integer",
+    })
+}
+
+impl RawSession {
+    fn into_row(self, data_dir: &Path) -> Result<SessionRow, StoreError> {
+        let id = SessionId(self.id);
+        let bad = |column: &'static str, value: &str, expected: &'static str| StoreError::BadRow {
+            id,
+            column,
+            value: value.to_string(),
+            expected,
+        };
+        let kind = SessionKind::parse(&self.kind)
+            .map_err(|_| bad("kind", &self.kind, "human, agent or synthetic"))?;
+        let status = SessionStatus::parse(&self.status)
+            .map_err(|_| bad("status", &self.status, "a session status"))?;
+        let mode = match self.server_mode.as_str() {
+            "embedded" => ServerMode::Embedded,
+            "external" => ServerMode::External,
+            other => return Err(bad("server_mode", other, "embedded or external")),
+        };
+        let side = match self.controlled_side.as_str() {
+            "l" => Side::Left,
+            "r" => Side::Right,
+            other => return Err(bad("controlled_side", other, "l or r")),
+        };
+        let result = match self.result.as_deref() {
+            None => None,
+            Some(text) => {
+                Some(Outcome::parse(text).ok_or_else(|| bad("result", text, "an outcome"))?)
+            }
+        };
+        let unum = u8::try_from(self.controlled_unum).map_err(|_| {
+            bad(
+                "controlled_unum",
+                &self.controlled_unum.to_string(),
+                "1 to 11",
+            )
+        })?;
+        let rule_set_version = match self.rule_set_version {
+            None => None,
+            Some(v) => Some(RuleSetVersion(to_u32(id, "rule_set_version", v)?)),
+        };
+        let mut tags: Vec<String> = match &self.tags {
+            None => Vec::new(),
+            Some(joined) => joined.split(TAG_SEPARATOR).map(str::to_string).collect(),
+        };
+        tags.sort();
+        Ok(SessionRow {
+            id,
+            kind,
+            scenario: self.scenario,
+            // Seeds are stored bit for bit: u64 -> i64 -> u64 is the identity.
+            seed: self.seed as u64,
+            policy: self.policy,
+            rule_set_version,
+            server: ServerInfo {
+                mode,
+                address: self.server_address,
+                protocol_version: to_u32(id, "protocol_version", self.protocol_version)?,
+            },
+            controlled: ControlledPlayer { side, unum },
+            started_at_ms: self.started_at_ms,
+            ended_at_ms: self.ended_at_ms,
+            cycles: to_u64(id, "cycles", self.cycles)?,
+            result,
+            goals_for: to_u32(id, "goals_for", self.goals_for)?,
+            goals_against: to_u32(id, "goals_against", self.goals_against)?,
+            status,
+            mcap_path: data_dir.join(&self.mcap_path),
+            mcap_size_bytes: to_u64(id, "mcap_size_bytes", self.mcap_size_bytes)?,
+            repaired_at_ms: self.repaired_at_ms,
+            purged: self.purged != 0,
+            tags,
+        })
+    }
+}
+
+#[derive(sqlx::FromRow)]
+struct RawEpisode {
+    session_id: i64,
+    episode_index: i64,
+    first_cycle: i64,
+    last_cycle: i64,
+    result: String,
+    goals_for: i64,
+    goals_against: i64,
+}
+
+/// The session store: the catalogue and the MCAP folder of one data directory.
+#[derive(Debug, Clone)]
+pub struct Store {
+    pub(crate) pool: SqlitePool,
+    data_dir: PathBuf,
+    db_path: PathBuf,
+}
+
+impl Store {
+    /// Opens (creating if needed) the store in `data_dir`, applies pending migrations, and
+    /// marks every `recording` session whose writer is gone as `interrupted`.
+    pub async fn open(data_dir: impl AsRef<Path>) -> Result<Store, StoreError> {
+        let data_dir = data_dir.as_ref().to_path_buf();
+        let mcap_dir = data_dir.join(MCAP_DIR);
+        std::fs::create_dir_all(&mcap_dir).map_err(StoreError::io(&mcap_dir))?;
+        let db_path = data_dir.join(CATALOGUE_FILE);
+        let options = SqliteConnectOptions::new()
+            .filename(&db_path)
+            .create_if_missing(true)
+            .journal_mode(SqliteJournalMode::Wal)
+            .synchronous(SqliteSynchronous::Normal)
+            .foreign_keys(true)
+            .busy_timeout(Duration::from_secs(10));
+        let pool = SqlitePoolOptions::new()
+            .max_connections(4)
+            .connect_with(options)
+            .await
+            .map_err(|source| StoreError::Database {
+                path: db_path.clone(),
+                source,
+            })?;
+        sqlx::migrate!("../../migrations")
+            .run(&pool)
+            .await
+            .map_err(|source| StoreError::Migrate {
+                path: db_path.clone(),
+                source,
+            })?;
+        let store = Store {
+            pool,
+            data_dir,
+            db_path,
+        };
+        store.mark_interrupted().await?;
+        Ok(store)
+    }
+
+    /// The data directory.
+    pub fn data_dir(&self) -> &Path {
+        &self.data_dir
+    }
+
+    /// The SQLite catalogue file.
+    pub fn catalogue_path(&self) -> &Path {
+        &self.db_path
+    }
+
+    /// The connection pool, for the crates that add tables in later migrations.
+    pub fn pool(&self) -> &SqlitePool {
+        &self.pool
+    }
+
+    pub(crate) fn db_err(&self) -> impl FnOnce(sqlx::Error) -> StoreError + '_ {
+        move |source| StoreError::Database {
+            path: self.db_path.clone(),
+            source,
+        }
+    }
+
+    /// Closes the pool, waiting for connections to finish (checkpoints the WAL).
+    pub async fn close(&self) {
+        self.pool.close().await;
+    }
+
+    /// Finds `recording` sessions whose writer no longer holds the file lock.
+    async fn mark_interrupted(&self) -> Result<(), StoreError> {
+        let rows: Vec<(i64, String)> =
+            sqlx::query_as("SELECT id, mcap_path FROM sessions WHERE status = 'recording'")
+                .fetch_all(&self.pool)
+                .await
+                .map_err(self.db_err())?;
+        for (id, rel_path) in rows {
+            let path = self.data_dir.join(&rel_path);
+            if crate::recorder::writer_alive(&path)? {
+                continue;
+            }
+            let scan = crate::reader::scan_readable(&path);
+            let (cycles, size, ended) = match &scan {
+                Ok(s) => (s.cycles, s.file_size_bytes, s.modified_ms),
+                Err(_) => (0, 0, None),
+            };
+            tracing::warn!(session = id, path = %path.display(), cycles, "session writer is gone: marking it interrupted");
+            sqlx::query(
+                "UPDATE sessions SET status = 'interrupted', cycles = ?, mcap_size_bytes = ?, \
+                 ended_at_ms = COALESCE(?, ended_at_ms) WHERE id = ? AND status = 'recording'",
+            )
+            .bind(i64::try_from(cycles).unwrap_or(i64::MAX))
+            .bind(i64::try_from(size).unwrap_or(i64::MAX))
+            .bind(ended)
+            .bind(id)
+            .execute(&self.pool)
+            .await
+            .map_err(self.db_err())?;
+        }
+        Ok(())
+    }
+
+    /// Inserts the row of a new `recording` session and returns its id and MCAP path.
+    pub(crate) async fn insert_session(
+        &self,
+        meta: &SessionMeta,
+        started_at_ms: i64,
+    ) -> Result<(SessionId, PathBuf), StoreError> {
+        for tag in &meta.tags {
+            if tag.is_empty() || tag.chars().any(char::is_control) {
+                return Err(StoreError::BadName {
+                    what: "tag",
+                    value: tag.clone(),
+                    expected: "a non-empty name without control characters",
+                });
+            }
+        }
+        let mut tx = self.pool.begin().await.map_err(self.db_err())?;
+        let result = sqlx::query(
+            "INSERT INTO sessions (kind, scenario, seed, policy, rule_set_version, server_mode, \
+             server_address, protocol_version, controlled_side, controlled_unum, started_at_ms, \
+             status, mcap_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', '')",
+        )
+        .bind(meta.kind.as_str())
+        .bind(&meta.scenario)
+        .bind(meta.seed as i64)
+        .bind(&meta.policy)
+        .bind(meta.rule_set_version.map(|v| i64::from(v.0)))
+        .bind(meta.server.mode.as_str())
+        .bind(&meta.server.address)
+        .bind(i64::from(meta.server.protocol_version))
+        .bind(meta.controlled.side.as_str())
+        .bind(i64::from(meta.controlled.unum))
+        .bind(started_at_ms)
+        .execute(&mut *tx)
+        .await
+        .map_err(self.db_err())?;
+        let id = SessionId(result.last_insert_rowid());
+        let rel_path = format!("{MCAP_DIR}/session-{:06}.mcap", id.0);
+        sqlx::query("UPDATE sessions SET mcap_path = ? WHERE id = ?")
+            .bind(&rel_path)
+            .bind(id.0)
+            .execute(&mut *tx)
+            .await
+            .map_err(self.db_err())?;
+        let mut tags = meta.tags.clone();
+        tags.sort();
+        tags.dedup();
+        for tag in &tags {
+            sqlx::query("INSERT INTO session_tags (session_id, tag) VALUES (?, ?)")
+                .bind(id.0)
+                .bind(tag)
+                .execute(&mut *tx)
+                .await
+                .map_err(self.db_err())?;
+        }
+        tx.commit().await.map_err(self.db_err())?;
+        Ok((id, self.data_dir.join(rel_path)))
+    }
+
+    /// Removes the row of a session whose file could not even be created.
+    pub(crate) async fn forget_session(&self, id: SessionId) -> Result<(), StoreError> {
+        let mut tx = self.pool.begin().await.map_err(self.db_err())?;
+        sqlx::query("DELETE FROM session_tags WHERE session_id = ?")
+            .bind(id.0)
+            .execute(&mut *tx)
+            .await
+            .map_err(self.db_err())?;
+        sqlx::query("DELETE FROM sessions WHERE id = ?")
+            .bind(id.0)
+            .execute(&mut *tx)
+            .await
+            .map_err(self.db_err())?;
+        tx.commit().await.map_err(self.db_err())
+    }
+
+    /// One session; [`StoreError::UnknownSession`] when there is none with this id.
+    pub async fn session(&self, id: SessionId) -> Result<SessionRow, StoreError> {
+        let sql = format!("SELECT {SESSION_COLUMNS} FROM sessions s WHERE s.id = ?");
+        let raw: Option<RawSession> = sqlx::query_as(&sql)
+            .bind(id.0)
+            .fetch_optional(&self.pool)
+            .await
+            .map_err(self.db_err())?;
+        raw.ok_or(StoreError::UnknownSession(id))?
+            .into_row(&self.data_dir)
+    }
+
+    /// The sessions a filter selects, oldest first.
+    pub async fn sessions(&self, filter: &SessionFilter) -> Result<Vec<SessionRow>, StoreError> {
+        let mut query: QueryBuilder<Sqlite> = QueryBuilder::new(format!(
+            "SELECT {SESSION_COLUMNS} FROM sessions s WHERE 1 = 1"
+        ));
+        if let Some(kind) = filter.kind {
+            query.push(" AND s.kind = ").push_bind(kind.as_str());
+        }
+        if let Some(scenario) = &filter.scenario {
+            query.push(" AND s.scenario = ").push_bind(scenario.clone());
+        }
+        match filter.status {
+            Some(status) => {
+                query.push(" AND s.status = ").push_bind(status.as_str());
+            }
+            None => {
+                query.push(" AND s.status <> 'deleted'");
+            }
+        }
+        if let Some(since) = filter.since_ms {
+            query.push(" AND s.started_at_ms >= ").push_bind(since);
+        }
+        if let Some(until) = filter.until_ms {
+            query.push(" AND s.started_at_ms < ").push_bind(until);
+        }
+        for tag in &filter.tags {
+            query
+                .push(" AND EXISTS (SELECT 1 FROM session_tags t WHERE t.session_id = s.id AND t.tag = ")
+                .push_bind(tag.clone())
+                .push(")");
+        }
+        query.push(" ORDER BY s.id");
+        if let Some(limit) = filter.limit {
+            query.push(" LIMIT ").push_bind(i64::from(limit));
+            if let Some(offset) = filter.offset {
+                query.push(" OFFSET ").push_bind(i64::from(offset));
+            }
+        } else if let Some(offset) = filter.offset {
+            query.push(" LIMIT -1 OFFSET ").push_bind(i64::from(offset));
+        }
+        let raws: Vec<RawSession> = query
+            .build_query_as()
+            .fetch_all(&self.pool)
+            .await
+            .map_err(self.db_err())?;
+        raws.into_iter()
+            .map(|r| r.into_row(&self.data_dir))
+            .collect()
+    }
+
+    /// The episodes of a session, in order.
+    pub async fn episodes(&self, id: SessionId) -> Result<Vec<EpisodeRow>, StoreError> {
+        self.session(id).await?;
+        let raws: Vec<RawEpisode> = sqlx::query_as(
+            "SELECT session_id, episode_index, first_cycle, last_cycle, result, goals_for, \
+             goals_against FROM episodes WHERE session_id = ? ORDER BY episode_index",
+        )
+        .bind(id.0)
+        .fetch_all(&self.pool)
+        .await
+        .map_err(self.db_err())?;
+        raws.into_iter()
+            .map(|r| {
+                Ok(EpisodeRow {
+                    session_id: id,
+                    index: to_u32(id, "episode_index", r.episode_index)?,
+                    first_cycle: to_u32(id, "first_cycle", r.first_cycle)?,
+                    last_cycle: to_u32(id, "last_cycle", r.last_cycle)?,
+                    outcome: Outcome::parse(&r.result).ok_or_else(|| StoreError::BadRow {
+                        id: SessionId(r.session_id),
+                        column: "result",
+                        value: r.result.clone(),
+                        expected: "an outcome",
+                    })?,
+                    goals_for: to_u32(id, "goals_for", r.goals_for)?,
+                    goals_against: to_u32(id, "goals_against", r.goals_against)?,
+                })
+            })
+            .collect()
+    }
+
+    /// Inserts one episode row (ignored when the row exists, so that repair can re-add them).
+    pub(crate) async fn insert_episode(
+        &self,
+        id: SessionId,
+        episode: &crate::schema::EpisodeEnd,
+    ) -> Result<(), StoreError> {
+        sqlx::query(
+            "INSERT OR IGNORE INTO episodes (session_id, episode_index, first_cycle, last_cycle, \
+             result, goals_for, goals_against) VALUES (?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(id.0)
+        .bind(i64::from(episode.index))
+        .bind(i64::from(episode.first_cycle))
+        .bind(i64::from(episode.last_cycle))
+        .bind(episode.outcome.as_str())
+        .bind(i64::from(episode.goals_for))
+        .bind(i64::from(episode.goals_against))
+        .execute(&self.pool)
+        .await
+        .map_err(self.db_err())?;
+        Ok(())
+    }
+
+    /// Marks a finished session complete with its totals.
+    pub(crate) async fn complete_session(
+        &self,
+        id: SessionId,
+        totals: &SessionTotals,
+    ) -> Result<(), StoreError> {
+        sqlx::query(
+            "UPDATE sessions SET status = 'complete', ended_at_ms = ?, cycles = ?, result = ?, \
+             goals_for = ?, goals_against = ?, mcap_size_bytes = ? WHERE id = ?",
+        )
+        .bind(totals.ended_at_ms)
+        .bind(i64::try_from(totals.cycles).unwrap_or(i64::MAX))
+        .bind(totals.outcome.map(Outcome::as_str))
+        .bind(i64::from(totals.goals_for))
+        .bind(i64::from(totals.goals_against))
+        .bind(i64::try_from(totals.mcap_size_bytes).unwrap_or(i64::MAX))
+        .bind(id.0)
+        .execute(&self.pool)
+        .await
+        .map_err(self.db_err())?;
+        Ok(())
+    }
+
+    /// Marks a session deleted (its row stays); with `purge`, removes its MCAP file too.
+    pub async fn delete_session(
+        &self,
+        id: SessionId,
+        options: DeleteOptions,
+    ) -> Result<SessionRow, StoreError> {
+        let row = self.session(id).await?;
+        if row.status == SessionStatus::Recording && crate::recorder::writer_alive(&row.mcap_path)?
+        {
+            return Err(StoreError::WrongStatus {
+                id,
+                status: row.status,
+                reason: "it is still being recorded",
+            });
+        }
+        if options.purge {
+            match std::fs::remove_file(&row.mcap_path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(StoreError::io(&row.mcap_path)(e)),
+            }
+        }
+        sqlx::query(
+            "UPDATE sessions SET status = 'deleted', deleted_at_ms = COALESCE(deleted_at_ms, ?), \
+             purged = MAX(purged, ?) WHERE id = ?",
+        )
+        .bind(time::now_ms())
+        .bind(i64::from(options.purge))
+        .bind(id.0)
+        .execute(&self.pool)
+        .await
+        .map_err(self.db_err())?;
+        self.session(id).await
+    }
+
+    /// Records the outcome of a repair.
+    pub(crate) async fn mark_repaired(
+        &self,
+        id: SessionId,
+        cycles: u64,
+        size_bytes: u64,
+    ) -> Result<(), StoreError> {
+        sqlx::query(
+            "UPDATE sessions SET cycles = ?, mcap_size_bytes = ?, repaired_at_ms = ? WHERE id = ?",
+        )
+        .bind(i64::try_from(cycles).unwrap_or(i64::MAX))
+        .bind(i64::try_from(size_bytes).unwrap_or(i64::MAX))
+        .bind(time::now_ms())
+        .bind(id.0)
+        .execute(&self.pool)
+        .await
+        .map_err(self.db_err())?;
+        Ok(())
+    }
+}
+
+/// What a finished session adds to its row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct SessionTotals {
+    pub ended_at_ms: i64,
+    pub cycles: u64,
+    pub outcome: Option<Outcome>,
+    pub goals_for: u32,
+    pub goals_against: u32,
+    pub mcap_size_bytes: u64,
+}

@@ -1,0 +1,461 @@
+//! Data sets of (attributes, action) instances from stored sessions, written as ARFF (the
+//! reference files' exact header) or CSV, and ARFF files imported back as sessions.
+
+use crate::reader::{read_percept_actions, ReadMode};
+use crate::schema::{Action, ActionLabel, CycleRecord, Percept};
+use crate::synthetic::TABLE2_ATTRIBUTES;
+use crate::{SessionFilter, SessionId, SessionMeta, SessionRow, SessionStatus, Store, StoreError};
+use sha2::{Digest, Sha256};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What a data set holds beyond the 14 Table 2 attributes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DatasetOptions {
+    /// Add every memory attribute present in the selected percepts (sorted by name), after
+    /// the Table 2 attributes and before the class.
+    pub with_memory: bool,
+}
+
+/// One (attributes, action) instance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instance {
+    /// One value per attribute of the data set; `None` is ARFF's missing value `?`.
+    pub values: Vec<Option<f64>>,
+    /// The class.
+    pub label: ActionLabel,
+}
+
+/// A data set: attribute names (the class `action` is implicit and last) and instances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// Attribute names in order, without the class.
+    pub attributes: Vec<String>,
+    /// The instances.
+    pub instances: Vec<Instance>,
+    /// The sessions the instances came from.
+    pub sessions: Vec<SessionId>,
+}
+
+/// The output formats of a data set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DatasetFormat {
+    /// Weka's ARFF.
+    Arff,
+    /// Comma-separated values with a header line; missing values are empty.
+    Csv,
+}
+
+fn push_number(out: &mut String, value: Option<f64>, missing: &str) {
+    match value {
+        // f64's Display is the shortest text that reads back to the same number, never in
+        // exponent form, which both Weka and CSV readers accept.
+        Some(v) => {
+            let _ = write!(out, "{v}");
+        }
+        None => out.push_str(missing),
+    }
+}
+
+fn arff_name(name: &str) -> String {
+    let plain = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    if plain {
+        name.to_string()
+    } else {
+        format!("'{}'", name.replace('\\', "\\\\").replace('\'', "\\'"))
+    }
+}
+
+impl Dataset {
+    /// The data set as ARFF text. With the Table 2 attributes only, the header is exactly the
+    /// reference files' (`robosoccer_5370.arff`): relation `robosoccer_trace_<instances>`.
+    pub fn to_arff(&self) -> String {
+        let mut out = String::with_capacity(64 * (self.instances.len() + 20));
+        let _ = write!(
+            out,
+            "@relation robosoccer_trace_{}\n\n",
+            self.instances.len()
+        );
+        for name in &self.attributes {
+            let _ = writeln!(out, "@attribute {} numeric", arff_name(name));
+        }
+        let classes: Vec<&str> = ActionLabel::CLASSES.iter().map(|c| c.as_str()).collect();
+        let _ = write!(
+            out,
+            "@attribute action {{{}}}\n\n@data\n",
+            classes.join(",")
+        );
+        for instance in &self.instances {
+            for value in &instance.values {
+                push_number(&mut out, *value, "?");
+                out.push(',');
+            }
+            out.push_str(instance.label.as_str());
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The data set as CSV text with a header line.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(64 * (self.instances.len() + 2));
+        for name in &self.attributes {
+            out.push_str(name);
+            out.push(',');
+        }
+        out.push_str("action\n");
+        for instance in &self.instances {
+            for value in &instance.values {
+                push_number(&mut out, *value, "");
+                out.push(',');
+            }
+            out.push_str(instance.label.as_str());
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The data set in `format`.
+    pub fn render(&self, format: DatasetFormat) -> String {
+        match format {
+            DatasetFormat::Arff => self.to_arff(),
+            DatasetFormat::Csv => self.to_csv(),
+        }
+    }
+
+    /// A SHA-256 (hex) over the attribute names, the session ids and every instance: two data
+    /// sets with the same fingerprint train the same rules.
+    pub fn fingerprint(&self) -> String {
+        let mut hasher = Sha256::new();
+        for name in &self.attributes {
+            hasher.update(name.as_bytes());
+            hasher.update([0]);
+        }
+        for id in &self.sessions {
+            hasher.update(id.0.to_le_bytes());
+        }
+        for instance in &self.instances {
+            for value in &instance.values {
+                match value {
+                    Some(v) => hasher.update(v.to_bits().to_le_bytes()),
+                    None => hasher.update([0xff; 8]),
+                }
+            }
+            hasher.update(instance.label.as_str().as_bytes());
+        }
+        hasher
+            .finalize()
+            .iter()
+            .fold(String::with_capacity(64), |mut s, b| {
+                let _ = write!(s, "{b:02x}");
+                s
+            })
+    }
+}
+
+impl Store {
+    /// Builds the (attributes, action) instances of every complete or interrupted session the
+    /// filter selects, in session then cycle order; cycles whose action is `none` are left out.
+    /// A complete session's file must be whole; an interrupted one reads to its last chunk.
+    pub async fn build_dataset(
+        &self,
+        filter: &SessionFilter,
+        options: &DatasetOptions,
+    ) -> Result<Dataset, StoreError> {
+        let sessions: Vec<SessionRow> = self
+            .sessions(filter)
+            .await?
+            .into_iter()
+            .filter(|s| {
+                matches!(
+                    s.status,
+                    SessionStatus::Complete | SessionStatus::Interrupted
+                )
+            })
+            .collect();
+        let mut pairs = Vec::new();
+        for session in &sessions {
+            let read =
+                read_percept_actions(&session.mcap_path, ReadMode::for_status(session.status))?;
+            pairs.push(read);
+        }
+        let mut attributes: Vec<String> = TABLE2_ATTRIBUTES.iter().map(|s| s.to_string()).collect();
+        let memory: Vec<String> = if options.with_memory {
+            let names: BTreeSet<&String> = pairs
+                .iter()
+                .flatten()
+                .flat_map(|pa| pa.percept.memory.keys())
+                .collect();
+            names.into_iter().cloned().collect()
+        } else {
+            Vec::new()
+        };
+        attributes.extend(memory.iter().cloned());
+        let mut instances = Vec::new();
+        for pa in pairs.iter().flatten() {
+            if pa.action.label == ActionLabel::None {
+                continue;
+            }
+            let mut values: Vec<Option<f64>> = TABLE2_ATTRIBUTES
+                .iter()
+                .map(|name| pa.percept.attributes.get(*name).copied())
+                .collect();
+            values.extend(
+                memory
+                    .iter()
+                    .map(|name| pa.percept.memory.get(name).copied()),
+            );
+            instances.push(Instance {
+                values,
+                label: pa.action.label,
+            });
+        }
+        Ok(Dataset {
+            attributes,
+            instances,
+            sessions: sessions.iter().map(|s| s.id).collect(),
+        })
+    }
+
+    /// Imports an ARFF data set as a session: one cycle per row, its numeric attributes in the
+    /// percept (Table 2 names as attributes, any others as memory), its class as the action
+    /// (no command text: it is not known). The whole file is checked before anything is
+    /// written, so a bad file leaves the store unchanged.
+    pub async fn import_arff(
+        &self,
+        path: &Path,
+        meta: SessionMeta,
+    ) -> Result<SessionRow, StoreError> {
+        let text = std::fs::read_to_string(path).map_err(StoreError::io(path))?;
+        let data = parse_arff(path, &text)?;
+        let mut recorder = self.begin_session(meta).await?;
+        for (row_index, row) in data.rows.iter().enumerate() {
+            let cycle = u32::try_from(row_index).map_err(|_| StoreError::Arff {
+                path: path.to_path_buf(),
+                line: row.line,
+                reason: "more rows than cycles a session can hold".into(),
+            })?;
+            let mut attributes = BTreeMap::new();
+            let mut memory = BTreeMap::new();
+            for (name, value) in data.attributes.iter().zip(&row.values) {
+                if let Some(v) = value {
+                    if TABLE2_ATTRIBUTES.contains(&name.as_str()) {
+                        attributes.insert(name.clone(), *v);
+                    } else {
+                        memory.insert(name.clone(), *v);
+                    }
+                }
+            }
+            recorder.record_cycle(&CycleRecord {
+                cycle,
+                world: None,
+                percept: Percept {
+                    cycle,
+                    messages: Vec::new(),
+                    attributes,
+                    memory,
+                },
+                action: Action {
+                    cycle,
+                    label: row.label.unwrap_or(ActionLabel::None),
+                    command: String::new(),
+                },
+                rule: None,
+                events: Vec::new(),
+            })?;
+        }
+        recorder.finish(None).await
+    }
+}
+
+/// One data row of an ARFF file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArffRow {
+    /// Its 1-based line number.
+    pub line: usize,
+    /// One value per non-class attribute; `None` for `?`.
+    pub values: Vec<Option<f64>>,
+    /// The class; `None` for `?`.
+    pub label: Option<ActionLabel>,
+}
+
+/// A parsed ARFF data set whose last attribute is the action class.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArffData {
+    /// The relation name.
+    pub relation: String,
+    /// Non-class attribute names, in order.
+    pub attributes: Vec<String>,
+    /// The rows.
+    pub rows: Vec<ArffRow>,
+}
+
+/// Splits off an ARFF name (plain or quoted) from the start of `text`.
+fn split_name(text: &str) -> Option<(String, &str)> {
+    let text = text.trim_start();
+    let quote = text.chars().next()?;
+    if quote == '\'' || quote == '"' {
+        let mut name = String::new();
+        let mut chars = text[1..].char_indices();
+        while let Some((i, c)) = chars.next() {
+            if c == '\\' {
+                name.push(chars.next()?.1);
+            } else if c == quote {
+                return Some((name, &text[1 + i + 1..]));
+            } else {
+                name.push(c);
+            }
+        }
+        None
+    } else {
+        let end = text
+            .find(|c: char| c.is_whitespace() || c == '{')
+            .unwrap_or(text.len());
+        Some((text[..end].to_string(), &text[end..]))
+    }
+}
+
+/// Parses ARFF text (`path` only names the file in errors). Every attribute but the last must
+/// be numeric; the last must be nominal with action labels as values.
+pub fn parse_arff(path: &Path, text: &str) -> Result<ArffData, StoreError> {
+    let err = |line: usize, reason: String| StoreError::Arff {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    };
+    let mut relation = None;
+    let mut attributes: Vec<(String, usize)> = Vec::new();
+    let mut class: Option<(String, Vec<ActionLabel>)> = None;
+    let mut in_data = false;
+    let mut rows = Vec::new();
+    for (index, raw_line) in text.lines().enumerate() {
+        let line_no = index + 1;
+        let line = raw_line.trim();
+        if line.is_empty() || line.starts_with('%') {
+            continue;
+        }
+        if !in_data {
+            let lower = line.to_ascii_lowercase();
+            if lower.starts_with("@relation") {
+                let (name, _) = split_name(&line["@relation".len()..])
+                    .ok_or_else(|| err(line_no, "expected `@relation NAME`".into()))?;
+                relation = Some(name);
+            } else if lower.starts_with("@attribute") {
+                if let Some((name, _)) = &class {
+                    return Err(err(
+                        line_no,
+                        format!("attribute after the nominal class attribute `{name}`: the class must be last"),
+                    ));
+                }
+                let (name, rest) = split_name(&line["@attribute".len()..])
+                    .ok_or_else(|| err(line_no, "expected `@attribute NAME TYPE`".into()))?;
+                let kind = rest.trim();
+                let kind_lower = kind.to_ascii_lowercase();
+                if matches!(kind_lower.as_str(), "numeric" | "real" | "integer") {
+                    attributes.push((name, line_no));
+                } else if let Some(inner) = kind.strip_prefix('{').and_then(|k| k.strip_suffix('}'))
+                {
+                    let mut labels = Vec::new();
+                    for value in inner.split(',') {
+                        let value = value.trim().trim_matches(|c| c == '\'' || c == '"');
+                        labels.push(ActionLabel::parse(value).ok_or_else(|| {
+                            err(
+                                line_no,
+                                format!(
+                                    "class attribute `{name}`: value `{value}` is not an action \
+                                     (kick60, kick99, dash60, dash99, turn10, turnminus10)"
+                                ),
+                            )
+                        })?);
+                    }
+                    class = Some((name, labels));
+                } else {
+                    return Err(err(
+                        line_no,
+                        format!("attribute `{name}` has type `{kind}`, expected numeric (or a nominal class last)"),
+                    ));
+                }
+            } else if lower.starts_with("@data") {
+                if class.is_none() {
+                    return Err(err(
+                        line_no,
+                        "no nominal class attribute declared before @data".into(),
+                    ));
+                }
+                in_data = true;
+            } else {
+                return Err(err(
+                    line_no,
+                    format!("expected @relation, @attribute or @data, got `{line}`"),
+                ));
+            }
+            continue;
+        }
+        let Some((class_name, labels)) = &class else {
+            return Err(err(line_no, "data before @data".into()));
+        };
+        if line.starts_with('{') {
+            return Err(err(line_no, "sparse ARFF rows are not supported".into()));
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != attributes.len() + 1 {
+            return Err(err(
+                line_no,
+                format!(
+                    "expected {} values, got {}",
+                    attributes.len() + 1,
+                    fields.len()
+                ),
+            ));
+        }
+        let mut values = Vec::with_capacity(attributes.len());
+        for ((name, _), field) in attributes.iter().zip(&fields) {
+            if *field == "?" {
+                values.push(None);
+                continue;
+            }
+            match field.parse::<f64>() {
+                Ok(v) if v.is_finite() => values.push(Some(v)),
+                _ => {
+                    return Err(err(
+                        line_no,
+                        format!("attribute `{name}` expects a number, got `{field}`"),
+                    ))
+                }
+            }
+        }
+        let class_field = fields[attributes.len()].trim_matches(|c| c == '\'' || c == '"');
+        let label = if class_field == "?" {
+            None
+        } else {
+            match ActionLabel::parse(class_field) {
+                Some(l) if labels.contains(&l) => Some(l),
+                _ => {
+                    return Err(err(
+                        line_no,
+                        format!(
+                            "class attribute `{class_name}` expects one of its declared values, got `{class_field}`"
+                        ),
+                    ))
+                }
+            }
+        };
+        rows.push(ArffRow {
+            line: line_no,
+            values,
+            label,
+        });
+    }
+    if !in_data {
+        return Err(err(text.lines().count().max(1), "no @data section".into()));
+    }
+    Ok(ArffData {
+        relation: relation.unwrap_or_default(),
+        attributes: attributes.into_iter().map(|(n, _)| n).collect(),
+        rows,
+    })
+}

@@ -1,0 +1,30 @@
+//! The session store: a SQLite catalogue (sqlx, WAL mode, `migrations/`) and one MCAP file per
+//! session whose channels are defined in `schema/`.
+//!
+//! Async API: [`Store::open`], [`Store::begin_session`] → [`Recorder`], [`Recorder::record_cycle`],
+//! [`Recorder::end_episode`], [`Recorder::finish`], and the session queries. The [`blocking`]
+//! module wraps the same API for synchronous simulation loops.
+
+pub mod blocking;
+mod catalogue;
+pub mod dataset;
+mod error;
+mod ids;
+mod reader;
+mod recorder;
+pub mod schema;
+pub mod synthetic;
+pub mod time;
+
+pub use catalogue::{
+    DeleteOptions, EpisodeRow, SessionFilter, SessionMeta, SessionRow, SessionStatus, Store,
+    CATALOGUE_FILE, MCAP_DIR,
+};
+pub use error::StoreError;
+pub use ids::{RuleSetVersion, SessionId};
+pub use reader::{
+    for_each_message, read_percept_actions, PerceptAction, ReadMessage, ReadMode, ReadSummary,
+    RepairReport,
+};
+pub use recorder::{EpisodeSummary, Recorder, RecorderConfig, CYCLE_NS};
+pub use schema::CycleRecord;

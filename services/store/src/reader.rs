@@ -1,0 +1,361 @@
+//! Reading session MCAP files: strict (a complete session's file must be whole) or tolerant
+//! (an interrupted session's file reads up to its last complete chunk), and repair.
+
+use crate::recorder::{write_options, RecorderConfig};
+use crate::schema::{Action, Channel, EpisodeEnd, Percept};
+use crate::{SessionId, SessionStatus, Store, StoreError};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// How much damage a read accepts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadMode {
+    /// The file must be a whole MCAP file (start and end magic, no torn record).
+    Strict,
+    /// Read every message up to the first torn or missing record, then stop without error.
+    Tolerant,
+}
+
+impl ReadMode {
+    /// The mode a session's status calls for: only complete sessions must be whole.
+    pub fn for_status(status: SessionStatus) -> ReadMode {
+        match status {
+            SessionStatus::Complete => ReadMode::Strict,
+            _ => ReadMode::Tolerant,
+        }
+    }
+}
+
+/// One message as read from a file.
+#[derive(Debug, Clone)]
+pub struct ReadMessage {
+    /// Its channel's topic.
+    pub topic: String,
+    /// Its channel's schema name, encoding and text (the file's own copy).
+    pub schema: Option<(String, String, Vec<u8>)>,
+    /// The channel's message encoding.
+    pub message_encoding: String,
+    /// Sequence number as written.
+    pub sequence: u32,
+    /// Log time, ns.
+    pub log_time_ns: u64,
+    /// Publish time, ns.
+    pub publish_time_ns: u64,
+    /// The encoded message.
+    pub data: Vec<u8>,
+}
+
+/// What a read found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReadSummary {
+    /// Messages read.
+    pub messages: u64,
+    /// `/percept` messages read (one per recorded cycle).
+    pub cycles: u64,
+    /// Why the read stopped early (tolerant reads of damaged files), naming the offset.
+    pub stopped_early: Option<String>,
+}
+
+/// What [`scan_readable`] found about a file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct FileScan {
+    pub cycles: u64,
+    pub file_size_bytes: u64,
+    pub modified_ms: Option<i64>,
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, StoreError> {
+    std::fs::read(path).map_err(StoreError::io(path))
+}
+
+/// Reads every message of `path` in file order, calling `visit` for each.
+pub fn for_each_message(
+    path: &Path,
+    mode: ReadMode,
+    mut visit: impl FnMut(ReadMessage) -> Result<(), StoreError>,
+) -> Result<ReadSummary, StoreError> {
+    let bytes = read_file(path)?;
+    if bytes.len() < mcap::MAGIC.len() || !bytes.starts_with(mcap::MAGIC) {
+        return Err(StoreError::NotMcap {
+            path: path.to_path_buf(),
+        });
+    }
+    let options = match mode {
+        ReadMode::Strict => Default::default(),
+        ReadMode::Tolerant => mcap::read::Options::IgnoreEndMagic.into(),
+    };
+    let bad = |reason: String| StoreError::BadMcap {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let stream =
+        mcap::MessageStream::new_with_options(&bytes, options).map_err(|e| bad(format!("{e}")))?;
+    let mut summary = ReadSummary {
+        messages: 0,
+        cycles: 0,
+        stopped_early: None,
+    };
+    for item in stream {
+        let message = match item {
+            Ok(m) => m,
+            Err(e) => match mode {
+                ReadMode::Strict => {
+                    return Err(bad(format!(
+                        "{e} after {} messages (the file is truncated or corrupt)",
+                        summary.messages
+                    )))
+                }
+                ReadMode::Tolerant => {
+                    summary.stopped_early =
+                        Some(format!("{e} after {} messages", summary.messages));
+                    break;
+                }
+            },
+        };
+        summary.messages += 1;
+        if message.channel.topic == Channel::Percept.topic() {
+            summary.cycles += 1;
+        }
+        visit(ReadMessage {
+            topic: message.channel.topic.clone(),
+            schema: message
+                .channel
+                .schema
+                .as_ref()
+                .map(|s| (s.name.clone(), s.encoding.clone(), s.data.to_vec())),
+            message_encoding: message.channel.message_encoding.clone(),
+            sequence: message.sequence,
+            log_time_ns: message.log_time,
+            publish_time_ns: message.publish_time,
+            data: message.data.into_owned(),
+        })?;
+    }
+    if mode == ReadMode::Strict
+        && mcap::Summary::read(&bytes)
+            .map_err(|e| bad(format!("{e}")))?
+            .is_none()
+    {
+        return Err(bad(
+            "the file has no summary section (it was never finished)".into(),
+        ));
+    }
+    Ok(summary)
+}
+
+/// Counts the readable cycles of a possibly torn file.
+pub(crate) fn scan_readable(path: &Path) -> Result<FileScan, StoreError> {
+    let meta = std::fs::metadata(path).map_err(StoreError::io(path))?;
+    let modified_ms = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .and_then(|d| i64::try_from(d.as_millis()).ok());
+    let summary = for_each_message(path, ReadMode::Tolerant, |_| Ok(()))?;
+    Ok(FileScan {
+        cycles: summary.cycles,
+        file_size_bytes: meta.len(),
+        modified_ms,
+    })
+}
+
+/// One recorded cycle's percept and action, as datasets use them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerceptAction {
+    /// The percept.
+    pub percept: Percept,
+    /// The action chosen from it.
+    pub action: Action,
+}
+
+fn decode<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    message: &ReadMessage,
+) -> Result<T, StoreError> {
+    serde_json::from_slice(&message.data).map_err(|source| StoreError::BadMessage {
+        path: path.to_path_buf(),
+        topic: message.topic.clone(),
+        sequence: u64::from(message.sequence),
+        source,
+    })
+}
+
+/// Reads the (percept, action) pairs of a file, paired by cycle, in cycle order.
+pub fn read_percept_actions(path: &Path, mode: ReadMode) -> Result<Vec<PerceptAction>, StoreError> {
+    let mut percepts: BTreeMap<u32, Percept> = BTreeMap::new();
+    let mut actions: BTreeMap<u32, Action> = BTreeMap::new();
+    for_each_message(path, mode, |message| {
+        match Channel::from_topic(&message.topic) {
+            Some(Channel::Percept) => {
+                let p: Percept = decode(path, &message)?;
+                percepts.insert(p.cycle, p);
+            }
+            Some(Channel::Action) => {
+                let a: Action = decode(path, &message)?;
+                actions.insert(a.cycle, a);
+            }
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok(percepts
+        .into_iter()
+        .filter_map(|(cycle, percept)| {
+            actions
+                .remove(&cycle)
+                .map(|action| PerceptAction { percept, action })
+        })
+        .collect())
+}
+
+/// What a repair did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RepairReport {
+    /// The session.
+    pub id: SessionId,
+    /// The rewritten file.
+    pub path: PathBuf,
+    /// Messages kept.
+    pub messages: u64,
+    /// Cycles kept.
+    pub cycles: u64,
+    /// Size before, bytes.
+    pub size_before_bytes: u64,
+    /// Size after, bytes.
+    pub size_after_bytes: u64,
+    /// Where the old file stopped being readable, if it did.
+    pub stopped_early: Option<String>,
+}
+
+impl Store {
+    /// Rewrites an interrupted session's file as a valid, indexed MCAP file holding every
+    /// message up to its last complete chunk. Complete sessions are never rewritten.
+    pub async fn repair_session(&self, id: SessionId) -> Result<RepairReport, StoreError> {
+        let row = self.session(id).await?;
+        match row.status {
+            SessionStatus::Interrupted => {}
+            SessionStatus::Complete => {
+                return Err(StoreError::WrongStatus {
+                    id,
+                    status: row.status,
+                    reason: "completed sessions are never rewritten",
+                })
+            }
+            SessionStatus::Recording => {
+                return Err(StoreError::WrongStatus {
+                    id,
+                    status: row.status,
+                    reason: "it is still being recorded",
+                })
+            }
+            SessionStatus::Deleted => {
+                return Err(StoreError::WrongStatus {
+                    id,
+                    status: row.status,
+                    reason: "deleted sessions are not repaired",
+                })
+            }
+        }
+        let path = row.mcap_path.clone();
+        let size_before_bytes = std::fs::metadata(&path)
+            .map_err(StoreError::io(&path))?
+            .len();
+        let mut messages = Vec::new();
+        let summary = for_each_message(&path, ReadMode::Tolerant, |m| {
+            messages.push(m);
+            Ok(())
+        })?;
+        let mut episodes = Vec::new();
+        for message in &messages {
+            if message.topic == Channel::Episode.topic() {
+                episodes.push(decode::<EpisodeEnd>(&path, message)?);
+            }
+        }
+        let tmp = path.with_extension("mcap.repair-tmp");
+        let size_after_bytes = match write_messages(&tmp, &messages) {
+            Ok(size) => size,
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e);
+            }
+        };
+        std::fs::rename(&tmp, &path).map_err(StoreError::io(&path))?;
+        if let Some(dir) = path.parent() {
+            if let Ok(d) = std::fs::File::open(dir) {
+                let _ = d.sync_all();
+            }
+        }
+        for episode in &episodes {
+            self.insert_episode(id, episode).await?;
+        }
+        self.mark_repaired(id, summary.cycles, size_after_bytes)
+            .await?;
+        Ok(RepairReport {
+            id,
+            path,
+            messages: summary.messages,
+            cycles: summary.cycles,
+            size_before_bytes,
+            size_after_bytes,
+            stopped_early: summary.stopped_early,
+        })
+    }
+}
+
+/// Writes `messages` (with their own schemas and channels) as a new finished MCAP file.
+fn write_messages(path: &Path, messages: &[ReadMessage]) -> Result<u64, StoreError> {
+    let file = std::fs::File::options()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(path)
+        .map_err(StoreError::io(path))?;
+    let mcap_err = |source| StoreError::McapWrite {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut writer = write_options(&RecorderConfig::default())
+        .create(std::io::BufWriter::new(file))
+        .map_err(mcap_err)?;
+    let mut channel_ids: BTreeMap<String, u16> = BTreeMap::new();
+    for message in messages {
+        let channel_id = match channel_ids.get(&message.topic) {
+            Some(id) => *id,
+            None => {
+                let schema_id = match &message.schema {
+                    Some((name, encoding, data)) => {
+                        writer.add_schema(name, encoding, data).map_err(mcap_err)?
+                    }
+                    None => 0,
+                };
+                let id = writer
+                    .add_channel(
+                        schema_id,
+                        &message.topic,
+                        &message.message_encoding,
+                        &BTreeMap::new(),
+                    )
+                    .map_err(mcap_err)?;
+                channel_ids.insert(message.topic.clone(), id);
+                id
+            }
+        };
+        writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence: message.sequence,
+                    log_time: message.log_time_ns,
+                    publish_time: message.publish_time_ns,
+                },
+                &message.data,
+            )
+            .map_err(mcap_err)?;
+    }
+    writer.finish().map_err(mcap_err)?;
+    let file = writer
+        .into_inner()
+        .into_inner()
+        .map_err(|e| StoreError::io(path)(e.into_error()))?;
+    file.sync_all().map_err(StoreError::io(path))?;
+    Ok(file.metadata().map_err(StoreError::io(path))?.len())
+}
