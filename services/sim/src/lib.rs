@@ -7,11 +7,14 @@ pub mod command;
 pub mod field;
 pub mod geom;
 pub mod ids;
+pub mod landmarks;
 pub mod params;
 pub mod playmode;
+pub mod quantize;
 pub mod referee;
 pub mod rng;
 mod step;
+pub mod vision;
 pub mod world;
 
 pub use command::{Command, CommandOutcome};
