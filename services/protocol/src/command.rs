@@ -23,7 +23,7 @@ pub struct PlayerInit {
 /// Where `pointto` points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PointTo {
-    /// Point at a spot relative to the body... and the head (`(pointto DIST DIR)`).
+    /// Point at a spot (`(pointto DIST DIR)`).
     At {
         /// Distance of the spot.
         dist_m: f64,
@@ -590,7 +590,14 @@ impl TrainerCommand {
                     extra,
                 })
             }
-            b"change_mode" => TrainerCommand::ChangeMode(PlayMode::read(&mut c)?),
+            b"change_mode" => {
+                let word = c.atom("a play mode name")?;
+                TrainerCommand::ChangeMode(PlayMode::from_wire(word).ok_or_else(|| {
+                    ParseError::UnknownPlayMode {
+                        name: String::from_utf8_lossy(word).into_owned(),
+                    }
+                })?)
+            }
             b"start" => TrainerCommand::Start,
             b"recover" => TrainerCommand::Recover,
             b"look" => TrainerCommand::Look,

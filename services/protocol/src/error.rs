@@ -21,6 +21,13 @@ pub enum ParseError {
         /// The head word, e.g. `fullstate`.
         name: String,
     },
+    /// A trainer `change_mode` naming no known play mode (the real server answers
+    /// `(error illegal_mode)`).
+    #[error("unknown play mode `{name}`")]
+    UnknownPlayMode {
+        /// The word given as the play mode.
+        name: String,
+    },
     /// A well-formed client command whose head word this codec does not know
     /// (the real server answers `(error unknown_command)`).
     #[error("unknown command `{name}`")]
@@ -32,11 +39,15 @@ pub enum ParseError {
 
 impl ParseError {
     /// The reply the real rcssserver sends to a client whose command failed this way:
-    /// `unknown_command` for an unknown head word, `illegal_command_form` otherwise.
+    /// `unknown_command` for an unknown head word, `illegal_mode` for an unknown play mode,
+    /// `illegal_command_form` otherwise.
     pub fn server_reply(&self) -> crate::ServerMessage {
         match self {
             ParseError::UnknownCommand { .. } => {
                 crate::ServerMessage::Error(crate::ServerError::UnknownCommand)
+            }
+            ParseError::UnknownPlayMode { .. } => {
+                crate::ServerMessage::Error(crate::ServerError::IllegalMode)
             }
             _ => crate::ServerMessage::Error(crate::ServerError::IllegalCommandForm),
         }

@@ -192,7 +192,7 @@ impl Landmark {
 
     /// The landmark at `index` of [`Landmark::ALL`].
     pub fn from_index(index: usize) -> Option<Landmark> {
-        (index < LANDMARK_COUNT).then(|| Landmark(index as u8))
+        (index < LANDMARK_COUNT).then_some(Landmark(index as u8))
     }
 
     /// True for `(g l)` and `(g r)`.

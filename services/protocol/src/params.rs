@@ -36,7 +36,10 @@ impl ParamList {
 }
 
 /// Reads one `(name value)` pair; `None` at the closing `)` of the message.
-fn read_pair<'a>(c: &mut Cursor<'a>) -> Result<Option<(&'a [u8], usize, ParamValue)>, ParseError> {
+/// A parameter as read: its name, the byte offset of its value, and the value.
+type Pair<'a> = (&'a [u8], usize, ParamValue);
+
+fn read_pair<'a>(c: &mut Cursor<'a>) -> Result<Option<Pair<'a>>, ParseError> {
     if c.try_close() {
         return Ok(None);
     }

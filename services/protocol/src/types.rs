@@ -55,7 +55,7 @@ pub struct Unum(u8);
 impl Unum {
     /// The uniform number if it is in 1..=11.
     pub fn new(n: u32) -> Option<Unum> {
-        (1..=11).contains(&n).then(|| Unum(n as u8))
+        (1..=11).contains(&n).then_some(Unum(n as u8))
     }
 
     /// The number.
