@@ -480,6 +480,84 @@ impl SyntheticSession {
     }
 }
 
+/// How [`record_synthetic`] records.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticRun {
+    /// Seed of the generator (and the session's seed).
+    pub seed: u64,
+    /// Cycles to record; `None` records until the process is stopped.
+    pub cycles: Option<u64>,
+    /// Scenario name of the session.
+    pub scenario: String,
+    /// Tags of the session.
+    pub tags: Vec<String>,
+    /// Also flush every this many cycles (besides the recorder's once a second).
+    pub flush_every_cycles: Option<u64>,
+    /// Recorder settings.
+    pub recorder: crate::RecorderConfig,
+}
+
+impl SyntheticRun {
+    /// `cycles` cycles from `seed`, scenario `synthetic-1v4`, default recorder settings.
+    pub fn new(seed: u64, cycles: Option<u64>) -> SyntheticRun {
+        SyntheticRun {
+            seed,
+            cycles,
+            scenario: "synthetic-1v4".into(),
+            tags: Vec::new(),
+            flush_every_cycles: None,
+            recorder: crate::RecorderConfig::default(),
+        }
+    }
+}
+
+/// Records one synthetic session of kind `synthetic` (policy `synthetic-rules`), ending an
+/// episode at every synthetic trial's end and a last one (timeout) at the end.
+/// `on_flush(cycles)` is called after every flush made because of `flush_every_cycles`.
+pub fn record_synthetic(
+    store: &crate::blocking::Store,
+    run: &SyntheticRun,
+    mut on_flush: impl FnMut(u64),
+) -> Result<crate::SessionRow, crate::StoreError> {
+    let mut meta = crate::SessionMeta::new(
+        crate::schema::SessionKind::Synthetic,
+        run.scenario.clone(),
+        run.seed,
+    );
+    meta.policy = Some("synthetic-rules".into());
+    meta.rule_set_version = Some(RuleSetVersion(0));
+    meta.tags = run.tags.clone();
+    let mut recorder = store.begin_session_with(meta, run.recorder.clone())?;
+    let mut session = SyntheticSession::new(run.seed);
+    let mut recorded = 0u64;
+    let mut in_episode = false;
+    while run.cycles.is_none_or(|n| recorded < n) {
+        let record = session.next_cycle();
+        recorder.record_cycle(&record)?;
+        recorded += 1;
+        in_episode = true;
+        if let Some(summary) = session.episode_over() {
+            recorder.end_episode(summary)?;
+            in_episode = false;
+        }
+        if run
+            .flush_every_cycles
+            .is_some_and(|k| k > 0 && recorded.is_multiple_of(k))
+        {
+            recorder.flush()?;
+            on_flush(recorded);
+        }
+    }
+    if in_episode {
+        recorder.end_episode(EpisodeSummary {
+            outcome: Outcome::Timeout,
+            goals_for: 0,
+            goals_against: 0,
+        })?;
+    }
+    recorder.finish(None)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,716 @@
+//! Integration tests of the session store: real SQLite files and MCAP files in temp dirs, the
+//! official Python `mcap` reader, and a writer process killed with SIGKILL.
+
+// Fixture helpers outside `#[test]` functions are test code too: a panic is the failure report.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::BufRead;
+use std::path::Path;
+use touchline_store::blocking::Store;
+use touchline_store::dataset::{parse_arff, DatasetOptions};
+use touchline_store::schema::{
+    Channel, ControlledPlayer, EpisodeEnd, Outcome, PlayEvent, PlayEventKind, ServerInfo,
+    ServerMode, SessionKind, SessionMetadata, Side, SCHEMA_VERSION,
+};
+use touchline_store::synthetic::{record_synthetic, SyntheticRun, SyntheticSession};
+use touchline_store::{
+    read_percept_actions, DeleteOptions, ReadMode, RuleSetVersion, SessionFilter, SessionId,
+    SessionMeta, SessionStatus, StoreError,
+};
+
+const REFERENCE_ARFF: &str = include_str!("data/robosoccer_5370.arff");
+
+fn open_temp() -> (tempfile::TempDir, Store) {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open(dir.path()).unwrap();
+    (dir, store)
+}
+
+fn synthetic(store: &Store, seed: u64, cycles: u64, tags: &[&str]) -> touchline_store::SessionRow {
+    let mut run = SyntheticRun::new(seed, Some(cycles));
+    run.tags = tags.iter().map(|t| t.to_string()).collect();
+    record_synthetic(store, &run, |_| {}).unwrap()
+}
+
+// ---- schema/ and the Rust types ----------------------------------------------------------
+
+fn check_channel_samples(channel: Channel, samples: &[Value]) {
+    let path = support::schema_dir().join(channel.schema_file());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        text,
+        channel.schema_text(),
+        "embedded schema of {} differs from {}",
+        channel.topic(),
+        path.display()
+    );
+    let schema: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(schema["title"], channel.schema_name());
+    let mut seen = BTreeSet::new();
+    for sample in samples {
+        if let Err(e) = support::check_value(sample, &schema, &schema, "", &mut seen) {
+            panic!("{}: Rust type and schema drifted: {e}", channel.topic());
+        }
+    }
+    let mut declared = BTreeSet::new();
+    support::declared_paths(&schema, &schema, "", &mut declared);
+    let unproduced: Vec<&String> = declared.difference(&seen).collect();
+    assert!(
+        unproduced.is_empty(),
+        "{}: schema declares fields the Rust type never produces: {unproduced:?}",
+        channel.topic()
+    );
+}
+
+#[test]
+fn rust_types_and_schema_files_do_not_drift() {
+    let mut session = SyntheticSession::new(3);
+    let records: Vec<_> = (0..400).map(|_| session.next_cycle()).collect();
+    let json = |v: &dyn erased::Ser| v.to_value();
+    let world: Vec<Value> = records
+        .iter()
+        .map(|r| json(r.world.as_ref().unwrap()))
+        .collect();
+    let percept: Vec<Value> = records.iter().map(|r| json(&r.percept)).collect();
+    let action: Vec<Value> = records.iter().map(|r| json(&r.action)).collect();
+    let rule: Vec<Value> = records
+        .iter()
+        .map(|r| json(r.rule.as_ref().unwrap()))
+        .collect();
+    let events = [
+        PlayEvent {
+            cycle: 1,
+            kind: PlayEventKind::PlayMode,
+            text: "play_on".into(),
+        },
+        PlayEvent {
+            cycle: 2,
+            kind: PlayEventKind::Referee,
+            text: "goal_l_1".into(),
+        },
+    ];
+    let episode = EpisodeEnd {
+        index: 0,
+        first_cycle: 0,
+        last_cycle: 9,
+        outcome: Outcome::BallLost,
+        goals_for: 1,
+        goals_against: 2,
+    };
+    let mut full = SessionMetadata {
+        schema_version: SCHEMA_VERSION,
+        session_id: SessionId(4),
+        kind: SessionKind::Agent,
+        scenario: "match".into(),
+        seed: u64::MAX,
+        policy: Some("rules".into()),
+        rule_set_version: Some(RuleSetVersion(2)),
+        server: ServerInfo {
+            mode: ServerMode::External,
+            address: Some("127.0.0.1:6000".into()),
+            protocol_version: 19,
+        },
+        controlled: ControlledPlayer {
+            side: Side::Right,
+            unum: 11,
+        },
+        started_at_ms: 1,
+        tags: vec!["a".into()],
+    };
+    let full_value = json(&full);
+    full.policy = None;
+    full.rule_set_version = None;
+    full.server.address = None;
+    check_channel_samples(Channel::World, &world);
+    check_channel_samples(Channel::Percept, &percept);
+    check_channel_samples(Channel::Action, &action);
+    check_channel_samples(Channel::Rule, &rule);
+    check_channel_samples(
+        Channel::Events,
+        &events.iter().map(|e| json(e)).collect::<Vec<_>>(),
+    );
+    check_channel_samples(Channel::Episode, &[json(&episode)]);
+    check_channel_samples(Channel::Session, &[full_value, json(&full)]);
+    // Every schema file belongs to a channel.
+    let files: BTreeSet<String> = std::fs::read_dir(support::schema_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".schema.json"))
+        .collect();
+    let channels: BTreeSet<String> = Channel::ALL
+        .iter()
+        .map(|c| c.schema_file().to_string())
+        .collect();
+    assert_eq!(files, channels);
+}
+
+/// A tiny object-safe serialisation shim so samples of different types share one helper.
+mod erased {
+    pub trait Ser {
+        fn to_value(&self) -> serde_json::Value;
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn to_value(&self) -> serde_json::Value {
+            serde_json::to_value(self).unwrap()
+        }
+    }
+}
+
+// ---- recording and the catalogue ---------------------------------------------------------
+
+#[test]
+fn recorded_session_reads_back_and_is_catalogued() {
+    let (dir, store) = open_temp();
+    let row = synthetic(&store, 11, 1000, &["demo", "x"]);
+    assert_eq!(row.status, SessionStatus::Complete);
+    assert_eq!(row.kind, SessionKind::Synthetic);
+    assert_eq!(row.cycles, 1000);
+    assert_eq!(row.tags, vec!["demo".to_string(), "x".to_string()]);
+    assert_eq!(row.seed, 11);
+    assert!(row.mcap_path.ends_with("mcap/session-000001.mcap"));
+    let size = std::fs::metadata(&row.mcap_path).unwrap().len();
+    assert_eq!(row.mcap_size_bytes, size);
+
+    // The episodes cover every cycle, in order, without gaps.
+    let episodes = store.episodes(row.id).unwrap();
+    assert!(!episodes.is_empty());
+    assert_eq!(episodes[0].first_cycle, 0);
+    assert_eq!(episodes.last().unwrap().last_cycle, 999);
+    for pair in episodes.windows(2) {
+        assert_eq!(pair[1].first_cycle, pair[0].last_cycle + 1);
+        assert_eq!(pair[1].index, pair[0].index + 1);
+    }
+    let goals: u32 = episodes.iter().map(|e| e.goals_for).sum();
+    assert_eq!(row.goals_for, goals);
+
+    // Percepts and actions read back exactly as generated.
+    let mut session = SyntheticSession::new(11);
+    let expected: Vec<_> = (0..1000).map(|_| session.next_cycle()).collect();
+    let read = read_percept_actions(&row.mcap_path, ReadMode::Strict).unwrap();
+    assert_eq!(read.len(), 1000);
+    for (r, e) in read.iter().zip(&expected) {
+        assert_eq!(r.percept, e.percept);
+        assert_eq!(r.action, e.action);
+    }
+
+    // Reopening finds it complete, not interrupted.
+    drop(store);
+    let store = Store::open(dir.path()).unwrap();
+    assert_eq!(
+        store.session(row.id).unwrap().status,
+        SessionStatus::Complete
+    );
+}
+
+#[test]
+fn catalogue_uses_wal_and_filters_sessions() {
+    let (dir, store) = open_temp();
+    let a = synthetic(&store, 1, 50, &["left"]);
+    let b = synthetic(&store, 2, 50, &["right", "left"]);
+    let mut meta = SessionMeta::new(SessionKind::Human, "dribble-static", 3);
+    meta.tags = vec!["right".into()];
+    let mut rec = store.begin_session(meta).unwrap();
+    rec.record_cycle(&SyntheticSession::new(3).next_cycle())
+        .unwrap();
+    let c = rec.finish(Some(Outcome::Goal)).unwrap();
+    assert_eq!(c.result, Some(Outcome::Goal));
+
+    let ids = |f: SessionFilter| -> Vec<i64> {
+        store.sessions(&f).unwrap().iter().map(|s| s.id.0).collect()
+    };
+    assert_eq!(ids(SessionFilter::default()), vec![a.id.0, b.id.0, c.id.0]);
+    assert_eq!(
+        ids(SessionFilter {
+            kind: Some(SessionKind::Synthetic),
+            ..Default::default()
+        }),
+        vec![a.id.0, b.id.0]
+    );
+    assert_eq!(
+        ids(SessionFilter {
+            scenario: Some("dribble-static".into()),
+            ..Default::default()
+        }),
+        vec![c.id.0]
+    );
+    assert_eq!(
+        ids(SessionFilter {
+            tags: vec!["left".into(), "right".into()],
+            ..Default::default()
+        }),
+        vec![b.id.0]
+    );
+    assert_eq!(
+        ids(SessionFilter {
+            since_ms: Some(c.started_at_ms + 1),
+            ..Default::default()
+        }),
+        Vec::<i64>::new()
+    );
+    assert_eq!(
+        ids(SessionFilter {
+            until_ms: Some(a.started_at_ms),
+            ..Default::default()
+        }),
+        Vec::<i64>::new()
+    );
+    assert_eq!(
+        ids(SessionFilter {
+            limit: Some(1),
+            offset: Some(1),
+            ..Default::default()
+        }),
+        vec![b.id.0]
+    );
+    store.close();
+
+    // The catalogue is in WAL mode (read straight from the file with a fresh connection).
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let mode: String = rt.block_on(async {
+        use sqlx::ConnectOptions;
+        let mut conn = sqlx::sqlite::SqliteConnectOptions::new()
+            .filename(dir.path().join("touchline.sqlite"))
+            .connect()
+            .await
+            .unwrap();
+        sqlx::query_scalar("PRAGMA journal_mode")
+            .fetch_one(&mut conn)
+            .await
+            .unwrap()
+    });
+    assert_eq!(mode, "wal");
+}
+
+#[test]
+fn recorder_rejects_inconsistent_records() {
+    let (_dir, store) = open_temp();
+    let mut rec = store
+        .begin_session(SessionMeta::new(SessionKind::Agent, "match", 1))
+        .unwrap();
+    let mut gen = SyntheticSession::new(1);
+    let first = gen.next_cycle();
+    rec.record_cycle(&first).unwrap();
+    let err = rec.record_cycle(&first).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "session 1: cycle record rejected: cycle 0 does not follow cycle 0 (cycles must increase)"
+    );
+    let mut second = gen.next_cycle();
+    second.action.cycle = 7;
+    let err = rec.record_cycle(&second).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "session 1: cycle record rejected: /action message says cycle 7, the record says cycle 1"
+    );
+    second.action.cycle = 1;
+    second.percept.attributes.insert("X".into(), f64::NAN);
+    let err = rec.record_cycle(&second).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "session 1: cycle record rejected: attribute `X` is NaN, expected a finite number"
+    );
+    let row = rec.finish(None).unwrap();
+    assert_eq!(row.cycles, 1);
+}
+
+// ---- the official Python reader ----------------------------------------------------------
+
+#[test]
+fn python_mcap_reads_every_message_of_a_session() {
+    let (_dir, store) = open_temp();
+    let row = synthetic(&store, 5, 700, &[]);
+    let episodes = store.episodes(row.id).unwrap().len() as u64;
+    let mut session = SyntheticSession::new(5);
+    let events: u64 = (0..700)
+        .map(|_| session.next_cycle().events.len() as u64)
+        .sum();
+    let summary = support::python_read_mcap(&row.mcap_path);
+    let counts = &summary["counts"];
+    assert_eq!(counts["/session"], 1);
+    assert_eq!(counts["/world"], 700);
+    assert_eq!(counts["/percept"], 700);
+    assert_eq!(counts["/action"], 700);
+    assert_eq!(counts["/rule"], 700);
+    assert_eq!(counts["/events"], events);
+    assert_eq!(counts["/episode"], episodes);
+    assert_eq!(summary["message_count"], 1 + 4 * 700 + events + episodes);
+    assert_eq!(summary["schemas"]["/world"], "touchline.WorldState");
+    assert_eq!(summary["schemas"]["/session"], "touchline.SessionMetadata");
+}
+
+// ---- kill -9, interrupted, repair --------------------------------------------------------
+
+#[test]
+fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_touchline-store-writer"))
+        .arg(dir.path())
+        .args(["21", "forever", "40"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut flushed = 0u64;
+    for _ in 0..5 {
+        let line = lines.next().unwrap().unwrap();
+        flushed = line.strip_prefix("flushed ").unwrap().parse().unwrap();
+    }
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(9));
+    assert!(flushed >= 200);
+
+    let store = Store::open(dir.path()).unwrap();
+    let row = store.session(SessionId(1)).unwrap();
+    assert_eq!(row.status, SessionStatus::Interrupted);
+    assert!(
+        row.cycles >= flushed,
+        "{} readable < {flushed} flushed",
+        row.cycles
+    );
+    assert_eq!(row.tags, vec!["writer-helper".to_string()]);
+
+    // The torn file reads up to its last flushed chunk, and only tolerantly.
+    let tolerant = read_percept_actions(&row.mcap_path, ReadMode::Tolerant).unwrap();
+    assert_eq!(tolerant.len() as u64, row.cycles);
+    let strict = read_percept_actions(&row.mcap_path, ReadMode::Strict).unwrap_err();
+    assert!(
+        strict
+            .to_string()
+            .starts_with(&format!("{}: damaged MCAP file", row.mcap_path.display())),
+        "{strict}"
+    );
+    // The prefix is exactly what the generator made.
+    let mut gen = SyntheticSession::new(21);
+    for pa in &tolerant {
+        let expected = gen.next_cycle();
+        assert_eq!(pa.percept, expected.percept);
+    }
+
+    let report = store.repair_session(row.id).unwrap();
+    assert_eq!(report.cycles, row.cycles);
+    let repaired = read_percept_actions(&row.mcap_path, ReadMode::Strict).unwrap();
+    assert_eq!(repaired.len() as u64, row.cycles);
+    let summary = support::python_read_mcap(&row.mcap_path);
+    assert_eq!(summary["counts"]["/percept"], row.cycles);
+    let after = store.session(row.id).unwrap();
+    assert_eq!(after.status, SessionStatus::Interrupted);
+    assert!(after.repaired_at_ms.is_some());
+    assert_eq!(after.mcap_size_bytes, report.size_after_bytes);
+    // Episodes that ended before the kill are in the catalogue.
+    let episodes = store.episodes(row.id).unwrap();
+    if let Some(last) = episodes.last() {
+        assert!(u64::from(last.last_cycle) < row.cycles);
+    }
+}
+
+#[test]
+fn completed_sessions_are_never_rewritten() {
+    let (_dir, store) = open_temp();
+    let row = synthetic(&store, 2, 100, &[]);
+    let before = std::fs::read(&row.mcap_path).unwrap();
+    let err = store.repair_session(row.id).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "session 1 is complete: completed sessions are never rewritten"
+    );
+    assert_eq!(std::fs::read(&row.mcap_path).unwrap(), before);
+    assert_eq!(store.session(row.id).unwrap(), row);
+}
+
+#[test]
+fn live_writer_is_not_marked_interrupted() {
+    let (dir, store) = open_temp();
+    let mut rec = store
+        .begin_session(SessionMeta::new(SessionKind::Agent, "match", 9))
+        .unwrap();
+    rec.record_cycle(&SyntheticSession::new(9).next_cycle())
+        .unwrap();
+    // A second open of the same data directory while the recorder holds its lock.
+    let other = Store::open(dir.path()).unwrap();
+    assert_eq!(
+        other.session(rec.id()).unwrap().status,
+        SessionStatus::Recording
+    );
+    let err = other.repair_session(rec.id()).unwrap_err().to_string();
+    assert_eq!(err, "session 1 is recording: it is still being recorded");
+    let row = rec.finish(None).unwrap();
+    assert_eq!(row.status, SessionStatus::Complete);
+    // A recorder dropped without finishing is found interrupted by the next open.
+    let rec = store
+        .begin_session(SessionMeta::new(SessionKind::Agent, "match", 10))
+        .unwrap();
+    let id = rec.id();
+    drop(rec);
+    let reopened = Store::open(dir.path()).unwrap();
+    assert_eq!(
+        reopened.session(id).unwrap().status,
+        SessionStatus::Interrupted
+    );
+}
+
+// ---- delete ------------------------------------------------------------------------------
+
+#[test]
+fn delete_keeps_the_row_and_purge_removes_the_file() {
+    let (_dir, store) = open_temp();
+    let a = synthetic(&store, 1, 20, &[]);
+    let b = synthetic(&store, 2, 20, &[]);
+    let deleted = store
+        .delete_session(a.id, DeleteOptions::default())
+        .unwrap();
+    assert_eq!(deleted.status, SessionStatus::Deleted);
+    assert!(!deleted.purged);
+    assert!(a.mcap_path.exists());
+    let listed: Vec<SessionId> = store
+        .sessions(&SessionFilter::default())
+        .unwrap()
+        .iter()
+        .map(|s| s.id)
+        .collect();
+    assert_eq!(listed, vec![b.id]);
+    let purged = store
+        .delete_session(b.id, DeleteOptions { purge: true })
+        .unwrap();
+    assert!(purged.purged);
+    assert!(!b.mcap_path.exists());
+    let deleted_rows = store
+        .sessions(&SessionFilter {
+            status: Some(SessionStatus::Deleted),
+            ..Default::default()
+        })
+        .unwrap();
+    assert_eq!(deleted_rows.len(), 2);
+}
+
+// ---- data sets ---------------------------------------------------------------------------
+
+#[test]
+fn arff_import_then_build_reproduces_the_reference_file_exactly() {
+    let (dir, store) = open_temp();
+    let path = dir.path().join("robosoccer_5370.arff");
+    std::fs::write(&path, REFERENCE_ARFF).unwrap();
+    let mut meta = SessionMeta::new(SessionKind::Human, "dribble-static", 0);
+    meta.tags = vec!["imported".into()];
+    let row = store.import_arff(&path, meta).unwrap();
+    assert_eq!(row.cycles, 5370);
+    assert_eq!(row.kind, SessionKind::Human);
+    let dataset = store
+        .build_dataset(&SessionFilter::default(), &DatasetOptions::default())
+        .unwrap();
+    assert_eq!(dataset.instances.len(), 5370);
+    assert_eq!(dataset.to_arff(), REFERENCE_ARFF);
+    let csv = dataset.to_csv();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "X,Y,Angle,Angle_Ball,Distance_Ball,Distance_Opposite1,Angle_Opposite1,Valid_Opposite1,\
+         Distance_Opposite2,Angle_Opposite2,Valid_Opposite2,Angle_Opponent_goal,\
+         Distance_Opponent_Goal,Valid_Opponent_Goal,action"
+    );
+    assert_eq!(
+        lines.next().unwrap(),
+        "9.65,16.35,-47.3,-13,6,13.5,16,1,49.4,4,1,26,45.6,1,dash60"
+    );
+    assert_eq!(dataset.fingerprint().len(), 64);
+}
+
+#[test]
+fn synthetic_dataset_has_the_reference_header_and_memory_on_request() {
+    let (_dir, store) = open_temp();
+    let row = synthetic(&store, 4, 300, &["train"]);
+    synthetic(&store, 5, 300, &["other"]);
+    let filter = SessionFilter {
+        tags: vec!["train".into()],
+        ..Default::default()
+    };
+    let plain = store
+        .build_dataset(&filter, &DatasetOptions::default())
+        .unwrap();
+    assert_eq!(plain.sessions, vec![row.id]);
+    assert_eq!(plain.instances.len(), 300);
+    let arff = plain.to_arff();
+    let reference_header = REFERENCE_ARFF.split("@data\n").next().unwrap();
+    let header = arff.split("@data\n").next().unwrap();
+    assert_eq!(
+        header.replacen("robosoccer_trace_300", "robosoccer_trace_5370", 1),
+        reference_header
+    );
+    let parsed = parse_arff(Path::new("x.arff"), &arff).unwrap();
+    assert_eq!(parsed.rows.len(), 300);
+
+    let memory = store
+        .build_dataset(&filter, &DatasetOptions { with_memory: true })
+        .unwrap();
+    assert_eq!(
+        memory.attributes[14..],
+        [
+            "Cycles_Since_Ball_Seen".to_string(),
+            "Last_Action_Kick".to_string()
+        ]
+    );
+    assert!(memory
+        .to_arff()
+        .contains("@attribute Valid_Opponent_Goal numeric\n@attribute Cycles_Since_Ball_Seen numeric\n@attribute Last_Action_Kick numeric\n@attribute action {"));
+    assert_eq!(memory.instances[0].values.len(), 16);
+    assert_ne!(memory.fingerprint(), plain.fingerprint());
+}
+
+// ---- bad input ---------------------------------------------------------------------------
+
+fn session_count(store: &Store) -> usize {
+    store.sessions(&SessionFilter::default()).unwrap().len()
+}
+
+#[test]
+fn arff_with_a_wrong_value_names_file_and_line_and_changes_nothing() {
+    let (dir, store) = open_temp();
+    synthetic(&store, 1, 10, &[]);
+    let mut lines: Vec<&str> = REFERENCE_ARFF.lines().collect();
+    // Line 20 is the first data row; its Angle_Ball becomes text.
+    let broken = lines[19].replacen(",-13,", ",abc,", 1);
+    lines[19] = &broken;
+    let path = dir.path().join("broken.arff");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let err = store
+        .import_arff(&path, SessionMeta::new(SessionKind::Human, "x", 0))
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{} line 20: attribute `Angle_Ball` expects a number, got `abc`",
+            path.display()
+        )
+    );
+    let wrong_class = REFERENCE_ARFF.replacen(",dash60\n", ",jump\n", 1);
+    std::fs::write(&path, wrong_class).unwrap();
+    let err = store
+        .import_arff(&path, SessionMeta::new(SessionKind::Human, "x", 0))
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{} line 20: class attribute `action` expects one of its declared values, got `jump`",
+            path.display()
+        )
+    );
+    assert_eq!(session_count(&store), 1);
+    let mcaps = std::fs::read_dir(dir.path().join("mcap")).unwrap().count();
+    assert_eq!(mcaps, 1);
+}
+
+#[test]
+fn unknown_session_ids_are_named() {
+    let (_dir, store) = open_temp();
+    let err = store.session(SessionId(42)).unwrap_err();
+    assert!(matches!(err, StoreError::UnknownSession(SessionId(42))));
+    assert_eq!(err.to_string(), "unknown session id 42");
+    assert_eq!(
+        store.repair_session(SessionId(42)).unwrap_err().to_string(),
+        "unknown session id 42"
+    );
+    assert_eq!(
+        store
+            .delete_session(SessionId(42), DeleteOptions::default())
+            .unwrap_err()
+            .to_string(),
+        "unknown session id 42"
+    );
+    assert_eq!(
+        "abc".parse::<SessionId>().unwrap_err().to_string(),
+        "bad session id `abc`: expected a positive integer"
+    );
+}
+
+#[test]
+fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
+    let (dir, store) = open_temp();
+    let complete = synthetic(&store, 1, 400, &[]);
+    // An interrupted session whose file was replaced by something else entirely.
+    let rec = store
+        .begin_session(SessionMeta::new(SessionKind::Agent, "match", 2))
+        .unwrap();
+    let interrupted_id = rec.id();
+    drop(rec);
+    let store = Store::open(dir.path()).unwrap();
+    let interrupted = store.session(interrupted_id).unwrap();
+    assert_eq!(interrupted.status, SessionStatus::Interrupted);
+    std::fs::write(&interrupted.mcap_path, b"PK\x03\x04 this is a zip file").unwrap();
+    let err = store.repair_session(interrupted_id).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}: not an MCAP file (it does not start with the MCAP magic bytes)",
+            interrupted.mcap_path.display()
+        )
+    );
+    assert_eq!(
+        std::fs::read(&interrupted.mcap_path).unwrap(),
+        b"PK\x03\x04 this is a zip file"
+    );
+    assert_eq!(store.session(interrupted_id).unwrap(), interrupted);
+
+    // A complete session's file cut in half: building a data set names it and writes nothing.
+    let bytes = std::fs::read(&complete.mcap_path).unwrap();
+    std::fs::write(&complete.mcap_path, &bytes[..bytes.len() / 2]).unwrap();
+    std::fs::write(&interrupted.mcap_path, b"").unwrap();
+    let filter = SessionFilter {
+        status: Some(SessionStatus::Complete),
+        ..Default::default()
+    };
+    let err = store
+        .build_dataset(&filter, &DatasetOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!(
+            "{}: damaged MCAP file",
+            complete.mcap_path.display()
+        )),
+        "{err}"
+    );
+    assert_eq!(store.session(complete.id).unwrap(), complete);
+    let counts: BTreeMap<_, _> = store
+        .sessions(&SessionFilter::default())
+        .unwrap()
+        .iter()
+        .map(|s| (s.id, s.status))
+        .collect();
+    assert_eq!(counts.len(), 2);
+}
+
+// ---- the async API -----------------------------------------------------------------------
+
+#[tokio::test]
+async fn async_api_records_a_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = touchline_store::Store::open(dir.path()).await.unwrap();
+    let mut meta = SessionMeta::new(SessionKind::Agent, "dribble-static", 8);
+    meta.rule_set_version = Some(RuleSetVersion(3));
+    let mut rec = store.begin_session(meta).await.unwrap();
+    let mut gen = SyntheticSession::new(8);
+    for _ in 0..10 {
+        rec.record_cycle(&gen.next_cycle()).unwrap();
+    }
+    let episode = rec
+        .end_episode(touchline_store::EpisodeSummary {
+            outcome: Outcome::Goal,
+            goals_for: 1,
+            goals_against: 0,
+        })
+        .await
+        .unwrap();
+    assert_eq!((episode.first_cycle, episode.last_cycle), (0, 9));
+    let row = rec.finish(Some(Outcome::Win)).await.unwrap();
+    assert_eq!(row.goals_for, 1);
+    assert_eq!(row.rule_set_version, Some(RuleSetVersion(3)));
+    assert_eq!(row.result, Some(Outcome::Win));
+}
