@@ -2,6 +2,7 @@
 //! localises against, with their server-frame positions (rcssserver reference §2).
 
 use crate::geometry::Vec2;
+use std::collections::HashMap;
 
 /// A landmark's short protocol name (`f c`, `f t r 10`, `g l`, ...) and its server position.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,21 +69,24 @@ pub fn all() -> Vec<Landmark> {
 #[derive(Debug, Clone)]
 pub struct LandmarkTable {
     entries: Vec<Landmark>,
+    by_name: HashMap<String, Vec2>,
 }
 
 impl Default for LandmarkTable {
     fn default() -> Self {
-        Self { entries: all() }
+        let entries = all();
+        let by_name = entries
+            .iter()
+            .map(|l| (l.name.clone(), l.pos_server))
+            .collect();
+        Self { entries, by_name }
     }
 }
 
 impl LandmarkTable {
     /// The server position of the landmark called `name`, if it is one.
     pub fn position(&self, name: &str) -> Option<Vec2> {
-        self.entries
-            .iter()
-            .find(|l| l.name == name)
-            .map(|l| l.pos_server)
+        self.by_name.get(name).copied()
     }
 
     /// Every landmark.

@@ -7,8 +7,13 @@
 
 pub mod action;
 pub mod attributes;
+pub mod demonstrator;
 pub mod geometry;
 pub mod landmarks;
+pub mod policy;
+pub mod runner;
+pub mod scenario;
 pub mod sense;
+pub mod team;
 pub mod text;
 pub mod world;

@@ -2,3 +2,4 @@
 //! noise, policies, scenarios and placement reproducibility.
 
 mod attributes_from_samples;
+mod scenarios;

@@ -1,0 +1,732 @@
+//! The episode runner over the embedded simulator (`touchline-sim`): the trainer places
+//! everything, then every cycle each controlled player gets its `sense_body` (and `see` when
+//! the server would send one), its world model and policy choose an action, the team policies
+//! choose from ground truth, the commands are applied and the world steps.
+//!
+//! The default perception path is the real server's: the simulator's vision prints the exact
+//! `see` / `sense_body` text, the agent reads it back ([`PerceptionPath::Text`]), so the agent
+//! behaves the same on the embedded and on a real server. [`PerceptionPath::Structured`] skips
+//! printing and parsing and converts the simulator's typed view directly (same values).
+//!
+//! A [`CycleObserver`] receives each cycle's ground truth, the percept (raw text and
+//! attributes), the action, and the rule that fired: the recorder and flaw detectors hook in
+//! there.
+
+use crate::action::{to_command, Command};
+use crate::geometry::{Side, Vec2};
+use crate::policy::{Decision, Policy};
+use crate::scenario::{place, OwnTeam, Placement, ScenarioKind, OPPONENT_TEAM, STRIKER_TEAM};
+use crate::sense::{BodySense, SeenKind, SeenObject, Sight};
+use crate::team::{FieldTruth, PlayerTruth, TeamPolicy};
+use crate::text::{parse_see, parse_sense_body, TextError};
+use crate::world::{Percept, WorldConfig, WorldModel};
+use std::fmt;
+use touchline_sim as sim;
+use touchline_sim::rng::SimRng;
+use touchline_sim::vision::{self, body, schedule, text as see_text};
+
+/// How a controlled player's messages reach its world model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PerceptionPath {
+    /// Print the server's text, parse it back: the real server's path.
+    #[default]
+    Text,
+    /// Convert the simulator's typed view directly (no text; faster).
+    Structured,
+}
+
+/// What one episode is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeSpec {
+    /// The scenario.
+    pub scenario: ScenarioKind,
+    /// Seed of the placement, the simulator's noise and the vision draws.
+    pub seed: u64,
+    /// Cycle budget; `None` takes the scenario's.
+    pub max_cycles: Option<u32>,
+    /// Text (default) or structured perception.
+    pub perception: PerceptionPath,
+    /// Protocol of the controlled players (v19 by default).
+    pub protocol: vision::Protocol,
+}
+
+impl EpisodeSpec {
+    /// The scenario's defaults with this seed.
+    pub fn new(scenario: ScenarioKind, seed: u64) -> Self {
+        Self {
+            scenario,
+            seed,
+            max_cycles: None,
+            perception: PerceptionPath::Text,
+            protocol: vision::Protocol::V19,
+        }
+    }
+}
+
+/// Who plays the controlled (left) side.
+pub enum Controller<'a> {
+    /// One striker played by a percept-driven policy.
+    Agent(&'a mut dyn Policy),
+    /// A team (as large as the opponents, mirrored) played from ground truth.
+    Team(&'a mut dyn TeamPolicy),
+}
+
+impl Controller<'_> {
+    fn name(&self) -> String {
+        match self {
+            Controller::Agent(p) => p.name(),
+            Controller::Team(t) => t.name(),
+        }
+    }
+}
+
+/// What kind of session an episode makes, as the recorder files it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SessionKind {
+    /// Scripted play (demonstrator, static, zone, idle): synthetic demonstrations, never human.
+    Synthetic,
+    /// A learned rule set playing.
+    Agent,
+}
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EpisodeResult {
+    /// Trial: the controlled side scored.
+    Goal,
+    /// Trial: the other side scored (or an own goal).
+    Conceded,
+    /// Trial: the ball went over a line without a goal.
+    Out,
+    /// Trial: the cycle budget ran out.
+    Timeout,
+    /// Match: both halves were played.
+    FullTime,
+}
+
+impl EpisodeResult {
+    /// The word printed for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            EpisodeResult::Goal => "goal",
+            EpisodeResult::Conceded => "conceded",
+            EpisodeResult::Out => "out",
+            EpisodeResult::Timeout => "timeout",
+            EpisodeResult::FullTime => "full-time",
+        }
+    }
+}
+
+impl fmt::Display for EpisodeResult {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The result of one episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EpisodeOutcome {
+    /// How it ended.
+    pub result: EpisodeResult,
+    /// Simulation steps run (including stopped cycles after goals).
+    pub cycles: u32,
+    /// Goals of the controlled side.
+    pub goals_for: u32,
+    /// Goals of the other side.
+    pub goals_against: u32,
+}
+
+/// What the observer learns when an episode starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeInfo {
+    /// The episode.
+    pub spec: EpisodeSpec,
+    /// The controlled side's policy name.
+    pub policy: String,
+    /// The opponents' policy name, if any.
+    pub opponents: Option<String>,
+    /// Synthetic or agent.
+    pub kind: SessionKind,
+    /// The trainer's placement.
+    pub placement: Placement,
+}
+
+/// One controlled player's cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentCycle {
+    /// Its side.
+    pub side: Side,
+    /// Its uniform number.
+    pub unum: u8,
+    /// The `sense_body` text (text path only).
+    pub sense_body_text: Option<String>,
+    /// The `see` text, in cycles with a see (text path only).
+    pub see_text: Option<String>,
+    /// The percept the policy decided on.
+    pub percept: Percept,
+    /// The decision, with the rule that fired for rule sets.
+    pub decision: Decision,
+    /// The command sent.
+    pub command: Option<Command>,
+}
+
+/// Everything about one cycle, for recorders and flaw detectors.
+#[derive(Debug, Clone, Copy)]
+pub struct CycleRecord<'a> {
+    /// Steps run so far in this episode.
+    pub step: u32,
+    /// The server time.
+    pub time: u32,
+    /// The play mode.
+    pub play_mode: sim::PlayMode,
+    /// Goals of the controlled side so far.
+    pub goals_for: u32,
+    /// Goals of the other side so far.
+    pub goals_against: u32,
+    /// Ground truth after the latest step (what the percept describes).
+    pub truth: &'a FieldTruth,
+    /// The controlled player's cycle (when an agent policy plays).
+    pub agent: Option<&'a AgentCycle>,
+    /// Commands of the ground-truth team players this cycle, `(side, unum, command)`.
+    pub team_commands: &'a [(Side, u8, Command)],
+}
+
+/// Receives every cycle of every episode.
+pub trait CycleObserver {
+    /// An episode starts (after the placement, before the first cycle).
+    fn episode_start(&mut self, _info: &EpisodeInfo) {}
+    /// One cycle, after the decisions and before the step.
+    fn cycle(&mut self, _record: &CycleRecord<'_>) {}
+    /// The episode ended.
+    fn episode_end(&mut self, _outcome: &EpisodeOutcome) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl CycleObserver for NoObserver {}
+
+/// Why an episode could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulator refused a player or command.
+    #[error("simulator: {0}")]
+    Sim(#[from] sim::WorldError),
+    /// A message printed by the simulator could not be read back.
+    #[error("reading the simulator's message back: {0}")]
+    Text(#[from] TextError),
+    /// A placement named an impossible player.
+    #[error("placement: no player {side:?} {unum}")]
+    BadPlayer {
+        /// Side of the player.
+        side: Side,
+        /// Its uniform number.
+        unum: u8,
+    },
+}
+
+fn sim_side(s: Side) -> sim::Side {
+    match s {
+        Side::Left => sim::Side::Left,
+        Side::Right => sim::Side::Right,
+    }
+}
+
+fn our_side(s: sim::Side) -> Side {
+    match s {
+        sim::Side::Left => Side::Left,
+        sim::Side::Right => Side::Right,
+    }
+}
+
+fn sv(v: Vec2) -> sim::Vec2 {
+    sim::Vec2::new(v.x, v.y)
+}
+
+fn ov(v: sim::Vec2) -> Vec2 {
+    Vec2::new(v.x, v.y)
+}
+
+fn sim_command(c: &Command) -> sim::Command {
+    match *c {
+        Command::Turn { moment_deg } => sim::Command::Turn { moment_deg },
+        Command::Dash { power } => sim::Command::Dash {
+            power,
+            dir_deg: 0.0,
+        },
+        Command::Kick { power, dir_deg } => sim::Command::Kick { power, dir_deg },
+    }
+}
+
+/// Ground truth of `world` in the agent's types.
+pub fn field_truth(world: &sim::World) -> FieldTruth {
+    let mut t = FieldTruth::default();
+    fill_truth(world, &mut t);
+    t
+}
+
+fn fill_truth(world: &sim::World, t: &mut FieldTruth) {
+    t.time = world.time();
+    t.ball_pos = ov(world.ball().pos);
+    t.ball_vel = ov(world.ball().vel);
+    t.players.clear();
+    t.players
+        .extend(world.players().iter().map(|p| PlayerTruth {
+            side: our_side(p.id.side),
+            unum: p.id.unum.get(),
+            goalie: p.is_goalie(),
+            pos: ov(p.pos),
+            vel: ov(p.vel),
+            body_deg: p.body_dir_deg,
+        }));
+}
+
+/// The `sense_body` state of `p` as the simulator's printer needs it.
+fn body_state(world: &sim::World, p: &sim::Player, protocol: vision::Protocol) -> body::BodyState {
+    let mut b = body::BodyState::new(world.time(), protocol);
+    b.view_quality = p.view_quality;
+    b.view_width = p.view_width;
+    b.stamina = p.stamina;
+    b.effort = p.effort;
+    b.stamina_capacity = p.capacity;
+    b.vel_per_cycle = p.vel;
+    b.body_dir_deg = p.body_dir_deg;
+    b.neck_dir_deg = p.neck_dir_deg;
+    b.counts = body::CommandCounts {
+        kick: p.counts.kick,
+        dash: p.counts.dash,
+        turn: p.counts.turn,
+        say: 0,
+        turn_neck: p.counts.turn_neck,
+        catch: p.counts.catch,
+        moves: p.counts.moves,
+        change_view: p.counts.change_view,
+        change_focus: p.counts.change_focus,
+    };
+    b.tackle_expires_cycles = p.tackle_cycles_left;
+    b.tackle_count = p.counts.tackle;
+    b.collision = body::Collisions {
+        ball: p.flags.ball_collision,
+        player: p.flags.player_collision,
+        post: p.flags.post_collision,
+    };
+    b.focus_dist_m = p.focus_dist_m;
+    b.focus_dir_deg = p.focus_dir_deg;
+    b
+}
+
+fn body_sense_from_state(b: &body::BodyState) -> BodySense {
+    BodySense {
+        time: b.time,
+        speed_per_cycle: b.speed(),
+        speed_dir_deg: f64::from(b.speed_dir_deg()),
+        head_angle_deg: f64::from(b.head_angle_deg()),
+        stamina: b.stamina,
+        kick_count: b.counts.kick,
+        dash_count: b.counts.dash,
+        turn_count: b.counts.turn,
+        collided: b.collision.ball || b.collision.player || b.collision.post,
+    }
+}
+
+/// The simulator's typed view converted to the world model's input, with the same values the
+/// text would carry.
+pub fn sight_from_view(view: &vision::Percept, names: &see_text::TeamNames<'_>) -> Sight {
+    let mut objects = Vec::with_capacity(view.object_count());
+    let change = |c: &Option<vision::Change>| match c {
+        Some(c) => (Some(c.dist_chg_m), Some(c.dir_chg_deg)),
+        None => (None, None),
+    };
+    for f in &view.flags {
+        let kind = match f.name {
+            vision::FlagName::Known(id) => {
+                let n = id.landmark().name;
+                SeenKind::Landmark(n.trim_start_matches('(').trim_end_matches(')').to_string())
+            }
+            vision::FlagName::CloseFlag | vision::FlagName::CloseGoal => SeenKind::UnnamedLandmark,
+        };
+        let (dist_chg, dir_chg_deg) = change(&f.change);
+        objects.push(SeenObject {
+            kind,
+            dist_m: f.dist_m,
+            dir_deg: f64::from(f.dir_deg),
+            dist_chg,
+            dir_chg_deg,
+            body_dir_deg: None,
+            head_dir_deg: None,
+        });
+    }
+    if let Some(b) = &view.ball {
+        let (dist_chg, dir_chg_deg) = change(&b.change);
+        objects.push(SeenObject {
+            kind: SeenKind::Ball,
+            dist_m: b.dist_m,
+            dir_deg: f64::from(b.dir_deg),
+            dist_chg,
+            dir_chg_deg,
+            body_dir_deg: None,
+            head_dir_deg: None,
+        });
+    }
+    let team = |s: sim::Side| match s {
+        sim::Side::Left => names.left.to_string(),
+        sim::Side::Right => names.right.to_string(),
+    };
+    for p in &view.players {
+        let kind = match p.identity {
+            vision::PlayerIdentity::Close | vision::PlayerIdentity::Unknown => SeenKind::Player {
+                team: None,
+                unum: None,
+                goalie: false,
+            },
+            vision::PlayerIdentity::Team(s) => SeenKind::Player {
+                team: Some(team(s)),
+                unum: None,
+                goalie: false,
+            },
+            vision::PlayerIdentity::Full { side, unum, goalie } => SeenKind::Player {
+                team: Some(team(side)),
+                unum: Some(unum),
+                goalie,
+            },
+        };
+        let (dist_chg, dir_chg_deg) = change(&p.change);
+        objects.push(SeenObject {
+            kind,
+            dist_m: p.dist_m,
+            dir_deg: f64::from(p.dir_deg),
+            dist_chg,
+            dir_chg_deg,
+            body_dir_deg: p.body_dir_deg.map(f64::from),
+            head_dir_deg: p.head_dir_deg.map(f64::from),
+        });
+    }
+    for l in &view.lines {
+        let letter = l.line.name().chars().nth(3).unwrap_or('l');
+        objects.push(SeenObject {
+            kind: SeenKind::Line(letter),
+            dist_m: l.dist_m,
+            dir_deg: f64::from(l.dir_deg),
+            dist_chg: None,
+            dir_chg_deg: None,
+            body_dir_deg: None,
+            head_dir_deg: None,
+        });
+    }
+    Sight {
+        time: view.time,
+        objects,
+    }
+}
+
+/// One controlled player's perception state.
+struct AgentSlot {
+    side: Side,
+    unum: u8,
+    id: sim::PlayerId,
+    model: WorldModel,
+    clock: schedule::SeeClock,
+    view: vision::Percept,
+    scene_players: Vec<vision::PlayerView>,
+}
+
+const TEAM_NAMES: see_text::TeamNames<'static> = see_text::TeamNames {
+    left: STRIKER_TEAM,
+    right: OPPONENT_TEAM,
+};
+
+/// The messages of `slot`'s player for the current cycle, read into the world model.
+fn perceive(
+    world: &sim::World,
+    vision_sys: &vision::Vision,
+    slot: &mut AgentSlot,
+    spec: &EpisodeSpec,
+    step: u32,
+    draws_rng: &mut SimRng,
+) -> Result<(Option<String>, Option<String>), RunError> {
+    let p = world.player(slot.id).ok_or(RunError::BadPlayer {
+        side: slot.side,
+        unum: slot.unum,
+    })?;
+    let body_state = body_state(world, p, spec.protocol);
+    let slots = slot
+        .clock
+        .advance(u64::from(step), spec.protocol, p.view_width, p.view_quality);
+    // v<18 sees that arrive after `(think)` are taken in the same cycle (a simplification).
+    let sees_now = !slots.is_empty();
+    if sees_now {
+        let mut obs = vision::Observer::new(
+            p.id.side,
+            p.id.unum.get(),
+            world.time(),
+            p.pos,
+            p.body_dir_deg,
+            spec.protocol,
+        );
+        obs.vel_per_cycle = p.vel;
+        obs.neck_dir_deg = p.neck_dir_deg;
+        obs.view_width = p.view_width;
+        obs.view_quality = p.view_quality;
+        obs.focus_dist_m = p.focus_dist_m;
+        obs.focus_dir_deg = p.focus_dir_deg;
+        slot.scene_players.clear();
+        slot.scene_players
+            .extend(world.players().iter().map(|q| vision::PlayerView {
+                side: q.id.side,
+                unum: q.id.unum.get(),
+                goalie: q.is_goalie(),
+                pos_m: q.pos,
+                vel_per_cycle: q.vel,
+                body_dir_deg: q.body_dir_deg,
+                neck_dir_deg: q.neck_dir_deg,
+                arm_target_m: q.point_to,
+                tackling: q.tackle_cycles_left > 0,
+                kicked: q.flags.kick && !q.flags.kick_fault,
+            }));
+        let scene = vision::Scene {
+            ball: Some(vision::BallView {
+                pos_m: world.ball().pos,
+                vel_per_cycle: world.ball().vel,
+            }),
+            players: &slot.scene_players,
+        };
+        let mut draws = vision::Draws::Random(draws_rng);
+        vision_sys.see(
+            &obs,
+            &scene,
+            vision::Detail::Full,
+            &mut draws,
+            &mut slot.view,
+        );
+    }
+    match spec.perception {
+        PerceptionPath::Text => {
+            let mut body_text = String::with_capacity(512);
+            body::write_sense_body(&mut body_text, &body_state);
+            let body = parse_sense_body(&body_text)?;
+            let mut see = None;
+            let mut sight = None;
+            if sees_now {
+                let mut t = String::with_capacity(1024);
+                see_text::write_see(&mut t, &slot.view, &TEAM_NAMES);
+                sight = Some(parse_see(&t)?);
+                see = Some(t);
+            }
+            slot.model.update(&body, sight.as_ref());
+            Ok((Some(body_text), see))
+        }
+        PerceptionPath::Structured => {
+            let body = body_sense_from_state(&body_state);
+            let sight = sees_now.then(|| sight_from_view(&slot.view, &TEAM_NAMES));
+            slot.model.update(&body, sight.as_ref());
+            Ok((None, None))
+        }
+    }
+}
+
+fn add_and_place(
+    world: &mut sim::World,
+    placed: &crate::scenario::PlacedPlayer,
+) -> Result<sim::PlayerId, RunError> {
+    let id = sim::PlayerId::new(sim_side(placed.side), placed.unum).ok_or(RunError::BadPlayer {
+        side: placed.side,
+        unum: placed.unum,
+    })?;
+    let role = if placed.goalie {
+        sim::Role::Goalie
+    } else {
+        sim::Role::FieldPlayer
+    };
+    world.add_player(id, role)?;
+    world.trainer_move_player(
+        id,
+        sv(placed.pos_server),
+        Some(placed.body_server_deg),
+        Some(sim::Vec2::ZERO),
+    )?;
+    Ok(id)
+}
+
+/// The session kind of an episode played by `policy_name`.
+pub fn session_kind(policy_name: &str) -> SessionKind {
+    if policy_name.starts_with("rules:") {
+        SessionKind::Agent
+    } else {
+        SessionKind::Synthetic
+    }
+}
+
+/// Runs one episode to its end.
+pub fn run_episode(
+    spec: &EpisodeSpec,
+    mut own: Controller<'_>,
+    mut opponents: Option<&mut dyn TeamPolicy>,
+    observer: &mut dyn CycleObserver,
+) -> Result<EpisodeOutcome, RunError> {
+    let own_team = match own {
+        Controller::Agent(_) => OwnTeam::Striker,
+        Controller::Team(_) => OwnTeam::Mirrored,
+    };
+    let placement = place(spec.scenario, spec.seed, own_team);
+    let mut world = sim::World::new(sim::WorldConfig {
+        seed: spec.seed,
+        referee: sim::RefereeMode::On,
+        ..sim::WorldConfig::default()
+    });
+    if !placement.kick_off {
+        world.trainer_change_mode(sim::PlayMode::PlayOn);
+    }
+    let mut agents = Vec::new();
+    for placed in &placement.own {
+        let id = add_and_place(&mut world, placed)?;
+        if matches!(own, Controller::Agent(_)) {
+            agents.push(AgentSlot {
+                side: placed.side,
+                unum: placed.unum,
+                id,
+                model: WorldModel::new(WorldConfig::new(placed.side, STRIKER_TEAM)),
+                clock: schedule::SeeClock::new(&schedule::SeeSchedule::new(
+                    spec.protocol,
+                    sim::ViewWidth::Normal,
+                    sim::ViewQuality::High,
+                )),
+                view: vision::Percept::default(),
+                scene_players: Vec::new(),
+            });
+        }
+    }
+    if opponents.is_some() {
+        for placed in &placement.opponents {
+            add_and_place(&mut world, placed)?;
+        }
+    }
+    world.trainer_move_ball(sv(placement.ball_server), sim::Vec2::ZERO);
+    if placement.kick_off {
+        world.trainer_start();
+    }
+    if let Controller::Agent(p) = &mut own {
+        p.reset();
+    }
+    observer.episode_start(&EpisodeInfo {
+        spec: spec.clone(),
+        policy: own.name(),
+        opponents: opponents.as_ref().map(|o| o.name()),
+        kind: session_kind(&own.name()),
+        placement: placement.clone(),
+    });
+
+    let max_cycles = spec.max_cycles.unwrap_or(spec.scenario.max_cycles());
+    // A match also runs the stopped cycles after goals; this bounds a pathological game.
+    let max_steps = if spec.scenario.is_trial() {
+        max_cycles
+    } else {
+        max_cycles.saturating_mul(2)
+    };
+    let vision_sys = vision::Vision::default();
+    let mut draws_rng = SimRng::new(spec.seed).fork(0x5ee);
+    let mut truth = FieldTruth::default();
+    let mut team_commands: Vec<(Side, u8, Command)> = Vec::new();
+    let mut step: u32 = 0;
+    let mut pending_start = false;
+    let result = loop {
+        if pending_start && world.trainer_start() {
+            pending_start = false;
+        }
+        fill_truth(&world, &mut truth);
+        let mut agent_cycle = None;
+        if let (Controller::Agent(policy), Some(slot)) = (&mut own, agents.first_mut()) {
+            let (sense_body_text, see_text) =
+                perceive(&world, &vision_sys, slot, spec, step, &mut draws_rng)?;
+            let percept = slot.model.percept();
+            let decision = policy.decide(&percept);
+            let command = to_command(decision.action, &percept.action_context);
+            slot.model.note_command(command.as_ref());
+            agent_cycle = Some(AgentCycle {
+                side: slot.side,
+                unum: slot.unum,
+                sense_body_text,
+                see_text,
+                percept,
+                decision,
+                command,
+            });
+        }
+        team_commands.clear();
+        if let Controller::Team(team) = &mut own {
+            let side = team.side();
+            team_commands.extend(team.decide(&truth).into_iter().map(|(u, c)| (side, u, c)));
+        }
+        if let Some(team) = opponents.as_deref_mut() {
+            let side = team.side();
+            team_commands.extend(team.decide(&truth).into_iter().map(|(u, c)| (side, u, c)));
+        }
+        let score = world.score();
+        observer.cycle(&CycleRecord {
+            step,
+            time: world.time(),
+            play_mode: world.play_mode(),
+            goals_for: score.left,
+            goals_against: score.right,
+            truth: &truth,
+            agent: agent_cycle.as_ref(),
+            team_commands: &team_commands,
+        });
+        if step >= max_steps {
+            break if spec.scenario.is_trial() {
+                EpisodeResult::Timeout
+            } else {
+                EpisodeResult::FullTime
+            };
+        }
+        if let (Some(a), Some(slot)) = (&agent_cycle, agents.first()) {
+            if let Some(c) = &a.command {
+                world.apply_command(slot.id, &sim_command(c))?;
+            }
+        }
+        for (side, unum, c) in &team_commands {
+            if let Some(id) = world.find(sim_side(*side), *unum) {
+                world.apply_command(id, &sim_command(c))?;
+            }
+        }
+        world.step();
+        step += 1;
+        let mut ended = None;
+        for e in world.events() {
+            match *e {
+                sim::RefereeEvent::Goal { side, .. } if spec.scenario.is_trial() => {
+                    ended = Some(if side == sim::Side::Left {
+                        EpisodeResult::Goal
+                    } else {
+                        EpisodeResult::Conceded
+                    });
+                }
+                sim::RefereeEvent::Mode(
+                    sim::PlayMode::KickIn(_)
+                    | sim::PlayMode::CornerKick(_)
+                    | sim::PlayMode::GoalKick(_),
+                ) if spec.scenario.is_trial() => {
+                    ended = ended.or(Some(EpisodeResult::Out));
+                }
+                sim::RefereeEvent::HalfTime => pending_start = true,
+                sim::RefereeEvent::TimeUp => ended = Some(EpisodeResult::FullTime),
+                _ => {}
+            }
+        }
+        if let Some(r) = ended {
+            break r;
+        }
+        if world.play_mode() == sim::PlayMode::TimeOver {
+            break EpisodeResult::FullTime;
+        }
+    };
+    let score = world.score();
+    let outcome = EpisodeOutcome {
+        result,
+        cycles: step,
+        goals_for: score.left,
+        goals_against: score.right,
+    };
+    observer.episode_end(&outcome);
+    Ok(outcome)
+}

@@ -1,0 +1,597 @@
+//! Opponent teams, played from ground truth (the simulator's state, not a percept): static
+//! players that only kick the ball away, and the zone-defence team of the paper's §3.4.
+//!
+//! Using ground truth keeps the opponents cheap and exactly reproducible; they are the
+//! environment, not the thing being learned. Their commands are ordinary player commands, so
+//! the simulator applies to them the same physics and noise as to the controlled player.
+
+use crate::action::Command;
+use crate::geometry::{norm_deg, AttackFrame, Side, Vec2};
+
+/// Ground truth of one player, server frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlayerTruth {
+    /// Its side.
+    pub side: Side,
+    /// Its uniform number.
+    pub unum: u8,
+    /// True for a goalie.
+    pub goalie: bool,
+    /// Position, metres.
+    pub pos: Vec2,
+    /// Velocity after decay, metres per cycle.
+    pub vel: Vec2,
+    /// Global body direction, degrees.
+    pub body_deg: f64,
+}
+
+/// Ground truth of the field after a step, server frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FieldTruth {
+    /// The cycle.
+    pub time: u32,
+    /// Ball position, metres.
+    pub ball_pos: Vec2,
+    /// Ball velocity after decay, metres per cycle.
+    pub ball_vel: Vec2,
+    /// Every player on the field.
+    pub players: Vec<PlayerTruth>,
+}
+
+impl FieldTruth {
+    /// The player `side`/`unum`, if on the field.
+    pub fn player(&self, side: Side, unum: u8) -> Option<&PlayerTruth> {
+        self.players
+            .iter()
+            .find(|p| p.side == side && p.unum == unum)
+    }
+}
+
+/// Physical constants the team policies plan with (type 0, rcssserver reference §3.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Physics {
+    /// Kickable distance between centres, metres (player_size + ball_size + kickable_margin).
+    pub kickable_m: f64,
+    /// player_size + ball_size, metres.
+    pub touch_m: f64,
+    /// kickable_margin, metres.
+    pub kickable_margin_m: f64,
+    /// kick_power_rate.
+    pub kick_power_rate: f64,
+    /// ball_decay.
+    pub ball_decay: f64,
+    /// inertia_moment.
+    pub inertia_moment: f64,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self {
+            kickable_m: 1.085,
+            touch_m: 0.385,
+            kickable_margin_m: 0.7,
+            kick_power_rate: 0.027,
+            ball_decay: 0.94,
+            inertia_moment: 5.0,
+        }
+    }
+}
+
+/// A team played from ground truth: one optional command per own player per cycle.
+pub trait TeamPolicy {
+    /// The name on the command line (`static`, `zone`).
+    fn name(&self) -> String;
+    /// The side it plays.
+    fn side(&self) -> Side;
+    /// Commands for this cycle, as `(unum, command)`.
+    fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)>;
+}
+
+/// A kick that gives the ball a velocity of `speed` along global `dir_deg`, if kickable.
+fn kick_towards(
+    me: &PlayerTruth,
+    ball: Vec2,
+    phys: &Physics,
+    dir_deg: f64,
+    speed: f64,
+) -> Option<Command> {
+    let dist = me.pos.dist(ball);
+    if dist > phys.kickable_m - 0.02 {
+        return None;
+    }
+    let ball_dir_diff = norm_deg((ball - me.pos).angle_deg() - me.body_deg).abs();
+    let dist_ball = (dist - phys.touch_m).max(0.0);
+    // Effective kick power rate (rcssserver reference §5.4).
+    let rate = phys.kick_power_rate
+        * (1.0 - 0.25 * ball_dir_diff / 180.0 - 0.25 * dist_ball / phys.kickable_margin_m);
+    let power = (speed / rate.max(1e-6)).clamp(0.0, 100.0);
+    Some(Command::Kick {
+        power,
+        dir_deg: norm_deg(dir_deg - me.body_deg),
+    })
+}
+
+/// Turn towards `target`, or dash at it once facing it; `None` when within `tol_m`.
+fn go_to(
+    me: &PlayerTruth,
+    target: Vec2,
+    tol_m: f64,
+    max_power: f64,
+    phys: &Physics,
+) -> Option<Command> {
+    let to = target - me.pos;
+    let d = to.norm();
+    if d <= tol_m {
+        return None;
+    }
+    let diff = norm_deg(to.angle_deg() - me.body_deg);
+    // A wider tolerance when far, so the player does not zig-zag on the turn noise.
+    let tol_deg = if d > 5.0 { 12.0 } else { 25.0 };
+    if diff.abs() > tol_deg {
+        let speed = me.vel.norm();
+        Some(Command::Turn {
+            moment_deg: (diff * (1.0 + phys.inertia_moment * speed)).clamp(-180.0, 180.0),
+        })
+    } else {
+        Some(Command::Dash {
+            power: (d * 60.0).clamp(20.0, max_power),
+        })
+    }
+}
+
+/// Static players: never move, and kick the ball towards the goal they attack (away from the
+/// goal they stand in front of) whenever it comes within kicking distance.
+#[derive(Debug, Clone)]
+pub struct StaticTeam {
+    side: Side,
+    phys: Physics,
+}
+
+impl StaticTeam {
+    /// A static team on `side`.
+    pub fn new(side: Side) -> Self {
+        Self {
+            side,
+            phys: Physics::default(),
+        }
+    }
+}
+
+impl TeamPolicy for StaticTeam {
+    fn name(&self) -> String {
+        "static".to_string()
+    }
+    fn side(&self) -> Side {
+        self.side
+    }
+    fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)> {
+        let away = AttackFrame::new(self.side).angle_to_server(0.0);
+        truth
+            .players
+            .iter()
+            .filter(|p| p.side == self.side)
+            .filter_map(|p| {
+                kick_towards(p, truth.ball_pos, &self.phys, away, 2.7).map(|c| (p.unum, c))
+            })
+            .collect()
+    }
+}
+
+/// An axis-aligned rectangle in a team's attack frame, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    /// Smallest x.
+    pub x_min: f64,
+    /// Largest x.
+    pub x_max: f64,
+    /// Smallest y.
+    pub y_min: f64,
+    /// Largest y.
+    pub y_max: f64,
+}
+
+impl Rect {
+    /// A rectangle from its x and y ranges.
+    pub const fn new(x_min: f64, x_max: f64, y_min: f64, y_max: f64) -> Self {
+        Self {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        }
+    }
+
+    /// True when `p` is inside (borders included).
+    pub fn contains(&self, p: Vec2) -> bool {
+        (self.x_min..=self.x_max).contains(&p.x) && (self.y_min..=self.y_max).contains(&p.y)
+    }
+
+    /// The nearest point of the rectangle to `p`.
+    pub fn clamp(&self, p: Vec2) -> Vec2 {
+        Vec2::new(
+            p.x.clamp(self.x_min, self.x_max),
+            p.y.clamp(self.y_min, self.y_max),
+        )
+    }
+
+    /// The centre.
+    pub fn centre(&self) -> Vec2 {
+        Vec2::new(
+            (self.x_min + self.x_max) / 2.0,
+            (self.y_min + self.y_max) / 2.0,
+        )
+    }
+}
+
+/// One zone-team player's place: its home position and zone, in the team's attack frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZoneSlot {
+    /// Uniform number.
+    pub unum: u8,
+    /// True for the goalie.
+    pub goalie: bool,
+    /// Where it stands in the formation when it is the leader's reference, metres.
+    pub home: Vec2,
+    /// The zone it keeps to.
+    pub zone: Rect,
+}
+
+/// The four-player zone defence of the match scenario (goalie and three defenders), attack
+/// frame of its own side: its own goal at x = -52.5.
+pub fn four_zone_formation() -> Vec<ZoneSlot> {
+    vec![
+        ZoneSlot {
+            unum: 1,
+            goalie: true,
+            home: Vec2::new(-50.0, 0.0),
+            zone: Rect::new(-52.5, -36.0, -20.16, 20.16),
+        },
+        ZoneSlot {
+            unum: 2,
+            goalie: false,
+            home: Vec2::new(-33.0, 14.0),
+            zone: Rect::new(-50.0, -5.0, 3.0, 34.0),
+        },
+        ZoneSlot {
+            unum: 3,
+            goalie: false,
+            home: Vec2::new(-37.0, 0.0),
+            zone: Rect::new(-50.0, -5.0, -15.0, 15.0),
+        },
+        ZoneSlot {
+            unum: 4,
+            goalie: false,
+            home: Vec2::new(-33.0, -14.0),
+            zone: Rect::new(-50.0, -5.0, -34.0, -3.0),
+        },
+    ]
+}
+
+/// Tunables of the zone team.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZoneConfig {
+    /// The goalie goes for the ball within this distance (the paper's 15 units).
+    pub goalie_reach_m: f64,
+    /// The leader shoots from this distance to the attacked goal's centre.
+    pub shoot_dist_m: f64,
+    /// Ball speed of a dribble touch, metres per cycle.
+    pub dribble_speed: f64,
+    /// A teammate is available for a pass when no opponent is within this distance of it or
+    /// of the passing line.
+    pub pass_free_m: f64,
+    /// Dash power of the field players (the goalie always runs at 100). Below 100 the
+    /// striker, who runs at 99, can catch a dribbler: the paper's opponents were
+    /// "challenging but beatable".
+    pub run_power: f64,
+    /// Dribble in the clearest direction near the goal direction instead of straight at the
+    /// goal (a much stronger team; off by default, which plays at the paper's level).
+    pub dribble_around_opponents: bool,
+}
+
+impl Default for ZoneConfig {
+    fn default() -> Self {
+        Self {
+            goalie_reach_m: 15.0,
+            shoot_dist_m: 22.0,
+            dribble_speed: 0.45,
+            pass_free_m: 3.0,
+            dribble_around_opponents: false,
+            run_power: 70.0,
+        }
+    }
+}
+
+/// The zone-defence team (§3.4): each player has a zone; the field player closest to the ball
+/// is the leader and goes for it, the others keep the formation relative to the leader inside
+/// their zones; a leader outside its zone passes to an available teammate, otherwise dribbles
+/// towards the goal and shoots; the goalie stays in its zone, goes for the ball when it is
+/// within 15 m and kicks it towards the opposite goal.
+#[derive(Debug, Clone)]
+pub struct ZoneTeam {
+    side: Side,
+    frame: AttackFrame,
+    slots: Vec<ZoneSlot>,
+    cfg: ZoneConfig,
+    phys: Physics,
+}
+
+impl ZoneTeam {
+    /// A zone team on `side` with the given formation.
+    pub fn new(side: Side, slots: Vec<ZoneSlot>, cfg: ZoneConfig) -> Self {
+        Self {
+            side,
+            frame: AttackFrame::new(side),
+            slots,
+            cfg,
+            phys: Physics::default(),
+        }
+    }
+
+    /// The formation.
+    pub fn slots(&self) -> &[ZoneSlot] {
+        &self.slots
+    }
+
+    /// The leader: the field player closest to the ball (ties to the lower number).
+    pub fn leader(&self, truth: &FieldTruth) -> Option<u8> {
+        truth
+            .players
+            .iter()
+            .filter(|p| p.side == self.side && !self.slot(p.unum).is_some_and(|s| s.goalie))
+            .min_by(|a, b| {
+                a.pos
+                    .dist(truth.ball_pos)
+                    .total_cmp(&b.pos.dist(truth.ball_pos))
+                    .then(a.unum.cmp(&b.unum))
+            })
+            .map(|p| p.unum)
+    }
+
+    fn slot(&self, unum: u8) -> Option<&ZoneSlot> {
+        self.slots.iter().find(|s| s.unum == unum)
+    }
+
+    /// Where the ball will be in about the time it takes `me` to get there.
+    fn intercept_point(&self, me: &PlayerTruth, truth: &FieldTruth) -> Vec2 {
+        let d = me.pos.dist(truth.ball_pos);
+        let cycles = (d / 1.0).min(20.0);
+        let travel = (1.0 - self.phys.ball_decay.powf(cycles)) / (1.0 - self.phys.ball_decay);
+        truth.ball_pos + truth.ball_vel * travel
+    }
+
+    fn opponents(&self, truth: &FieldTruth) -> Vec<Vec2> {
+        truth
+            .players
+            .iter()
+            .filter(|p| p.side != self.side)
+            .map(|p| p.pos)
+            .collect()
+    }
+
+    /// The point of the attacked goal mouth farthest from every opponent's path.
+    fn shot_target(&self, ball: Vec2, opponents: &[Vec2]) -> Vec2 {
+        let goal = self.side.attacked_goal_server();
+        [-5.5, -3.0, 0.0, 3.0, 5.5]
+            .into_iter()
+            .map(|y| Vec2::new(goal.x, y))
+            .max_by(|a, b| {
+                clearance(ball, *a, opponents).total_cmp(&clearance(ball, *b, opponents))
+            })
+            .unwrap_or(goal)
+    }
+
+    /// The dribble direction (global degrees) closest to the goal direction whose next
+    /// 10 m are clear of opponents and stay on the pitch.
+    fn dribble_dir(&self, ball: Vec2, opponents: &[Vec2]) -> f64 {
+        let to_goal = (self.side.attacked_goal_server() - ball).angle_deg();
+        let mut best = (f64::NEG_INFINITY, to_goal);
+        for dev in [0.0, 20.0, -20.0, 40.0, -40.0, 60.0, -60.0] {
+            let dir = norm_deg(to_goal + dev);
+            let end = ball + Vec2::polar(10.0, dir);
+            if end.y.abs() > 32.0 {
+                continue;
+            }
+            let score = clearance(ball, end, opponents).min(5.0) - 0.03 * f64::abs(dev);
+            if score > best.0 {
+                best = (score, dir);
+            }
+        }
+        best.1
+    }
+
+    fn with_ball(&self, me: &PlayerTruth, slot: &ZoneSlot, truth: &FieldTruth) -> Option<Command> {
+        let goal = self.side.attacked_goal_server();
+        let ball = truth.ball_pos;
+        let opponents = self.opponents(truth);
+        if slot.goalie || ball.dist(goal) <= self.cfg.shoot_dist_m {
+            let aim = self.shot_target(ball, &opponents);
+            return kick_towards(me, ball, &self.phys, (aim - ball).angle_deg(), 2.7);
+        }
+        let in_zone = slot.zone.contains(self.frame.point_from_server(me.pos));
+        if !in_zone {
+            if let Some(mate) = self.available_mate(me, truth) {
+                let d = ball.dist(mate);
+                // Arrive at about 0.5 m/cycle: v0 = v_end + d (1 - decay).
+                let speed = (0.5 + d * (1.0 - self.phys.ball_decay)).min(2.7);
+                return kick_towards(me, ball, &self.phys, (mate - ball).angle_deg(), speed);
+            }
+        }
+        let dir = if self.cfg.dribble_around_opponents {
+            self.dribble_dir(ball, &opponents)
+        } else {
+            (goal - ball).angle_deg()
+        };
+        kick_towards(me, ball, &self.phys, dir, self.cfg.dribble_speed)
+    }
+
+    /// The free teammate furthest up the field, if any; only teammates level with the ball
+    /// or ahead of it count, so the team does not pass backwards in circles.
+    fn available_mate(&self, me: &PlayerTruth, truth: &FieldTruth) -> Option<Vec2> {
+        let opponents = self.opponents(truth);
+        let ball_x = self.frame.point_from_server(truth.ball_pos).x;
+        truth
+            .players
+            .iter()
+            .filter(|p| p.side == self.side && p.unum != me.unum)
+            .filter(|p| !self.slot(p.unum).is_some_and(|s| s.goalie))
+            .filter(|p| (4.0..=30.0).contains(&p.pos.dist(me.pos)))
+            .filter(|p| self.frame.point_from_server(p.pos).x >= ball_x - 2.0)
+            .filter(|p| {
+                opponents
+                    .iter()
+                    .all(|o| seg_dist(me.pos, p.pos, *o) > self.cfg.pass_free_m)
+            })
+            .max_by(|a, b| {
+                let ax = self.frame.point_from_server(a.pos).x;
+                let bx = self.frame.point_from_server(b.pos).x;
+                ax.total_cmp(&bx)
+            })
+            .map(|p| p.pos)
+    }
+
+    fn decide_one(
+        &self,
+        me: &PlayerTruth,
+        slot: &ZoneSlot,
+        leader: Option<u8>,
+        truth: &FieldTruth,
+    ) -> Option<Command> {
+        let ball = truth.ball_pos;
+        if me.pos.dist(ball) <= self.phys.kickable_m - 0.02 {
+            return self.with_ball(me, slot, truth);
+        }
+        if slot.goalie {
+            if me.pos.dist(ball) <= self.cfg.goalie_reach_m {
+                return go_to(me, self.intercept_point(me, truth), 0.3, 100.0, &self.phys);
+            }
+            // Stay between the ball and the goal centre, inside the zone.
+            let own_goal = self.frame.point_to_server(Vec2::new(-52.5, 0.0));
+            let guard = own_goal + (ball - own_goal) * (2.5 / ball.dist(own_goal).max(2.5));
+            let target = self
+                .frame
+                .point_to_server(slot.zone.clamp(self.frame.point_from_server(guard)));
+            return go_to(me, target, 1.0, 100.0, &self.phys)
+                .or_else(|| face(me, ball, &self.phys));
+        }
+        if leader == Some(me.unum) {
+            let p = self.cfg.run_power;
+            return go_to(me, self.intercept_point(me, truth), 0.3, p, &self.phys);
+        }
+        let target = match leader.and_then(|u| truth.player(self.side, u).zip(self.slot(u))) {
+            Some((lp, ls)) => {
+                let lead = self.frame.point_from_server(lp.pos);
+                slot.zone.clamp(lead + (slot.home - ls.home))
+            }
+            None => slot.home,
+        };
+        let target = self.frame.point_to_server(target);
+        go_to(me, target, 1.5, self.cfg.run_power, &self.phys)
+            .or_else(|| face(me, ball, &self.phys))
+    }
+}
+
+/// Turn to face `p` if more than 20 degrees off.
+fn face(me: &PlayerTruth, p: Vec2, phys: &Physics) -> Option<Command> {
+    let diff = norm_deg((p - me.pos).angle_deg() - me.body_deg);
+    (diff.abs() > 20.0).then(|| Command::Turn {
+        moment_deg: (diff * (1.0 + phys.inertia_moment * me.vel.norm())).clamp(-180.0, 180.0),
+    })
+}
+
+/// The smallest distance of any of `points` to the segment `a`-`b` (infinite if none).
+fn clearance(a: Vec2, b: Vec2, points: &[Vec2]) -> f64 {
+    points
+        .iter()
+        .map(|p| seg_dist(a, b, *p))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+fn seg_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.dot(ab);
+    if len2 == 0.0 {
+        return p.dist(a);
+    }
+    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
+    p.dist(a + ab * t)
+}
+
+impl TeamPolicy for ZoneTeam {
+    fn name(&self) -> String {
+        "zone".to_string()
+    }
+    fn side(&self) -> Side {
+        self.side
+    }
+    fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)> {
+        let leader = self.leader(truth);
+        truth
+            .players
+            .iter()
+            .filter(|p| p.side == self.side)
+            .filter_map(|p| {
+                let slot = self.slot(p.unum)?;
+                self.decide_one(p, slot, leader, truth).map(|c| (p.unum, c))
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn player(side: Side, unum: u8, x: f64, y: f64, body_deg: f64) -> PlayerTruth {
+        PlayerTruth {
+            side,
+            unum,
+            goalie: false,
+            pos: Vec2::new(x, y),
+            vel: Vec2::default(),
+            body_deg,
+        }
+    }
+
+    #[test]
+    fn static_player_kicks_only_a_close_ball_towards_its_attack() {
+        let mut team = StaticTeam::new(Side::Right);
+        let far = FieldTruth {
+            ball_pos: Vec2::new(10.0, 0.0),
+            players: vec![player(Side::Right, 1, 30.0, 0.0, 180.0)],
+            ..FieldTruth::default()
+        };
+        assert!(team.decide(&far).is_empty());
+        let close = FieldTruth {
+            ball_pos: Vec2::new(29.4, 0.0),
+            ..far
+        };
+        let cmds = team.decide(&close);
+        // Right side attacks -x: global 180 is its body direction, so the kick dir is 0.
+        match cmds.as_slice() {
+            [(1, Command::Kick { power, dir_deg })] => {
+                assert_eq!(*dir_deg, 0.0);
+                assert_eq!(*power, 100.0);
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn zone_leader_is_the_field_player_closest_to_the_ball() {
+        let team = ZoneTeam::new(Side::Right, four_zone_formation(), ZoneConfig::default());
+        let mut g = player(Side::Right, 1, 20.0, 0.0, 180.0);
+        g.goalie = true;
+        let truth = FieldTruth {
+            ball_pos: Vec2::new(20.0, 1.0),
+            players: vec![
+                g,
+                player(Side::Right, 2, 30.0, 10.0, 180.0),
+                player(Side::Right, 3, 25.0, 0.0, 180.0),
+                player(Side::Right, 4, 35.0, -10.0, 180.0),
+            ],
+            ..FieldTruth::default()
+        };
+        assert_eq!(team.leader(&truth), Some(3));
+    }
+}
