@@ -19,13 +19,34 @@ pub const DEG2RAD: f64 = std::f64::consts::PI / 180.0;
 /// C `rint` in the default rounding mode: round half to even.
 #[inline]
 pub fn rint(v: f64) -> f64 {
-    v.round_ties_even()
+    // Adding and removing 1.5 * 2^52 makes the FPU round to an integer, ties to even (the
+    // default IEEE mode, as C `rint`), without the libm call `round_ties_even` compiles to on
+    // baseline x86-64. `copysign` restores the sign of results that round to zero (-0.3 -> -0).
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    if v.abs() < 2_251_799_813_685_248.0 {
+        ((v + MAGIC) - MAGIC).copysign(v)
+    } else {
+        v.round_ties_even()
+    }
 }
 
 /// The server's `Quantize(v, q) = rint(v / q) * q`.
 #[inline]
 pub fn quantize(v: f64, q: f64) -> f64 {
     rint(v / q) * q
+}
+
+/// `rint(v / q)` computed as `rint(v * inv_q)` when that is certainly the same integer (the
+/// product is more than 1e-9 away from a half-integer), else with the exact division.
+#[inline]
+pub fn quantize_steps_fast(v: f64, q: f64, inv_q: f64) -> f64 {
+    let t = v * inv_q;
+    let r = rint(t);
+    if ((t - r).abs() - 0.5).abs() > 1e-9 && t.abs() < 1e12 {
+        r
+    } else {
+        rint(v / q)
+    }
 }
 
 /// The server's `normalize_angle` (radians into [-pi, pi]).
@@ -225,7 +246,30 @@ mod tests {
     }
 
     #[test]
+    fn fast_quantisation_agrees_with_division() {
+        let mut x = 0.000_123_f64;
+        while x < 5000.0 {
+            for v in [x, -x, x.ln()] {
+                for q in [0.1, 0.01, 0.02] {
+                    assert_eq!(quantize_steps_fast(v, q, 1.0 / q), rint(v / q), "{v} {q}");
+                }
+            }
+            x *= 1.000_37;
+        }
+        assert_eq!(quantize_steps_fast(0.25, 0.1, 10.0), rint(0.25 / 0.1));
+    }
+
+    #[test]
     fn rint_rounds_half_to_even() {
+        for v in [
+            0.49999999999999994,
+            2.5000000000000004,
+            -7.5,
+            1e17 + 1.0,
+            -1e300,
+        ] {
+            assert_eq!(rint(v).to_bits(), v.round_ties_even().to_bits(), "{v}");
+        }
         assert_eq!(rint(0.5), 0.0);
         assert_eq!(rint(1.5), 2.0);
         assert_eq!(rint(2.5), 2.0);

@@ -15,8 +15,8 @@ pub mod text;
 use crate::landmarks::PITCH_HALF_WIDTH_M;
 use crate::landmarks::{LandmarkId, LandmarkKind, LineId, LANDMARKS, PITCH_HALF_LENGTH_M};
 use crate::quantize::{
-    normalize_angle_rad, quantize, quantized_distance, quantized_distance_focus,
-    quantized_line_distance, rad_to_deg_round, DEG2RAD, RAD2DEG,
+    normalize_angle_rad, quantize, quantize_steps_fast, quantized_distance_focus,
+    quantized_line_distance, rad_to_deg_round, rint, DEG2RAD, EPS, RAD2DEG,
 };
 use crate::rng::SimRng;
 use std::f64::consts::PI;
@@ -304,6 +304,22 @@ impl Draws<'_> {
         }
     }
 
+    /// `decide((qd - far) / (too_far - far))` (reference §6.2), without the division when the
+    /// outcome is certain (the comparisons give the same answers as the quotient would).
+    #[inline]
+    fn decide_far(&mut self, quant_dist: f64, far: f64, too_far: f64) -> bool {
+        if too_far > far {
+            let over = quant_dist - far;
+            if over <= 0.0 {
+                return false;
+            }
+            if over >= too_far - far {
+                return true;
+            }
+        }
+        self.decide(drop_prob(quant_dist, far, too_far))
+    }
+
     fn normal(&mut self, mean: f64, std_dev: f64) -> f64 {
         match self {
             Draws::Random(rng) => rng.normal(mean, std_dev),
@@ -472,8 +488,9 @@ struct Eye {
     body_rad: f64,
     neck_rad: f64,
     half_cone_rad: f64,
-    /// cos of the half cone, for the cheap rejection test.
+    /// cos and sin of the half cone, for the cone tests.
     cos_half: f64,
+    sin_half: f64,
     head_cos: f64,
     head_sin: f64,
     visible_distance2: f64,
@@ -504,6 +521,7 @@ impl Eye {
             neck_rad,
             half_cone_rad: half,
             cos_half: half.cos(),
+            sin_half: half.sin(),
             head_cos: head.cos(),
             head_sin: head.sin(),
             visible_distance2: params.visible_distance_m * params.visible_distance_m,
@@ -519,15 +537,157 @@ impl Eye {
         normalize_angle_rad(normalize_angle_rad(th - self.body_rad) - self.neck_rad)
     }
 
-    /// Cheap, conservative test: `true` only if `p` is certainly outside the cone.
+    /// Cheap, conservative test without a square root: `true` only if the object at
+    /// (`dx`, `dy`) from the eye is certainly outside the cone.
     #[inline]
     fn surely_outside_cone(&self, dx: f64, dy: f64, dist2: f64) -> bool {
         if self.half_cone_rad >= PI {
             return false;
         }
+        // Outside iff along < c * dist, with c slightly below cos(half) for safety.
         let along = dx * self.head_cos + dy * self.head_sin;
-        let dist = dist2.sqrt();
-        dist > 0.0 && along < (self.cos_half - 1e-9) * dist
+        let c = self.cos_half - 1e-9;
+        if c >= 0.0 {
+            along < 0.0 || along * along < c * c * dist2
+        } else {
+            along < 0.0 && along * along > c * c * dist2
+        }
+    }
+
+    /// Whether the object at `p` (`dx`, `dy`, `dist` from the eye) is in the cone, and its
+    /// rounded direction: the server's `calcRadDir` decisions, taken from the object's
+    /// position relative to the head and exact half-degree boundary vectors, falling back to
+    /// the server's own float steps when the object is within 1e-9 rad of a boundary.
+    #[inline]
+    fn locate(&self, tables: &Tables, p: Vec2, dx: f64, dy: f64, dist: f64) -> (bool, i32) {
+        const MARGIN: f64 = 1e-9;
+        let lx = dx * self.head_cos + dy * self.head_sin;
+        let ly = dy * self.head_cos - dx * self.head_sin;
+        let m = MARGIN * dist;
+        let in_cone = if self.half_cone_rad <= PI * 0.5 {
+            // dist * sin(half - |theta|): positive inside the cone.
+            let s = lx * self.sin_half - ly.abs() * self.cos_half;
+            if s > m {
+                Some(true)
+            } else if s < -m {
+                Some(false)
+            } else {
+                None
+            }
+        } else {
+            None
+        };
+        let k = rint(fast_atan2(ly, lx) * RAD2DEG) as i32;
+        let dir = if (-179..=179).contains(&k) {
+            let (lo_c, lo_s) = tables.half_degrees[(k + 180) as usize];
+            let (hi_c, hi_s) = tables.half_degrees[(k + 181) as usize];
+            // dist * sin(theta - boundary) for the boundaries k - 0.5 and k + 0.5 degrees.
+            let above_lo = lo_c * ly - lo_s * lx;
+            let below_hi = hi_c * ly - hi_s * lx;
+            (above_lo > m && below_hi < -m).then_some(k)
+        } else {
+            None
+        };
+        match (in_cone, dir) {
+            (Some(in_cone), Some(dir)) => (in_cone, dir),
+            _ => {
+                let ang = self.rad_dir(p);
+                (ang.abs() < self.half_cone_rad, rad_to_deg_round(ang))
+            }
+        }
+    }
+}
+
+/// atan2 within about 1e-5 rad: it only proposes the rounded direction, which
+/// [`Eye::locate`] then verifies exactly.
+#[inline]
+fn fast_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let ay = y.abs();
+    let (num, den) = if ax >= ay { (ay, ax) } else { (ax, ay) };
+    if den == 0.0 {
+        return 0.0;
+    }
+    let z = num / den;
+    let z2 = z * z;
+    let mut a = z
+        * (0.999_977_26
+            + z2 * (-0.332_623_47
+                + z2 * (0.193_543_46
+                    + z2 * (-0.116_432_87 + z2 * (0.052_653_32 + z2 * -0.011_721_20)))));
+    if ay > ax {
+        a = PI * 0.5 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 {
+        -a
+    } else {
+        a
+    }
+}
+
+/// Precomputed values shared by all observers (built once per [`Vision`]).
+#[derive(Debug, Clone)]
+struct Tables {
+    /// cos and sin of (i - 180.5) degrees, i = 0..=361: the rounding boundaries of directions.
+    half_degrees: Box<[(f64, f64)]>,
+    /// Quantised distances for ball and players.
+    moving: DistTable,
+    /// Quantised distances for flags and goals.
+    landmark: DistTable,
+}
+
+impl Tables {
+    fn new(params: &VisionParams) -> Self {
+        let half_degrees = (0..=361)
+            .map(|i| {
+                let a = (f64::from(i) - 180.5) * DEG2RAD;
+                (a.cos(), a.sin())
+            })
+            .collect();
+        Self {
+            half_degrees,
+            moving: DistTable::new(params.quantize_step),
+            landmark: DistTable::new(params.quantize_step_l),
+        }
+    }
+}
+
+/// `Q(exp(k q), 0.1)` for every integer k a distance in [0, 200] m can give, computed with
+/// the server's operations so a lookup equals [`quantized_distance`] bit for bit.
+#[derive(Debug, Clone)]
+struct DistTable {
+    q: f64,
+    inv_q: f64,
+    k_min: i64,
+    values: Box<[f64]>,
+}
+
+impl DistTable {
+    fn new(q: f64) -> Self {
+        let k_min = (EPS.ln() / q).floor() as i64 - 1;
+        let k_max = (200f64.ln() / q).ceil() as i64 + 1;
+        let values = (k_min..=k_max)
+            .map(|k| quantize((k as f64 * q).exp(), 0.1))
+            .collect();
+        Self {
+            q,
+            inv_q: 1.0 / q,
+            k_min,
+            values,
+        }
+    }
+
+    #[inline]
+    fn get(&self, dist_m: f64) -> f64 {
+        let k = quantize_steps_fast((dist_m + EPS).ln(), self.q, self.inv_q);
+        let idx = k as i64 - self.k_min;
+        match usize::try_from(idx).ok().and_then(|i| self.values.get(i)) {
+            Some(&v) => v,
+            None => quantize((k * self.q).exp(), 0.1),
+        }
     }
 }
 
@@ -566,6 +726,18 @@ fn calc_change(
     }
 }
 
+/// [`calc_change`] for a resting object seen by a resting observer, without its divisions:
+/// every product is a zero whose sign follows the unit vector, so the distance change is -0
+/// exactly when both components point negative, and the direction change is +0.
+#[inline]
+fn resting_change(dx: f64, dy: f64, quant_dist: f64) -> Change {
+    let zero = if dx < 0.0 && dy < 0.0 { -0.0 } else { 0.0 };
+    Change {
+        dist_chg_m: quant_dist * zero,
+        dir_chg_deg: 0.0,
+    }
+}
+
 /// Probability of dropping a detail: `(qd - far) / (too_far - far)` (reference §6.2).
 #[inline]
 fn drop_prob(quant_dist: f64, far: f64, too_far: f64) -> f64 {
@@ -576,15 +748,23 @@ fn drop_prob(quant_dist: f64, far: f64, too_far: f64) -> f64 {
 const MAX_SORTED_PLAYERS: usize = 32;
 
 /// Vision with its parameters; cheap to share, holds no per-player state.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Vision {
     params: VisionParams,
+    tables: Tables,
+}
+
+impl Default for Vision {
+    fn default() -> Self {
+        Self::new(VisionParams::default())
+    }
 }
 
 impl Vision {
-    /// Vision with the given parameters.
+    /// Vision with the given parameters (builds small lookup tables, about 30 KB).
     pub fn new(params: VisionParams) -> Self {
-        Self { params }
+        let tables = Tables::new(&params);
+        Self { params, tables }
     }
 
     /// The parameters in use.
@@ -633,10 +813,9 @@ impl Vision {
             if dist2 > eye.visible_distance2 && eye.surely_outside_cone(dx, dy, dist2) {
                 continue;
             }
-            let ang = eye.rad_dir(pos);
             let dist = dist2.sqrt();
-            let dir_deg = rad_to_deg_round(ang);
-            if ang.abs() < eye.half_cone_rad && dist < p.flag_max_observation_length_m {
+            let (in_cone, dir_deg) = eye.locate(&self.tables, pos, dx, dy, dist);
+            if in_cone && dist < p.flag_max_observation_length_m {
                 let name = FlagName::Known(LandmarkId(index as u8));
                 if !eye.high {
                     out.flags.push(SeenFlag {
@@ -647,13 +826,15 @@ impl Vision {
                     });
                     continue;
                 }
-                let qd = quantized_distance(dist, p.quantize_step_l);
-                let prob = drop_prob(qd, p.flag_chg_far_length_m, p.flag_chg_too_far_length_m);
-                let change = if draws.decide(prob) {
-                    None
-                } else {
-                    Some(calc_change(p, eye, Vec2::default(), pos, dist, qd))
-                };
+                let qd = self.tables.landmark.get(dist);
+                let change =
+                    if draws.decide_far(qd, p.flag_chg_far_length_m, p.flag_chg_too_far_length_m) {
+                        None
+                    } else if eye.vel.x == 0.0 && eye.vel.y == 0.0 {
+                        Some(resting_change(dx, dy, qd))
+                    } else {
+                        Some(calc_change(p, eye, Vec2::default(), pos, dist, qd))
+                    };
                 out.flags.push(SeenFlag {
                     name,
                     dist_m: Some(qd),
@@ -665,9 +846,7 @@ impl Vision {
                     LandmarkKind::Flag => FlagName::CloseFlag,
                     LandmarkKind::Goal => FlagName::CloseGoal,
                 };
-                let dist_m = eye
-                    .high
-                    .then(|| quantized_distance(dist, p.quantize_step_l));
+                let dist_m = eye.high.then(|| self.tables.landmark.get(dist));
                 out.flags.push(SeenFlag {
                     name,
                     dist_m,
@@ -682,7 +861,7 @@ impl Vision {
     #[inline]
     fn moving_quant_dist(&self, eye: &Eye, pos: Vec2, dist: f64) -> f64 {
         if eye.focus == eye.pos {
-            quantized_distance(dist, self.params.quantize_step)
+            self.tables.moving.get(dist)
         } else {
             let fx = pos.x - eye.focus.x;
             let fy = pos.y - eye.focus.y;
@@ -699,10 +878,9 @@ impl Vision {
         if dist2 > eye.visible_distance2 && eye.surely_outside_cone(dx, dy, dist2) {
             return None;
         }
-        let ang = eye.rad_dir(ball.pos_m);
         let dist = dist2.sqrt();
-        let dir_deg = rad_to_deg_round(ang);
-        if ang.abs() < eye.half_cone_rad && dist < p.ball_max_observation_length_m {
+        let (in_cone, dir_deg) = eye.locate(&self.tables, ball.pos_m, dx, dy, dist);
+        if in_cone && dist < p.ball_max_observation_length_m {
             if !eye.high {
                 return Some(SeenBall {
                     close: false,
@@ -712,19 +890,19 @@ impl Vision {
                 });
             }
             let qd = self.moving_quant_dist(eye, ball.pos_m, dist);
-            let prob = drop_prob(qd, p.ball_vel_far_length_m, p.ball_vel_too_far_length_m);
-            let change = if draws.decide(prob) {
-                None
-            } else {
-                Some(calc_change(
-                    p,
-                    eye,
-                    ball.vel_per_cycle,
-                    ball.pos_m,
-                    dist,
-                    qd,
-                ))
-            };
+            let change =
+                if draws.decide_far(qd, p.ball_vel_far_length_m, p.ball_vel_too_far_length_m) {
+                    None
+                } else {
+                    Some(calc_change(
+                        p,
+                        eye,
+                        ball.vel_per_cycle,
+                        ball.pos_m,
+                        dist,
+                        qd,
+                    ))
+                };
             Some(SeenBall {
                 close: false,
                 dist_m: Some(qd),
@@ -794,9 +972,8 @@ impl Vision {
         if dist2 > eye.visible_distance2 && eye.surely_outside_cone(dx, dy, dist2) {
             return;
         }
-        let ang = eye.rad_dir(pl.pos_m);
         let dist = dist2.sqrt();
-        let dir_deg = rad_to_deg_round(ang);
+        let (in_cone, dir_deg) = eye.locate(&self.tables, pl.pos_m, dx, dy, dist);
         let mut seen = SeenPlayer {
             identity: PlayerIdentity::Close,
             dist_m: None,
@@ -807,11 +984,11 @@ impl Vision {
             point_dir_deg: None,
             action: SeenAction::None,
         };
-        if ang.abs() < eye.half_cone_rad && dist < p.player_max_observation_length_m {
+        if in_cone && dist < p.player_max_observation_length_m {
             let (team_far, team_too_far) = p.team_lengths(obs.protocol);
             let qd = self.moving_quant_dist(eye, pl.pos_m, dist);
             // Low quality draws on the quantised distance too (sendLowPlayer).
-            if draws.decide(drop_prob(qd, team_far, team_too_far)) {
+            if draws.decide_far(qd, team_far, team_too_far) {
                 seen.identity = PlayerIdentity::Unknown;
                 seen.dist_m = eye.high.then_some(qd);
                 out.players.push(seen);
@@ -951,5 +1128,111 @@ impl Vision {
             dist_m,
             dir_deg,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quantize::quantized_distance;
+
+    fn observer(rng: &mut SimRng, protocol: Protocol, width: ViewWidth) -> Observer {
+        let mut obs = Observer::new(
+            Side::Left,
+            1,
+            0,
+            Vec2::new(rng.uniform(-57.0, 57.0), rng.uniform(-39.0, 39.0)),
+            rng.uniform(-180.0, 180.0),
+            protocol,
+        );
+        obs.neck_dir_deg = rng.uniform(-90.0, 90.0);
+        obs.view_width = width;
+        obs
+    }
+
+    #[test]
+    fn fast_direction_and_cone_equal_the_server_steps() {
+        let params = VisionParams::default();
+        let tables = Tables::new(&params);
+        let mut rng = SimRng::new(11);
+        for i in 0..20_000 {
+            let protocol = if i % 2 == 0 {
+                Protocol::V15
+            } else {
+                Protocol::V19
+            };
+            let width = [ViewWidth::Narrow, ViewWidth::Normal, ViewWidth::Wide][i % 3];
+            let obs = observer(&mut rng, protocol, width);
+            let eye = Eye::new(&params, &obs);
+            // Random points, plus points on the exact rounding and cone boundaries.
+            let mut points = vec![Vec2::new(
+                rng.uniform(-60.0, 60.0),
+                rng.uniform(-40.0, 40.0),
+            )];
+            let head = obs.body_dir_deg + obs.neck_dir_deg;
+            let on_boundary = (rng.below(360) as f64 - 180.0) + 0.5;
+            let half_deg = eye.half_cone_rad * RAD2DEG;
+            for rel in [on_boundary, half_deg, -half_deg] {
+                let a = (head + rel) * DEG2RAD;
+                let r = rng.uniform(0.5, 60.0);
+                points.push(Vec2::new(
+                    obs.pos_m.x + r * a.cos(),
+                    obs.pos_m.y + r * a.sin(),
+                ));
+            }
+            points.push(obs.pos_m);
+            for p in points {
+                let dx = p.x - obs.pos_m.x;
+                let dy = p.y - obs.pos_m.y;
+                let dist = (dx * dx + dy * dy).sqrt();
+                let ang = eye.rad_dir(p);
+                let exact = (ang.abs() < eye.half_cone_rad, rad_to_deg_round(ang));
+                assert_eq!(eye.locate(&tables, p, dx, dy, dist), exact, "{obs:?} {p:?}");
+                let along = dx * eye.head_cos + dy * eye.head_sin;
+                if eye.surely_outside_cone(dx, dy, dist * dist) {
+                    assert!(!exact.0, "{obs:?} {p:?} {along}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn distance_tables_equal_the_formula() {
+        let params = VisionParams::default();
+        let tables = Tables::new(&params);
+        let mut d = 0.0;
+        while d < 190.0 {
+            assert_eq!(
+                tables.moving.get(d).to_bits(),
+                quantized_distance(d, 0.1).to_bits(),
+                "{d}"
+            );
+            assert_eq!(
+                tables.landmark.get(d).to_bits(),
+                quantized_distance(d, 0.01).to_bits(),
+                "{d}"
+            );
+            d += 0.000_97;
+        }
+    }
+
+    #[test]
+    fn resting_change_equals_the_general_formula() {
+        let params = VisionParams::default();
+        let mut rng = SimRng::new(5);
+        for _ in 0..10_000 {
+            let obs = observer(&mut rng, Protocol::V19, ViewWidth::Normal);
+            let eye = Eye::new(&params, &obs);
+            let lm = &LANDMARKS[rng.below(55) as usize];
+            let pos = Vec2::new(lm.x_m, lm.y_m);
+            let dx = pos.x - eye.pos.x;
+            let dy = pos.y - eye.pos.y;
+            let dist = (dx * dx + dy * dy).sqrt();
+            let qd = quantized_distance(dist, 0.01);
+            let a = resting_change(dx, dy, qd);
+            let b = calc_change(&params, &eye, Vec2::default(), pos, dist, qd);
+            assert_eq!(a.dist_chg_m.to_bits(), b.dist_chg_m.to_bits());
+            assert_eq!(a.dir_chg_deg.to_bits(), b.dir_chg_deg.to_bits());
+        }
     }
 }
