@@ -1,0 +1,552 @@
+//! C4.5 revision 8 split selection as Weka's `C45ModelSelection`/`C45Split` (and the `-B`
+//! variants `BinC45ModelSelection`/`BinC45Split`) do it: gain ratio with the average-gain filter,
+//! MDL-corrected numeric gain, and split points relocated to actual training values.
+
+use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
+
+/// One weighted instance at a node: a row of the training set, its class and its weight here.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Item {
+    pub id: u32,
+    pub cls: u32,
+    pub w: f64,
+}
+
+/// `weka.classifiers.trees.j48.Distribution`: weights per bag and class.
+#[derive(Debug, Clone)]
+pub(crate) struct Dist {
+    pub nc: usize,
+    /// Row-major bags × classes.
+    pub pcpb: Vec<f64>,
+    pub per_bag: Vec<f64>,
+    pub per_class: Vec<f64>,
+    pub total: f64,
+}
+
+impl Dist {
+    pub fn new(nb: usize, nc: usize) -> Self {
+        Self {
+            nc,
+            pcpb: vec![0.0; nb * nc],
+            per_bag: vec![0.0; nb],
+            per_class: vec![0.0; nc],
+            total: 0.0,
+        }
+    }
+
+    pub fn num_bags(&self) -> usize {
+        self.per_bag.len()
+    }
+
+    #[inline]
+    pub fn add(&mut self, bag: usize, cls: usize, w: f64) {
+        self.pcpb[bag * self.nc + cls] += w;
+        self.per_bag[bag] += w;
+        self.per_class[cls] += w;
+        self.total += w;
+    }
+
+    #[inline]
+    pub fn at(&self, bag: usize, cls: usize) -> f64 {
+        self.pcpb[bag * self.nc + cls]
+    }
+
+    /// `Distribution.check(minNoObj)`: at least two bags with weight >= m.
+    pub fn check(&self, m: f64) -> bool {
+        self.per_bag.iter().filter(|&&b| gr_or_eq(b, m)).count() > 1
+    }
+
+    /// `maxClass()`: first class whose weight beats the running maximum (from 0) by EPS.
+    pub fn max_class(&self) -> usize {
+        max_index_fuzzy(&self.per_class)
+    }
+
+    /// `maxClass(bag)`.
+    pub fn max_class_in(&self, bag: usize) -> usize {
+        if gr(self.per_bag[bag], 0.0) {
+            max_index_fuzzy(&self.pcpb[bag * self.nc..(bag + 1) * self.nc])
+        } else {
+            self.max_class()
+        }
+    }
+
+    /// `numIncorrect()`.
+    pub fn num_incorrect(&self) -> f64 {
+        self.total - self.per_class[self.max_class()]
+    }
+
+    /// `numIncorrect(bag)`.
+    pub fn num_incorrect_in(&self, bag: usize) -> f64 {
+        self.per_bag[bag] - self.at(bag, self.max_class_in(bag))
+    }
+
+    /// `new Distribution(toMerge, index)`: bag 0 = bag `index`, bag 1 = everything else.
+    fn binary_of(&self, index: usize) -> Dist {
+        let nc = self.nc;
+        let mut pcpb = vec![0.0; 2 * nc];
+        for c in 0..nc {
+            pcpb[c] = self.at(index, c);
+            pcpb[nc + c] = self.per_class[c] - pcpb[c];
+        }
+        Dist {
+            nc,
+            pcpb,
+            per_bag: vec![self.per_bag[index], self.total - self.per_bag[index]],
+            per_class: self.per_class.clone(),
+            total: self.total,
+        }
+    }
+}
+
+/// Index of the first element beating the running maximum (starting at 0) by more than EPS.
+pub(crate) fn max_index_fuzzy(v: &[f64]) -> usize {
+    let mut best = 0.0;
+    let mut idx = 0;
+    for (i, &x) in v.iter().enumerate() {
+        if gr(x, best) {
+            best = x;
+            idx = i;
+        }
+    }
+    idx
+}
+
+/// `x·log2(x)` with Weka's cut-off, evaluated as `x*Math.log(x)/Math.log(2)`; integral weights
+/// come from a precomputed table of the same expression.
+pub(crate) struct LogTable {
+    table: Vec<f64>,
+    ln2: f64,
+}
+
+impl LogTable {
+    pub fn new(max: usize) -> Self {
+        let ln2 = 2f64.ln();
+        let table = (0..=max)
+            .map(|k| {
+                let x = k as f64;
+                if x < 1e-6 {
+                    0.0
+                } else {
+                    x * x.ln() / ln2
+                }
+            })
+            .collect();
+        Self { table, ln2 }
+    }
+
+    #[inline]
+    pub fn l(&self, x: f64) -> f64 {
+        if x < 1e-6 {
+            return 0.0;
+        }
+        let k = x as usize;
+        if k as f64 == x && k < self.table.len() {
+            return self.table[k];
+        }
+        x * x.ln() / self.ln2
+    }
+
+    /// `EntropyBasedSplitCrit.oldEnt`.
+    pub fn old_ent(&self, d: &Dist) -> f64 {
+        let mut r = 0.0;
+        for &c in &d.per_class {
+            r += self.l(c);
+        }
+        self.l(d.total) - r
+    }
+
+    /// `newEnt` over explicit bag arrays.
+    #[inline]
+    fn new_ent(&self, nc: usize, pcpb: &[f64], per_bag: &[f64]) -> f64 {
+        let mut r = 0.0;
+        for (b, &pb) in per_bag.iter().enumerate() {
+            for c in 0..nc {
+                r += self.l(pcpb[b * nc + c]);
+            }
+            r -= self.l(pb);
+        }
+        -r
+    }
+
+    /// `InfoGainSplitCrit.splitCritValue(bags, totalNoInst, oldEnt)` over bag arrays.
+    #[inline]
+    fn info_gain_raw(
+        &self,
+        nc: usize,
+        pcpb: &[f64],
+        per_bag: &[f64],
+        bags_total: f64,
+        total_no_inst: f64,
+        old_ent: f64,
+    ) -> f64 {
+        let no_unknown = total_no_inst - bags_total;
+        let unknown_rate = no_unknown / total_no_inst;
+        let mut numerator = old_ent - self.new_ent(nc, pcpb, per_bag);
+        numerator *= 1.0 - unknown_rate;
+        if eq(numerator, 0.0) {
+            return 0.0;
+        }
+        numerator / bags_total
+    }
+
+    fn info_gain(&self, d: &Dist, total_no_inst: f64) -> f64 {
+        let old = self.old_ent(d);
+        self.info_gain_raw(d.nc, &d.pcpb, &d.per_bag, d.total, total_no_inst, old)
+    }
+
+    /// `GainRatioSplitCrit.splitCritValue(bags, totalnoInst, numerator)`.
+    fn gain_ratio(&self, d: &Dist, total_no_inst: f64, numerator: f64) -> f64 {
+        let mut den = 0.0;
+        if gr(d.total, 0.0) {
+            let no_unknown = total_no_inst - d.total;
+            for &b in &d.per_bag {
+                den -= self.l(b);
+            }
+            den -= self.l(no_unknown);
+            den += self.l(total_no_inst);
+        }
+        if eq(den, 0.0) {
+            return 0.0;
+        }
+        den /= total_no_inst;
+        numerator / den
+    }
+}
+
+/// The test at an internal node.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum SplitTest {
+    /// Branch 0: `x <= t`, branch 1: `x > t`.
+    Numeric { threshold: f64 },
+    /// One branch per declared value.
+    Multiway,
+    /// Branch 0: `x == value`, branch 1: otherwise (`-B`).
+    Binary { value: usize },
+}
+
+/// A chosen split: its attribute, test and the full distribution (missing values spread).
+#[derive(Debug, Clone)]
+pub(crate) struct Split {
+    pub attr: usize,
+    pub test: SplitTest,
+    pub dist: Dist,
+}
+
+impl Split {
+    /// `whichSubset`: the branch of a known value, None when missing.
+    #[inline]
+    pub fn branch_of(&self, v: f64) -> Option<usize> {
+        if v.is_nan() {
+            return None;
+        }
+        Some(match self.test {
+            SplitTest::Numeric { threshold } => usize::from(!sm_or_eq(v, threshold)),
+            SplitTest::Multiway => v as usize,
+            SplitTest::Binary { value } => usize::from(v != value as f64),
+        })
+    }
+
+    /// `weights(instance)[bag]` for an instance whose value is missing.
+    #[inline]
+    pub fn missing_fraction(&self, bag: usize) -> f64 {
+        self.dist.per_bag[bag] / self.dist.total
+    }
+
+    pub fn num_subsets(&self) -> usize {
+        self.dist.num_bags()
+    }
+}
+
+/// The attribute layout the selector needs, fixed for one PART run (`ALL` of part.md).
+pub(crate) struct Selector<'a> {
+    pub columns: Vec<&'a [f64]>,
+    /// Number of nominal values per attribute (0 = numeric); None for the class.
+    pub kinds: Vec<Option<usize>>,
+    pub nc: usize,
+    pub min_obj: f64,
+    pub binary: bool,
+    /// Sorted distinct known values of each numeric attribute over `ALL`.
+    pub all_values: Vec<Vec<f64>>,
+    pub all_count: usize,
+    pub multi_val: bool,
+    /// For each numeric attribute, which of a node's lists is sorted on it.
+    pub list_index: Vec<usize>,
+    pub logs: LogTable,
+}
+
+/// The candidate split of one attribute, before choosing.
+struct Candidate {
+    attr: usize,
+    info_gain: f64,
+    gain_ratio: f64,
+    dist: Dist,
+    test: SplitTest,
+}
+
+impl<'a> Selector<'a> {
+    /// `C45ModelSelection.selectModel` on a node. `lists[list_index[attr]]` is the node's
+    /// instance list sorted on numeric attribute `attr`; `lists[0]` doubles as the base list.
+    pub fn select(&self, lists: &[Vec<Item>], node_dist: &Dist) -> Option<Split> {
+        let base = &lists[0];
+        let total = node_dist.total;
+        if sm(total, 2.0 * self.min_obj)
+            || eq(total, node_dist.per_class[node_dist.max_class()])
+        {
+            return None;
+        }
+        let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
+        let mut avg = 0.0;
+        let mut valid = 0usize;
+        for (attr, kind) in self.kinds.iter().enumerate() {
+            let cand = match kind {
+                None => None,
+                Some(0) => self.numeric(attr, &lists[self.list_index[attr]], total),
+                Some(nv) if self.binary => self.binary_nominal(attr, *nv, base, total),
+                Some(nv) => self.multiway(attr, *nv, base, total),
+            };
+            if let Some(c) = &cand {
+                let counts = match kind {
+                    Some(0) => true,
+                    Some(nv) => self.multi_val || sm(*nv as f64, 0.3 * self.all_count as f64),
+                    None => false,
+                };
+                if counts {
+                    avg += c.info_gain;
+                    valid += 1;
+                }
+            }
+            candidates.push(cand);
+        }
+        if valid == 0 {
+            return None;
+        }
+        avg /= valid as f64;
+        let mut best: Option<usize> = None;
+        let mut min_result = 0.0;
+        for (i, c) in candidates.iter().enumerate() {
+            if let Some(c) = c {
+                if c.info_gain >= avg - 1e-3 && gr(c.gain_ratio, min_result) {
+                    best = Some(i);
+                    min_result = c.gain_ratio;
+                }
+            }
+        }
+        if eq(min_result, 0.0) {
+            return None;
+        }
+        let best = candidates.swap_remove(best?)?;
+        let mut split = Split {
+            attr: best.attr,
+            test: best.test,
+            dist: best.dist,
+        };
+        self.add_unknowns(&mut split, base);
+        if let SplitTest::Numeric { threshold } = &mut split.test {
+            *threshold = self.relocate(best.attr, *threshold);
+        }
+        Some(split)
+    }
+
+    /// `addInstWithUnknown`: spread the instances missing the split attribute over the bags.
+    fn add_unknowns(&self, split: &mut Split, base: &[Item]) {
+        let col = self.columns[split.attr];
+        let d = &mut split.dist;
+        let nb = d.num_bags();
+        let probs: Vec<f64> = (0..nb)
+            .map(|j| {
+                if eq(d.total, 0.0) {
+                    1.0 / nb as f64
+                } else {
+                    d.per_bag[j] / d.total
+                }
+            })
+            .collect();
+        for it in base {
+            if col[it.id as usize].is_nan() {
+                let c = it.cls as usize;
+                d.per_class[c] += it.w;
+                d.total += it.w;
+                for (j, p) in probs.iter().enumerate() {
+                    let nw = p * it.w;
+                    d.pcpb[j * d.nc + c] += nw;
+                    d.per_bag[j] += nw;
+                }
+            }
+        }
+    }
+
+    /// `setSplitPoint(allInstances)`: the largest value in `ALL` not above t (fuzzily).
+    fn relocate(&self, attr: usize, t: f64) -> f64 {
+        let vals = &self.all_values[attr];
+        let idx = vals.partition_point(|&v| sm_or_eq(v, t));
+        if idx == 0 {
+            -f64::MAX
+        } else {
+            vals[idx - 1]
+        }
+    }
+
+    /// `C45Split.handleNumericAttribute` on a list sorted by `attr`, missing values last.
+    fn numeric(&self, attr: usize, list: &[Item], sum_of_weights: f64) -> Option<Candidate> {
+        let col = self.columns[attr];
+        let nc = self.nc;
+        let first_miss = list.partition_point(|it| !col[it.id as usize].is_nan());
+        let mut pcpb = vec![0.0; 2 * nc];
+        let mut per_bag = [0.0f64; 2];
+        let mut known = Dist::new(2, nc);
+        for it in &list[..first_miss] {
+            known.add(1, it.cls as usize, it.w);
+        }
+        pcpb[nc..].copy_from_slice(&known.pcpb[nc..]);
+        per_bag[1] = known.per_bag[1];
+        let known_total = known.total;
+        let mut min_split = 0.1 * known_total / nc as f64;
+        if sm_or_eq(min_split, self.min_obj) {
+            min_split = self.min_obj;
+        } else if gr(min_split, 25.0) {
+            min_split = 25.0;
+        }
+        if sm(first_miss as f64, 2.0 * min_split) {
+            return None;
+        }
+        let default_ent = self.logs.old_ent(&known);
+        let mut best_gain = 0.0;
+        let mut split_index: Option<usize> = None;
+        let mut n_cand = 0usize;
+        let mut last = 0usize;
+        let mut prev_v = if first_miss > 0 {
+            col[list[0].id as usize]
+        } else {
+            0.0
+        };
+        for next in 1..first_miss {
+            let v = col[list[next].id as usize];
+            if prev_v + 1e-5 < v {
+                for it in &list[last..next] {
+                    let c = it.cls as usize;
+                    per_bag[1] -= it.w;
+                    pcpb[nc + c] -= it.w;
+                    per_bag[0] += it.w;
+                    pcpb[c] += it.w;
+                }
+                if gr_or_eq(per_bag[0], min_split) && gr_or_eq(per_bag[1], min_split) {
+                    let gain = self.logs.info_gain_raw(
+                        nc,
+                        &pcpb,
+                        &per_bag,
+                        known_total,
+                        sum_of_weights,
+                        default_ent,
+                    );
+                    if gr(gain, best_gain) {
+                        best_gain = gain;
+                        split_index = Some(next - 1);
+                    }
+                    n_cand += 1;
+                }
+                last = next;
+            }
+            prev_v = v;
+        }
+        if n_cand == 0 {
+            return None;
+        }
+        let info_gain = best_gain - (n_cand as f64).ln() / 2f64.ln() / sum_of_weights;
+        if sm_or_eq(info_gain, 0.0) {
+            return None;
+        }
+        let si = split_index?;
+        let lo = col[list[si].id as usize];
+        let hi = col[list[si + 1].id as usize];
+        let mut threshold = (hi + lo) / 2.0;
+        if threshold == hi {
+            threshold = lo;
+        }
+        let mut dist = Dist::new(2, nc);
+        for it in &list[..=si] {
+            dist.add(0, it.cls as usize, it.w);
+        }
+        for it in &list[si + 1..first_miss] {
+            dist.add(1, it.cls as usize, it.w);
+        }
+        let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
+        Some(Candidate {
+            attr,
+            info_gain,
+            gain_ratio,
+            dist,
+            test: SplitTest::Numeric { threshold },
+        })
+    }
+
+    fn known_value_dist(&self, attr: usize, nv: usize, base: &[Item]) -> Dist {
+        let col = self.columns[attr];
+        let mut d = Dist::new(nv, self.nc);
+        for it in base {
+            let v = col[it.id as usize];
+            if !v.is_nan() {
+                d.add(v as usize, it.cls as usize, it.w);
+            }
+        }
+        d
+    }
+
+    /// `C45Split.handleEnumeratedAttribute`.
+    fn multiway(&self, attr: usize, nv: usize, base: &[Item], total: f64) -> Option<Candidate> {
+        let dist = self.known_value_dist(attr, nv, base);
+        if !dist.check(self.min_obj) {
+            return None;
+        }
+        let info_gain = self.logs.info_gain(&dist, total);
+        let gain_ratio = self.logs.gain_ratio(&dist, total, info_gain);
+        Some(Candidate {
+            attr,
+            info_gain,
+            gain_ratio,
+            dist,
+            test: SplitTest::Multiway,
+        })
+    }
+
+    /// `BinC45Split.handleEnumeratedAttribute`: the best `= v` / `!= v` split.
+    fn binary_nominal(&self, attr: usize, nv: usize, base: &[Item], total: f64) -> Option<Candidate> {
+        let full = self.known_value_dist(attr, nv, base);
+        let mut found: Option<(f64, f64, usize, Dist)> = None;
+        let mut usable = false;
+        let mut best_gr = 0.0;
+        for i in 0..nv {
+            if gr_or_eq(full.per_bag[i], self.min_obj) {
+                let second = full.binary_of(i);
+                if second.check(self.min_obj) {
+                    usable = true;
+                    let ig = self.logs.info_gain(&second, total);
+                    let grv = self.logs.gain_ratio(&second, total, ig);
+                    if i == 0 || gr(grv, best_gr) {
+                        best_gr = grv;
+                        found = Some((ig, grv, i, second));
+                    }
+                }
+            }
+        }
+        if !usable {
+            return None;
+        }
+        match found {
+            Some((info_gain, gain_ratio, value, dist)) => Some(Candidate {
+                attr,
+                info_gain,
+                gain_ratio,
+                dist,
+                test: SplitTest::Binary { value },
+            }),
+            // Weka marks the split usable with gain 0 and never picks it (GR 0).
+            None => Some(Candidate {
+                attr,
+                info_gain: 0.0,
+                gain_ratio: 0.0,
+                dist: full,
+                test: SplitTest::Multiway,
+            }),
+        }
+    }
+}

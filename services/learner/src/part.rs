@@ -1,0 +1,630 @@
+//! PART's separate-and-conquer loop over partial C4.5 trees, as Weka 3.6.14's `MakeDecList`,
+//! `ClassifierDecList`, `C45PruneableDecList` and `PruneableDecList` do it (part.md §2, §3, §6, §9).
+
+use crate::c45::{Dist, Item, LogTable, Selector, Split, SplitTest};
+use crate::dataset::{AttributeKind, Dataset};
+use crate::eval::{stratify, test_fold_range, train_fold};
+use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
+use crate::jrandom::{randomize, JavaRandom};
+use crate::rules::{Condition, Rule, RuleSet, Test, ThresholdFormat};
+use crate::stats::add_errs;
+use std::borrow::Cow;
+
+/// How partial trees are pruned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pruning {
+    /// C4.5's pessimistic subtree replacement with confidence factor `-C` (a Java float).
+    Pessimistic {
+        /// The confidence factor, 0 < c < 1.
+        confidence: f32,
+    },
+    /// Reduced-error pruning on one of `folds` stratified folds (`-R -N folds -Q seed`).
+    ReducedError {
+        /// Number of folds; the last is the pruning set.
+        folds: u32,
+        /// Seed of the `java.util.Random` shuffle.
+        seed: i64,
+    },
+    /// No pruning (`-U`).
+    Unpruned,
+}
+
+/// PART's options, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PartOptions {
+    /// `-M`: the minimum number of instances (weight) per branch.
+    pub min_obj: u32,
+    /// `-C`, `-R`/`-N`/`-Q` or `-U`.
+    pub pruning: Pruning,
+    /// `-B`: binary splits on nominal attributes.
+    pub binary_splits: bool,
+}
+
+impl Default for PartOptions {
+    fn default() -> Self {
+        Self {
+            min_obj: 2,
+            pruning: Pruning::Pessimistic { confidence: 0.25 },
+            binary_splits: false,
+        }
+    }
+}
+
+/// PART's command-line flags before validation, as Weka's `setOptions` receives them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PartFlags {
+    /// `-C`.
+    pub confidence: Option<f32>,
+    /// `-M`.
+    pub min_obj: Option<u32>,
+    /// `-R`.
+    pub reduced_error: bool,
+    /// `-N`.
+    pub folds: Option<u32>,
+    /// `-Q`.
+    pub seed: Option<i64>,
+    /// `-U`.
+    pub unpruned: bool,
+    /// `-B`.
+    pub binary_splits: bool,
+}
+
+/// Invalid option combinations, with Weka's reasons.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum OptionsError {
+    /// `-C` with `-R`.
+    #[error("-C: setting the confidence factor doesn't make sense for reduced-error pruning (-R)")]
+    ConfidenceWithReducedError,
+    /// `-C` outside (0, 1).
+    #[error("-C {0}: the confidence factor has to be greater than zero and smaller than one")]
+    ConfidenceRange(f32),
+    /// `-N` without `-R`.
+    #[error("-N: setting the number of folds doesn't make sense without reduced-error pruning (-R)")]
+    FoldsWithoutReducedError,
+    /// `-N` below 2.
+    #[error("-N {0}: reduced-error pruning needs at least 2 folds")]
+    TooFewFolds(u32),
+}
+
+impl PartOptions {
+    /// Validates flags as Weka's `PART.setOptions` does (`-U` wins over `-R`).
+    pub fn from_flags(flags: &PartFlags) -> Result<Self, OptionsError> {
+        if flags.confidence.is_some() && flags.reduced_error {
+            return Err(OptionsError::ConfidenceWithReducedError);
+        }
+        if let Some(c) = flags.confidence {
+            if !(c > 0.0 && c < 1.0) {
+                return Err(OptionsError::ConfidenceRange(c));
+            }
+        }
+        if flags.folds.is_some() && !flags.reduced_error {
+            return Err(OptionsError::FoldsWithoutReducedError);
+        }
+        let folds = flags.folds.unwrap_or(3);
+        if flags.reduced_error && folds < 2 {
+            return Err(OptionsError::TooFewFolds(folds));
+        }
+        let pruning = if flags.unpruned {
+            Pruning::Unpruned
+        } else if flags.reduced_error {
+            Pruning::ReducedError {
+                folds,
+                seed: flags.seed.unwrap_or(1),
+            }
+        } else {
+            Pruning::Pessimistic {
+                confidence: flags.confidence.unwrap_or(0.25),
+            }
+        };
+        Ok(Self {
+            min_obj: flags.min_obj.unwrap_or(2),
+            pruning,
+            binary_splits: flags.binary_splits,
+        })
+    }
+}
+
+/// A node of a partial tree once built. Only the branch leading to the rule is kept.
+enum Node {
+    Leaf {
+        dist: Dist,
+        /// REP only: the pruning-set distribution at this node.
+        test: Option<Dist>,
+    },
+    Internal {
+        split: Split,
+        chosen: usize,
+        child: Box<Node>,
+    },
+}
+
+impl Node {
+    fn is_leaf(&self) -> bool {
+        matches!(self, Node::Leaf { .. })
+    }
+
+    /// `getSizeOfBranch`: minus the weight of the leaf the chosen branches end in.
+    fn size(&self) -> f64 {
+        match self {
+            Node::Leaf { dist, .. } => -dist.total,
+            Node::Internal { child, .. } => child.size(),
+        }
+    }
+}
+
+fn class_dist(items: &[Item], nc: usize) -> Dist {
+    let mut d = Dist::new(1, nc);
+    for it in items {
+        d.add(0, it.cls as usize, it.w);
+    }
+    d
+}
+
+fn collapse(d: &Dist) -> Dist {
+    Dist {
+        nc: d.nc,
+        pcpb: d.per_class.clone(),
+        per_bag: vec![d.total],
+        per_class: d.per_class.clone(),
+        total: d.total,
+    }
+}
+
+struct Learner<'a> {
+    sel: Selector<'a>,
+    pruning: Pruning,
+    min_obj: f64,
+}
+
+impl Learner<'_> {
+    /// `split(data)` restricted to branch `j`: known values go with full weight, missing ones
+    /// with the branch's fraction when it is positive.
+    fn partition(&self, list: &[Item], split: &Split, j: usize) -> Vec<Item> {
+        let col = self.sel.columns[split.attr];
+        let p = split.missing_fraction(j);
+        let keep_missing = gr(p, 0.0);
+        let mut out = Vec::with_capacity(list.len() / 2 + 1);
+        for it in list {
+            match split.branch_of(col[it.id as usize]) {
+                Some(b) if b == j => out.push(*it),
+                Some(_) => {}
+                None => {
+                    if keep_missing {
+                        out.push(Item {
+                            w: p * it.w,
+                            ..*it
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `new Distribution(test, model)`: the pruning set routed through a split.
+    fn route(&self, items: &[Item], split: &Split) -> Dist {
+        let col = self.sel.columns[split.attr];
+        let nb = split.num_subsets();
+        let mut d = Dist::new(nb, self.sel.nc);
+        for it in items {
+            let c = it.cls as usize;
+            match split.branch_of(col[it.id as usize]) {
+                Some(b) => d.add(b, c, it.w),
+                None => {
+                    for j in 0..nb {
+                        d.add(j, c, it.w * split.missing_fraction(j));
+                    }
+                }
+            }
+        }
+        d
+    }
+
+    /// `chooseIndex`: the unexpanded child with the lowest entropy, None when none qualifies.
+    fn choose_index(&self, d: &Dist, sons: &[Option<Node>]) -> Option<usize> {
+        let mut min = f64::MAX;
+        let mut min_index = None;
+        for (i, son) in sons.iter().enumerate() {
+            if son.is_some() {
+                continue;
+            }
+            let estimated = if sm(d.per_bag[i], self.min_obj) {
+                f64::MAX
+            } else {
+                let mut e = 0.0;
+                for c in 0..d.nc {
+                    e -= self.sel.logs.l(d.at(i, c));
+                }
+                e += self.sel.logs.l(d.per_bag[i]);
+                e / d.per_bag[i]
+            };
+            if sm_or_eq(estimated, 0.0) {
+                return Some(i);
+            }
+            if sm(estimated, min) {
+                min = estimated;
+                min_index = Some(i);
+            }
+        }
+        min_index
+    }
+
+    /// `chooseLastIndex`: the built child whose chosen leaf is heaviest, among branches with
+    /// at least M weight.
+    fn choose_last_index(&self, d: &Dist, sons: &[Option<Node>]) -> usize {
+        let mut min = f64::MAX;
+        let mut idx = 0;
+        for (i, son) in sons.iter().enumerate() {
+            if let Some(son) = son {
+                if gr_or_eq(d.per_bag[i], self.min_obj) {
+                    let est = son.size();
+                    if sm(est, min) {
+                        min = est;
+                        idx = i;
+                    }
+                }
+            }
+        }
+        idx
+    }
+
+    fn leaf_errors_pessimistic(dist: &Dist, cf: f32) -> f64 {
+        let e = dist.num_incorrect();
+        e + add_errs(dist.total, e, cf)
+    }
+
+    /// `pruneEnd`: whether an all-leaf node collapses into a leaf.
+    fn should_collapse(&self, split: &Split, node_test: Option<&Dist>, sons: &[Option<Node>]) -> bool {
+        match self.pruning {
+            Pruning::Unpruned => false,
+            Pruning::Pessimistic { confidence } => {
+                let mut tree = 0.0;
+                for (i, son) in sons.iter().enumerate() {
+                    if eq(split.dist.per_bag[i], 0.0) {
+                        continue;
+                    }
+                    if let Some(Node::Leaf { dist, .. }) = son {
+                        tree += Self::leaf_errors_pessimistic(dist, confidence);
+                    }
+                }
+                let leaf = Self::leaf_errors_pessimistic(&split.dist, confidence);
+                sm_or_eq(leaf, tree + 0.1)
+            }
+            Pruning::ReducedError { .. } => {
+                let Some(t) = node_test else { return false };
+                let parent_max = split.dist.max_class();
+                let mut tree = 0.0;
+                for (i, son) in sons.iter().enumerate() {
+                    if let Some(Node::Leaf { dist, test }) = son {
+                        if eq(dist.total, 0.0) {
+                            tree += t.per_bag[i] - t.at(i, parent_max);
+                        } else if let Some(st) = test {
+                            tree += st.total - st.per_class[dist.max_class()];
+                        }
+                    }
+                }
+                let leaf = t.total - t.per_class[parent_max];
+                sm_or_eq(leaf, tree)
+            }
+        }
+    }
+
+    /// `buildDecList`: expand one node of a partial tree.
+    fn build(&self, lists: &[Vec<Item>], prune: Option<&[Item]>, force_leaf: bool) -> Node {
+        let nc = self.sel.nc;
+        let base = &lists[0];
+        let local = class_dist(base, nc);
+        if force_leaf {
+            return Node::Leaf {
+                dist: local,
+                test: prune.map(|p| class_dist(p, nc)),
+            };
+        }
+        let Some(split) = self.sel.select(lists, &local) else {
+            return Node::Leaf {
+                dist: local,
+                test: prune.map(|p| class_dist(p, nc)),
+            };
+        };
+        let k = split.num_subsets();
+        let node_test = prune.map(|p| self.route(p, &split));
+        let mut sons: Vec<Option<Node>> = (0..k).map(|_| None).collect();
+        let mut round = 0;
+        loop {
+            round += 1;
+            match self.choose_index(&split.dist, &sons) {
+                None => {
+                    for (j, son) in sons.iter_mut().enumerate() {
+                        if son.is_none() {
+                            let part = self.partition(base, &split, j);
+                            let test = prune.map(|p| class_dist(&self.partition(p, &split, j), nc));
+                            *son = Some(Node::Leaf {
+                                dist: class_dist(&part, nc),
+                                test,
+                            });
+                        }
+                    }
+                    if round < 2 {
+                        return Node::Leaf {
+                            dist: local,
+                            test: node_test.as_ref().map(collapse),
+                        };
+                    }
+                    break;
+                }
+                Some(ind) => {
+                    let child_lists: Vec<Vec<Item>> =
+                        lists.iter().map(|l| self.partition(l, &split, ind)).collect();
+                    let child_prune = prune.map(|p| self.partition(p, &split, ind));
+                    let son = self.build(&child_lists, child_prune.as_deref(), false);
+                    drop(child_lists);
+                    let leaf = son.is_leaf();
+                    sons[ind] = Some(son);
+                    if !(round < k && leaf) {
+                        break;
+                    }
+                }
+            }
+        }
+        let all_leaves = sons.iter().all(|s| s.as_ref().is_some_and(Node::is_leaf));
+        if all_leaves && self.should_collapse(&split, node_test.as_ref(), &sons) {
+            return Node::Leaf {
+                dist: collapse(&split.dist),
+                test: node_test.as_ref().map(collapse),
+            };
+        }
+        let chosen = self.choose_last_index(&split.dist, &sons);
+        match sons[chosen].take() {
+            Some(child) => Node::Internal {
+                split,
+                chosen,
+                child: Box::new(child),
+            },
+            // Unreachable in Weka (it would throw); keep the node as a leaf.
+            None => Node::Leaf {
+                dist: local,
+                test: node_test.as_ref().map(collapse),
+            },
+        }
+    }
+}
+
+/// The splits along a rule's path, kept to compute coverage during training.
+struct Path<'n> {
+    steps: Vec<(&'n Split, usize)>,
+    leaf: &'n Dist,
+}
+
+fn path_of(node: &Node) -> Path<'_> {
+    let mut steps = Vec::new();
+    let mut cur = node;
+    loop {
+        match cur {
+            Node::Leaf { dist, .. } => return Path { steps, leaf: dist },
+            Node::Internal {
+                split,
+                chosen,
+                child,
+            } => {
+                steps.push((split, *chosen));
+                cur = child;
+            }
+        }
+    }
+}
+
+impl Path<'_> {
+    /// `ClassifierDecList.weight(instance)`.
+    fn coverage(&self, columns: &[&[f64]], id: usize) -> f64 {
+        let mut w = 1.0;
+        for (split, chosen) in self.steps.iter().rev() {
+            match split.branch_of(columns[split.attr][id]) {
+                Some(b) if b == *chosen => {}
+                Some(_) => return 0.0,
+                None => w *= split.missing_fraction(*chosen),
+            }
+        }
+        w
+    }
+
+    fn to_rule(&self, data: &Dataset) -> Rule {
+        let conditions = self
+            .steps
+            .iter()
+            .map(|(split, chosen)| {
+                let test = match split.test {
+                    SplitTest::Numeric { threshold } if *chosen == 0 => Test::Le(threshold),
+                    SplitTest::Numeric { threshold } => Test::Gt(threshold),
+                    SplitTest::Multiway => Test::Eq(*chosen),
+                    SplitTest::Binary { value } if *chosen == 0 => Test::Eq(value),
+                    SplitTest::Binary { value } => Test::Ne(value),
+                };
+                Condition {
+                    attr: split.attr,
+                    name: data.attributes()[split.attr].name.clone(),
+                    test,
+                    missing_fraction: Some(split.missing_fraction(*chosen)),
+                }
+            })
+            .collect();
+        // The label comes from the last split's bag (`dumpLabel`), or the leaf for an empty rule.
+        let (label_dist, bag) = match self.steps.last() {
+            Some((split, chosen)) => (&split.dist, *chosen),
+            None => (self.leaf, 0),
+        };
+        let class = label_dist.max_class_in(bag);
+        Rule {
+            conditions,
+            class,
+            covered: label_dist.per_bag[bag],
+            errors: label_dist.num_incorrect_in(bag),
+            distribution: Some(self.leaf.per_class.clone()),
+        }
+    }
+}
+
+fn sorted_lists(data: &Dataset, ids: &[usize], numeric: &[usize]) -> Vec<Vec<Item>> {
+    let class_idx = data.class_index();
+    let base: Vec<Item> = ids
+        .iter()
+        .map(|&r| Item {
+            id: r as u32,
+            cls: data.value(r, class_idx) as u32,
+            w: data.weight(r),
+        })
+        .collect();
+    if numeric.is_empty() {
+        return vec![base];
+    }
+    numeric
+        .iter()
+        .map(|&a| {
+            let col = data.column(a);
+            let mut l = base.clone();
+            l.sort_by(|x, y| {
+                let (vx, vy) = (col[x.id as usize], col[y.id as usize]);
+                match (vx.is_nan(), vy.is_nan()) {
+                    (false, false) => vx.total_cmp(&vy),
+                    (a, b) => a.cmp(&b),
+                }
+            });
+            l
+        })
+        .collect()
+}
+
+/// Learns a PART decision list from `data` (its class attribute must be nominal). Instances
+/// with a missing class are dropped first, as Weka does.
+pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
+    let data: Cow<'_, Dataset> = if (0..data.len()).all(|r| data.class_of(r).is_some()) {
+        Cow::Borrowed(data)
+    } else {
+        Cow::Owned(data.without_missing_class())
+    };
+    let data = data.as_ref();
+    let class_idx = data.class_index();
+    let nc = data.num_classes();
+    let attrs = data.attributes();
+    let kinds: Vec<Option<usize>> = attrs
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            if i == class_idx {
+                None
+            } else {
+                Some(match &a.kind {
+                    AttributeKind::Numeric => 0,
+                    AttributeKind::Nominal { values } => values.len().max(1),
+                })
+            }
+        })
+        .collect();
+    let numeric: Vec<usize> = (0..attrs.len())
+        .filter(|&i| kinds[i] == Some(0))
+        .collect();
+    let mut list_index = vec![0; attrs.len()];
+    for (k, &a) in numeric.iter().enumerate() {
+        list_index[a] = k;
+    }
+    let all_values: Vec<Vec<f64>> = (0..attrs.len())
+        .map(|a| {
+            if kinds[a] != Some(0) {
+                return Vec::new();
+            }
+            let mut v: Vec<f64> = data.column(a).iter().copied().filter(|x| !x.is_nan()).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        })
+        .collect();
+    let n = data.len();
+    let multi_val = (0..attrs.len())
+        .filter(|&i| i != class_idx)
+        .all(|i| kinds[i] != Some(0) && !sm(attrs[i].num_values() as f64, 0.3 * n as f64));
+    let total_weight: f64 = data.weights().iter().sum();
+    let columns: Vec<&[f64]> = (0..attrs.len()).map(|a| data.column(a)).collect();
+    let learner = Learner {
+        sel: Selector {
+            columns: columns.clone(),
+            kinds,
+            nc,
+            min_obj: f64::from(options.min_obj),
+            binary: options.binary_splits,
+            all_values,
+            all_count: n,
+            multi_val,
+            list_index,
+            logs: LogTable::new(total_weight.min(1e7).max(0.0) as usize + 1),
+        },
+        pruning: options.pruning,
+        min_obj: f64::from(options.min_obj),
+    };
+
+    let (grow_ids, prune_ids): (Vec<usize>, Option<Vec<usize>>) = match options.pruning {
+        Pruning::ReducedError { folds, seed } => {
+            let mut rnd = JavaRandom::new(seed);
+            let mut order: Vec<usize> = (0..n).collect();
+            randomize(&mut order, &mut rnd);
+            stratify(&mut order, folds as usize, |r| data.class_of(r));
+            let k = folds as usize;
+            let grow = train_fold(&order, k, k - 1, &mut rnd);
+            let prune = order[test_fold_range(order.len(), k, k - 1)].to_vec();
+            (grow, Some(prune))
+        }
+        _ => ((0..n).collect(), None),
+    };
+    let mut lists = sorted_lists(data, &grow_ids, &numeric);
+    let mut prune: Option<Vec<Item>> = prune_ids.map(|ids| {
+        ids.iter()
+            .map(|&r| Item {
+                id: r as u32,
+                cls: data.value(r, class_idx) as u32,
+                w: data.weight(r),
+            })
+            .collect()
+    });
+
+    let mut rules = Vec::new();
+    let mut cov = vec![0.0f64; n];
+    while !lists[0].is_empty() {
+        let node = learner.build(&lists, prune.as_deref(), false);
+        let path = path_of(&node);
+        for it in &lists[0] {
+            cov[it.id as usize] = path.coverage(&columns, it.id as usize);
+        }
+        for l in lists.iter_mut() {
+            l.retain_mut(|it| {
+                let c = cov[it.id as usize];
+                if sm(c, 1.0) {
+                    it.w *= 1.0 - c;
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        if let Some(p) = prune.as_mut() {
+            p.retain_mut(|it| {
+                let c = path.coverage(&columns, it.id as usize);
+                if sm(c, 1.0) {
+                    it.w *= 1.0 - c;
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        rules.push(path.to_rule(data));
+    }
+    RuleSet {
+        relation: data.relation.clone(),
+        attributes: attrs.to_vec(),
+        class_index: class_idx,
+        rules,
+        threshold_format: if options.binary_splits {
+            ThresholdFormat::JavaDouble
+        } else {
+            ThresholdFormat::Weka6
+        },
+    }
+}

@@ -1,0 +1,7 @@
+//! Integration tests of touchline-learner: golden comparisons with Weka 3.6.14's PART, rule
+//! text import/export, and property tests.
+
+#[path = "learner/fixtures.rs"]
+mod fixtures;
+#[path = "learner/golden.rs"]
+mod golden;
