@@ -420,14 +420,17 @@ impl World {
             let consumed = need.min(p.stamina + pt.extra_stamina);
             let left = consumed / 2.0;
             let right = consumed * (need / 2.0) / (left + need / 2.0);
-            let leg_power = |c: f64| if back { -c } else { 2.0 * c };
-            // The rate uses the raw direction argument, as the server's leg code does.
-            let raw = order.dir_deg.abs();
-            let dir_rate = if dir.abs() > 90.0 {
+            // Each leg's power is twice its stamina share, clamped to the dash power range.
+            let leg_power = |c: f64| {
+                let raw = if back { -c } else { 2.0 * c };
+                raw.clamp(prm.min_dash_power, prm.max_dash_power)
+            };
+            let abs_dir = dir.abs();
+            let dir_rate = if abs_dir > 90.0 {
                 prm.back_dash_rate
-                    - (prm.back_dash_rate - prm.side_dash_rate) * (1.0 - (raw - 90.0) / 90.0)
+                    - (prm.back_dash_rate - prm.side_dash_rate) * (1.0 - (abs_dir - 90.0) / 90.0)
             } else {
-                prm.side_dash_rate + (1.0 - prm.side_dash_rate) * (1.0 - raw / 90.0)
+                prm.side_dash_rate + (1.0 - prm.side_dash_rate) * (1.0 - abs_dir / 90.0)
             }
             .clamp(0.0, 1.0);
             let slowness = if p.pos.y < 0.0 {

@@ -37,7 +37,6 @@ pub fn goal_posts(params: &ServerParams) -> [Vec2; 4] {
 /// Whether `pos` lies in the penalty area in front of the goal at `goal_x_sign * 52.5`.
 pub fn in_penalty_area(pos: Vec2, goal_x_sign: f64) -> bool {
     let x_in = pos.x * goal_x_sign;
-    x_in >= PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH
-        && x_in <= PITCH_LENGTH / 2.0
+    (PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH..=PITCH_LENGTH / 2.0).contains(&x_in)
         && pos.y.abs() <= PENALTY_AREA_WIDTH / 2.0
 }

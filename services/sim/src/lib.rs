@@ -4,6 +4,7 @@
 //! give the same trajectory bit for bit.
 
 pub mod command;
+pub mod episode;
 pub mod field;
 pub mod geom;
 pub mod ids;
@@ -13,6 +14,7 @@ pub mod playmode;
 pub mod quantize;
 pub mod referee;
 pub mod rng;
+pub mod script;
 mod step;
 pub mod vision;
 pub mod world;

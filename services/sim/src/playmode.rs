@@ -52,7 +52,10 @@ pub enum Motion {
     Running,
 }
 
-const SIDED: &[(&str, fn(Side) -> PlayMode)] = &[
+/// Makes a sided mode from its side.
+type SidedMode = fn(Side) -> PlayMode;
+
+const SIDED: &[(&str, SidedMode)] = &[
     ("kick_off", PlayMode::KickOff),
     ("kick_in", PlayMode::KickIn),
     ("free_kick", PlayMode::FreeKick),

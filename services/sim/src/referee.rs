@@ -91,11 +91,9 @@ impl World {
         self.keep_players_in_area();
         match self.mode {
             PlayMode::PlayOn => self.judge_ball(ball_before),
-            PlayMode::AfterGoal(scorer) => {
-                if self.referee.mode_cycles >= AFTER_GOAL_CYCLES {
-                    self.reset_for_kick_off();
-                    self.announce_mode(PlayMode::KickOff(scorer.opponent()));
-                }
+            PlayMode::AfterGoal(scorer) if self.referee.mode_cycles >= AFTER_GOAL_CYCLES => {
+                self.reset_for_kick_off();
+                self.announce_mode(PlayMode::KickOff(scorer.opponent()));
             }
             PlayMode::BeforeKickOff => self.keep_in_own_half(),
             m if m.is_set_play() || matches!(m, PlayMode::GoalKick(_)) => {
@@ -107,12 +105,12 @@ impl World {
             | PlayMode::FreeKickFault(s)
             | PlayMode::FoulCharge(s)
             | PlayMode::FoulPush(s)
-            | PlayMode::IllegalDefense(s) => {
-                if self.referee.mode_cycles >= FOUL_PAUSE_CYCLES {
-                    self.ball_catcher = None;
-                    self.ball.vel = Vec2::ZERO;
-                    self.announce_mode(PlayMode::FreeKick(s.opponent()));
-                }
+            | PlayMode::IllegalDefense(s)
+                if self.referee.mode_cycles >= FOUL_PAUSE_CYCLES =>
+            {
+                self.ball_catcher = None;
+                self.ball.vel = Vec2::ZERO;
+                self.announce_mode(PlayMode::FreeKick(s.opponent()));
             }
             _ => {}
         }
@@ -121,7 +119,7 @@ impl World {
 
     fn judge_time(&mut self) {
         let half = self.params.half_time_cycles();
-        if half == 0 || self.time == 0 || self.time % half != 0 {
+        if half == 0 || self.time == 0 || !self.time.is_multiple_of(half) {
             return;
         }
         if matches!(self.mode, PlayMode::TimeOver | PlayMode::BeforeKickOff) {

@@ -527,11 +527,13 @@ impl World {
     /// `before_kick_off`; stamina is restored as at every half start. Returns whether it did.
     pub fn trainer_start(&mut self) -> bool {
         if self.mode != PlayMode::BeforeKickOff
-            || self.time % self.params.half_time_cycles().max(1) != 0
+            || !self
+                .time
+                .is_multiple_of(self.params.half_time_cycles().max(1))
         {
             return false;
         }
-        let side = if (self.time / self.params.half_time_cycles().max(1)) % 2 == 0 {
+        let side = if (self.time / self.params.half_time_cycles().max(1)).is_multiple_of(2) {
             Side::Left
         } else {
             Side::Right

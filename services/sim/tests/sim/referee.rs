@@ -1,0 +1,355 @@
+//! The goalie's catch and the referee: goals, balls out, set plays, kick-off.
+
+use crate::common::{check_close, check_vec, id, l1, world};
+use touchline_sim::{
+    Command, CommandOutcome, PlayMode, RefereeEvent, RefereeMode, Role, Side, Vec2, World,
+    WorldConfig,
+};
+
+fn catch_scene() -> World {
+    // sim-script.md 6.4: the right goalie at (48, 3) jumps to (47.337, 3.128).
+    let ball = Vec2::new(46.959, 3.201);
+    world(
+        &[
+            (Side::Left, 1, Role::FieldPlayer, Vec2::ZERO, 0.0),
+            (Side::Right, 1, Role::Goalie, Vec2::new(48.0, 3.0), 180.0),
+        ],
+        ball,
+        Vec2::new(-0.5, 0.1),
+    )
+}
+
+#[test]
+fn goalie_catch_jumps_to_the_ball_and_holds_it() {
+    let r1 = id(Side::Right, 1);
+    let mut w = catch_scene();
+    let ball_before = w.ball().pos;
+    let rel = ball_before - Vec2::new(48.0, 3.0);
+    let dir = rel.dir_deg() - 180.0;
+    assert_eq!(
+        w.apply_command(r1, &Command::Catch { dir_deg: dir }),
+        Ok(CommandOutcome::Executed)
+    );
+    w.step();
+    let g = w.player(r1).unwrap();
+    let expected = Vec2::new(48.0, 3.0) + rel.with_length(rel.length() - 0.385);
+    check_vec("goalie", g.pos, expected, 1e-12);
+    check_vec(
+        "goalie near the sim-script spot",
+        g.pos,
+        Vec2::new(47.337, 3.128),
+        1e-3,
+    );
+    check_close("body faces the ball", g.body_dir_deg, rel.dir_deg(), 1e-9);
+    check_vec("goalie stopped", g.vel, Vec2::ZERO, 0.0);
+    check_vec("ball stopped where it was", w.ball().pos, ball_before, 1e-9);
+    check_vec("ball vel", w.ball().vel, Vec2::ZERO, 0.0);
+    assert_eq!(w.ball_holder(), Some(r1));
+    assert_eq!(w.play_mode(), PlayMode::FreeKick(Side::Right));
+    // The held ball follows turns...
+    w.apply_command(r1, &Command::Turn { moment_deg: 30.0 })
+        .unwrap();
+    w.step();
+    let g = w.player(r1).unwrap();
+    check_vec(
+        "ball follows the turn",
+        w.ball().pos,
+        g.pos + Vec2::polar_deg(0.385, g.body_dir_deg),
+        1e-12,
+    );
+    // ...and moves: `move -47 -2` of the right goalie lands at global (47, 2); 2 moves only.
+    let out = w.apply_command(r1, &Command::Move { x: -47.0, y: -2.0 });
+    assert_eq!(out, Ok(CommandOutcome::Executed));
+    w.step();
+    let g = w.player(r1).unwrap();
+    check_vec("moved", g.pos, Vec2::new(47.0, 2.0), 0.0);
+    check_vec(
+        "ball follows the move",
+        w.ball().pos,
+        Vec2::new(47.0, 2.0) + Vec2::polar_deg(0.385, g.body_dir_deg),
+        1e-12,
+    );
+    w.apply_command(r1, &Command::Move { x: -46.0, y: 0.0 })
+        .unwrap();
+    w.step();
+    assert_eq!(
+        w.apply_command(r1, &Command::Move { x: -45.0, y: 0.0 }),
+        Ok(CommandOutcome::TooManyMoves)
+    );
+    w.step();
+    check_vec(
+        "third move refused",
+        w.player(r1).unwrap().pos,
+        Vec2::new(46.0, 0.0),
+        0.0,
+    );
+    // A kick from the hands: dir_diff 0, dist_ball 0, so the full 2.7; play resumes.
+    let body = w.player(r1).unwrap().body_dir_deg;
+    let ball = w.ball().pos;
+    w.apply_command(
+        r1,
+        &Command::Kick {
+            power: 100.0,
+            dir_deg: 0.0,
+        },
+    )
+    .unwrap();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    w.step();
+    assert_eq!(w.ball_holder(), None);
+    let a = Vec2::polar_deg(2.7, body);
+    check_vec("kicked from the hands", w.ball().pos, ball + a, 1e-12);
+}
+
+#[test]
+fn catch_fails_for_field_players_out_of_reach_and_during_the_ban() {
+    let mut w = catch_scene();
+    // A field player cannot catch.
+    w.apply_command(l1(), &Command::Catch { dir_deg: 0.0 })
+        .unwrap();
+    w.step();
+    let p = w.player(l1()).unwrap();
+    assert!(p.flags.catch_fault);
+    assert_eq!(p.counts.catch, 0);
+    // Behind the goalie (outside the rectangle): fails and starts the 5-cycle ban.
+    let r1 = id(Side::Right, 1);
+    w.trainer_move_ball(Vec2::new(48.8, 3.0), Vec2::ZERO);
+    w.trainer_move_player(r1, Vec2::new(48.0, 3.0), Some(180.0), Some(Vec2::ZERO))
+        .unwrap();
+    w.apply_command(r1, &Command::Catch { dir_deg: 0.0 })
+        .unwrap();
+    w.step();
+    assert!(w.player(r1).unwrap().flags.catch_fault);
+    assert_eq!(w.player(r1).unwrap().catch_ban_cycles, 4);
+    // In front now, but banned.
+    w.trainer_move_ball(Vec2::new(47.3, 3.0), Vec2::ZERO);
+    w.apply_command(r1, &Command::Catch { dir_deg: 0.0 })
+        .unwrap();
+    w.step();
+    assert!(w.player(r1).unwrap().flags.catch_fault);
+    assert_eq!(w.ball_holder(), None);
+    for _ in 0..3 {
+        w.step();
+    }
+    w.apply_command(r1, &Command::Catch { dir_deg: 0.0 })
+        .unwrap();
+    w.step();
+    assert_eq!(w.ball_holder(), Some(r1));
+    assert_eq!(w.player(r1).unwrap().counts.catch, 2);
+}
+
+fn refereed(players: &[(Side, u8, Vec2)], ball: Vec2, ball_vel: Vec2) -> World {
+    let mut w = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        ..WorldConfig::noiseless()
+    });
+    for &(side, unum, _) in players {
+        w.add_player(id(side, unum), Role::FieldPlayer).unwrap();
+    }
+    w.trainer_change_mode(PlayMode::PlayOn);
+    for &(side, unum, pos) in players {
+        w.trainer_move_player(id(side, unum), pos, Some(0.0), Some(Vec2::ZERO))
+            .unwrap();
+    }
+    w.trainer_move_ball(ball, ball_vel);
+    w
+}
+
+#[test]
+fn goal_scores_pauses_and_restarts_with_a_kick_off() {
+    let mut w = refereed(
+        &[
+            (Side::Left, 1, Vec2::new(30.0, 0.0)),
+            (Side::Right, 1, Vec2::new(-20.0, 5.0)),
+        ],
+        Vec2::new(50.0, 1.0),
+        Vec2::new(2.0, 0.5),
+    );
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::AfterGoal(Side::Left));
+    assert_eq!(w.score().left, 1);
+    assert_eq!(
+        w.events(),
+        &[
+            RefereeEvent::Goal {
+                side: Side::Left,
+                count: 1
+            },
+            RefereeEvent::Mode(PlayMode::AfterGoal(Side::Left))
+        ]
+    );
+    assert_eq!(w.events()[0].message(), "goal_l_1");
+    assert_eq!(w.time(), 2);
+    // The time stands still for the 50-cycle pause, then the right team kicks off.
+    for _ in 0..49 {
+        w.step();
+        assert_eq!(w.time(), 2);
+    }
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
+    check_vec("ball on the spot", w.ball().pos, Vec2::ZERO, 0.0);
+    // The left player was in the right half: back to its own half, out of the circle.
+    let p = w.player(l1()).unwrap();
+    assert!(p.pos.x < 0.0);
+    assert!(p.pos.length() >= 9.15 - 1e-9);
+}
+
+#[test]
+fn ball_out_gives_kick_in_corner_or_goal_kick() {
+    let r1 = id(Side::Right, 1);
+    // Over the touchline after the left player's kick: kick-in for the right team.
+    let mut w = refereed(
+        &[
+            (Side::Left, 1, Vec2::new(10.0, 32.0)),
+            (Side::Right, 1, Vec2::new(30.0, 0.0)),
+        ],
+        Vec2::new(10.5, 32.0),
+        Vec2::ZERO,
+    );
+    w.apply_command(
+        l1(),
+        &Command::Kick {
+            power: 100.0,
+            dir_deg: 90.0,
+        },
+    )
+    .unwrap();
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::KickIn(Side::Right));
+    assert_eq!(w.events()[0].message(), "kick_in_r");
+    check_close("kick-in on the touchline", w.ball().pos.y, 34.0, 0.0);
+    check_close("at the crossing x", w.ball().pos.x, 10.5, 1e-9);
+    // The right team takes it: play on.
+    w.trainer_move_player(r1, Vec2::new(10.0, 33.5), Some(0.0), Some(Vec2::ZERO))
+        .unwrap();
+    w.apply_command(
+        r1,
+        &Command::Kick {
+            power: 50.0,
+            dir_deg: -90.0,
+        },
+    )
+    .unwrap();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+
+    // Wide of the goal, last touched by the attacker: goal kick.
+    let mut w = refereed(
+        &[
+            (Side::Left, 1, Vec2::new(50.0, 20.0)),
+            (Side::Right, 1, Vec2::new(0.0, 0.0)),
+        ],
+        Vec2::new(50.6, 20.0),
+        Vec2::ZERO,
+    );
+    w.apply_command(
+        l1(),
+        &Command::Kick {
+            power: 100.0,
+            dir_deg: 0.0,
+        },
+    )
+    .unwrap();
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::GoalKick(Side::Right));
+    check_vec(
+        "goal-area corner",
+        w.ball().pos,
+        Vec2::new(47.0, 9.16),
+        1e-12,
+    );
+
+    // Last touched by the defender: corner kick.
+    let mut w = refereed(
+        &[
+            (Side::Left, 1, Vec2::new(0.0, 0.0)),
+            (Side::Right, 1, Vec2::new(50.0, -20.0)),
+        ],
+        Vec2::new(50.6, -20.0),
+        Vec2::ZERO,
+    );
+    w.apply_command(
+        r1,
+        &Command::Kick {
+            power: 100.0,
+            dir_deg: 0.0,
+        },
+    )
+    .unwrap();
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::CornerKick(Side::Left));
+    check_vec("corner", w.ball().pos, Vec2::new(51.5, -33.0), 1e-12);
+
+    // Nobody touched it: drop ball, play on where it went out.
+    let mut w = refereed(
+        &[(Side::Left, 1, Vec2::ZERO)],
+        Vec2::new(0.0, 33.5),
+        Vec2::new(0.0, 1.0),
+    );
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    assert_eq!(w.events()[0].message(), "drop_ball");
+    check_vec("dropped", w.ball().pos, Vec2::new(0.0, 34.0), 0.0);
+}
+
+#[test]
+fn kick_off_keeps_defenders_out_and_ends_with_the_kick() {
+    let mut w = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        ..WorldConfig::noiseless()
+    });
+    let r1 = id(Side::Right, 1);
+    w.add_player(l1(), Role::FieldPlayer).unwrap();
+    w.add_player(r1, Role::FieldPlayer).unwrap();
+    w.trainer_move_player(l1(), Vec2::new(-0.5, 0.0), Some(0.0), None)
+        .unwrap();
+    w.trainer_move_player(r1, Vec2::new(3.0, 0.0), Some(180.0), None)
+        .unwrap();
+    assert!(w.trainer_start());
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Left));
+    w.step();
+    assert_eq!(w.time(), 1);
+    check_close(
+        "pushed out of the circle",
+        w.player(r1).unwrap().pos.x,
+        9.15,
+        1e-12,
+    );
+    w.apply_command(
+        l1(),
+        &Command::Kick {
+            power: 50.0,
+            dir_deg: 0.0,
+        },
+    )
+    .unwrap();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+}
+
+#[test]
+fn time_up_ends_the_game() {
+    let mut w = refereed(
+        &[(Side::Left, 1, Vec2::ZERO)],
+        Vec2::new(10.0, 0.0),
+        Vec2::ZERO,
+    );
+    for _ in 0..2999 {
+        w.step();
+    }
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    w.step();
+    assert_eq!(w.time(), 3000);
+    assert_eq!(w.play_mode(), PlayMode::BeforeKickOff);
+    assert!(w.events().contains(&RefereeEvent::HalfTime));
+    assert!(w.trainer_start());
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
+    for _ in 0..3000 {
+        w.step();
+    }
+    assert_eq!(w.time(), 6000);
+    assert_eq!(w.play_mode(), PlayMode::TimeOver);
+    assert!(w.events().contains(&RefereeEvent::TimeUp));
+    w.step();
+    assert_eq!(w.time(), 6000, "nothing moves after time up");
+}
