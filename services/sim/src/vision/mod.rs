@@ -6,9 +6,11 @@
 //! the output buffers ([`Percept`], `String`), so a steady-state call allocates nothing.
 //!
 //! Submodules: [`text`] prints `see` messages, [`body`] builds `sense_body`, [`schedule`]
-//! says in which cycles (and when within a cycle) sees are sent.
+//! says in which cycles (and when within a cycle) sees are sent, [`glue`] builds the inputs
+//! from the simulator's `World`.
 
 pub mod body;
+pub mod glue;
 pub mod schedule;
 pub mod text;
 

@@ -675,3 +675,44 @@ fn sense_body_fields() {
         "(sense_body 77 (view_mode high wide) (stamina 8000 0.995 130600) (speed 0 45) (head_angle -45) (kick 0) (dash 0) (turn 0) (say 0) (turn_neck 0) (catch 0) (move 0) (change_view 0) (change_focus 0) (arm (movable 4) (expires 19) (target 10.2 -33) (count 1)) (focus (target r 9) (count 2)) (tackle (expires 8) (count 1)) (collision (ball) (player)) (foul (charged 3) (card yellow)) (focus_point 12.5 -20))"
     );
 }
+
+#[test]
+fn glue_builds_the_verification_scene_from_a_world() {
+    use touchline_sim::vision::glue;
+    use touchline_sim::world::{Role, World, WorldConfig};
+    use touchline_sim::PlayerId;
+    let mut world = World::new(WorldConfig::noiseless());
+    let me = PlayerId::new(Side::Left, 1).unwrap();
+    let mate = PlayerId::new(Side::Left, 2).unwrap();
+    let opp = PlayerId::new(Side::Right, 1).unwrap();
+    for id in [me, mate, opp] {
+        world.add_player(id, Role::FieldPlayer).unwrap();
+    }
+    // A fresh player's sense_body is the captured one.
+    let mut text = String::new();
+    write_sense_body(
+        &mut text,
+        &glue::body_state(&world, me, Protocol::V19).unwrap(),
+    );
+    assert_eq!(text, message("sense_body_v19.txt"));
+    world
+        .trainer_move_player(me, Vec2::new(-10.0, 5.0), Some(30.0), None)
+        .unwrap();
+    world
+        .trainer_move_player(mate, Vec2::new(-45.0, -30.0), None, None)
+        .unwrap();
+    world
+        .trainer_move_player(opp, Vec2::new(3.0, 12.0), Some(180.0), None)
+        .unwrap();
+    world.trainer_move_ball(Vec2::new(0.0, 8.0), Vec2::default());
+    let obs = glue::observer(&world, me, Protocol::V19).unwrap();
+    let mut players = Vec::new();
+    glue::fill_players(&world, &mut players);
+    let scene = Scene {
+        ball: Some(glue::ball_view(&world)),
+        players: &players,
+    };
+    let ours = see_text(&obs, &scene, &mut Draws::DropAll);
+    let captured = message("verify_see_v19.txt").replacen("(see 8 ", "(see 0 ", 1);
+    assert_eq!(ours, captured);
+}
