@@ -18,7 +18,7 @@ use crate::policy::{Decision, Policy};
 use crate::scenario::{place, OwnTeam, Placement, ScenarioKind, OPPONENT_TEAM, STRIKER_TEAM};
 use crate::sense::{BodySense, SeenKind, SeenObject, Sight};
 use crate::team::{FieldTruth, PlayerTruth, TeamPolicy};
-use crate::text::{parse_see, parse_sense_body, TextError};
+use crate::wire::{parse_see, parse_sense_body, WireError};
 use crate::world::{Percept, WorldConfig, WorldModel};
 use std::fmt;
 use touchline_sim as sim;
@@ -215,7 +215,7 @@ pub enum RunError {
     Sim(#[from] sim::WorldError),
     /// A message printed by the simulator could not be read back.
     #[error("reading the simulator's message back: {0}")]
-    Text(#[from] TextError),
+    Wire(#[from] WireError),
     /// A placement named an impossible player.
     #[error("placement: no player {side:?} {unum}")]
     BadPlayer {
@@ -319,7 +319,8 @@ fn body_state(world: &sim::World, p: &sim::Player, protocol: vision::Protocol) -
 fn body_sense_from_state(b: &body::BodyState) -> BodySense {
     BodySense {
         time: b.time,
-        speed_per_cycle: b.speed(),
+        // As printed and read back (a multiple of 0.01).
+        speed_per_cycle: (b.speed() * 100.0).round() / 100.0,
         speed_dir_deg: f64::from(b.speed_dir_deg()),
         head_angle_deg: f64::from(b.head_angle_deg()),
         stamina: b.stamina,
@@ -334,6 +335,9 @@ fn body_sense_from_state(b: &body::BodyState) -> BodySense {
 /// text would carry.
 pub fn sight_from_view(view: &vision::Percept, names: &see_text::TeamNames<'_>) -> Sight {
     let mut objects = Vec::with_capacity(view.object_count());
+    // Distances are multiples of 0.1 printed with at most 6 digits: rounding the computed
+    // value gives exactly the f64 that reading the text back gives.
+    let tenth = |d: Option<f64>| d.map(|d| (d * 10.0).round() / 10.0);
     let change = |c: &Option<vision::Change>| match c {
         Some(c) => (Some(c.dist_chg_m), Some(c.dir_chg_deg)),
         None => (None, None),
@@ -341,15 +345,23 @@ pub fn sight_from_view(view: &vision::Percept, names: &see_text::TeamNames<'_>) 
     for f in &view.flags {
         let kind = match f.name {
             vision::FlagName::Known(id) => {
-                let n = id.landmark().name;
-                SeenKind::Landmark(n.trim_start_matches('(').trim_end_matches(')').to_string())
+                let lm = id.landmark();
+                let goal = match lm.kind {
+                    sim::landmarks::LandmarkKind::Goal if lm.x_m < 0.0 => Some(Side::Left),
+                    sim::landmarks::LandmarkKind::Goal => Some(Side::Right),
+                    _ => None,
+                };
+                SeenKind::Landmark {
+                    pos_server: Vec2::new(lm.x_m, lm.y_m),
+                    goal,
+                }
             }
             vision::FlagName::CloseFlag | vision::FlagName::CloseGoal => SeenKind::UnnamedLandmark,
         };
         let (dist_chg, dir_chg_deg) = change(&f.change);
         objects.push(SeenObject {
             kind,
-            dist_m: f.dist_m,
+            dist_m: tenth(f.dist_m),
             dir_deg: f64::from(f.dir_deg),
             dist_chg,
             dir_chg_deg,
@@ -361,7 +373,7 @@ pub fn sight_from_view(view: &vision::Percept, names: &see_text::TeamNames<'_>) 
         let (dist_chg, dir_chg_deg) = change(&b.change);
         objects.push(SeenObject {
             kind: SeenKind::Ball,
-            dist_m: b.dist_m,
+            dist_m: tenth(b.dist_m),
             dir_deg: f64::from(b.dir_deg),
             dist_chg,
             dir_chg_deg,
@@ -394,7 +406,7 @@ pub fn sight_from_view(view: &vision::Percept, names: &see_text::TeamNames<'_>) 
         let (dist_chg, dir_chg_deg) = change(&p.change);
         objects.push(SeenObject {
             kind,
-            dist_m: p.dist_m,
+            dist_m: tenth(p.dist_m),
             dir_deg: f64::from(p.dir_deg),
             dist_chg,
             dir_chg_deg,

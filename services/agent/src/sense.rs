@@ -1,15 +1,21 @@
 //! What the agent receives each cycle, as the world model consumes it: one `see` and one
 //! `sense_body`, in the server's frame and units.
 //!
-//! These are deliberately small: the protocol crate's parsed messages convert into them with a
-//! few lines of glue (see `crate::text` for the conversion from raw text used by the tests and
-//! the embedded runner).
+//! These are deliberately small: `touchline-protocol`'s parsed messages convert into them with
+//! a few lines of glue ([`crate::wire`]), and so does the embedded simulator's typed view.
+
+use crate::geometry::{Side, Vec2};
 
 /// The kind of one object in a `see` message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SeenKind {
-    /// A named flag or goal, e.g. `f t r 10` or `g r` (tokens joined by one space).
-    Landmark(String),
+    /// A named flag or goal, with its known position.
+    Landmark {
+        /// Its position in the server frame, metres (rcssserver reference §2).
+        pos_server: Vec2,
+        /// For `(g l)` / `(g r)`: the side whose goal it is (`g l` is the left team's).
+        goal: Option<Side>,
+    },
     /// `(F)` or `(G)`: a landmark felt behind the player, without a name.
     UnnamedLandmark,
     /// `(b)` in the view cone, or `(B)` felt behind.

@@ -15,7 +15,6 @@
 use crate::action::{ActionContext, Command};
 use crate::attributes::{Attributes, MEM_AGE_NEVER};
 use crate::geometry::{norm_deg, rel_dir_from_server, AttackFrame, Side, Vec2};
-use crate::landmarks::LandmarkTable;
 use crate::sense::{BodySense, SeenKind, Sight};
 
 /// Who the controlled player is and the constants of its player type.
@@ -93,13 +92,14 @@ const OPPONENT_MATCH_M: f64 = 4.0;
 pub struct WorldModel {
     cfg: WorldConfig,
     frame: AttackFrame,
-    table: LandmarkTable,
-    goal_name: &'static str,
+    attacked_goal: Side,
     cycle: u32,
     pos_server: Vec2,
     body_server_deg: f64,
     neck_deg: f64,
     speed_per_cycle: f64,
+    /// Own velocity after decay (server frame), from the latest sense_body.
+    vel_server: Vec2,
     localised: bool,
     pending_turn_deg: f64,
     latest: Option<LatestSight>,
@@ -111,20 +111,16 @@ impl WorldModel {
     /// An empty model: nothing seen yet, pose unknown.
     pub fn new(cfg: WorldConfig) -> Self {
         let frame = AttackFrame::new(cfg.side);
-        let goal_name = match cfg.side {
-            Side::Left => "g r",
-            Side::Right => "g l",
-        };
         Self {
+            attacked_goal: cfg.side.opposite(),
             cfg,
             frame,
-            table: LandmarkTable::default(),
-            goal_name,
             cycle: 0,
             pos_server: Vec2::default(),
             body_server_deg: 0.0,
             neck_deg: 0.0,
             speed_per_cycle: 0.0,
+            vel_server: Vec2::default(),
             localised: false,
             pending_turn_deg: 0.0,
             latest: None,
@@ -178,11 +174,17 @@ impl WorldModel {
             // sense_body's speed is after decay; the step moved the player by the pre-decay
             // velocity, along the reported direction relative to the (new) head.
             let head = self.body_server_deg + body.head_angle_deg;
-            let moved = Vec2::polar(
-                body.speed_per_cycle / self.cfg.player_decay,
-                head + body.speed_dir_deg,
-            );
+            let vel = Vec2::polar(body.speed_per_cycle, head + body.speed_dir_deg);
+            // After a collision the reported velocity is the reversed tenth of the real one
+            // (rcssserver §5.5) and says nothing about the step: assume the player moved as
+            // in the previous step.
+            let moved = if body.collided {
+                self.vel_server * (1.0 / self.cfg.player_decay)
+            } else {
+                vel * (1.0 / self.cfg.player_decay)
+            };
             self.pos_server = self.pos_server + moved;
+            self.vel_server = vel;
         }
         self.pending_turn_deg = 0.0;
         self.cycle = body.time;
@@ -196,13 +198,12 @@ impl WorldModel {
     fn localise(&mut self, sight: &Sight) {
         let mut pts: Vec<(Vec2, Vec2, f64)> = Vec::new();
         for o in &sight.objects {
-            let (SeenKind::Landmark(name), Some(d)) = (&o.kind, o.dist_m) else {
+            let (SeenKind::Landmark { pos_server, .. }, Some(d)) = (&o.kind, o.dist_m) else {
                 continue;
             };
-            let Some(f) = self.table.position(name) else {
-                continue;
-            };
-            pts.push((Vec2::polar(d, o.dir_deg), f, 1.0 / (d * d + 25.0)));
+            // Variance of a landmark's relative position: ~1 % of the distance (log
+            // quantisation and 1° direction rounding) plus the final 0.1 m rounding.
+            pts.push((Vec2::polar(d, o.dir_deg), *pos_server, 1.0 / (d * d + 25.0)));
         }
         match pts.len() {
             0 => {}
@@ -248,9 +249,9 @@ impl WorldModel {
             let Some(d) = o.dist_m else { continue };
             match &o.kind {
                 SeenKind::Ball => latest.ball = Some(at(d, o.dir_deg)),
-                SeenKind::Landmark(name) if name == self.goal_name => {
-                    latest.goal = Some(at(d, o.dir_deg))
-                }
+                SeenKind::Landmark {
+                    goal: Some(owner), ..
+                } if *owner == self.attacked_goal => latest.goal = Some(at(d, o.dir_deg)),
                 SeenKind::Player { team, unum, .. } => {
                     if team.as_deref() != Some(self.cfg.team_name.as_str()) {
                         let rel = at(d, o.dir_deg);

@@ -1,5 +1,6 @@
 //! Integration tests of the agent: attributes from captured see messages, localisation under
-//! noise, policies, scenarios and placement reproducibility.
+//! noise, scenarios, policies and reproducibility.
 
 mod attributes_from_samples;
+mod localisation;
 mod scenarios;

@@ -3,7 +3,7 @@
 
 use touchline_agent::geometry::Side;
 use touchline_agent::sense::BodySense;
-use touchline_agent::text::parse_see;
+use touchline_agent::wire::parse_see;
 use touchline_agent::world::{WorldConfig, WorldModel};
 
 fn see_line(file: &str) -> String {
