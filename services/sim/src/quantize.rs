@@ -120,6 +120,9 @@ pub fn write_g6(out: &mut String, v: f64) {
         });
         return;
     }
+    if write_short_decimal(out, v) {
+        return;
+    }
     let a = v.abs();
     // Fast path: the decimal exponent is read off exact comparisons; a carry from rounding
     // (9.9999996 -> 10.00000) only adds zeros that the trimming below removes again.
@@ -149,6 +152,53 @@ pub fn write_g6(out: &mut String, v: f64) {
         return;
     }
     write_g6_general(out, v);
+}
+
+/// Prints `v` when it is, within 1e-9 of its last digit, a decimal `n / 10^p` with at most six
+/// digits and `p <= 4` (every quantised value of a see): then `%g` prints exactly that
+/// decimal. Returns `false` (printing nothing) otherwise.
+#[inline]
+fn write_short_decimal(out: &mut String, v: f64) -> bool {
+    const SCALE: [f64; 5] = [1.0, 10.0, 100.0, 1000.0, 10000.0];
+    for (p, &scale) in SCALE.iter().enumerate() {
+        let m = v * scale;
+        let n = m.round();
+        if n.abs() >= 1e6 {
+            return false;
+        }
+        if n != 0.0 && (m - n).abs() < 1e-9 {
+            let mut digits = n.abs() as u64;
+            let mut buf = [0u8; 24];
+            let mut i = buf.len();
+            let mut frac_digits = p;
+            // Drop trailing zeros of the fraction.
+            while frac_digits > 0 && digits.is_multiple_of(10) {
+                digits /= 10;
+                frac_digits -= 1;
+            }
+            let mut written = 0;
+            loop {
+                i -= 1;
+                buf[i] = b'0' + (digits % 10) as u8;
+                digits /= 10;
+                written += 1;
+                if written == frac_digits {
+                    i -= 1;
+                    buf[i] = b'.';
+                }
+                if digits == 0 && written > frac_digits {
+                    break;
+                }
+            }
+            if n < 0.0 {
+                i -= 1;
+                buf[i] = b'-';
+            }
+            out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or(""));
+            return true;
+        }
+    }
+    false
 }
 
 fn write_fixed_trimmed(out: &mut String, v: f64, decimals: usize) {
@@ -243,6 +293,37 @@ mod tests {
         assert_eq!(g(9.9999996), "10");
         assert_eq!(g(0.30000000000000004), "0.3");
         assert_eq!(g(-57.0), "-57");
+    }
+
+    #[test]
+    fn short_decimals_print_like_the_general_path() {
+        let mut x = 0.000_1_f64;
+        while x < 2e6 {
+            for v in [
+                x,
+                -x,
+                quantize(x, 0.1),
+                quantize(x, 0.01),
+                -quantize(x, 0.02),
+            ] {
+                // The general path is %g itself (round to 6 digits, then choose the notation).
+                let mut fast = String::new();
+                write_g6(&mut fast, v);
+                let mut general = String::new();
+                write_g6_general(&mut general, v);
+                assert_eq!(fast, general, "{v:e}");
+            }
+            x *= 1.000_71;
+        }
+        let mut s = String::new();
+        write_g6(&mut s, 0.1);
+        s.push(' ');
+        write_g6(&mut s, 10.0);
+        s.push(' ');
+        write_g6(&mut s, 0.0001);
+        s.push(' ');
+        write_g6(&mut s, -7.5);
+        assert_eq!(s, "0.1 10 0.0001 -7.5");
     }
 
     #[test]
