@@ -93,24 +93,25 @@ landmarks! {
 /// Number of default landmarks.
 pub const LANDMARK_COUNT: usize = 55;
 
-/// Code of one name token after the leading `f`/`flag` (0 = no token).
+/// Code of one name token after the leading `f`/`flag` (`None` if no flag uses it).
+#[inline]
 fn token_code(tok: &[u8]) -> Option<u16> {
-    Some(match tok {
-        b"c" => 1,
-        b"l" => 2,
-        b"r" => 3,
-        b"t" => 4,
-        b"b" => 5,
-        b"g" => 6,
-        b"p" => 7,
-        b"0" => 8,
-        b"10" => 9,
-        b"20" => 10,
-        b"30" => 11,
-        b"40" => 12,
-        b"50" => 13,
-        _ => return None,
-    })
+    let code = match *tok {
+        [b] => match b {
+            b'c' => 1,
+            b'l' => 2,
+            b'r' => 3,
+            b't' => 4,
+            b'b' => 5,
+            b'g' => 6,
+            b'p' => 7,
+            b'0' => 8,
+            _ => 0,
+        },
+        [d, b'0'] if (b'1'..=b'5').contains(&d) => u16::from(d - b'1') + 9,
+        _ => 0,
+    };
+    (code != 0).then_some(code)
 }
 
 const fn const_token_code(b: &[u8], start: usize, end: usize) -> u16 {
@@ -221,6 +222,7 @@ impl Landmark {
         Landmark::lookup(15, &[token])
     }
 
+    #[inline]
     fn lookup(prefix: usize, tokens: &[&[u8]]) -> Option<Landmark> {
         if tokens.is_empty() || tokens.len() > 3 || (prefix != 0 && tokens.len() > 2) {
             return None;
@@ -230,6 +232,40 @@ impl Landmark {
             key = (key << 4) | usize::from(token_code(t)?);
         }
         match LOOKUP.get(key) {
+            Some(&n) if n > 0 => Some(Landmark(n - 1)),
+            _ => None,
+        }
+    }
+}
+
+/// A flag name being read token by token (the see fast path: no slice array, no search).
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct FlagKey {
+    key: usize,
+    tokens: u8,
+}
+
+impl FlagKey {
+    /// Adds one name token; false if it can not be part of a flag name.
+    #[inline]
+    pub(crate) fn push(&mut self, tok: &[u8]) -> bool {
+        match token_code(tok) {
+            Some(code) if self.tokens < 3 => {
+                self.key = (self.key << 4) | usize::from(code);
+                self.tokens += 1;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The flag named by the tokens pushed so far.
+    #[inline]
+    pub(crate) fn landmark(self) -> Option<Landmark> {
+        if self.tokens == 0 {
+            return None;
+        }
+        match LOOKUP.get(self.key) {
             Some(&n) if n > 0 => Some(Landmark(n - 1)),
             _ => None,
         }

@@ -13,14 +13,30 @@ pub(crate) struct Cursor<'a> {
     pos: usize,
 }
 
+/// Byte classes: bit 0 = whitespace (space and every control byte, NUL included: the
+/// server only ever sends single spaces, and a client's stray control byte is read as a
+/// separator), bit 1 = ends a word (whitespace, parentheses, quote).
+static CLASS: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut b = 0;
+    while b <= 0x20 {
+        t[b] = 0b11;
+        b += 1;
+    }
+    t[b'(' as usize] = 0b10;
+    t[b')' as usize] = 0b10;
+    t[b'"' as usize] = 0b10;
+    t
+};
+
 #[inline]
 fn is_space(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
+    CLASS[usize::from(b)] & 1 != 0
 }
 
 #[inline]
-fn is_delim(b: u8) -> bool {
-    is_space(b) || matches!(b, b'(' | b')' | b'"' | 0)
+pub(crate) fn is_delim(b: u8) -> bool {
+    CLASS[usize::from(b)] & 2 != 0
 }
 
 /// Strips the NUL terminator(s) and trailing whitespace rcssserver datagrams carry.
@@ -66,6 +82,16 @@ impl<'a> Cursor<'a> {
     /// Current byte offset.
     pub(crate) fn pos(&self) -> usize {
         self.pos
+    }
+
+    /// The whole (trimmed) input, for fast paths that scan it directly.
+    pub(crate) fn buf(&self) -> &'a [u8] {
+        self.buf
+    }
+
+    /// Moves to `pos` (a fast path that consumed input up to there).
+    pub(crate) fn set_pos(&mut self, pos: usize) {
+        self.pos = pos.min(self.buf.len());
     }
 
     /// The input between two offsets.
@@ -148,16 +174,21 @@ impl<'a> Cursor<'a> {
     /// A bare word (no parentheses, quotes or spaces).
     #[inline]
     pub(crate) fn atom(&mut self, expected: &'static str) -> Result<&'a [u8], ParseError> {
+        match self.atom_opt() {
+            Some(a) => Ok(a),
+            None => Err(self.err(expected)),
+        }
+    }
+
+    /// A bare word, or `None` (cheap: the probing paths must not build error excerpts).
+    #[inline]
+    fn atom_opt(&mut self) -> Option<&'a [u8]> {
         self.skip_ws();
         let start = self.pos;
         while self.pos < self.buf.len() && !is_delim(self.buf[self.pos]) {
             self.pos += 1;
         }
-        if self.pos == start {
-            Err(self.err(expected))
-        } else {
-            Ok(&self.buf[start..self.pos])
-        }
+        (self.pos > start).then(|| &self.buf[start..self.pos])
     }
 
     /// True when the next element is a bare word (not `(`, `)`, a quote or the end).
@@ -169,7 +200,7 @@ impl<'a> Cursor<'a> {
     /// The next bare word without consuming it.
     pub(crate) fn peek_atom(&mut self) -> Option<&'a [u8]> {
         let save = self.pos;
-        let r = self.atom("").ok();
+        let r = self.atom_opt();
         self.pos = save;
         r
     }
@@ -194,8 +225,8 @@ impl<'a> Cursor<'a> {
     /// Consumes the bare word `word` if it is next.
     pub(crate) fn try_keyword(&mut self, word: &[u8]) -> bool {
         let save = self.pos;
-        match self.atom("") {
-            Ok(a) if a == word => true,
+        match self.atom_opt() {
+            Some(a) if a == word => true,
             _ => {
                 self.pos = save;
                 false
@@ -225,6 +256,9 @@ impl<'a> Cursor<'a> {
     #[inline]
     pub(crate) fn number(&mut self, expected: &'static str) -> Result<f64, ParseError> {
         self.skip_ws();
+        if let Some(v) = self.fast_number() {
+            return Ok(v);
+        }
         let start = self.pos;
         let a = self.atom(expected)?;
         match parse_f64(a) {
@@ -240,17 +274,29 @@ impl<'a> Cursor<'a> {
     #[inline]
     pub(crate) fn try_number(&mut self) -> Option<f64> {
         self.skip_ws();
+        if let Some(v) = self.fast_number() {
+            return Some(v);
+        }
         let start = self.pos;
-        match self.atom("") {
-            Ok(a) => match parse_f64(a) {
+        match self.atom_opt() {
+            Some(a) => match parse_f64(a) {
                 Some(v) => Some(v),
                 None => {
                     self.pos = start;
                     None
                 }
             },
-            Err(_) => None,
+            None => None,
         }
+    }
+
+    /// Scans a short plain decimal at the cursor (see [`scan_number`]); `None` leaves the
+    /// cursor unchanged.
+    #[inline]
+    fn fast_number(&mut self) -> Option<f64> {
+        let (v, end) = scan_number(self.buf, self.pos)?;
+        self.pos = end;
+        Some(v)
     }
 
     /// A non-negative integer that fits `u32`.
@@ -323,6 +369,57 @@ impl<'a> Cursor<'a> {
         self.pos += 1;
         Ok(&self.buf[start..end])
     }
+}
+
+/// Scans a short plain decimal (`-12.5`, `150`) starting at `i` in one pass, the form every
+/// number of a see takes, returning it and the offset after it; `None` for anything else
+/// (exponents, more than 15 digits, a word), which then takes the general path. Integers
+/// skip the division; a fraction is one correctly rounded division of exact operands, so
+/// the result equals `str::parse`.
+#[inline]
+pub(crate) fn scan_number(buf: &[u8], mut i: usize) -> Option<(f64, usize)> {
+    let neg = buf.get(i) == Some(&b'-');
+    if neg {
+        i += 1;
+    }
+    let digits_start = i;
+    let mut mant: u64 = 0;
+    while let Some(&b) = buf.get(i) {
+        if !b.is_ascii_digit() || i - digits_start >= 15 {
+            break;
+        }
+        mant = mant * 10 + u64::from(b - b'0');
+        i += 1;
+    }
+    let int_digits = i - digits_start;
+    let mut frac_digits = 0usize;
+    if buf.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&b) = buf.get(i) {
+            if !b.is_ascii_digit() || int_digits + frac_digits >= 15 {
+                break;
+            }
+            mant = mant * 10 + u64::from(b - b'0');
+            i += 1;
+            frac_digits += 1;
+        }
+    }
+    if int_digits + frac_digits == 0 {
+        return None;
+    }
+    if let Some(&b) = buf.get(i) {
+        if !is_delim(b) {
+            return None;
+        }
+    }
+    // At most 15 digits: the mantissa fits i64 (one-instruction conversion) and is exact.
+    let m = mant as i64 as f64;
+    let v = if frac_digits == 0 {
+        m
+    } else {
+        m / POW10[frac_digits]
+    };
+    Some((if neg { -v } else { v }, i))
 }
 
 /// Powers of ten exactly representable as `f64` (Clinger's fast path).

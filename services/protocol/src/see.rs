@@ -2,8 +2,8 @@
 //! the values the server attaches to each (reference §6.2, grammar in §6.4).
 
 use crate::error::ParseError;
-use crate::landmark::{Landmark, Line};
-use crate::lexer::{Cursor, Num};
+use crate::landmark::{FlagKey, Landmark, Line};
+use crate::lexer::{is_delim, Cursor, Num};
 use crate::types::{Card, TeamName, Unum};
 use std::fmt;
 
@@ -143,7 +143,8 @@ impl See {
     }
 
     /// Parses a `(see ...)` message into `self`, reusing its object vector, so a loop that
-    /// parses every see does not allocate once the vector has grown.
+    /// parses every see does not allocate once the vector has grown. On error `self` holds
+    /// the objects read so far (and possibly a half-filled last one).
     pub fn parse_into(&mut self, input: &[u8]) -> Result<(), ParseError> {
         let mut c = Cursor::new(input);
         c.open("`(see`")?;
@@ -154,17 +155,43 @@ impl See {
 
     /// Reads `TIME objects... )` after the head word.
     pub(crate) fn read_body(&mut self, c: &mut Cursor<'_>) -> Result<(), ParseError> {
+        self.read_body_with(c, true)
+    }
+
+    /// [`See::read_body`], optionally without the fast path (tests compare the two).
+    fn read_body_with(&mut self, c: &mut Cursor<'_>, fast: bool) -> Result<(), ParseError> {
         self.objects.clear();
         self.cycle = c.uint("a cycle number")?;
         loop {
             if c.try_close() {
                 return Ok(());
             }
+            // Server-formatted objects take the byte-level fast path; anything else (long
+            // names, odd spacing, errors) is re-read from the same offset by the general one.
+            c.skip_ws();
+            let at = c.pos();
+            let mut obj = SeenObject {
+                name: ObjectName::Ball,
+                values: SeenValues::dir_only(0.0),
+            };
+            if let Some(end) = fast.then(|| fast_object(c.buf(), at, &mut obj)).flatten() {
+                self.objects.push(obj);
+                c.set_pos(end);
+                continue;
+            }
             c.open("`(` of a seen object or `)`")?;
-            let name = read_name(c)?;
-            let values = read_values(c)?;
+            // Filled in place: returning these structs by value through `Result` cost more
+            // than the parsing itself (store-forwarding stalls on the copies).
+            self.objects.push(SeenObject {
+                name: ObjectName::Ball,
+                values: SeenValues::dir_only(0.0),
+            });
+            let Some(slot) = self.objects.last_mut() else {
+                return Err(c.err("an object"));
+            };
+            read_name(c, &mut slot.name)?;
+            read_values(c, &mut slot.values)?;
             c.close("`)` after an object's values")?;
-            self.objects.push(SeenObject { name, values });
         }
     }
 
@@ -193,23 +220,187 @@ impl See {
     }
 }
 
-fn read_name(c: &mut Cursor<'_>) -> Result<ObjectName, ParseError> {
+/// Reads one object exactly as rcssserver writes it, `((NAME) N N ... [t|k|f] [y|r])` with
+/// single spaces, starting at its `(`; returns the offset after its `)`, or `None` for any
+/// deviation (then the general path parses it, or reports the error).
+#[inline]
+fn fast_object(buf: &[u8], mut i: usize, out: &mut SeenObject) -> Option<usize> {
+    let at = |i: usize| buf.get(i).copied();
+    if at(i)? != b'(' || at(i + 1)? != b'(' {
+        return None;
+    }
+    i += 2;
+    let kind = at(i)?;
+    i += 1;
+    out.name = match kind {
+        b'f' => {
+            let mut key = FlagKey::default();
+            while at(i)? == b' ' {
+                let start = i + 1;
+                i = start;
+                while !is_delim(at(i)?) {
+                    i += 1;
+                }
+                if !key.push(&buf[start..i]) {
+                    return None;
+                }
+            }
+            ObjectName::Landmark(key.landmark()?)
+        }
+        b'g' => {
+            if at(i)? != b' ' {
+                return None;
+            }
+            let g = Landmark::goal_from_token(buf.get(i + 1..i + 2)?)?;
+            i += 2;
+            ObjectName::Landmark(g)
+        }
+        b'b' => ObjectName::Ball,
+        b'l' => {
+            if at(i)? != b' ' {
+                return None;
+            }
+            let l = Line::from_letter(buf.get(i + 1..i + 2)?)?;
+            i += 2;
+            ObjectName::Line(l)
+        }
+        b'p' => {
+            let mut p = SeenPlayer {
+                team: None,
+                unum: None,
+                goalie: false,
+            };
+            if at(i)? == b' ' {
+                if at(i + 1)? != b'"' {
+                    return None;
+                }
+                let start = i + 2;
+                let len = buf.get(start..)?.iter().position(|&b| b == b'"')?;
+                p.team = Some(TeamName::from_bytes(&buf[start..start + len])?);
+                i = start + len + 1;
+                if at(i)? == b' ' {
+                    let start = i + 1;
+                    i = start;
+                    while at(i)?.is_ascii_digit() {
+                        i += 1;
+                    }
+                    p.unum = Some(Unum::new(crate::lexer::parse_u32(&buf[start..i])?)?);
+                    if at(i)? == b' ' {
+                        if buf.get(i + 1..i + 7)? != b"goalie" {
+                            return None;
+                        }
+                        p.goalie = true;
+                        i += 7;
+                    }
+                }
+            }
+            ObjectName::Player(p)
+        }
+        b'F' => ObjectName::CloseFlag,
+        b'G' => ObjectName::CloseGoal,
+        b'B' => ObjectName::CloseBall,
+        b'P' => ObjectName::ClosePlayer,
+        _ => return None,
+    };
+    if at(i)? != b')' {
+        return None;
+    }
+    i += 1;
+    let mut nums = [0.0f64; 7];
+    let mut n = 0;
+    while at(i)? == b' ' {
+        match crate::lexer::scan_number(buf, i + 1) {
+            Some((v, end)) if n < 7 => {
+                nums[n] = v;
+                n += 1;
+                i = end;
+            }
+            Some(_) => return None,
+            None => break,
+        }
+    }
+    let v = &mut out.values;
+    *v = match n {
+        1 => SeenValues::dir_only(nums[0]),
+        2..=7 => SeenValues::at(nums[0], nums[1]),
+        _ => return None,
+    };
+    fill_layout(v, &nums, n);
+    if at(i)? == b' ' {
+        let marker = |b: u8| at(i + 2).is_none_or(is_delim).then_some(b);
+        if let Some(action) = match marker(at(i + 1)?) {
+            Some(b't') => Some(SeenAction::Tackle),
+            Some(b'k') => Some(SeenAction::Kick),
+            Some(b'f') => Some(SeenAction::Foul),
+            _ => None,
+        } {
+            v.action = Some(action);
+            i += 2;
+        }
+    }
+    if at(i)? == b' ' {
+        let marker = |b: u8| at(i + 2).is_none_or(is_delim).then_some(b);
+        v.card = match marker(at(i + 1)?) {
+            Some(b'y') => Some(Card::Yellow),
+            Some(b'r') => Some(Card::Red),
+            _ => return None,
+        };
+        i += 2;
+    }
+    if at(i)? != b')' {
+        return None;
+    }
+    Some(i + 1)
+}
+
+/// Distributes numbers 3.. of an object over its fields by count (see [`SeenValues`]).
+#[inline]
+fn fill_layout(v: &mut SeenValues, nums: &[f64; 7], n: usize) {
+    let change = |i: usize| SeenChange {
+        dist_chg_m: nums[i],
+        dir_chg_deg: nums[i + 1],
+    };
+    let facing = |i: usize| SeenFacing {
+        body_dir_deg: nums[i],
+        head_dir_deg: nums[i + 1],
+    };
+    match n {
+        3 => v.point_dir_deg = Some(nums[2]),
+        4 => v.change = Some(change(2)),
+        5 => {
+            v.change = Some(change(2));
+            v.point_dir_deg = Some(nums[4]);
+        }
+        6 => {
+            v.change = Some(change(2));
+            v.facing = Some(facing(4));
+        }
+        7 => {
+            v.change = Some(change(2));
+            v.facing = Some(facing(4));
+            v.point_dir_deg = Some(nums[6]);
+        }
+        _ => {}
+    }
+}
+
+#[inline]
+fn read_name(c: &mut Cursor<'_>, out: &mut ObjectName) -> Result<(), ParseError> {
     const WHAT: &str = "an object name (f, g, b, p, l, F, G, B, P)";
     c.open("`(` of an object name")?;
     let start = c.pos();
     let head = c.atom(WHAT)?;
     let name = match head {
         b"f" | b"flag" => {
-            let mut toks: [&[u8]; 3] = [b""; 3];
-            let mut n = 0;
+            let mut key = FlagKey::default();
             while c.at_atom() {
-                if n == 3 {
-                    return Err(c.err("`)` after at most three flag name parts"));
+                let tok = c.atom("a flag name part")?;
+                if !key.push(tok) {
+                    return Err(c.err_at(start, "a known flag name"));
                 }
-                toks[n] = c.atom("a flag name part")?;
-                n += 1;
             }
-            let flag = Landmark::flag_from_tokens(&toks[..n])
+            let flag = key
+                .landmark()
                 .ok_or_else(|| c.err_at(start, "a known flag name"))?;
             ObjectName::Landmark(flag)
         }
@@ -253,10 +444,12 @@ fn read_name(c: &mut Cursor<'_>) -> Result<ObjectName, ParseError> {
         _ => return Err(c.err_at(start, WHAT)),
     };
     c.close("`)` after an object name")?;
-    Ok(name)
+    *out = name;
+    Ok(())
 }
 
-fn read_values(c: &mut Cursor<'_>) -> Result<SeenValues, ParseError> {
+#[inline]
+fn read_values(c: &mut Cursor<'_>, v: &mut SeenValues) -> Result<(), ParseError> {
     let mut nums = [0.0f64; 7];
     let mut n = 0;
     while let Some(v) = c.try_number() {
@@ -266,37 +459,12 @@ fn read_values(c: &mut Cursor<'_>) -> Result<SeenValues, ParseError> {
         nums[n] = v;
         n += 1;
     }
-    let mut v = match n {
+    *v = match n {
         1 => SeenValues::dir_only(nums[0]),
         2..=7 => SeenValues::at(nums[0], nums[1]),
         _ => return Err(c.err("a number after an object name")),
     };
-    let change = |i: usize| SeenChange {
-        dist_chg_m: nums[i],
-        dir_chg_deg: nums[i + 1],
-    };
-    let facing = |i: usize| SeenFacing {
-        body_dir_deg: nums[i],
-        head_dir_deg: nums[i + 1],
-    };
-    match n {
-        3 => v.point_dir_deg = Some(nums[2]),
-        4 => v.change = Some(change(2)),
-        5 => {
-            v.change = Some(change(2));
-            v.point_dir_deg = Some(nums[4]);
-        }
-        6 => {
-            v.change = Some(change(2));
-            v.facing = Some(facing(4));
-        }
-        7 => {
-            v.change = Some(change(2));
-            v.facing = Some(facing(4));
-            v.point_dir_deg = Some(nums[6]);
-        }
-        _ => {}
-    }
+    fill_layout(v, &nums, n);
     if let Some(a) = c.peek_atom() {
         v.action = match a {
             b"t" => Some(SeenAction::Tackle),
@@ -316,7 +484,7 @@ fn read_values(c: &mut Cursor<'_>) -> Result<SeenValues, ParseError> {
         };
         c.atom("")?;
     }
-    Ok(v)
+    Ok(())
 }
 
 impl fmt::Display for ObjectName {
@@ -445,6 +613,42 @@ mod tests {
             ]
         );
         assert_eq!(see.objects[2].values, SeenValues::dir_only(7.0));
+    }
+
+    fn parse_general(input: &[u8]) -> Result<See, ParseError> {
+        let mut see = See::default();
+        let mut c = Cursor::new(input);
+        c.open("`(see`")?;
+        c.keyword(b"see", "`see`")?;
+        see.read_body_with(&mut c, false)?;
+        c.finish()?;
+        Ok(see)
+    }
+
+    const SAMPLE: &str = "(see 8 ((f c) 11.1 -57 0 0) ((f c b) 30.6 41) ((g r) 62.8 -35) ((f r b 10) 67.4 -26) ((b) 10 -13 0 0) ((p \"Opp\" 1 goalie) 14.9 -2 0 0 150 150 7 k y) ((p \"Opp\") 30 2 4) ((p) 50 3) ((P) 1 2) ((l b) 58 -30) ((F) 2 3 t))";
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(5000))]
+
+        /// The byte-level fast path and the general path agree on every input.
+        #[test]
+        fn fast_and_general_paths_agree(
+            edits in proptest::collection::vec((0usize..400, proptest::prelude::any::<u8>(), 0u8..3), 0..4)
+        ) {
+            let mut bytes = SAMPLE.as_bytes().to_vec();
+            let alphabet = b"() \"-.0123456789fgblpFGBPtkyrcx";
+            for (at, b, op) in edits {
+                let at = at % (bytes.len() + 1);
+                let b = alphabet[usize::from(b) % alphabet.len()];
+                match op {
+                    0 if at < bytes.len() => bytes[at] = b,
+                    1 => bytes.insert(at, b),
+                    _ if at < bytes.len() => { bytes.remove(at); }
+                    _ => {}
+                }
+            }
+            proptest::prop_assert_eq!(See::parse(&bytes), parse_general(&bytes));
+        }
     }
 
     #[test]
