@@ -354,3 +354,41 @@ fn segment_circle_hit(p: Vec2, v: Vec2, c: Vec2, r: f64) -> Option<f64> {
     let t = (-b - disc.sqrt()) / (2.0 * a);
     (0.0..=1.0).contains(&t).then_some(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::episode::{decide, episode_world, EpisodeConfig};
+    use crate::playmode::PlayMode;
+
+    #[test]
+    fn state_does_not_grow_with_episode_length() {
+        let template = episode_world(&EpisodeConfig {
+            seed: 3,
+            opponents: 4,
+            ..EpisodeConfig::default()
+        });
+        let mut w = template.clone();
+        let players_cap = w.players.capacity();
+        let mut max_events_cap = 0;
+        for _ in 0..20_000 {
+            let commands: Vec<_> = w
+                .players()
+                .iter()
+                .filter_map(|p| decide(&w, p).map(|c| (p.id, c)))
+                .collect();
+            for (id, c) in commands {
+                w.apply_command(id, &c).unwrap();
+            }
+            w.step();
+            max_events_cap = max_events_cap.max(w.events.capacity());
+            if matches!(w.play_mode(), PlayMode::AfterGoal(_) | PlayMode::TimeOver) {
+                w = template.clone();
+            }
+        }
+        assert_eq!(w.players.capacity(), players_cap);
+        assert!(
+            max_events_cap <= 8,
+            "events capacity grew to {max_events_cap}"
+        );
+    }
+}
