@@ -275,6 +275,12 @@ impl World {
             p.pos += step;
             p.pending_body_deg = step.dir_deg();
             p.vel = Vec2::ZERO;
+            // The server flags a ball collision in the catch step: after the jump the centres
+            // are ball_size + player_size apart minus rounding (sim-script.md 6.4).
+            let touch = prm.ball_size + self.ptype.player_size;
+            if p.pos.dist(self.ball.pos) < touch {
+                p.flags.ball_collision = true;
+            }
             let id = p.id;
             self.ball.vel = Vec2::ZERO;
             self.ball.accel = Vec2::ZERO;

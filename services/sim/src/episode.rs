@@ -127,6 +127,10 @@ pub fn run_episode(config: &EpisodeConfig) -> EpisodeSummary {
     let mut steps = 0;
     let mut commands: Vec<(PlayerId, Command)> = Vec::with_capacity(12);
     while steps < config.max_steps {
+        if world.play_mode() == PlayMode::BeforeKickOff {
+            // The second half's kick-off (nobody kicks off automatically on the server).
+            world.trainer_start();
+        }
         commands.clear();
         for p in world.players() {
             if let Some(c) = decide(&world, p) {

@@ -27,7 +27,6 @@ impl World {
     /// Runs one simulation step: the state after it is the server's `show T`.
     pub fn step(&mut self) {
         self.clear_stale_flags();
-        self.events.clear();
         self.apply_dashes();
         let motion = self.mode.motion();
         let mode_at_start = self.mode;

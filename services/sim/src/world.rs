@@ -463,16 +463,21 @@ impl World {
         self.ball_catcher.map(|i| self.players[i].id)
     }
 
-    /// What the referee announced during the latest step (cleared by the next step).
+    /// What the referee announced since the previous step: during the think window (a kick
+    /// restarting play, a catch, the trainer's mode changes) and in the latest step. Cleared by
+    /// the first command, trainer action or step after it.
     pub fn events(&self) -> &[RefereeEvent] {
         &self.events
     }
 
+    /// The flags and referee events of the last step stay readable until the next command,
+    /// trainer action or step.
     pub(crate) fn clear_stale_flags(&mut self) {
         if self.flags_stale {
             for p in &mut self.players {
                 p.flags = PlayerFlags::default();
             }
+            self.events.clear();
             self.flags_stale = false;
         }
     }
@@ -480,6 +485,7 @@ impl World {
     /// Trainer `(move (ball) X Y 0 VX VY)`: places the ball (global) with a velocity and
     /// releases a caught ball. No collision resolution (as on the server).
     pub fn trainer_move_ball(&mut self, pos: Vec2, vel: Vec2) {
+        self.clear_stale_flags();
         self.ball.pos = pos;
         self.ball.vel = vel;
         self.ball.accel = Vec2::ZERO;
@@ -496,6 +502,7 @@ impl World {
         vel: Option<Vec2>,
     ) -> Result<(), WorldError> {
         let i = self.require(id)?;
+        self.clear_stale_flags();
         let p = &mut self.players[i];
         p.pos = pos;
         if let Some(body) = body_dir_deg {
@@ -512,7 +519,11 @@ impl World {
 
     /// Trainer `(change_mode NAME)`.
     pub fn trainer_change_mode(&mut self, mode: PlayMode) {
-        self.set_mode(mode);
+        self.clear_stale_flags();
+        if self.mode != mode {
+            self.set_mode(mode);
+            self.events.push(RefereeEvent::Mode(mode));
+        }
     }
 
     /// Trainer `(recover)`: stamina, effort, recovery and capacity of every player restored.
@@ -539,7 +550,7 @@ impl World {
             Side::Right
         };
         self.trainer_recover();
-        self.set_mode(PlayMode::KickOff(side));
+        self.trainer_change_mode(PlayMode::KickOff(side));
         true
     }
 

@@ -218,7 +218,10 @@ fn ball_out_gives_kick_in_corner_or_goal_kick() {
     .unwrap();
     w.step();
     assert_eq!(w.play_mode(), PlayMode::KickIn(Side::Right));
-    assert_eq!(w.events()[0].message(), "kick_in_r");
+    assert_eq!(
+        w.events().last().map(|e| e.message()),
+        Some("kick_in_r".to_string())
+    );
     check_close("kick-in on the touchline", w.ball().pos.y, 34.0, 0.0);
     check_close("at the crossing x", w.ball().pos.x, 10.5, 1e-9);
     // The right team takes it: play on.
@@ -289,7 +292,7 @@ fn ball_out_gives_kick_in_corner_or_goal_kick() {
     );
     w.step();
     assert_eq!(w.play_mode(), PlayMode::PlayOn);
-    assert_eq!(w.events()[0].message(), "drop_ball");
+    assert!(w.events().iter().any(|e| e.message() == "drop_ball"));
     check_vec("dropped", w.ball().pos, Vec2::new(0.0, 34.0), 0.0);
 }
 
@@ -325,6 +328,12 @@ fn kick_off_keeps_defenders_out_and_ends_with_the_kick() {
     )
     .unwrap();
     assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    // The restart is announced at once and stays readable through the step.
+    assert_eq!(w.events(), &[RefereeEvent::Mode(PlayMode::PlayOn)]);
+    w.step();
+    assert_eq!(w.events(), &[RefereeEvent::Mode(PlayMode::PlayOn)]);
+    w.step();
+    assert_eq!(w.events(), &[]);
 }
 
 #[test]
