@@ -510,12 +510,60 @@ pub struct Num(pub f64);
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0.is_finite() {
-            write!(f, "{}", self.0)
-        } else {
-            f.write_str("0")
+        let v = self.0;
+        if !v.is_finite() {
+            return f.write_str("0");
+        }
+        // Fast path for the short decimals the protocol is made of (`-13`, `36.6`, `0.0125`):
+        // the first k <= 4 for which round(v * 10^k) / 10^k == v exactly gives a k-decimal
+        // string that reads back to v; no string with fewer decimals does (it would have
+        // matched at a smaller k), and among k-decimal strings it is the closest to v, so it
+        // is exactly what the general shortest-round-trip `Display` prints, only faster.
+        // Below 2^52 the k-decimal grid is coarser than the f64 grid, so exactly one
+        // k-decimal string can read back to v and the choice is unambiguous.
+        const EXACT: f64 = 4_503_599_627_370_496.0; // 2^52
+        let a = v.abs();
+        if a < EXACT {
+            let mut scale = 1.0;
+            for k in 0..=4u32 {
+                let t = (a * scale).round();
+                if t >= EXACT {
+                    break;
+                }
+                if t / scale == a {
+                    return write_fixed(f, v.is_sign_negative(), t as u64, k);
+                }
+                scale *= 10.0;
+            }
+        }
+        write!(f, "{v}")
+    }
+}
+
+/// Writes `[-]u / 10^k` with exactly `k` decimals.
+fn write_fixed(f: &mut fmt::Formatter<'_>, neg: bool, u: u64, k: u32) -> fmt::Result {
+    let mut buf = [0u8; 24];
+    let mut i = buf.len();
+    let mut u = u;
+    let mut digits = 0u32;
+    loop {
+        if digits == k && k > 0 {
+            i -= 1;
+            buf[i] = b'.';
+        }
+        i -= 1;
+        buf[i] = b'0' + (u % 10) as u8;
+        u /= 10;
+        digits += 1;
+        if u == 0 && digits > k {
+            break;
         }
     }
+    if neg {
+        i -= 1;
+        buf[i] = b'-';
+    }
+    f.write_str(std::str::from_utf8(&buf[i..]).unwrap_or("0"))
 }
 
 #[cfg(test)]
@@ -559,8 +607,30 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20000))]
+
+        /// The fast path prints exactly what the general shortest round-trip `Display` does.
+        #[test]
+        fn fast_number_formatting_equals_display(
+            m in -10_000_000i64..10_000_000, e in 0u32..6, x in proptest::prelude::any::<f64>()
+        ) {
+            let short = m as f64 / 10f64.powi(e as i32);
+            for v in [short, x, -short] {
+                if v.is_finite() {
+                    proptest::prop_assert_eq!(Num(v).to_string(), format!("{v}"));
+                }
+            }
+        }
+    }
+
     #[test]
     fn numbers_format_shortest() {
+        assert_eq!(Num(-0.5).to_string(), "-0.5");
+        assert_eq!(Num(0.0125).to_string(), "0.0125");
+        assert_eq!(Num(130600.0).to_string(), "130600");
+        assert_eq!(Num(-13.0).to_string(), "-13");
+        assert_eq!(Num(0.05).to_string(), "0.05");
         assert_eq!(Num(100.0).to_string(), "100");
         assert_eq!(Num(-0.0).to_string(), "-0");
         assert_eq!(Num(0.1 + 0.2).to_string(), "0.30000000000000004");

@@ -332,3 +332,35 @@ fn server_logs_of_received_commands_parse() {
         assert!(players > 20 && coach > 3, "{file}: {players} {coach}");
     }
 }
+
+/// The `.rcg` game log header repeats the parameter messages in the same syntax.
+#[test]
+fn game_log_header_parameter_lines_parse() {
+    let text = data("v19/demo_game_header.rcg");
+    let mut types = 0;
+    for line in text
+        .lines()
+        .filter(|l| l.starts_with("(server_param") || l.starts_with("(player_"))
+    {
+        match parse_ok(line) {
+            ServerMessage::PlayerType(_) => {
+                check_exact(line);
+                types += 1;
+            }
+            ServerMessage::PlayerParam(_) => {
+                check_exact(line);
+            }
+            // The log's server_param has two parameters players are not sent: kept as unknown.
+            ServerMessage::ServerParam(sp) => {
+                let names: Vec<&str> = sp.unknown.0.iter().map(|(n, _)| n.as_str()).collect();
+                assert_eq!(names, ["coach_msg_file", "max_monitors"]);
+                assert_eq!(
+                    sp.unknown.get("max_monitors"),
+                    Some(&ParamValue::Number(-1.0))
+                );
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    assert_eq!(types, 18);
+}
