@@ -406,6 +406,7 @@ impl World {
     pub(crate) fn apply_dashes(&mut self) {
         let prm = &self.params;
         let pt = &self.ptype;
+        let rand = self.noise.player_rand;
         for p in &mut self.players {
             let Some(order) = p.dash.take() else {
                 continue;
@@ -456,11 +457,18 @@ impl World {
             let a_left = leg_accel(left);
             let a_right = leg_accel(right);
             p.accel += (a_left + a_right) * 0.5;
-            p.stamina = (p.stamina - (left + right)).max(0.0);
+            p.stamina = (p.stamina - consumed).max(0.0);
+            // Unequal legs turn the body: omega = (v_left - v_right) . body / (2 size), with the
+            // same noise factor as a turn.
             let body = Vec2::polar_deg(1.0, p.body_dir_deg);
             let omega_rad = (a_left.dot(body) - a_right.dot(body)) / (2.0 * pt.player_size);
             if omega_rad != 0.0 {
-                p.pending_body_deg = norm_deg(p.body_dir_deg + omega_rad.to_degrees());
+                let factor = if rand > 0.0 {
+                    1.0 + self.rng.turn.uniform(-rand, rand)
+                } else {
+                    1.0
+                };
+                p.pending_body_deg = norm_deg(p.body_dir_deg + (factor * omega_rad).to_degrees());
             }
         }
     }

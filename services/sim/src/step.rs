@@ -9,8 +9,9 @@ use crate::playmode::{Motion, PlayMode};
 use crate::rng::SimRng;
 use crate::world::World;
 
-/// Players pushed apart end this far beyond touching (sim-script.md 6.3: 2e-10).
-const COLLISION_GAP_M: f64 = 2e-10;
+/// Pushed-apart objects end this far beyond their half distance from the midpoint (the
+/// server's EPS), so two objects end 2e-10 beyond touching (sim-script.md 6.3).
+const COLLISION_EPS_M: f64 = 1e-10;
 /// Collision passes per resolution.
 const COLLISION_PASSES: usize = 10;
 
@@ -49,6 +50,10 @@ impl World {
                 self.ball.accel = Vec2::ZERO;
             }
             Motion::Stopped | Motion::Running => {
+                if motion == Motion::Stopped {
+                    // Stopped modes (after a goal, fouls...) release a caught ball.
+                    self.ball_catcher = None;
+                }
                 self.move_objects();
                 self.resolve_collisions();
                 self.place_held_ball();
@@ -142,15 +147,16 @@ impl World {
                     ball_collided = true;
                     collided |= 1 << i;
                     ball_hit |= 1 << i;
-                    let dir = separation_dir(p.pos, ball_pos, &mut self.rng.collision);
-                    let gap = min_d + COLLISION_GAP_M;
                     if push_ball {
-                        let mid = (p.pos + ball_pos) * 0.5;
-                        sums[0] += mid - dir * (gap / 2.0);
+                        let (b, q) = separate(ball_pos, p.pos, min_d, &mut self.rng.collision);
+                        sums[0] += b;
                         counts[0] += 1;
-                        sums[i + 1] += mid + dir * (gap / 2.0);
+                        sums[i + 1] += q;
                     } else {
-                        sums[i + 1] += ball_pos + dir * gap;
+                        // Outside play_on the ball stays and the player is put at the touching
+                        // distance plus EPS from it.
+                        let dir = separation_dir(p.pos, ball_pos, &mut self.rng.collision);
+                        sums[i + 1] += ball_pos + dir * (min_d + COLLISION_EPS_M);
                     }
                     counts[i + 1] += 1;
                 }
@@ -163,12 +169,10 @@ impl World {
                         any = true;
                         collided |= (1 << i) | (1 << j);
                         player_hit |= (1 << i) | (1 << j);
-                        let dir = separation_dir(a, b, &mut self.rng.collision);
-                        let mid = (a + b) * 0.5;
-                        let half = (min_d + COLLISION_GAP_M) / 2.0;
-                        sums[i + 1] += mid + dir * half;
+                        let (pa, pb) = separate(a, b, min_d, &mut self.rng.collision);
+                        sums[i + 1] += pa;
                         counts[i + 1] += 1;
-                        sums[j + 1] += mid - dir * half;
+                        sums[j + 1] += pb;
                         counts[j + 1] += 1;
                     }
                 }
@@ -176,12 +180,15 @@ impl World {
             if !any {
                 break;
             }
+            // An object in several collisions goes to the mean of the proposed positions.
             if counts[0] > 0 {
-                self.ball.pos = sums[0] * (1.0 / f64::from(counts[0]));
+                let k = f64::from(counts[0]);
+                self.ball.pos = Vec2::new(sums[0].x / k, sums[0].y / k);
             }
             for (i, p) in self.players.iter_mut().enumerate() {
                 if counts[i + 1] > 0 {
-                    p.pos = sums[i + 1] * (1.0 / f64::from(counts[i + 1]));
+                    let k = f64::from(counts[i + 1]);
+                    p.pos = Vec2::new(sums[i + 1].x / k, sums[i + 1].y / k);
                 }
             }
         }
@@ -238,6 +245,32 @@ impl World {
             p.stamina += inc;
         }
     }
+}
+
+/// Symmetric separation of two overlapping objects whose radii sum to `touch_m`: both end
+/// `touch_m / 2 + EPS` from their midpoint (a random direction when the centres coincide);
+/// if rounding still leaves them overlapping, both offsets grow by 0.01% (up to 10 times).
+fn separate(a: Vec2, b: Vec2, touch_m: f64, rng: &mut SimRng) -> (Vec2, Vec2) {
+    let mid = (a + b) * 0.5;
+    let half = touch_m / 2.0 + COLLISION_EPS_M;
+    let (mut to_a, mut to_b) =
+        if (a - mid).length() < COLLISION_EPS_M && (b - mid).length() < COLLISION_EPS_M {
+            let ang = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+            (
+                Vec2::polar(half, ang),
+                Vec2::polar(half, ang + std::f64::consts::PI),
+            )
+        } else {
+            ((a - mid).with_length(half), (b - mid).with_length(half))
+        };
+    let touch2 = touch_m * touch_m;
+    let mut tries = 0;
+    while (mid + to_a - (mid + to_b)).length_sq() < touch2 && tries < 10 {
+        to_a *= 1.0001;
+        to_b *= 1.0001;
+        tries += 1;
+    }
+    (mid + to_a, mid + to_b)
 }
 
 /// Unit vector from `b` towards `a`; a random one when the centres coincide.

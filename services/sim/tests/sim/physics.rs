@@ -435,10 +435,10 @@ fn ball_into_a_standing_player_bounces_with_minus_0_1() {
     );
     w.step();
     let half = (0.385 + 2e-10) / 2.0;
-    check_vec("ball", w.ball().pos, Vec2::new(1.1 - half, 0.0), 1e-12);
+    check_vec("ball", w.ball().pos, Vec2::new(1.1 - half, 0.0), 1e-15);
     check_vec("ball vel", w.ball().vel, Vec2::new(-0.094, 0.0), 1e-12);
     let p = w.player(l1()).unwrap();
-    check_vec("player displaced", p.pos, Vec2::new(1.1 + half, 0.0), 1e-12);
+    check_vec("player displaced", p.pos, Vec2::new(1.1 + half, 0.0), 1e-15);
     check_vec("player vel stays 0", p.vel, Vec2::ZERO, 0.0);
     assert!(p.flags.ball_collision);
 
@@ -516,7 +516,7 @@ fn outside_play_on_only_the_player_is_pushed() {
     // The player coasts to 1.1, 0.1 m into the ball; the ball stays, the player is pushed.
     check_vec("ball stays", w.ball().pos, Vec2::new(1.0, 0.0), 0.0);
     let p = w.player(l1()).unwrap();
-    check_vec("player", p.pos, Vec2::new(1.0 + 0.385 + 2e-10, 0.0), 1e-12);
+    check_vec("player", p.pos, Vec2::new(1.0 + 0.385 + 1e-10, 0.0), 1e-15);
     check_vec("player vel", p.vel, Vec2::new(0.02, 0.0), 1e-12);
 }
 
