@@ -326,7 +326,11 @@ impl PlayerCommand {
         let head = c.atom("a command name")?;
         let cmd = match head {
             b"init" => {
-                let team = TeamName::read_atom(&mut c)?;
+                let name = c.atom("a team name")?;
+                let team =
+                    TeamName::from_bytes(name).ok_or_else(|| ParseError::IllegalTeamName {
+                        name: String::from_utf8_lossy(name).into_owned(),
+                    })?;
                 let mut init = PlayerInit {
                     team,
                     version: None,
@@ -446,6 +450,20 @@ impl PlayerCommand {
         c.close("`)` ending the command")?;
         c.finish()?;
         Ok(cmd)
+    }
+
+    /// True for the main commands of which rcssserver executes only the first per cycle
+    /// (dash, turn, kick, move, catch, tackle).
+    pub fn is_main_command(&self) -> bool {
+        matches!(
+            self,
+            PlayerCommand::Dash { .. }
+                | PlayerCommand::Turn { .. }
+                | PlayerCommand::Kick { .. }
+                | PlayerCommand::Move { .. }
+                | PlayerCommand::Catch { .. }
+                | PlayerCommand::Tackle { .. }
+        )
     }
 
     /// Parses every command of a datagram, in order.

@@ -28,6 +28,13 @@ pub enum ParseError {
         /// The word given as the play mode.
         name: String,
     },
+    /// A player `init` / `reconnect` whose team name breaks the server's rule (the real
+    /// server answers `(error illegal_teamname)`).
+    #[error("illegal team name `{name}`: expected 1 to 15 of [-+_a-zA-Z0-9]")]
+    IllegalTeamName {
+        /// The name given.
+        name: String,
+    },
     /// A well-formed client command whose head word this codec does not know
     /// (the real server answers `(error unknown_command)`).
     #[error("unknown command `{name}`")]
@@ -40,11 +47,14 @@ pub enum ParseError {
 impl ParseError {
     /// The reply the real rcssserver sends to a client whose command failed this way:
     /// `unknown_command` for an unknown head word, `illegal_mode` for an unknown play mode,
-    /// `illegal_command_form` otherwise.
+    /// `illegal_teamname` for a bad team name at init, `illegal_command_form` otherwise.
     pub fn server_reply(&self) -> crate::ServerMessage {
         match self {
             ParseError::UnknownCommand { .. } => {
                 crate::ServerMessage::Error(crate::ServerError::UnknownCommand)
+            }
+            ParseError::IllegalTeamName { .. } => {
+                crate::ServerMessage::Error(crate::ServerError::IllegalTeamname)
             }
             ParseError::UnknownPlayMode { .. } => {
                 crate::ServerMessage::Error(crate::ServerError::IllegalMode)

@@ -59,6 +59,13 @@ pub struct SeenPlayer {
     pub goalie: bool,
 }
 
+impl SeenPlayer {
+    /// Whether the player is on the team called `own`; `None` when the team was hidden.
+    pub fn is_teammate(&self, own: &TeamName) -> Option<bool> {
+        self.team.map(|t| t == *own)
+    }
+}
+
 /// Change information: how the object moves relative to the observer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeenChange {

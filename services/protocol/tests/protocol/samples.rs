@@ -364,3 +364,30 @@ fn game_log_header_parameter_lines_parse() {
     }
     assert_eq!(types, 18);
 }
+
+#[test]
+fn bad_client_commands_get_the_real_servers_error_replies() {
+    let reply = |text: &str| {
+        PlayerCommand::parse(text.as_bytes())
+            .unwrap_err()
+            .server_reply()
+            .to_string()
+    };
+    assert_eq!(
+        reply("(init bad!name (version 19))"),
+        "(error illegal_teamname)"
+    );
+    assert_eq!(reply("(jump 3)"), "(error unknown_command)");
+    assert_eq!(reply("(dash fast)"), "(error illegal_command_form)");
+    assert_eq!(reply("(dash 100"), "(error illegal_command_form)");
+    let e = PlayerCommand::parse(b"(kick 100 north)")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "byte 10: expected a kick direction, got `north)`");
+    assert!(PlayerCommand::Dash {
+        power: 1.0,
+        dir_deg: None
+    }
+    .is_main_command());
+    assert!(!PlayerCommand::TurnNeck { angle_deg: 1.0 }.is_main_command());
+}
