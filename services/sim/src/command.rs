@@ -3,7 +3,6 @@
 //!
 //! Every command uses the state of the previous step (rcssserver.md 5.4, sim-script.md 2).
 
-use crate::field;
 use crate::geom::{norm_deg, rint, Vec2};
 use crate::ids::{PlayerId, Side};
 use crate::playmode::PlayMode;
@@ -472,9 +471,4 @@ impl World {
             }
         }
     }
-}
-
-/// Whether `pos` is in the penalty area `side` defends.
-pub(crate) fn in_own_penalty_area(pos: Vec2, side: Side) -> bool {
-    field::in_penalty_area(pos, -side.sign())
 }

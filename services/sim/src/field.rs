@@ -34,9 +34,11 @@ pub fn goal_posts(params: &ServerParams) -> [Vec2; 4] {
     ]
 }
 
-/// Whether `pos` lies in the penalty area in front of the goal at `goal_x_sign * 52.5`.
-pub fn in_penalty_area(pos: Vec2, goal_x_sign: f64) -> bool {
+/// Whether the ball at `pos` is at least partly in the penalty area in front of the goal at
+/// `goal_x_sign * 52.5`: the server widens the area by the ball radius on every side.
+pub fn ball_in_penalty_area(pos: Vec2, goal_x_sign: f64, ball_size: f64) -> bool {
     let x_in = pos.x * goal_x_sign;
-    (PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH..=PITCH_LENGTH / 2.0).contains(&x_in)
-        && pos.y.abs() <= PENALTY_AREA_WIDTH / 2.0
+    let near = PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH - ball_size;
+    let far = PITCH_LENGTH / 2.0 + ball_size;
+    (near..=far).contains(&x_in) && pos.y.abs() <= PENALTY_AREA_WIDTH / 2.0 + ball_size
 }

@@ -5,18 +5,19 @@
 //! the goalie's team a free kick, and a kick in a set play restarts play (the server does this
 //! even with the referee removed; the goalie's moves after a catch rely on it).
 
-use crate::command::in_own_penalty_area;
 use crate::field::{
-    CENTER_CIRCLE_R, GOAL_AREA_LENGTH, GOAL_AREA_WIDTH, GOAL_POST_RADIUS, PITCH_LENGTH,
-    PITCH_MARGIN, PITCH_WIDTH,
+    ball_in_penalty_area, CENTER_CIRCLE_R, GOAL_AREA_LENGTH, GOAL_AREA_WIDTH, GOAL_POST_RADIUS,
+    PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH,
 };
 use crate::geom::Vec2;
 use crate::ids::{PlayerId, Side};
 use crate::playmode::PlayMode;
 use crate::world::{RefereeMode, World};
 
-/// Cycles the after-goal pause lasts before the kick-off.
+/// Cycles the after-goal pause lasts: the kick-off comes in the 51st step after the goal.
 const AFTER_GOAL_CYCLES: u32 = 50;
+/// The ball is stuck when it stays this close to a spot (metres, `ball_stuck_area`)...
+const BALL_STUCK_AREA_M: f64 = 3.0;
 /// Cycles a foul-like stopped mode lasts before the free kick.
 const FOUL_PAUSE_CYCLES: u32 = 30;
 
@@ -55,6 +56,9 @@ impl RefereeEvent {
 pub(crate) struct RefereeState {
     pub(crate) last_touch: Option<PlayerId>,
     pub(crate) mode_cycles: u32,
+    /// Where the ball was when it last moved more than 3 m, and the cycles since.
+    pub(crate) stuck_spot: Option<Vec2>,
+    pub(crate) stuck_cycles: u32,
 }
 
 impl World {
@@ -75,7 +79,9 @@ impl World {
     pub(crate) fn on_ball_caught(&mut self, by: PlayerId) {
         self.referee.last_touch = Some(by);
         let ball = self.ball.pos;
-        if self.referee_mode == RefereeMode::On && !in_own_penalty_area(ball, by.side) {
+        if self.referee_mode == RefereeMode::On
+            && !ball_in_penalty_area(ball, -by.side.sign(), self.params.ball_size)
+        {
             self.announce_mode(PlayMode::CatchFault(by.side));
         } else {
             self.announce_mode(PlayMode::FreeKick(by.side));
@@ -91,14 +97,12 @@ impl World {
         self.keep_players_in_area();
         match self.mode {
             PlayMode::PlayOn => self.judge_ball(ball_before),
-            PlayMode::AfterGoal(scorer) if self.referee.mode_cycles >= AFTER_GOAL_CYCLES => {
+            PlayMode::AfterGoal(scorer) if self.referee.mode_cycles > AFTER_GOAL_CYCLES => {
                 self.reset_for_kick_off();
                 self.announce_mode(PlayMode::KickOff(scorer.opponent()));
             }
             PlayMode::BeforeKickOff => self.keep_in_own_half(),
-            m if m.is_set_play() || matches!(m, PlayMode::GoalKick(_)) => {
-                self.set_play(m, ball_before)
-            }
+            m if m.is_set_play() || matches!(m, PlayMode::GoalKick(_)) => self.set_play(m),
             PlayMode::Offside(s)
             | PlayMode::CatchFault(s)
             | PlayMode::BackPass(s)
@@ -144,14 +148,20 @@ impl World {
         if now.x.abs() > goal_line {
             let sign = now.x.signum();
             // Where the path crossed the goal line decides goal or not.
-            let y_cross = if (before.x * sign) < goal_line && now.x != before.x {
+            // A goal needs the path of this step to cross the goal line within the posts.
+            let crossed = before.x.abs() <= goal_line && now.x != before.x;
+            let y_cross = if crossed {
                 let t = (goal_line * sign - before.x) / (now.x - before.x);
                 before.y + t * (now.y - before.y)
             } else {
                 now.y
             };
             let attacker = if sign > 0.0 { Side::Left } else { Side::Right };
-            if y_cross.abs() <= self.params.goal_width / 2.0 + GOAL_POST_RADIUS {
+            let holder_side = self.ball_catcher.map(|i| self.players[i].id.side);
+            if crossed
+                && holder_side.is_none_or(|s| s == attacker.opponent())
+                && y_cross.abs() <= self.params.goal_width / 2.0 + GOAL_POST_RADIUS
+            {
                 let count = match attacker {
                     Side::Left => {
                         self.score.left += 1;
@@ -167,11 +177,17 @@ impl World {
                     count,
                 });
                 self.referee.last_touch = None;
+                // The ball is stopped where it is.
+                self.place_ball_for_set_play(now);
                 self.announce_mode(PlayMode::AfterGoal(attacker));
                 return;
             }
             let defender = attacker.opponent();
-            let ysign = if y_cross < 0.0 { -1.0 } else { 1.0 };
+            if self.ball_catcher.is_some() {
+                // A goalie carried the ball over a goal line: left to the catch rules.
+                return;
+            }
+            let ysign = if now.y > 0.0 { 1.0 } else { -1.0 };
             let touched_by_defender = self.referee.last_touch.map(|p| p.side) == Some(defender);
             if touched_by_defender {
                 let m = self.params.ckick_margin;
@@ -190,21 +206,37 @@ impl World {
             return;
         }
         if now.y.abs() > touch_line {
-            let sign = now.y.signum();
-            let x_cross = if (before.y * sign) < touch_line && now.y != before.y {
-                let t = (touch_line * sign - before.y) / (now.y - before.y);
-                before.x + t * (now.x - before.x)
-            } else {
-                now.x
-            };
+            // Kick-in where the ball is, truncated to the pitch.
             let spot = Vec2::new(
-                x_cross.clamp(-PITCH_LENGTH / 2.0, PITCH_LENGTH / 2.0),
-                sign * PITCH_WIDTH / 2.0,
+                now.x.clamp(-PITCH_LENGTH / 2.0, PITCH_LENGTH / 2.0),
+                now.y.clamp(-PITCH_WIDTH / 2.0, PITCH_WIDTH / 2.0),
             );
             self.place_ball_for_set_play(spot);
             match self.referee.last_touch {
                 Some(p) => self.announce_mode(PlayMode::KickIn(p.side.opponent())),
                 None => self.drop_ball(),
+            }
+            return;
+        }
+        self.judge_ball_stuck();
+    }
+
+    /// A ball that stays within 3 m of a spot for `drop_ball_time` cycles is dropped there.
+    fn judge_ball_stuck(&mut self) {
+        let now = self.ball.pos;
+        match self.referee.stuck_spot {
+            Some(spot) if spot.dist(now) <= BALL_STUCK_AREA_M => {
+                self.referee.stuck_cycles += 1;
+                if self.referee.stuck_cycles >= self.params.drop_ball_time {
+                    self.referee.stuck_spot = None;
+                    self.referee.stuck_cycles = 0;
+                    self.place_ball_for_set_play(now);
+                    self.drop_ball();
+                }
+            }
+            _ => {
+                self.referee.stuck_spot = Some(now);
+                self.referee.stuck_cycles = 0;
             }
         }
     }
@@ -221,13 +253,16 @@ impl World {
         self.ball.accel = Vec2::ZERO;
     }
 
-    fn set_play(&mut self, mode: PlayMode, _before: Vec2) {
+    fn set_play(&mut self, mode: PlayMode) {
         let Some(kicker) = mode.side() else {
             return;
         };
         let moving = self.ball.vel.length() > 0.0 && self.ball_catcher.is_none();
-        if let PlayMode::GoalKick(side) = mode {
-            if !in_own_penalty_area(self.ball.pos, side) {
+        if let PlayMode::GoalKick(_) = mode {
+            let bs = self.params.ball_size;
+            let in_area = ball_in_penalty_area(self.ball.pos, 1.0, bs)
+                || ball_in_penalty_area(self.ball.pos, -1.0, bs);
+            if !in_area {
                 self.announce_mode(PlayMode::PlayOn);
                 return;
             }

@@ -183,9 +183,11 @@ fn goal_scores_pauses_and_restarts_with_a_kick_off() {
     assert_eq!(w.events()[0].message(), "goal_l_1");
     assert_eq!(w.time(), 2);
     // The time stands still for the 50-cycle pause, then the right team kicks off.
-    for _ in 0..49 {
+    check_vec("the ball stops at the goal", w.ball().vel, Vec2::ZERO, 0.0);
+    for _ in 0..50 {
         w.step();
         assert_eq!(w.time(), 2);
+        assert_eq!(w.play_mode(), PlayMode::AfterGoal(Side::Left));
     }
     w.step();
     assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
@@ -361,4 +363,26 @@ fn time_up_ends_the_game() {
     assert!(w.events().contains(&RefereeEvent::TimeUp));
     w.step();
     assert_eq!(w.time(), 6000, "nothing moves after time up");
+}
+
+#[test]
+fn a_stuck_ball_is_dropped_after_drop_ball_time() {
+    let mut w = refereed(
+        &[(Side::Left, 1, Vec2::ZERO)],
+        Vec2::new(10.0, 0.0),
+        Vec2::ZERO,
+    );
+    // The first step records the spot; 100 more steps within 3 m of it drop the ball.
+    for _ in 0..101 {
+        assert!(w.events().iter().all(|e| e.message() != "drop_ball"));
+        w.step();
+    }
+    assert!(w.events().iter().any(|e| e.message() == "drop_ball"));
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+    check_vec(
+        "dropped where it was",
+        w.ball().pos,
+        Vec2::new(10.0, 0.0),
+        0.0,
+    );
 }
