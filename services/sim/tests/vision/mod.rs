@@ -716,3 +716,54 @@ fn glue_builds_the_verification_scene_from_a_world() {
     let captured = message("verify_see_v19.txt").replacen("(see 8 ", "(see 0 ", 1);
     assert_eq!(ours, captured);
 }
+
+/// A player waiting off-pitch at (-3, -37) before kick-off, ball at the centre spot.
+fn waiting_scene_text(protocol: Protocol, body_dir_deg: f64, draws: &mut Draws<'_>) -> String {
+    let obs = Observer::new(
+        Side::Left,
+        1,
+        0,
+        Vec2::new(-3.0, -37.0),
+        body_dir_deg,
+        protocol,
+    );
+    let scene = Scene {
+        ball: Some(BallView::default()),
+        players: &[],
+    };
+    see_text(&obs, &scene, draws)
+}
+
+#[test]
+fn captured_v15_see_of_a_waiting_player() {
+    // `samples/v15/see_v15.txt`: the first see of a v15 player at (-3, -37) facing 0.
+    let captured = message("see_v15.txt");
+    let keep = waiting_scene_text(Protocol::V15, 0.0, &mut Draws::KeepAll);
+    let drop = waiting_scene_text(Protocol::V15, 0.0, &mut Draws::DropAll);
+    check_matches_capture(&captured, &keep, &drop);
+}
+
+#[test]
+fn captured_v19_see_of_a_waiting_player() {
+    // `samples/v19/see_v19.txt`: the same spot after `(turn 30)` with turn noise; the
+    // sense_body of that cycle says `(speed 0 -29)`, so the body is in [29, 30) deg. Some body
+    // angle there reproduces all 32 objects.
+    let captured = message("see_v19.txt");
+    let matching: Vec<f64> = (0..1000)
+        .map(|i| 29.0 + f64::from(i) * 0.001)
+        .filter(|&body| {
+            let keep = waiting_scene_text(Protocol::V19, body, &mut Draws::KeepAll);
+            let drop = waiting_scene_text(Protocol::V19, body, &mut Draws::DropAll);
+            let (_, cap) = objects(&captured);
+            let (_, k) = objects(&keep);
+            let (_, d) = objects(&drop);
+            cap.len() == k.len()
+                && cap
+                    .iter()
+                    .zip(k.iter().zip(&d))
+                    .all(|(c, (k, d))| c == k || c == d)
+        })
+        .collect();
+    assert!(!matching.is_empty());
+    assert!(matching.iter().all(|b| (29.0..30.0).contains(b)));
+}
