@@ -29,7 +29,7 @@ pub enum HearLayout {
 }
 
 /// Who spoke.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Speaker {
     /// The referee, or the trainer (it speaks with the referee's name).
     Referee,
@@ -55,6 +55,9 @@ pub enum Speaker {
         /// Direction to the speaker relative to the head.
         dir_deg: f64,
     },
+    /// Any other sender, verbatim: what the trainer hears with `(ear on)` names the player
+    /// (e.g. `(p "Team" 3)`), and newer servers may add speakers.
+    Other(String),
 }
 
 /// The content of a `hear`.
@@ -222,8 +225,16 @@ impl Hear {
             });
         }
         let cycle = c.uint("a cycle number")?;
+        c.skip_ws();
         let start = c.pos();
-        let (sender, referee) = if let Some(dir_deg) = c.try_number() {
+        let (sender, referee) = if c.peek() == Some(b'(') {
+            c.skip_element(SENDER)?;
+            let raw = c.slice(start, c.pos());
+            (
+                Speaker::Other(String::from_utf8_lossy(raw).into_owned()),
+                false,
+            )
+        } else if let Some(dir_deg) = c.try_number() {
             if c.try_keyword(b"our") {
                 (
                     Speaker::Teammate {
@@ -256,7 +267,10 @@ impl Hear {
                     false,
                 ),
                 b"opp" => (Speaker::Opponent { dir_deg: None }, false),
-                _ => return Err(c.err_at(start, SENDER)),
+                other => (
+                    Speaker::Other(String::from_utf8_lossy(other).into_owned()),
+                    false,
+                ),
             }
         };
         let message = read_content(c, referee)?;
@@ -294,6 +308,7 @@ impl fmt::Display for Hear {
                         f.write_str("opp")?;
                     }
                     Speaker::Direction { dir_deg } => write!(f, "{}", Num(*dir_deg))?,
+                    Speaker::Other(name) => f.write_str(name)?,
                 }
             }
         }
@@ -383,6 +398,11 @@ mod tests {
             "(hear 9 online_coach_right (freeform \"hold\"))",
             Speaker::OnlineCoach(Side::Right),
             Heard::Raw("(freeform \"hold\")".into()),
+        );
+        check(
+            "(hear 4 (p \"Team\" 3) \"pass\")",
+            Speaker::Other("(p \"Team\" 3)".into()),
+            Heard::Text(SayText::new("pass").unwrap()),
         );
         check(
             "(hear 3 referee penalty_onfield_l)",

@@ -362,6 +362,18 @@ pub fn hear() -> impl Strategy<Value = Hear> {
             .prop_map(|(dir_deg, unum)| Speaker::Teammate { dir_deg, unum }),
         proptest::option::of(num()).prop_map(|dir_deg| Speaker::Opponent { dir_deg }),
         num().prop_map(|dir_deg| Speaker::Direction { dir_deg }),
+        (team(), unum()).prop_map(|(t, u)| Speaker::Other(format!("(p \"{t}\" {u})"))),
+        "[a-z][a-z_]{0,10}"
+            .prop_filter("not a keyword", |w| ![
+                "referee",
+                "self",
+                "our",
+                "opp",
+                "online_coach_left",
+                "online_coach_right"
+            ]
+            .contains(&w.as_str()))
+            .prop_map(Speaker::Other),
     ];
     let content = prop_oneof![
         say_text().prop_map(Heard::Text),
