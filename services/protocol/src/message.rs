@@ -360,6 +360,29 @@ impl ServerMessage {
         Ok(msg)
     }
 
+    /// The message's head word (`see`, `sense_body`, `ok`, ...), e.g. to log each kind once.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ServerMessage::Init { .. }
+            | ServerMessage::InitOk
+            | ServerMessage::InitCoach { .. } => "init",
+            ServerMessage::Reconnect { .. } => "reconnect",
+            ServerMessage::Error(_) => "error",
+            ServerMessage::Warning(_) => "warning",
+            ServerMessage::Ok(_) => "ok",
+            ServerMessage::ServerParam(_) => "server_param",
+            ServerMessage::PlayerParam(_) => "player_param",
+            ServerMessage::PlayerType(_) => "player_type",
+            ServerMessage::See(_) => "see",
+            ServerMessage::SeeGlobal(_) => "see_global",
+            ServerMessage::SenseBody(_) => "sense_body",
+            ServerMessage::Hear(_) => "hear",
+            ServerMessage::Think => "think",
+            ServerMessage::ChangePlayerType { .. } => "change_player_type",
+            ServerMessage::Score { .. } => "score",
+        }
+    }
+
     /// The message as a datagram: the text plus the NUL terminator rcssserver appends.
     pub fn to_datagram(&self) -> Vec<u8> {
         let mut v = self.to_string().into_bytes();

@@ -25,6 +25,8 @@ proptest! {
     fn server_messages_round_trip(msg in server_message()) {
         let text = msg.to_string();
         prop_assert_eq!(ServerMessage::parse(text.as_bytes()), Ok(msg.clone()), "{}", text);
+        let head = format!("({}", msg.name());
+        prop_assert!(text.starts_with(&head), "{} vs {}", head, text);
         prop_assert_eq!(ServerMessage::parse(&msg.to_datagram()), Ok(msg));
     }
 
