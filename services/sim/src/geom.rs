@@ -34,9 +34,9 @@ impl Vec2 {
         Self::polar(r, dir_deg.to_radians())
     }
 
-    /// Euclidean length.
+    /// Euclidean length, computed as the server's `PVector::r()` does: `sqrt(x² + y²)`.
     pub fn length(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 
     /// Squared length.

@@ -142,7 +142,7 @@ impl World {
                     continue;
                 }
                 let min_d = ball_r + player_r;
-                if p.pos.dist(ball_pos) < min_d {
+                if (p.pos - ball_pos).length_sq() < min_d * min_d {
                     any = true;
                     ball_collided = true;
                     collided |= 1 << i;
@@ -165,7 +165,7 @@ impl World {
                 for j in (i + 1)..n {
                     let (a, b) = (self.players[i].pos, self.players[j].pos);
                     let min_d = 2.0 * player_r;
-                    if a.dist(b) < min_d {
+                    if (a - b).length_sq() < min_d * min_d {
                         any = true;
                         collided |= (1 << i) | (1 << j);
                         player_hit |= (1 << i) | (1 << j);
