@@ -579,7 +579,7 @@ impl Eye {
         } else {
             None
         };
-        let k = rint(fast_atan2(ly, lx) * RAD2DEG) as i32;
+        let k = proposed_round_deg(tables, ly, lx);
         let dir = if (-179..=179).contains(&k) {
             let (lo_c, lo_s) = tables.half_degrees[(k + 180) as usize];
             let (hi_c, hi_s) = tables.half_degrees[(k + 181) as usize];
@@ -600,41 +600,43 @@ impl Eye {
     }
 }
 
-/// atan2 within about 1e-5 rad: it only proposes the rounded direction, which
-/// [`Eye::locate`] then verifies exactly.
+/// A proposal for `rint(deg(atan2(y, x)))`, which [`Eye::locate`] then verifies exactly:
+/// reduce to the first octant, read the rounded degree of the ratio off a 256-cell grid and
+/// settle between the two candidates of the cell with one tangent comparison.
 #[inline]
-fn fast_atan2(y: f64, x: f64) -> f64 {
+fn proposed_round_deg(tables: &Tables, y: f64, x: f64) -> i32 {
     let ax = x.abs();
     let ay = y.abs();
     let (num, den) = if ax >= ay { (ay, ax) } else { (ax, ay) };
-    if den == 0.0 {
-        return 0.0;
-    }
-    let z = num / den;
-    let z2 = z * z;
-    let mut a = z
-        * (0.999_977_26
-            + z2 * (-0.332_623_47
-                + z2 * (0.193_543_46
-                    + z2 * (-0.116_432_87 + z2 * (0.052_653_32 + z2 * -0.011_721_20)))));
+    let z = if den > 0.0 { num / den } else { 0.0 };
+    let cell = ((z * OCTANT_CELLS as f64) as usize).min(OCTANT_CELLS);
+    let g = tables.octant_grid[cell];
+    let mut deg = i32::from(g) + i32::from(z >= tables.octant_bounds[usize::from(g)]);
     if ay > ax {
-        a = PI * 0.5 - a;
+        deg = 90 - deg;
     }
     if x < 0.0 {
-        a = PI - a;
+        deg = 180 - deg;
     }
     if y < 0.0 {
-        -a
+        -deg
     } else {
-        a
+        deg
     }
 }
+
+/// Cells of the octant grid of [`proposed_round_deg`] (each spans less than 0.23 deg).
+const OCTANT_CELLS: usize = 256;
 
 /// Precomputed values shared by all observers (built once per [`Vision`]).
 #[derive(Debug, Clone)]
 struct Tables {
     /// cos and sin of (i - 180.5) degrees, i = 0..=361: the rounding boundaries of directions.
     half_degrees: Box<[(f64, f64)]>,
+    /// rint(deg(atan(i / 256))) for i = 0..=256.
+    octant_grid: Box<[u8]>,
+    /// tan((j + 0.5) deg) for j = 0..=45.
+    octant_bounds: Box<[f64]>,
     /// Quantised distances for ball and players.
     moving: DistTable,
     /// Quantised distances for flags and goals.
@@ -649,8 +651,16 @@ impl Tables {
                 (a.cos(), a.sin())
             })
             .collect();
+        let octant_grid = (0..=OCTANT_CELLS)
+            .map(|i| rint((i as f64 / OCTANT_CELLS as f64).atan() * RAD2DEG) as u8)
+            .collect();
+        let octant_bounds = (0..=45)
+            .map(|j| ((f64::from(j) + 0.5) * DEG2RAD).tan())
+            .collect();
         Self {
             half_degrees,
+            octant_grid,
+            octant_bounds,
             moving: DistTable::new(params.quantize_step),
             landmark: DistTable::new(params.quantize_step_l),
         }
