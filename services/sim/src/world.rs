@@ -322,6 +322,23 @@ impl Rngs {
 }
 
 /// The simulated world: ball, players, time, play mode, score.
+///
+/// ```
+/// use touchline_sim::{Command, PlayMode, PlayerId, Role, Side, Vec2, World, WorldConfig};
+///
+/// let mut world = World::new(WorldConfig::noiseless());
+/// let me = PlayerId::new(Side::Left, 1).unwrap();
+/// world.add_player(me, Role::FieldPlayer).unwrap();
+/// world.trainer_change_mode(PlayMode::PlayOn);
+/// world.trainer_move_player(me, Vec2::new(-10.0, 0.0), Some(0.0), Some(Vec2::ZERO)).unwrap();
+/// // The think window: commands as the server parses them, then the step.
+/// world.apply_command(me, &Command::Dash { power: 100.0, dir_deg: 0.0 }).unwrap();
+/// world.step();
+/// let p = world.player(me).unwrap();
+/// assert_eq!(world.time(), 1);
+/// assert!((p.pos.x - -9.4).abs() < 1e-12 && (p.vel.x - 0.24).abs() < 1e-12);
+/// assert_eq!(p.stamina, 7945.0);
+/// ```
 #[derive(Debug, Clone)]
 pub struct World {
     pub(crate) params: ServerParams,

@@ -603,3 +603,47 @@ fn before_kick_off_nothing_moves() {
     );
     assert_eq!(w.time(), 0);
 }
+
+#[test]
+fn sim_script_collision_example_1_508_becomes_minus_0_1508() {
+    // sim-script.md 6.3: at cycle 10 the ball goes from 1.508 to -0.1508 and the standing l3
+    // keeps velocity 0 but is displaced.
+    let v0 = 1.508 / 0.94_f64.powi(10);
+    let x10 = v0 * (1.0 - 0.94_f64.powi(10)) / 0.06;
+    let l3_pos = Vec2::new(-20.0 + x10 + 0.2, 0.0);
+    let mut w = world(
+        &[
+            (
+                Side::Left,
+                1,
+                Role::FieldPlayer,
+                Vec2::new(-30.0, 10.0),
+                0.0,
+            ),
+            (
+                Side::Left,
+                2,
+                Role::FieldPlayer,
+                Vec2::new(-30.0, -10.0),
+                0.0,
+            ),
+            (Side::Left, 3, Role::FieldPlayer, l3_pos, 180.0),
+        ],
+        Vec2::new(-20.0, 0.0),
+        Vec2::new(v0, 0.0),
+    );
+    let l3 = id(Side::Left, 3);
+    for _ in 0..9 {
+        w.step();
+        assert!(!w.player(l3).unwrap().flags.ball_collision);
+    }
+    w.step();
+    check_close("ball vel", w.ball().vel.x, -0.1508, 1e-12);
+    let p = w.player(l3).unwrap();
+    assert!(p.flags.ball_collision);
+    check_vec("l3 keeps velocity 0", p.vel, Vec2::ZERO, 0.0);
+    let half = 0.385 / 2.0 + 1e-10;
+    let mid = (-20.0 + x10 + l3_pos.x) / 2.0;
+    check_close("l3 displaced", p.pos.x, mid + half, 1e-12);
+    check_close("ball pushed back", w.ball().pos.x, mid - half, 1e-12);
+}
