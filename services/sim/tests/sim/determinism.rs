@@ -61,3 +61,21 @@ fn same_seed_same_commands_same_bits() {
         "seeds 7 and 8 gave the same trajectory: is the noise on?"
     );
 }
+
+#[test]
+fn noisy_scripts_repeat_exactly() {
+    let text = |seed: &str| {
+        format!(
+            "noise {seed}\nplace ball 0 0 1 0.5\nplace l 1 -1 0 0\nplace r 1 5 0 180\n\
+             at 1 l 1 kick 100 10\nat 1 r 1 dash 100\nat 2 l 1 turn 45\nat 3 l 1 dash 100 30\nrun 40\n"
+        )
+    };
+    let a = touchline_sim::script::parse(&text("on 5")).unwrap().csv();
+    let b = touchline_sim::script::parse(&text("on 5")).unwrap().csv();
+    let c = touchline_sim::script::parse(&text("on 6")).unwrap().csv();
+    let quiet = touchline_sim::script::parse(&text("off")).unwrap().csv();
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert_ne!(a, quiet);
+    assert_eq!(a.lines().count(), 1 + 40 * 3);
+}
