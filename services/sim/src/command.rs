@@ -5,8 +5,9 @@
 
 use crate::geom::{norm_deg, rint, Vec2};
 use crate::ids::{PlayerId, Side};
+use crate::params::ServerParams;
 use crate::playmode::PlayMode;
-use crate::world::{DashOrder, Role, ViewQuality, ViewWidth, World, WorldError};
+use crate::world::{DashOrder, LegDash, Role, ViewQuality, ViewWidth, World, WorldError};
 
 /// A player command, with the arguments as sent to the server.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +18,17 @@ pub enum Command {
         power: f64,
         /// Dash direction relative to the body, degrees.
         dir_deg: f64,
+    },
+    /// `(dash (l POWER DIR) (r POWER DIR))`: the v19 two-leg form, each leg on its own.
+    DashLegs {
+        /// Left leg power.
+        left_power: f64,
+        /// Left leg direction relative to the body, degrees.
+        left_dir_deg: f64,
+        /// Right leg power.
+        right_power: f64,
+        /// Right leg direction relative to the body, degrees.
+        right_dir_deg: f64,
     },
     /// `(turn MOMENT)`.
     Turn {
@@ -83,6 +95,7 @@ impl Command {
         matches!(
             self,
             Command::Dash { .. }
+                | Command::DashLegs { .. }
                 | Command::Turn { .. }
                 | Command::Kick { .. }
                 | Command::Catch { .. }
@@ -121,11 +134,24 @@ impl World {
         }
         Ok(match *command {
             Command::Dash { power, dir_deg } => {
-                let p = &mut self.players[i];
-                p.dash = Some(DashOrder { power, dir_deg });
-                p.counts.dash += 1;
-                p.command_done = true;
-                CommandOutcome::Executed
+                let leg = leg_dash(&self.params, power, dir_deg);
+                self.queue_dash(
+                    i,
+                    DashOrder {
+                        left: leg,
+                        right: leg,
+                    },
+                )
+            }
+            Command::DashLegs {
+                left_power,
+                left_dir_deg,
+                right_power,
+                right_dir_deg,
+            } => {
+                let left = leg_dash(&self.params, left_power, left_dir_deg);
+                let right = leg_dash(&self.params, right_power, right_dir_deg);
+                self.queue_dash(i, DashOrder { left, right })
             }
             Command::Turn { moment_deg } => self.turn(i, moment_deg),
             Command::TurnNeck { moment_deg } => self.turn_neck(i, moment_deg),
@@ -153,6 +179,14 @@ impl World {
                 CommandOutcome::Executed
             }
         })
+    }
+
+    fn queue_dash(&mut self, i: usize, order: DashOrder) -> CommandOutcome {
+        let p = &mut self.players[i];
+        p.dash = Some(order);
+        p.counts.dash += 1;
+        p.command_done = true;
+        CommandOutcome::Executed
     }
 
     fn turn(&mut self, i: usize, moment_deg: f64) -> CommandOutcome {
@@ -402,43 +436,33 @@ impl World {
     }
 
     /// Dashes queued in the think window become accelerations (first part of the step).
+    ///
+    /// v19 dashes with two legs. Each leg asks for half of its power in stamina; when the
+    /// stamina runs out the shares are scaled down, and the right share is computed from the
+    /// already scaled left one, so the legs push unequally and the body turns
+    /// (sim-script.md 6.1).
     pub(crate) fn apply_dashes(&mut self) {
         let prm = &self.params;
         let pt = &self.ptype;
         let rand = self.noise.player_rand;
         for p in &mut self.players {
-            let Some(order) = p.dash.take() else {
+            let Some(DashOrder { left, right }) = p.dash.take() else {
                 continue;
             };
-            let power = order.power.clamp(prm.min_dash_power, prm.max_dash_power);
-            let mut dir = order.dir_deg.clamp(prm.min_dash_angle, prm.max_dash_angle);
-            if prm.dash_angle_step >= 1e-10 {
-                dir = prm.dash_angle_step * rint(dir / prm.dash_angle_step);
-            }
-            let back = power < 0.0;
-            let need = if back { -2.0 * power } else { power };
-            if need < 1e-5 {
+            let need = |leg: LegDash| {
+                if leg.power < 0.0 {
+                    -leg.power
+                } else {
+                    leg.power * 0.5
+                }
+            };
+            let (need_l, need_r) = (need(left), need(right));
+            if need_l + need_r < 1e-5 {
                 continue;
             }
-            // v19 dashes with two legs; each asks for half of the stamina. When the stamina
-            // runs out, the right leg's share is computed from the already reduced left one,
-            // so the legs push unequally (sim-script.md 6.1).
-            let consumed = need.min(p.stamina + pt.extra_stamina);
-            let left = consumed / 2.0;
-            let right = consumed * (need / 2.0) / (left + need / 2.0);
-            // Each leg's power is twice its stamina share, clamped to the dash power range.
-            let leg_power = |c: f64| {
-                let raw = if back { -c } else { 2.0 * c };
-                raw.clamp(prm.min_dash_power, prm.max_dash_power)
-            };
-            let abs_dir = dir.abs();
-            let dir_rate = if abs_dir > 90.0 {
-                prm.back_dash_rate
-                    - (prm.back_dash_rate - prm.side_dash_rate) * (1.0 - (abs_dir - 90.0) / 90.0)
-            } else {
-                prm.side_dash_rate + (1.0 - prm.side_dash_rate) * (1.0 - abs_dir / 90.0)
-            }
-            .clamp(0.0, 1.0);
+            let consumed = (need_l + need_r).min(p.stamina + pt.extra_stamina);
+            let cons_l = consumed * need_l / (need_l + need_r);
+            let cons_r = consumed * need_r / (cons_l + need_r);
             let slowness = if p.pos.y < 0.0 {
                 match p.id.side {
                     Side::Left => prm.slowness_on_top_for_left_team,
@@ -447,20 +471,35 @@ impl World {
             } else {
                 1.0
             };
-            let accel_dir = p.body_dir_deg + if back { dir + 180.0 } else { dir };
-            let leg_accel = |c: f64| {
-                let mag =
-                    (p.effort * leg_power(c) * dir_rate * pt.dash_power_rate).abs() / slowness;
-                Vec2::polar_deg(mag, accel_dir)
+            let leg_accel = |leg: LegDash, cons: f64| {
+                let raw = if leg.power < 0.0 { -cons } else { cons * 2.0 };
+                let power = raw.clamp(prm.min_dash_power, prm.max_dash_power);
+                let abs_dir = leg.dir_deg.abs();
+                let dir_rate = if abs_dir > 90.0 {
+                    prm.back_dash_rate
+                        - (prm.back_dash_rate - prm.side_dash_rate)
+                            * (1.0 - (abs_dir - 90.0) / 90.0)
+                } else {
+                    prm.side_dash_rate + (1.0 - prm.side_dash_rate) * (1.0 - abs_dir / 90.0)
+                }
+                .clamp(0.0, 1.0);
+                let mag = (p.effort * power * dir_rate * pt.dash_power_rate).abs() / slowness;
+                let a = Vec2::polar_deg(mag, p.body_dir_deg + leg.dir_deg);
+                if power < 0.0 {
+                    -a
+                } else {
+                    a
+                }
             };
-            let a_left = leg_accel(left);
-            let a_right = leg_accel(right);
-            p.accel += (a_left + a_right) * 0.5;
-            p.stamina = (p.stamina - consumed).max(0.0);
-            // Unequal legs turn the body: omega = (v_left - v_right) . body / (2 size), with the
-            // same noise factor as a turn.
+            let vel_l = p.vel + leg_accel(left, cons_l);
+            let vel_r = p.vel + leg_accel(right, cons_r);
+            // The new velocity is the mean of what each leg alone would give.
+            let new_vel = Vec2::new((vel_r.x + vel_l.x) / 2.0, (vel_r.y + vel_l.y) / 2.0);
+            p.accel += new_vel - p.vel;
+            // Unequal legs turn the body: omega = (v_left - v_right) . body / (2 size), with
+            // the same noise factor as a turn.
             let body = Vec2::polar_deg(1.0, p.body_dir_deg);
-            let omega_rad = (a_left.dot(body) - a_right.dot(body)) / (2.0 * pt.player_size);
+            let omega_rad = (vel_l.dot(body) - vel_r.dot(body)) / (2.0 * pt.player_size);
             if omega_rad != 0.0 {
                 let factor = if rand > 0.0 {
                     1.0 + self.rng.turn.uniform(-rand, rand)
@@ -469,6 +508,21 @@ impl World {
                 };
                 p.pending_body_deg = norm_deg(p.body_dir_deg + (factor * omega_rad).to_degrees());
             }
+            p.stamina = (p.stamina - consumed).max(0.0);
         }
+    }
+}
+
+/// One leg's dash as the server registers it: power clamped to the dash range, direction
+/// clamped to +-180 and rounded to `dash_angle_step` (rint).
+fn leg_dash(prm: &ServerParams, power: f64, dir_deg: f64) -> LegDash {
+    let power = power.clamp(prm.min_dash_power, prm.max_dash_power);
+    let mut dir = dir_deg.clamp(prm.min_dash_angle, prm.max_dash_angle);
+    if prm.dash_angle_step >= 1e-10 {
+        dir = prm.dash_angle_step * rint(dir / prm.dash_angle_step);
+    }
+    LegDash {
+        power,
+        dir_deg: dir,
     }
 }

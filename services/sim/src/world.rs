@@ -150,11 +150,18 @@ pub struct CommandCounts {
     pub point_to: u32,
 }
 
+/// One leg's part of a pending dash, already clamped and rounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LegDash {
+    pub(crate) power: f64,
+    pub(crate) dir_deg: f64,
+}
+
 /// A pending dash, turned into an acceleration at the start of the next step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct DashOrder {
-    pub(crate) power: f64,
-    pub(crate) dir_deg: f64,
+    pub(crate) left: LegDash,
+    pub(crate) right: LegDash,
 }
 
 /// A player and its body state.

@@ -647,3 +647,32 @@ fn sim_script_collision_example_1_508_becomes_minus_0_1508() {
     check_close("l3 displaced", p.pos.x, mid + half, 1e-12);
     check_close("ball pushed back", w.ball().pos.x, mid - half, 1e-12);
 }
+
+#[test]
+fn two_leg_form_drives_each_leg() {
+    // Both legs alike: the same as the one-power dash.
+    let mut w = solo(Vec2::ZERO, 0.0, Vec2::new(20.0, 20.0));
+    let both = Command::DashLegs {
+        left_power: 100.0,
+        left_dir_deg: 0.0,
+        right_power: 100.0,
+        right_dir_deg: 0.0,
+    };
+    run(&mut w, l1(), &[both]);
+    check_vec("pos", w.player(l1()).unwrap().pos, Vec2::new(0.6, 0.0), TOL);
+    check_close("stamina", w.player(l1()).unwrap().stamina, 7945.0, 0.0);
+    // Only the left leg: half the stamina, half the acceleration, and the body turns by
+    // (0.6 - 0) / (2 * 0.3) = 1 rad, clockwise on screen.
+    let mut w = solo(Vec2::ZERO, 0.0, Vec2::new(20.0, 20.0));
+    let left_only = Command::DashLegs {
+        left_power: 100.0,
+        left_dir_deg: 0.0,
+        right_power: 0.0,
+        right_dir_deg: 0.0,
+    };
+    run(&mut w, l1(), &[left_only]);
+    let p = w.player(l1()).unwrap();
+    check_vec("pos", p.pos, Vec2::new(0.3, 0.0), TOL);
+    check_close("stamina", p.stamina, 8000.0 - 50.0 + 45.0, 0.0);
+    check_close("body", p.body_dir_deg, 1.0_f64.to_degrees(), 1e-12);
+}
