@@ -16,7 +16,8 @@ use crate::world::{RefereeMode, World};
 
 /// Cycles the after-goal pause lasts: the kick-off comes in the 51st step after the goal.
 const AFTER_GOAL_CYCLES: u32 = 50;
-/// The ball is stuck when it stays this close to a spot (metres, `ball_stuck_area`)...
+/// A ball in play that stays this close to a spot (metres, `ball_stuck_area`) for
+/// `drop_ball_time` cycles is dropped there.
 const BALL_STUCK_AREA_M: f64 = 3.0;
 /// Cycles a foul-like stopped mode lasts before the free kick.
 const FOUL_PAUSE_CYCLES: u32 = 30;
@@ -95,6 +96,12 @@ impl World {
             return;
         }
         self.keep_players_in_area();
+        if self.judge_held_ball() {
+            return;
+        }
+        if matches!(self.mode, PlayMode::KickOff(_)) {
+            self.keep_in_own_half();
+        }
         match self.mode {
             PlayMode::PlayOn => self.judge_ball(ball_before),
             PlayMode::AfterGoal(scorer) if self.referee.mode_cycles > AFTER_GOAL_CYCLES => {
@@ -119,6 +126,28 @@ impl World {
             _ => {}
         }
         self.judge_time();
+    }
+
+    /// A goalie holding the ball outside its own penalty area commits a catch fault; the
+    /// ball is put down where it is. Returns whether it did.
+    fn judge_held_ball(&mut self) -> bool {
+        let Some(i) = self.ball_catcher else {
+            return false;
+        };
+        if matches!(self.mode, PlayMode::AfterGoal(_) | PlayMode::TimeOver) {
+            return false;
+        }
+        let side = self.players[i].id.side;
+        if ball_in_penalty_area(self.ball.pos, -side.sign(), self.params.ball_size) {
+            return false;
+        }
+        let spot = self.ball.pos;
+        self.place_ball_for_set_play(Vec2::new(
+            spot.x.clamp(-PITCH_LENGTH / 2.0, PITCH_LENGTH / 2.0),
+            spot.y.clamp(-PITCH_WIDTH / 2.0, PITCH_WIDTH / 2.0),
+        ));
+        self.announce_mode(PlayMode::CatchFault(side));
+        true
     }
 
     fn judge_time(&mut self) {

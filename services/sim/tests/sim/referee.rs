@@ -386,3 +386,25 @@ fn a_stuck_ball_is_dropped_after_drop_ball_time() {
         0.0,
     );
 }
+
+#[test]
+fn catch_outside_the_penalty_area_is_a_catch_fault() {
+    let mut w = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        ..WorldConfig::noiseless()
+    });
+    w.add_player(l1(), Role::Goalie).unwrap();
+    w.trainer_change_mode(PlayMode::PlayOn);
+    w.trainer_move_player(l1(), Vec2::new(-20.0, 0.0), Some(0.0), Some(Vec2::ZERO))
+        .unwrap();
+    w.trainer_move_ball(Vec2::new(-19.2, 0.0), Vec2::ZERO);
+    w.apply_command(l1(), &Command::Catch { dir_deg: 0.0 })
+        .unwrap();
+    w.step();
+    assert_eq!(w.play_mode(), PlayMode::CatchFault(Side::Left));
+    assert_eq!(w.ball_holder(), None);
+    for _ in 0..30 {
+        w.step();
+    }
+    assert_eq!(w.play_mode(), PlayMode::FreeKick(Side::Right));
+}
