@@ -3,7 +3,14 @@
 use touchline_sim::script::{fmt10, parse, ScriptError, ScriptNoise, CSV_HEADER};
 use touchline_sim::{Command, RefereeMode, Side};
 
-const SCRIPTS: &[&str] = &["dash_turn", "kick_collision", "catch", "exhaustion"];
+const SCRIPTS: &[&str] = &[
+    "dash_turn",
+    "kick_collision",
+    "catch",
+    "exhaustion",
+    "referee_goal",
+    "noise_on",
+];
 
 fn data(name: &str) -> String {
     let path = format!("{}/tests/data/scripts/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -15,6 +22,15 @@ fn golden_csv_snapshots() {
     for name in SCRIPTS {
         let script = parse(&data(&format!("{name}.txt"))).unwrap();
         let csv = script.csv();
+        if std::env::var_os("TOUCHLINE_BLESS").is_some() {
+            // Regenerate the snapshots: TOUCHLINE_BLESS=1 cargo test -p touchline-sim --test sim
+            let path = format!(
+                "{}/tests/data/scripts/{name}.csv",
+                env!("CARGO_MANIFEST_DIR")
+            );
+            std::fs::write(&path, &csv).unwrap();
+            continue;
+        }
         let expected = data(&format!("{name}.csv"));
         if csv != expected {
             let first = csv
