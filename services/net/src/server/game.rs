@@ -1,0 +1,850 @@
+//! The game thread's state: the simulator's `World`, the connected players and the trainer,
+//! and what each incoming datagram does (reference §8, §9), with the real server's replies.
+
+use super::texts::ParamTexts;
+use super::{Port, ServerConfig, ServerStats, Spawner, Truth, TruthPlayer};
+use crate::datagram::{show, text_of, Received};
+use std::fmt::Write as _;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::{Arc, Mutex};
+use touchline_protocol as proto;
+use touchline_sim as sim;
+use touchline_sim::rng::SimRng;
+use touchline_sim::vision::{self, schedule, text as see_text};
+
+/// Protocol versions this server speaks: the sim prints v14..v17 sees and sense_bodies in
+/// the v15 layout and v18+ in the v19 layout.
+const MIN_VERSION: f64 = 14.0;
+const MAX_VERSION: f64 = 19.0;
+
+/// Half width of the goal mouth (`goal_width / 2`).
+const GOAL_HALF_WIDTH_M: f64 = 7.01;
+
+struct PlayerConn {
+    id: sim::PlayerId,
+    team: proto::TeamName,
+    socket: Arc<UdpSocket>,
+    peer: SocketAddr,
+    protocol: vision::Protocol,
+    clock: schedule::SeeClock,
+    view: vision::Percept,
+    /// Sees of this cycle due after `(think)` (v<18 in synch mode), sent by `send_late_sees`.
+    late_sees: usize,
+    done: bool,
+    connected: bool,
+}
+
+struct TrainerConn {
+    socket: Arc<UdpSocket>,
+    peer: SocketAddr,
+    eye: bool,
+    ear: bool,
+    done: bool,
+}
+
+pub(crate) struct Game {
+    pub(crate) config: ServerConfig,
+    pub(crate) stats: ServerStats,
+    world: sim::World,
+    vision: vision::Vision,
+    draws: SimRng,
+    main_player: Arc<UdpSocket>,
+    main_trainer: Arc<UdpSocket>,
+    players: Vec<PlayerConn>,
+    trainer: Option<TrainerConn>,
+    teams: [Option<proto::TeamName>; 2],
+    truth: Arc<Mutex<Truth>>,
+    scene_players: Vec<vision::PlayerView>,
+    text: String,
+}
+
+fn side_index(side: sim::Side) -> usize {
+    match side {
+        sim::Side::Left => 0,
+        sim::Side::Right => 1,
+    }
+}
+
+fn send_to(socket: &UdpSocket, peer: SocketAddr, text: &str) {
+    let mut bytes = Vec::with_capacity(text.len() + 1);
+    bytes.extend_from_slice(text.as_bytes());
+    bytes.push(0);
+    tracing::trace!(%peer, text, "send");
+    if let Err(e) = socket.send_to(&bytes, peer) {
+        tracing::debug!(%peer, error = %e, "udp send failed");
+    }
+}
+
+/// Rounds to 6 significant digits, as C++ streams print the trainer's `look` positions.
+fn sig6(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return 0.0;
+    }
+    format!("{v:.5e}").parse().unwrap_or(v)
+}
+
+fn sim_mode(mode: proto::PlayMode) -> Option<sim::PlayMode> {
+    sim::PlayMode::from_name(&mode.to_string())
+}
+
+fn sim_command(cmd: &proto::PlayerCommand, quality: sim::ViewQuality) -> Option<sim::Command> {
+    use proto::PlayerCommand as P;
+    Some(match *cmd {
+        P::Dash { power, dir_deg } => sim::Command::Dash {
+            power,
+            dir_deg: dir_deg.unwrap_or(0.0),
+        },
+        P::Turn { moment_deg } => sim::Command::Turn { moment_deg },
+        P::TurnNeck { angle_deg } => sim::Command::TurnNeck {
+            moment_deg: angle_deg,
+        },
+        P::Kick { power, dir_deg } => sim::Command::Kick { power, dir_deg },
+        P::Catch { dir_deg } => sim::Command::Catch { dir_deg },
+        P::Move { x_m, y_m } => sim::Command::Move { x: x_m, y: y_m },
+        P::Tackle { dir_deg, .. } => sim::Command::Tackle { dir_deg },
+        P::ChangeView { width, quality: q } => sim::Command::ChangeView {
+            width: match width {
+                proto::ViewWidth::Narrow => sim::ViewWidth::Narrow,
+                proto::ViewWidth::Normal => sim::ViewWidth::Normal,
+                proto::ViewWidth::Wide => sim::ViewWidth::Wide,
+            },
+            quality: match q {
+                Some(proto::ViewQuality::High) => sim::ViewQuality::High,
+                Some(proto::ViewQuality::Low) => sim::ViewQuality::Low,
+                None => quality,
+            },
+        },
+        P::ChangeFocus { dist_m, dir_deg } => sim::Command::ChangeFocus { dist_m, dir_deg },
+        P::PointTo(proto::PointTo::At { dist_m, dir_deg }) => {
+            sim::Command::PointTo { dist_m, dir_deg }
+        }
+        P::PointTo(proto::PointTo::Off) => sim::Command::PointToOff,
+        _ => return None,
+    })
+}
+
+impl Game {
+    pub(crate) fn new(
+        config: ServerConfig,
+        main_player: Arc<UdpSocket>,
+        main_trainer: Arc<UdpSocket>,
+        truth: Arc<Mutex<Truth>>,
+    ) -> Self {
+        let world = sim::World::new(config.world.clone());
+        let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
+        let draws = SimRng::new(config.world.seed).fork(0x5ee);
+        let g = Self {
+            config,
+            stats: ServerStats::default(),
+            world,
+            vision,
+            draws,
+            main_player,
+            main_trainer,
+            players: Vec::new(),
+            trainer: None,
+            teams: [None, None],
+            truth,
+            scene_players: Vec::new(),
+            text: String::with_capacity(4096),
+        };
+        g.publish_truth();
+        g
+    }
+
+    pub(crate) fn time(&self) -> u32 {
+        self.world.time()
+    }
+
+    pub(crate) fn in_before_kick_off(&self) -> bool {
+        self.world.play_mode() == sim::PlayMode::BeforeKickOff
+    }
+
+    /// Whether synch mode has anyone whose `(done)` it waits for.
+    pub(crate) fn anyone_to_wait_for(&self) -> bool {
+        self.players.iter().any(|p| p.connected) || self.trainer.as_ref().is_some_and(|t| t.eye)
+    }
+
+    pub(crate) fn all_done(&self) -> bool {
+        self.players.iter().all(|p| !p.connected || p.done)
+            && self.trainer.as_ref().is_none_or(|t| !t.eye || t.done)
+    }
+
+    fn publish_truth(&self) {
+        let t = Truth {
+            time: self.world.time(),
+            steps: self.stats.steps,
+            play_mode: self.world.play_mode().name(),
+            ball_m: self.world.ball().pos,
+            players: self
+                .world
+                .players()
+                .iter()
+                .map(|p| TruthPlayer {
+                    side: p.id.side,
+                    unum: p.id.unum.get(),
+                    pos_m: p.pos,
+                    body_dir_deg: p.body_dir_deg,
+                })
+                .collect(),
+        };
+        if let Ok(mut g) = self.truth.lock() {
+            *g = t;
+        }
+    }
+
+    /// One simulation step.
+    pub(crate) fn step(&mut self) {
+        self.world.step();
+        self.stats.steps += 1;
+        // The step clears the think window's events; everything now listed is new.
+        let events = self.world.events().to_vec();
+        for e in &events {
+            self.announce(e);
+        }
+        self.publish_truth();
+    }
+
+    /// `(hear T referee MSG)` to every player, `(hear referee T MSG)` to a trainer with ear on.
+    fn announce(&mut self, event: &sim::RefereeEvent) {
+        let msg = event.message();
+        let t = self.world.time();
+        let to_players = format!("(hear {t} referee {msg})");
+        for p in self.players.iter().filter(|p| p.connected) {
+            send_to(&p.socket, p.peer, &to_players);
+        }
+        if let Some(tr) = self.trainer.as_ref().filter(|t| t.ear) {
+            send_to(&tr.socket, tr.peer, &format!("(hear referee {t} {msg})"));
+        }
+    }
+
+    /// Runs `f` on the world and announces the referee events it added.
+    fn with_events<R>(&mut self, f: impl FnOnce(&mut sim::World) -> R) -> R {
+        let before = self.world.events().to_vec();
+        let r = f(&mut self.world);
+        let after = self.world.events();
+        // The first action after a step clears the step's events; otherwise events append.
+        let new: Vec<sim::RefereeEvent> = if after.starts_with(&before) {
+            after[before.len()..].to_vec()
+        } else {
+            after.to_vec()
+        };
+        for e in &new {
+            self.announce(e);
+        }
+        r
+    }
+
+    /// sense_body to every player, the sees of this cycle (`synch`: only those before
+    /// `(think)`), see_global to a trainer with eye on.
+    pub(crate) fn send_sensors(&mut self, synch: bool) {
+        let step = self.stats.steps;
+        let names_l = self.teams[0]
+            .map(|t| t.as_str().to_string())
+            .unwrap_or_default();
+        let names_r = self.teams[1]
+            .map(|t| t.as_str().to_string())
+            .unwrap_or_default();
+        vision::glue::fill_players(&self.world, &mut self.scene_players);
+        for i in 0..self.players.len() {
+            let p = &mut self.players[i];
+            if !p.connected {
+                continue;
+            }
+            p.done = false;
+            let Some(body) = vision::glue::body_state(&self.world, p.id, p.protocol) else {
+                continue;
+            };
+            self.text.clear();
+            vision::body::write_sense_body(&mut self.text, &body);
+            send_to(&p.socket, p.peer, &self.text);
+            let Some(me) = self.world.player(p.id) else {
+                continue;
+            };
+            let slots = p
+                .clock
+                .advance(step, p.protocol, me.view_width, me.view_quality);
+            let now = if synch {
+                slots.before_think()
+            } else {
+                slots.count()
+            };
+            p.late_sees = slots.count() - now;
+            if now > 0 {
+                self.see_one(i, &names_l, &names_r);
+                let p = &self.players[i];
+                send_to(&p.socket, p.peer, &self.text);
+            }
+        }
+        if let Some(tr) = self.trainer.as_mut() {
+            tr.done = false;
+        }
+        if self.trainer.as_ref().is_some_and(|t| t.eye) {
+            let text = format!("(see_global{})", self.global_body());
+            if let Some(tr) = &self.trainer {
+                send_to(&tr.socket, tr.peer, &text);
+            }
+        }
+    }
+
+    /// Prints player `i`'s see of the current state into `self.text`.
+    fn see_one(&mut self, i: usize, left: &str, right: &str) {
+        let p = &mut self.players[i];
+        self.text.clear();
+        let Some(obs) = vision::glue::observer(&self.world, p.id, p.protocol) else {
+            return;
+        };
+        let scene = vision::Scene {
+            ball: Some(vision::glue::ball_view(&self.world)),
+            players: &self.scene_players,
+        };
+        let mut draws = vision::Draws::Random(&mut self.draws);
+        self.vision
+            .see(&obs, &scene, vision::Detail::Full, &mut draws, &mut p.view);
+        see_text::write_see(
+            &mut self.text,
+            &p.view,
+            &see_text::TeamNames { left, right },
+        );
+    }
+
+    /// `(think)` to every player and to a trainer with eye on.
+    pub(crate) fn send_think(&mut self) {
+        for p in self.players.iter().filter(|p| p.connected) {
+            send_to(&p.socket, p.peer, "(think)");
+        }
+        if let Some(tr) = self.trainer.as_ref().filter(|t| t.eye) {
+            send_to(&tr.socket, tr.peer, "(think)");
+        }
+    }
+
+    /// The v<18 sees of this cycle that the server's visual clock sends after `(think)`.
+    pub(crate) fn send_late_sees(&mut self) {
+        let names_l = self.teams[0]
+            .map(|t| t.as_str().to_string())
+            .unwrap_or_default();
+        let names_r = self.teams[1]
+            .map(|t| t.as_str().to_string())
+            .unwrap_or_default();
+        for i in 0..self.players.len() {
+            if !self.players[i].connected || self.players[i].late_sees == 0 {
+                continue;
+            }
+            self.players[i].late_sees = 0;
+            self.see_one(i, &names_l, &names_r);
+            let p = &self.players[i];
+            send_to(&p.socket, p.peer, &self.text);
+        }
+    }
+
+    pub(crate) fn handle_datagram(&mut self, d: Received<Port>, spawner: &mut Spawner) {
+        self.stats.datagrams += 1;
+        tracing::trace!(port = ?d.port, from = %d.from, text = %show(&d.bytes), "received");
+        match d.port {
+            Port::PlayerMain => self.handle_player_main(d.from, &d.bytes, spawner),
+            Port::TrainerMain => self.handle_trainer_main(d.from, &d.bytes, spawner),
+            Port::Player(i) => self.handle_player(i, d.from, &d.bytes),
+            Port::Trainer => {
+                if self.trainer.as_ref().is_some_and(|t| t.peer == d.from) {
+                    let socket = self.trainer.as_ref().map(|t| Arc::clone(&t.socket));
+                    if let Some(s) = socket {
+                        self.handle_trainer_commands(&s, d.from, &d.bytes, spawner);
+                    }
+                }
+            }
+        }
+    }
+
+    fn reply_error(&mut self, socket: &UdpSocket, peer: SocketAddr, err: &proto::ParseError) {
+        self.stats.errors_sent += 1;
+        let reply = err.server_reply().to_string();
+        tracing::debug!(%peer, error = %err, reply, "rejected a datagram");
+        send_to(socket, peer, &reply);
+    }
+
+    fn send_error(&mut self, socket: &UdpSocket, peer: SocketAddr, e: proto::ServerError) {
+        self.stats.errors_sent += 1;
+        send_to(socket, peer, &proto::ServerMessage::Error(e).to_string());
+    }
+
+    /// `(init ...)` / `(reconnect ...)` on the public player port.
+    fn handle_player_main(&mut self, from: SocketAddr, bytes: &[u8], spawner: &mut Spawner) {
+        let main = Arc::clone(&self.main_player);
+        let cmds = proto::PlayerCommand::parse_datagram(text_of(bytes));
+        let Some(first) = cmds.into_iter().next() else {
+            return;
+        };
+        match first {
+            Err(e) => self.reply_error(&main, from, &e),
+            Ok(proto::PlayerCommand::Init(init)) => self.connect_player(from, init, spawner),
+            Ok(proto::PlayerCommand::Reconnect { team, unum }) => {
+                self.reconnect_player(from, team, unum)
+            }
+            // Everything but init and reconnect must go to the dedicated port (v8+).
+            Ok(_) => self.send_error(&main, from, proto::ServerError::IllegalCommandForm),
+        }
+    }
+
+    fn connect_player(&mut self, from: SocketAddr, init: proto::PlayerInit, spawner: &mut Spawner) {
+        let main = Arc::clone(&self.main_player);
+        // A client that repeats its init (a lost reply) gets the same answer again.
+        if let Some(i) = self
+            .players
+            .iter()
+            .position(|p| p.connected && p.peer == from)
+        {
+            self.send_init_messages(i);
+            return;
+        }
+        let version = init.version.map_or(3.0, |v| v.0);
+        if !(MIN_VERSION..=MAX_VERSION + 0.999).contains(&version) {
+            return self.send_error(
+                &main,
+                from,
+                proto::ServerError::NoMorePlayerOrGoalieOrIllegalClientVersion,
+            );
+        }
+        let side = match self.teams {
+            [Some(l), _] if l == init.team => sim::Side::Left,
+            [_, Some(r)] if r == init.team => sim::Side::Right,
+            [None, _] => sim::Side::Left,
+            [_, None] => sim::Side::Right,
+            _ => return self.send_error(&main, from, proto::ServerError::NoMoreTeam),
+        };
+        let taken = |u: u8| self.world.find(side, u).is_some();
+        let goalie_taken = self
+            .world
+            .players()
+            .iter()
+            .any(|p| p.id.side == side && p.is_goalie());
+        let Some(unum) = (1..=11u8).find(|&u| !taken(u)) else {
+            return self.send_error(
+                &main,
+                from,
+                proto::ServerError::NoMorePlayerOrGoalieOrIllegalClientVersion,
+            );
+        };
+        if init.goalie && goalie_taken {
+            return self.send_error(
+                &main,
+                from,
+                proto::ServerError::NoMorePlayerOrGoalieOrIllegalClientVersion,
+            );
+        }
+        let Some(id) = sim::PlayerId::new(side, unum) else {
+            return;
+        };
+        let role = if init.goalie {
+            sim::Role::Goalie
+        } else {
+            sim::Role::FieldPlayer
+        };
+        let index = self.players.len();
+        let socket = match spawner.open(Port::Player(index)) {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!(error = %e, "cannot open a dedicated player socket");
+                return;
+            }
+        };
+        if self.world.add_player(id, role).is_err() {
+            return;
+        }
+        self.teams[side_index(side)] = Some(init.team);
+        let protocol = if version >= 18.0 {
+            vision::Protocol::V19
+        } else {
+            vision::Protocol::V15
+        };
+        let schedule =
+            schedule::SeeSchedule::new(protocol, sim::ViewWidth::Normal, sim::ViewQuality::High);
+        self.players.push(PlayerConn {
+            id,
+            team: init.team,
+            socket,
+            peer: from,
+            protocol,
+            clock: schedule::SeeClock::new(&schedule),
+            view: vision::Percept::default(),
+            late_sees: 0,
+            done: false,
+            connected: true,
+        });
+        self.stats.players_connected += 1;
+        tracing::info!(%from, team = %init.team, side = ?side, unum, version, "player connected");
+        self.send_init_messages(index);
+        self.publish_truth();
+    }
+
+    fn send_init_messages(&mut self, i: usize) {
+        let p = &self.players[i];
+        let side = p.id.side.letter();
+        let unum = p.id.unum.get();
+        let mode = self.world.play_mode().name();
+        send_to(&p.socket, p.peer, &format!("(init {side} {unum} {mode})"));
+        let v18 = p.protocol.synch_see();
+        for m in &ParamTexts::new(v18, self.config.timing.is_synch()).messages {
+            send_to(&p.socket, p.peer, m);
+        }
+        if v18 {
+            send_to(&p.socket, p.peer, "(ok synch_see)");
+        }
+    }
+
+    fn reconnect_player(&mut self, from: SocketAddr, team: proto::TeamName, unum: proto::Unum) {
+        let main = Arc::clone(&self.main_player);
+        let found = self
+            .players
+            .iter()
+            .position(|p| p.team == team && p.id.unum.get() == unum.get());
+        match found {
+            Some(i) if self.world.play_mode() != sim::PlayMode::PlayOn => {
+                let mode = self.world.play_mode().name();
+                let p = &mut self.players[i];
+                p.peer = from;
+                p.connected = true;
+                let side = p.id.side.letter();
+                send_to(&p.socket, p.peer, &format!("(reconnect {side} {mode})"));
+            }
+            _ => self.send_error(&main, from, proto::ServerError::ReconnectFailed),
+        }
+    }
+
+    /// A datagram on player `i`'s dedicated port: every command parses, or nothing happens
+    /// and the first failure gets the real server's `(error ...)`.
+    fn handle_player(&mut self, i: usize, from: SocketAddr, bytes: &[u8]) {
+        let Some(p) = self.players.get(i) else { return };
+        if p.peer != from || !p.connected {
+            return;
+        }
+        let socket = Arc::clone(&p.socket);
+        if bytes.last() != Some(&0) {
+            send_to(
+                &socket,
+                from,
+                &proto::ServerMessage::Warning(proto::ServerWarning::MessageNotNullTerminated)
+                    .to_string(),
+            );
+        }
+        let mut cmds = Vec::new();
+        for r in proto::PlayerCommand::parse_datagram(text_of(bytes)) {
+            match r {
+                Ok(c) => cmds.push(c),
+                Err(e) => return self.reply_error(&socket, from, &e),
+            }
+        }
+        for c in &cmds {
+            self.player_command(i, c);
+        }
+    }
+
+    fn player_command(&mut self, i: usize, cmd: &proto::PlayerCommand) {
+        use proto::PlayerCommand as P;
+        let (id, socket, peer) = {
+            let p = &self.players[i];
+            (p.id, Arc::clone(&p.socket), p.peer)
+        };
+        match cmd {
+            P::Done => self.players[i].done = true,
+            P::Bye => {
+                self.players[i].connected = false;
+                tracing::info!(player = %id, "player left");
+            }
+            P::SenseBody => {
+                if let Some(body) =
+                    vision::glue::body_state(&self.world, id, self.players[i].protocol)
+                {
+                    self.text.clear();
+                    vision::body::write_sense_body(&mut self.text, &body);
+                    send_to(&socket, peer, &self.text);
+                }
+            }
+            P::Score => {
+                let s = self.world.score();
+                let (our, opp) = match id.side {
+                    sim::Side::Left => (s.left, s.right),
+                    sim::Side::Right => (s.right, s.left),
+                };
+                send_to(
+                    &socket,
+                    peer,
+                    &format!("(score {} {our} {opp})", self.world.time()),
+                );
+            }
+            P::SynchSee => send_to(&socket, peer, "(ok synch_see)"),
+            P::Compression(_) => send_to(
+                &socket,
+                peer,
+                &proto::ServerMessage::Warning(proto::ServerWarning::CompressionUnsupported)
+                    .to_string(),
+            ),
+            P::ChangeView { quality, .. }
+                if self.players[i].protocol.synch_see()
+                    && *quality == Some(proto::ViewQuality::Low) =>
+            {
+                // Low quality is refused under synch_see (reference §6.1).
+            }
+            _ => {
+                let quality = self
+                    .world
+                    .player(id)
+                    .map_or(sim::ViewQuality::High, |p| p.view_quality);
+                let Some(c) = sim_command(cmd, quality) else {
+                    // say, attentionto, clang, gaussian_see, init...: accepted, not modelled.
+                    return;
+                };
+                let outcome = self.with_events(|w| w.apply_command(id, &c));
+                if let Ok(sim::CommandOutcome::TooManyMoves) = outcome {
+                    self.send_error(&socket, peer, proto::ServerError::TooManyMoves);
+                }
+            }
+        }
+    }
+
+    /// The public trainer port: `(init ...)` opens the trainer's dedicated port; anything
+    /// else is taken as a command answered from the public port (as the real server does).
+    fn handle_trainer_main(&mut self, from: SocketAddr, bytes: &[u8], spawner: &mut Spawner) {
+        let main = Arc::clone(&self.main_trainer);
+        self.handle_trainer_commands(&main, from, bytes, spawner);
+    }
+
+    fn handle_trainer_commands(
+        &mut self,
+        socket: &Arc<UdpSocket>,
+        from: SocketAddr,
+        bytes: &[u8],
+        spawner: &mut Spawner,
+    ) {
+        let mut cmds = Vec::new();
+        for r in proto::TrainerCommand::parse_datagram(text_of(bytes)) {
+            match r {
+                Ok(c) => cmds.push(c),
+                Err(e) => return self.reply_error(socket, from, &e),
+            }
+        }
+        for c in cmds {
+            self.trainer_command(socket, from, &c, spawner);
+        }
+    }
+
+    fn trainer_command(
+        &mut self,
+        socket: &Arc<UdpSocket>,
+        from: SocketAddr,
+        cmd: &proto::TrainerCommand,
+        spawner: &mut Spawner,
+    ) {
+        use proto::OkReply as Ok;
+        use proto::TrainerCommand as T;
+        let ok = |reply: proto::OkReply| {
+            send_to(socket, from, &proto::ServerMessage::Ok(reply).to_string());
+        };
+        match cmd {
+            T::Init { version } => self.connect_trainer(from, *version, spawner),
+            T::Move(m) => {
+                self.trainer_move(m);
+                ok(Ok::Move);
+            }
+            T::ChangeMode(mode) => match sim_mode(*mode) {
+                Some(m) => {
+                    self.with_events(|w| w.trainer_change_mode(m));
+                    self.publish_truth();
+                    ok(Ok::ChangeMode);
+                }
+                None => self.send_error(socket, from, proto::ServerError::IllegalMode),
+            },
+            T::Start => {
+                self.with_events(|w| w.trainer_start());
+                ok(Ok::Start);
+            }
+            T::Recover => {
+                self.world.trainer_recover();
+                ok(Ok::Recover);
+            }
+            T::Look => {
+                let text = format!("(ok look{})", self.global_body());
+                send_to(socket, from, &text);
+            }
+            T::Eye(on) => {
+                if let Some(t) = self.trainer.as_mut() {
+                    t.eye = *on;
+                }
+                ok(Ok::Eye(*on));
+            }
+            T::Ear(on) => {
+                if let Some(t) = self.trainer.as_mut() {
+                    t.ear = *on;
+                }
+                ok(Ok::Ear(*on));
+            }
+            T::CheckBall => {
+                let b = self.world.ball().pos;
+                let location = if b.x.abs() <= 52.5 && b.y.abs() <= 34.0 {
+                    proto::BallLocation::InField
+                } else if b.x < -52.5 && b.y.abs() <= GOAL_HALF_WIDTH_M {
+                    proto::BallLocation::GoalLeft
+                } else if b.x > 52.5 && b.y.abs() <= GOAL_HALF_WIDTH_M {
+                    proto::BallLocation::GoalRight
+                } else {
+                    proto::BallLocation::OutOfField
+                };
+                let cycle = self.world.time();
+                ok(Ok::CheckBall { cycle, location });
+            }
+            T::TeamNames => {
+                let (left, right) = (self.teams[0], self.teams[1]);
+                ok(Ok::TeamNames { left, right });
+            }
+            T::Say(text) => {
+                let t = self.world.time();
+                let heard = format!("(hear {t} referee \"{text}\")");
+                for p in self.players.iter().filter(|p| p.connected) {
+                    send_to(&p.socket, p.peer, &heard);
+                }
+                ok(Ok::Say);
+            }
+            // The simulator has type 0 only: substitutions are not modelled.
+            T::ChangePlayerType { .. } => {
+                self.send_error(socket, from, proto::ServerError::IllegalCommandForm)
+            }
+            T::Done => {
+                if let Some(t) = self.trainer.as_mut() {
+                    t.done = true;
+                }
+            }
+            T::Bye => {
+                if self.trainer.as_ref().is_some_and(|t| t.peer == from) {
+                    self.trainer = None;
+                }
+            }
+        }
+    }
+
+    fn connect_trainer(
+        &mut self,
+        from: SocketAddr,
+        version: Option<proto::ProtocolVersion>,
+        spawner: &mut Spawner,
+    ) {
+        let socket = match &self.trainer {
+            Some(t) if t.peer == from => Arc::clone(&t.socket),
+            _ => match spawner.open(Port::Trainer) {
+                Ok(s) => s,
+                Err(e) => {
+                    tracing::warn!(error = %e, "cannot open the trainer socket");
+                    return;
+                }
+            },
+        };
+        // Only one trainer: a new one replaces the old (a restarted client).
+        self.trainer = Some(TrainerConn {
+            socket: Arc::clone(&socket),
+            peer: from,
+            eye: false,
+            ear: false,
+            done: false,
+        });
+        tracing::info!(%from, "trainer connected");
+        send_to(&socket, from, "(init ok)");
+        let v18 = version.is_none_or(|v| v.0 >= 18.0);
+        for m in &ParamTexts::new(v18, self.config.timing.is_synch()).messages {
+            send_to(&socket, from, m);
+        }
+    }
+
+    fn trainer_move(&mut self, m: &proto::TrainerMove) {
+        let pos = sim::Vec2::new(m.x_m, m.y_m);
+        let (body, vel) = match m.extra {
+            proto::MoveExtra::None => (None, None),
+            proto::MoveExtra::Dir { dir_deg } => (Some(dir_deg), None),
+            proto::MoveExtra::DirVel {
+                dir_deg,
+                vx_m_per_cycle,
+                vy_m_per_cycle,
+            } => (
+                Some(dir_deg),
+                Some(sim::Vec2::new(vx_m_per_cycle, vy_m_per_cycle)),
+            ),
+        };
+        match m.target {
+            proto::MoveTarget::Ball => {
+                self.world
+                    .trainer_move_ball(pos, vel.unwrap_or(sim::Vec2::ZERO));
+            }
+            proto::MoveTarget::Player { team, unum } => {
+                let side = if self.teams[0] == Some(team) {
+                    Some(sim::Side::Left)
+                } else if self.teams[1] == Some(team) {
+                    Some(sim::Side::Right)
+                } else {
+                    None
+                };
+                // An unknown player still gets `(ok move)`, as on the real server.
+                if let Some(id) = side.and_then(|s| self.world.find(s, unum.get())) {
+                    let _ = self.world.trainer_move_player(id, pos, body, vel);
+                }
+            }
+        }
+        self.publish_truth();
+    }
+
+    /// ` T ((g r) 52.5 0) ((g l) -52.5 0) ((b) X Y VX VY) ((p "TEAM" N [goalie]) ...)` of
+    /// `look` and `see_global`.
+    fn global_body(&self) -> String {
+        let mut s = String::with_capacity(256);
+        let b = self.world.ball();
+        let _ = write!(
+            s,
+            " {} ((g r) 52.5 0) ((g l) -52.5 0) ((b) {} {} {} {})",
+            self.world.time(),
+            proto::Num(sig6(b.pos.x)),
+            proto::Num(sig6(b.pos.y)),
+            proto::Num(sig6(b.vel.x)),
+            proto::Num(sig6(b.vel.y)),
+        );
+        for p in self.world.players() {
+            let Some(team) = self.teams[side_index(p.id.side)] else {
+                continue;
+            };
+            let goalie = if p.is_goalie() { " goalie" } else { "" };
+            let _ = write!(
+                s,
+                " ((p \"{team}\" {}{goalie}) {} {} {} {} {} {})",
+                p.id.unum.get(),
+                proto::Num(sig6(p.pos.x)),
+                proto::Num(sig6(p.pos.y)),
+                proto::Num(sig6(p.vel.x)),
+                proto::Num(sig6(p.vel.y)),
+                p.body_dir_deg.round(),
+                p.neck_dir_deg.round(),
+            );
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn six_significant_digits() {
+        assert_eq!(sig6(23.107_612_3), 23.1076);
+        assert_eq!(sig6(-0.347_922_4), -0.347922);
+        assert_eq!(sig6(0.0), 0.0);
+        assert_eq!(sig6(-36.93), -36.93);
+    }
+
+    #[test]
+    fn play_modes_map_by_name() {
+        assert_eq!(
+            sim_mode(proto::PlayMode::PlayOn),
+            Some(sim::PlayMode::PlayOn)
+        );
+        let fk = proto::PlayMode::from_wire(b"free_kick_l").unwrap();
+        assert_eq!(
+            sim_mode(fk).map(|m| m.name()),
+            Some("free_kick_l".to_string())
+        );
+    }
+}

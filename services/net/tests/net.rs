@@ -1,0 +1,350 @@
+//! Loopback tests of `touchline-net`: our client against our server over real UDP sockets on
+//! ephemeral ports (synch and real-time, protocol 15 and 19, trainer placement), the server's
+//! replies to raw datagrams, and the client's handling of bad and silent servers.
+
+// Test helpers outside `#[test]` functions unwrap too: a failed socket call fails the test.
+#![allow(clippy::unwrap_used)]
+
+mod fake;
+mod raw;
+
+use raw::RawClient;
+use std::net::UdpSocket;
+use std::time::Duration;
+use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::policy::{IdlePolicy, Policy};
+use touchline_agent::scenario::{place, OwnTeam, ScenarioKind};
+use touchline_net::{
+    run_agent, AgentConfig, AgentSummary, ClientError, EpisodePlan, NoClientObserver, Server,
+    ServerConfig, ServerHandle, Timing,
+};
+use touchline_protocol::{ProtocolVersion, TeamName};
+use touchline_sim as sim;
+
+/// Real-time tests run 50 ms cycles so that they stay short; the logic is the 100 ms one.
+const FAST_REAL_TIME: Timing = Timing::RealTime {
+    step: Duration::from_millis(50),
+};
+
+fn start_server(timing: Timing) -> ServerHandle {
+    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let config = ServerConfig {
+        timing,
+        world: sim::WorldConfig {
+            seed: 7,
+            referee: sim::RefereeMode::On,
+            ..sim::WorldConfig::default()
+        },
+        ..ServerConfig::default()
+    };
+    Server::from_sockets(player, trainer, config)
+        .spawn()
+        .unwrap()
+}
+
+fn agent_config(server: &ServerHandle, version: f64, cycles: u32, seed: u64) -> AgentConfig {
+    let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
+    cfg.version = ProtocolVersion(version);
+    cfg.max_cycles = Some(cycles);
+    cfg.silence_timeout = Duration::from_secs(3);
+    cfg.episodes = Some(EpisodePlan {
+        trainer: server.trainer_addr(),
+        scenario: ScenarioKind::FindBall,
+        first_seed: seed,
+        episode_cycles: None,
+    });
+    cfg
+}
+
+fn play(server: &ServerHandle, cfg: &AgentConfig, policy: &mut dyn Policy) -> AgentSummary {
+    let summary = run_agent(cfg, policy, &mut NoClientObserver).unwrap();
+    assert_eq!(summary.cycles, cfg.max_cycles.unwrap());
+    let _ = server;
+    summary
+}
+
+/// The trainer's placement arrives at the server exactly, and the idle agent's localisation
+/// from its sees lands within a bound of it.
+fn check_localises(timing: Timing, version: f64, seed: u64) {
+    let server = start_server(timing);
+    let cfg = agent_config(&server, version, 12, seed);
+    let summary = play(&server, &cfg, &mut IdlePolicy);
+    let placement = place(ScenarioKind::FindBall, seed, OwnTeam::Striker);
+    let want = placement.own[0];
+    let truth = server.truth();
+    let me = truth
+        .players
+        .iter()
+        .find(|p| p.side == sim::Side::Left && p.unum == summary.unum)
+        .unwrap();
+    assert!(
+        (me.pos_m.x - want.pos_server.x).abs() < 1e-9,
+        "{me:?} vs {want:?}"
+    );
+    assert!(
+        (me.pos_m.y - want.pos_server.y).abs() < 1e-9,
+        "{me:?} vs {want:?}"
+    );
+    assert!((truth.ball_m.x - placement.ball_server.x).abs() < 1e-9);
+    assert!((truth.ball_m.y - placement.ball_server.y).abs() < 1e-9);
+    assert_eq!(truth.play_mode, "play_on");
+    let (x, y, body) = summary.pose.expect("the agent localised");
+    let err_m = ((x - want.pos_server.x).powi(2) + (y - want.pos_server.y).powi(2)).sqrt();
+    assert!(err_m < 1.0, "localised at ({x}, {y}), placed at {want:?}");
+    let body_err = touchline_agent::geometry::norm_deg(body - want.body_server_deg).abs();
+    assert!(body_err < 3.0, "body {body} vs {}", want.body_server_deg);
+    assert_eq!(summary.synch, timing == Timing::Synch);
+    assert!(summary.sees >= 4, "{summary:?}");
+    assert_eq!(summary.skipped, 0);
+    assert_eq!(summary.server_errors, 0);
+    server.shutdown().unwrap();
+}
+
+#[test]
+fn synch_v19_trainer_placement_and_localisation() {
+    check_localises(Timing::Synch, 19.0, 11);
+}
+
+#[test]
+fn synch_v15_trainer_placement_and_localisation() {
+    check_localises(Timing::Synch, 15.0, 12);
+}
+
+#[test]
+fn real_time_v19_trainer_placement_and_localisation() {
+    check_localises(FAST_REAL_TIME, 19.0, 13);
+}
+
+#[test]
+fn real_time_v15_trainer_placement_and_localisation() {
+    check_localises(FAST_REAL_TIME, 15.0, 14);
+}
+
+/// Follows the true distance between the agent and the ball, cycle by cycle.
+struct BallTracker<'a> {
+    server: &'a ServerHandle,
+    unum: u8,
+    min_dist_m: f64,
+}
+
+impl touchline_net::ClientObserver for BallTracker<'_> {
+    fn connected(&mut self, _side: touchline_agent::geometry::Side, unum: u8) {
+        self.unum = unum;
+    }
+    fn cycle(&mut self, _cycle: &touchline_net::ClientCycle<'_>) {
+        let truth = self.server.truth();
+        if let Some(me) = truth.players.iter().find(|p| p.unum == self.unum) {
+            self.min_dist_m = self.min_dist_m.min(me.pos_m.dist(truth.ball_m));
+        }
+    }
+}
+
+/// The demonstrator, placed by the trainer, closes in on the ball: the true distance falls
+/// below `reach_m` at some cycle.
+fn check_chases_ball(timing: Timing, version: f64, cycles: u32, reach_m: f64) {
+    let seed = 5;
+    let server = start_server(timing);
+    let cfg = agent_config(&server, version, cycles, seed);
+    let mut policy = Demonstrator::new(DemonstratorConfig {
+        error_rate: 0.0,
+        ..DemonstratorConfig::default()
+    });
+    let mut tracker = BallTracker {
+        server: &server,
+        unum: 0,
+        min_dist_m: f64::INFINITY,
+    };
+    let summary = run_agent(&cfg, &mut policy, &mut tracker).unwrap();
+    assert_eq!(summary.cycles, cycles);
+    let placement = place(ScenarioKind::FindBall, seed, OwnTeam::Striker);
+    let start = placement.own[0].pos_server;
+    let d0 = ((start.x - placement.ball_server.x).powi(2)
+        + (start.y - placement.ball_server.y).powi(2))
+    .sqrt();
+    assert!(
+        tracker.min_dist_m < reach_m,
+        "ball distance {d0:.1} m at the start, at best {:.1} m",
+        tracker.min_dist_m
+    );
+    assert!(summary.commands > cycles / 2, "{summary:?}");
+    server.shutdown().unwrap();
+}
+
+#[test]
+fn synch_v19_demonstrator_moves_towards_the_ball() {
+    check_chases_ball(Timing::Synch, 19.0, 100, 1.5);
+}
+
+#[test]
+fn synch_v15_demonstrator_moves_towards_the_ball() {
+    check_chases_ball(Timing::Synch, 15.0, 100, 1.5);
+}
+
+#[test]
+fn real_time_v19_demonstrator_moves_towards_the_ball() {
+    check_chases_ball(FAST_REAL_TIME, 19.0, 50, 20.0);
+}
+
+/// The server's replies to a hand-driven client, on the manual clock (no sleeps): the
+/// message sequence after init, malformed datagrams answered as the real server does and
+/// changing nothing, and the trainer's replies of the reference capture.
+#[test]
+fn malformed_datagrams_get_the_real_replies_and_change_nothing() {
+    let server = start_server(Timing::Manual);
+    let mut p = RawClient::new(server.player_addr());
+    p.send("(init Probe (version 19))");
+    let init = p.recv_n(22);
+    assert_eq!(init[0], "(init l 1 before_kick_off)");
+    assert!(init[1].starts_with("(server_param (audio_cut_dist 50)"));
+    assert!(init[1].contains("(synch_mode 0)"));
+    assert!(init[2].starts_with("(player_param "));
+    for (k, m) in init[3..21].iter().enumerate() {
+        assert!(m.starts_with(&format!("(player_type (id {k})")), "{m}");
+    }
+    assert_eq!(init[21], "(ok synch_see)");
+    assert_ne!(
+        p.peer(),
+        server.player_addr(),
+        "answers come from a dedicated port"
+    );
+
+    p.send("(jump 3)");
+    assert_eq!(p.recv(), "(error unknown_command)");
+    p.send("(dash abc)");
+    assert_eq!(p.recv(), "(error illegal_command_form)");
+    // One bad command spoils the datagram: the dash before it is not applied either.
+    p.send("(dash 100)(turn)");
+    assert_eq!(p.recv(), "(error illegal_command_form)");
+    server.tick();
+    let body = p.recv_until("(sense_body");
+    assert!(body.contains("(dash 0)"), "{body}");
+    // `(sense_body)` answers at once: the turn was processed before the next tick.
+    p.send("(turn 30)(sense_body)");
+    let body = p.recv_until("(sense_body");
+    assert!(body.contains("(turn 1)"), "{body}");
+    server.tick();
+    let body = p.recv_until("(sense_body");
+    // The step committed the turn: the speed direction is minus the body direction, which is
+    // 30 deg give or take the server's 10 % turn noise (the capture shows `(speed 0 -29)`).
+    assert!(
+        body.contains("(turn 1)") && body.contains("(speed 0 -"),
+        "{body}"
+    );
+
+    let mut t = RawClient::new(server.trainer_addr());
+    t.send("(init (version 19))");
+    let init = t.recv_n(21);
+    assert_eq!(init[0], "(init ok)");
+    let replies = [
+        ("(team_names)", "(ok team_names (team l Probe))"),
+        ("(change_mode play_on)", "(ok change_mode)"),
+        ("(move (ball) -36.93 22.24)", "(ok move)"),
+        ("(move (player Probe 1) 26.64 -15.68 -1.6 0 0)", "(ok move)"),
+        (
+            "(move (ball) -36.93 22.24 0.5 -0.3)",
+            "(error illegal_command_form)",
+        ),
+        ("(move (ball) -36.93 22.24 0 0 0)", "(ok move)"),
+        ("(recover)", "(ok recover)"),
+        ("(check_ball)", "(ok check_ball 0 in_field)"),
+        (
+            "(look)",
+            "(ok look 0 ((g r) 52.5 0) ((g l) -52.5 0) ((b) -36.93 22.24 0 0) ((p \"Probe\" 1) 26.64 -15.68 0 0 -2 0))",
+        ),
+        ("(eye off)", "(ok eye off)"),
+        ("(change_mode no_such_mode)", "(error illegal_mode)"),
+        ("(move (player NoTeam 1) 0 0)", "(ok move)"),
+        ("(fly)", "(error unknown_command)"),
+        ("(ear on)", "(ok ear on)"),
+    ];
+    for (cmd, want) in replies {
+        t.send(cmd);
+        assert_eq!(t.recv(), want, "reply to {cmd}");
+    }
+    t.send("(change_mode free_kick_l)");
+    assert_eq!(t.recv(), "(hear referee 0 free_kick_l)");
+    assert_eq!(t.recv(), "(ok change_mode)");
+    assert_eq!(p.recv_until("(hear"), "(hear 0 referee play_on)");
+    assert_eq!(p.recv_until("(hear"), "(hear 0 referee free_kick_l)");
+    // The ball and the player stayed where the good commands put them.
+    let truth = server.truth();
+    assert_eq!(truth.ball_m, sim::Vec2::new(-36.93, 22.24));
+    assert_eq!(truth.players[0].pos_m, sim::Vec2::new(26.64, -15.68));
+    let stats = server.shutdown().unwrap();
+    assert_eq!(stats.errors_sent, 6);
+    assert_eq!(stats.steps, 2);
+}
+
+/// The synch-mode sequence of the reference capture: sense_body, see (v19, even cycles),
+/// think, and nothing advances until `(done)`.
+#[test]
+fn synch_mode_waits_for_done() {
+    let server = start_server(Timing::Synch);
+    let mut p = RawClient::new(server.player_addr());
+    p.send("(init Probe (version 19))");
+    let _ = p.recv_n(22);
+    let mut heads = Vec::new();
+    for _ in 0..3 {
+        let m = p.recv();
+        heads.push(m.split_whitespace().next().unwrap_or("").to_string());
+        if m == "(think)" {
+            break;
+        }
+    }
+    // The first step is the server's first cycle: its see is due (v19 normal view, even
+    // step count) or not; either way sense_body comes first and think last.
+    assert_eq!(heads.first().map(String::as_str), Some("(sense_body"));
+    assert_eq!(heads.last().map(String::as_str), Some("(think)"));
+    let steps = server.truth().steps;
+    p.send("(turn 30)(done)");
+    let next = p.recv_until("(think)");
+    assert_eq!(next, "(think)");
+    assert_eq!(server.truth().steps, steps + 1);
+    server.shutdown().unwrap();
+}
+
+/// Unknown and malformed server messages are skipped (and logged once); the agent keeps
+/// answering `(think)` and follows the dedicated port.
+#[test]
+fn bad_server_input_is_skipped_and_the_agent_keeps_playing() {
+    let fake = fake::FakeServer::start(fake::Script::Garbage { cycles: 8 });
+    let mut cfg = AgentConfig::new(fake.addr(), TeamName::new("Touchline").unwrap());
+    cfg.max_cycles = Some(8);
+    cfg.silence_timeout = Duration::from_secs(3);
+    let summary = run_agent(&cfg, &mut IdlePolicy, &mut NoClientObserver).unwrap();
+    assert_eq!(summary.cycles, 8);
+    assert!(summary.synch);
+    assert_eq!(summary.skipped, 2 * 8);
+    let report = fake.finish();
+    assert_eq!(report.dones, 8, "{report:?}");
+    assert!(report.all_on_dedicated_port);
+}
+
+/// A server that stops talking ends the agent with a clear error after the timeout.
+#[test]
+fn dead_server_ends_the_agent_with_a_clear_error() {
+    let fake = fake::FakeServer::start(fake::Script::GoSilent);
+    let mut cfg = AgentConfig::new(fake.addr(), TeamName::new("Touchline").unwrap());
+    cfg.silence_timeout = Duration::from_millis(300);
+    let err = run_agent(&cfg, &mut IdlePolicy, &mut NoClientObserver).unwrap_err();
+    assert!(matches!(err, ClientError::Silent { .. }), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.contains("no message from") && text.contains("0.3 s"),
+        "{text}"
+    );
+    let _ = fake.finish();
+
+    // Nobody listening at all: the init is never answered.
+    let nobody = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let addr = nobody.local_addr().unwrap();
+    let mut cfg = AgentConfig::new(addr, TeamName::new("Touchline").unwrap());
+    cfg.silence_timeout = Duration::from_millis(200);
+    let err = run_agent(&cfg, &mut IdlePolicy, &mut NoClientObserver).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("no answer to `(init Touchline (version 19))`"),
+        "{err}"
+    );
+}
