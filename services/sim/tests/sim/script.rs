@@ -220,3 +220,68 @@ fn invalid_lines_are_errors_naming_the_line() {
     let err = parse("place l 1 0 0 0\nat 1 l 1 turn\nrun 1\n").unwrap_err();
     assert!(matches!(err, ScriptError::Syntax { line: 2, .. }));
 }
+
+mod properties {
+    use proptest::prelude::*;
+    use touchline_sim::script::parse;
+
+    fn token() -> impl Strategy<Value = String> {
+        prop_oneof![
+            Just("noise".to_string()),
+            Just("off".to_string()),
+            Just("on".to_string()),
+            Just("place".to_string()),
+            Just("ball".to_string()),
+            Just("at".to_string()),
+            Just("run".to_string()),
+            Just("goalie".to_string()),
+            Just("referee".to_string()),
+            Just("l".to_string()),
+            Just("r".to_string()),
+            Just("dash".to_string()),
+            Just("kick".to_string()),
+            Just("#".to_string()),
+            "-?[0-9]{1,3}(\\.[0-9]{1,2})?",
+            "[ -~]{0,6}",
+        ]
+    }
+
+    fn line() -> impl Strategy<Value = String> {
+        proptest::collection::vec(token(), 0..7).prop_map(|t| t.join(" "))
+    }
+
+    proptest! {
+        #[test]
+        fn parse_never_panics_and_names_the_problem(lines in proptest::collection::vec(line(), 0..12)) {
+            let text = lines.join("\n");
+            if let Err(e) = parse(&text) {
+                prop_assert!(e.to_string().starts_with("script"));
+            }
+        }
+
+        #[test]
+        fn generated_scripts_parse(
+            n_left in 1u8..=11,
+            n_right in 0u8..=11,
+            cycles in 1u32..500,
+            dashes in proptest::collection::vec((1u32..500, -100.0f64..100.0, -200.0f64..200.0), 0..20),
+        ) {
+            let mut text = String::from("noise off\nplace ball 0 0\n");
+            for u in 1..=n_left {
+                text.push_str(&format!("place l {u} -{u} 0 0\n"));
+            }
+            for u in 1..=n_right {
+                text.push_str(&format!("place r {u} {u} 5 180\n"));
+            }
+            for (c, p, d) in &dashes {
+                let c = 1 + (c - 1) % cycles;
+                text.push_str(&format!("at {c} l 1 dash {p:.3} {d:.2}\n"));
+            }
+            text.push_str(&format!("run {cycles}\n"));
+            let s = parse(&text).unwrap();
+            prop_assert_eq!(s.placements.len(), usize::from(n_left + n_right));
+            prop_assert_eq!(s.actions.len(), dashes.len());
+            prop_assert_eq!(s.cycles, cycles);
+        }
+    }
+}
