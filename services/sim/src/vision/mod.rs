@@ -501,11 +501,10 @@ struct Eye {
 }
 
 impl Eye {
-    fn new(params: &VisionParams, obs: &Observer) -> Self {
+    fn new(params: &VisionParams, tables: &Tables, obs: &Observer) -> Self {
         let body_rad = obs.body_dir_deg * DEG2RAD;
         let neck_rad = obs.neck_dir_deg * DEG2RAD;
-        let cone = params.cone_width_rad(obs.protocol, obs.view_width);
-        let half = cone * 0.5;
+        let half_cone = tables.half_cone(obs.protocol, obs.view_width);
         let head = body_rad + neck_rad;
         let focus = if obs.protocol.synch_see() && obs.focus_dist_m != 0.0 {
             let dir = head + obs.focus_dir_deg * DEG2RAD;
@@ -521,9 +520,9 @@ impl Eye {
             vel: obs.vel_per_cycle,
             body_rad,
             neck_rad,
-            half_cone_rad: half,
-            cos_half: half.cos(),
-            sin_half: half.sin(),
+            half_cone_rad: half_cone.rad,
+            cos_half: half_cone.cos,
+            sin_half: half_cone.sin,
             head_cos: head.cos(),
             head_sin: head.sin(),
             visible_distance2: params.visible_distance_m * params.visible_distance_m,
@@ -637,6 +636,8 @@ struct Tables {
     octant_grid: Box<[u8]>,
     /// tan((j + 0.5) deg) for j = 0..=45.
     octant_bounds: Box<[f64]>,
+    /// Half cone angles by (synch_see, view width).
+    half_cones: [[HalfCone; 3]; 2],
     /// Quantised distances for ball and players.
     moving: DistTable,
     /// Quantised distances for flags and goals.
@@ -657,13 +658,43 @@ impl Tables {
         let octant_bounds = (0..=45)
             .map(|j| ((f64::from(j) + 0.5) * DEG2RAD).tan())
             .collect();
+        let half_cone = |protocol, width| {
+            let rad = params.cone_width_rad(protocol, width) * 0.5;
+            HalfCone {
+                rad,
+                cos: rad.cos(),
+                sin: rad.sin(),
+            }
+        };
+        let widths = [ViewWidth::Narrow, ViewWidth::Normal, ViewWidth::Wide];
+        let half_cones = [Protocol::V15, Protocol::V19].map(|p| widths.map(|w| half_cone(p, w)));
         Self {
             half_degrees,
+            half_cones,
             octant_grid,
             octant_bounds,
             moving: DistTable::new(params.quantize_step),
             landmark: DistTable::new(params.quantize_step_l),
         }
+    }
+}
+
+/// Half a view cone with its cosine and sine.
+#[derive(Debug, Clone, Copy)]
+struct HalfCone {
+    rad: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Tables {
+    fn half_cone(&self, protocol: Protocol, width: ViewWidth) -> HalfCone {
+        let w = match width {
+            ViewWidth::Narrow => 0,
+            ViewWidth::Normal => 1,
+            ViewWidth::Wide => 2,
+        };
+        self.half_cones[usize::from(protocol.synch_see())][w]
     }
 }
 
@@ -802,7 +833,7 @@ impl Vision {
         out.clear();
         out.time = observer.time;
         out.quality = observer.view_quality;
-        let eye = Eye::new(&self.params, observer);
+        let eye = Eye::new(&self.params, &self.tables, observer);
         if detail == Detail::Full {
             self.see_landmarks(&eye, draws, out);
         }
@@ -1175,7 +1206,7 @@ mod tests {
             };
             let width = [ViewWidth::Narrow, ViewWidth::Normal, ViewWidth::Wide][i % 3];
             let obs = observer(&mut rng, protocol, width);
-            let eye = Eye::new(&params, &obs);
+            let eye = Eye::new(&params, &tables, &obs);
             // Random points, plus points on the exact rounding and cone boundaries.
             let mut points = vec![Vec2::new(
                 rng.uniform(-60.0, 60.0),
@@ -1231,10 +1262,11 @@ mod tests {
     #[test]
     fn resting_change_equals_the_general_formula() {
         let params = VisionParams::default();
+        let tables = Tables::new(&params);
         let mut rng = SimRng::new(5);
         for _ in 0..10_000 {
             let obs = observer(&mut rng, Protocol::V19, ViewWidth::Normal);
-            let eye = Eye::new(&params, &obs);
+            let eye = Eye::new(&params, &tables, &obs);
             let lm = &LANDMARKS[rng.below(55) as usize];
             let pos = Vec2::new(lm.x_m, lm.y_m);
             let dx = pos.x - eye.pos.x;
