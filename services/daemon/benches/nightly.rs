@@ -1,0 +1,112 @@
+//! The nightly job, timed: record synthetic demonstrations (~25,000 instances, setup), then
+//! one retrain (PART + 10-fold CV on them, 100 evaluation matches of 6,000 cycles on two
+//! threads, recorded, flaws detected). Baseline in the same run: the same matches played on
+//! one thread without recording, for a few seeds, scaled to 100.
+//!
+//! Sizes: `NIGHTLY_INSTANCES` (25000), `NIGHTLY_MATCHES` (100), `NIGHTLY_BASELINE_MATCHES` (4).
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+use touchline_agent::runner::PerceptionPath;
+use touchline_agent::scenario::ScenarioKind;
+use touchline_daemon::config::RetrainConfig;
+use touchline_daemon::demo::{record_synthetic, retrain_now, SyntheticPlan};
+use touchline_daemon::evaluate::{play_parallel, EpisodeTask, PlayConfig};
+use touchline_daemon::registry::Registry;
+use touchline_daemon::retrain::load_rules;
+use touchline_flaws::FlawConfig;
+
+fn env_u64(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let instances = env_u64("NIGHTLY_INSTANCES", 25_000);
+    let matches = env_u64("NIGHTLY_MATCHES", 100) as u32;
+    let baseline_matches = env_u64("NIGHTLY_BASELINE_MATCHES", 4) as usize;
+    let dir = tempfile::tempdir()?;
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let store = rt.block_on(touchline_store::Store::open(dir.path()))?;
+    let registry = Registry::new(store.clone());
+
+    let t = Instant::now();
+    let handle = rt.handle().clone();
+    let plan = SyntheticPlan {
+        target_instances: instances,
+        ..SyntheticPlan::default()
+    };
+    let recorded = record_synthetic(&store, &handle, &plan)?;
+    println!(
+        "setup: recorded {} synthetic sessions, {} cycles in {:.1} s",
+        recorded.sessions.len(),
+        recorded.cycles,
+        t.elapsed().as_secs_f64()
+    );
+
+    let request = serde_json::json!({
+        "session_kind": "synthetic",
+        "evaluation": { "matches": matches, "trials": 0, "threads": 2 },
+    });
+    let t = Instant::now();
+    let result = rt.block_on(retrain_now(&registry, &RetrainConfig::default(), &request))?;
+    let nightly_s = t.elapsed().as_secs_f64();
+    println!(
+        "nightly: {} instances, {} rules, CV accuracy {:.2}%, {} matches ({} cycles, {} flaws): train {:.1} s + evaluate {:.1} s = {:.1} s total",
+        result.instances,
+        result.rule_count,
+        100.0 * result.cv_accuracy.unwrap_or(0.0),
+        result.episodes_played,
+        result.cycles,
+        result.flaws,
+        result.train_secs,
+        result.evaluate_secs,
+        nightly_s
+    );
+    println!(
+        "nightly: goals {}-{}, target 120 s: {}",
+        result.goals_for,
+        result.goals_against,
+        if nightly_s < 120.0 { "met" } else { "MISSED" }
+    );
+
+    // Baseline: one thread, no recording, a few matches, scaled.
+    let rules = load_rules(&registry, &handle, result.version)?;
+    let players = vec![(result.version, rules)];
+    let tasks: Vec<EpisodeTask> = (0..baseline_matches as u64)
+        .map(|k| EpisodeTask {
+            player: 0,
+            scenario: ScenarioKind::Match,
+            seed: 1 + k,
+        })
+        .collect();
+    let config = PlayConfig {
+        threads: 1,
+        record: false,
+        perception: PerceptionPath::Text,
+        flaws: FlawConfig::default(),
+    };
+    let stop = AtomicBool::new(false);
+    let t = Instant::now();
+    play_parallel(&store, &handle, &players, &tasks, &config, &stop, &|_| {
+        Ok(())
+    })?;
+    let per_match = t.elapsed().as_secs_f64() / baseline_matches.max(1) as f64;
+    let serial_s = per_match * f64::from(matches);
+    println!(
+        "baseline: one thread, unrecorded: {:.2} s per match, {:.1} s for {} matches",
+        per_match, serial_s, matches
+    );
+    println!(
+        "ratio: nightly evaluation (2 threads, recorded) {:.2}x the one-thread baseline; paper: 6 matches in 3600 s ({:.0}x slower per match than the nightly)",
+        serial_s / result.evaluate_secs.max(1e-9),
+        (3600.0 / 6.0) / (result.evaluate_secs / f64::from(matches.max(1)))
+    );
+    rt.block_on(store.close());
+    Ok(())
+}

@@ -1,0 +1,585 @@
+//! The daemon's configuration: what `touchline serve` was given ([`ServeArgs`]) and the optional
+//! TOML file, validated into a [`Config`] before anything starts.
+
+use crate::cron::{CronError, CronSchedule};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use touchline_agent::scenario::ScenarioKind;
+use touchline_store::schema::SessionKind;
+
+/// The address `serve` binds when given none.
+pub const DEFAULT_BIND: &str = "127.0.0.1:7878";
+/// The data directory when neither `--data-dir` nor [`DATA_DIR_ENV`] names one.
+pub const DEFAULT_DATA_DIR: &str = "touchline-data";
+/// The environment variable naming the data directory.
+pub const DATA_DIR_ENV: &str = "TOUCHLINE_DATA_DIR";
+
+/// Everything that can be wrong with the configuration.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// `--bind` is not `ADDR:PORT`.
+    #[error("--bind `{0}`: expected ADDR:PORT, for example 127.0.0.1:7878")]
+    BadBind(String),
+    /// A non-loopback address without a token.
+    #[error(
+        "refusing to listen on {0} without an API token: binding to an address other than \
+         loopback exposes the write endpoints to the network; pass --token-file FILE (a file \
+         holding the token) or bind 127.0.0.1"
+    )]
+    TokenRequired(SocketAddr),
+    /// The token file could not be read.
+    #[error("--token-file {path}: {source}")]
+    TokenFile {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The token file holds no usable token.
+    #[error(
+        "--token-file {0}: expected one line holding a token of at least 16 printable characters"
+    )]
+    BadToken(PathBuf),
+    /// The config file could not be read.
+    #[error("--config {path}: {source}")]
+    ConfigFile {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The config file is not valid TOML for this schema.
+    #[error("--config {path}: {message}")]
+    ConfigSyntax {
+        /// The file.
+        path: PathBuf,
+        /// What the TOML reader said, with the line.
+        message: String,
+    },
+    /// The nightly schedule does not parse.
+    #[error("--config {path}: [schedule] nightly: {source}")]
+    Cron {
+        /// The file.
+        path: PathBuf,
+        /// The cron error.
+        #[source]
+        source: CronError,
+    },
+    /// A value is out of its range.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// The setting.
+        field: &'static str,
+        /// What was expected.
+        reason: String,
+    },
+}
+
+/// What `touchline serve` was given on the command line, before validation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ServeArgs {
+    /// `--bind ADDR:PORT`.
+    pub bind: Option<String>,
+    /// `--data-dir DIR`.
+    pub data_dir: Option<PathBuf>,
+    /// `--token-file FILE`.
+    pub token_file: Option<PathBuf>,
+    /// `--config FILE`.
+    pub config_file: Option<PathBuf>,
+}
+
+/// The API token that write endpoints require (never printed).
+#[derive(Clone, PartialEq, Eq)]
+pub struct ApiToken(String);
+
+impl ApiToken {
+    /// A token from its text (trimmed); `None` when shorter than 16 printable characters.
+    pub fn new(text: &str) -> Option<ApiToken> {
+        let t = text.trim();
+        (t.len() >= 16 && t.chars().all(|c| c.is_ascii_graphic())).then(|| ApiToken(t.into()))
+    }
+
+    /// Compares in time independent of where the texts differ.
+    pub fn matches(&self, given: &str) -> bool {
+        let (a, b) = (self.0.as_bytes(), given.as_bytes());
+        let mut diff = a.len() ^ b.len();
+        for (i, x) in a.iter().enumerate() {
+            diff |= usize::from(x ^ b.get(i).copied().unwrap_or(0));
+        }
+        diff == 0
+    }
+}
+
+impl fmt::Debug for ApiToken {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("ApiToken(<redacted>)")
+    }
+}
+
+/// Human sessions over WebSocket.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanConfig {
+    /// Cycle length when the client asks for none, ms (rcssserver's 100 ms).
+    pub default_cycle_ms: u32,
+    /// Shortest cycle a client may ask for, ms.
+    pub min_cycle_ms: u32,
+    /// Longest cycle a client may ask for, ms (slow play for beginners).
+    pub max_cycle_ms: u32,
+    /// More client messages than this within one cycle closes the socket (flood).
+    pub max_messages_per_cycle: u32,
+    /// Largest client message, bytes.
+    pub max_message_bytes: usize,
+    /// Trials a human session plays before it ends by itself.
+    pub max_episodes: u32,
+}
+
+impl Default for HumanConfig {
+    fn default() -> Self {
+        HumanConfig {
+            default_cycle_ms: 100,
+            min_cycle_ms: 5,
+            max_cycle_ms: 2000,
+            max_messages_per_cycle: 4,
+            max_message_bytes: 1024,
+            max_episodes: 1000,
+        }
+    }
+}
+
+/// PART's options as the registry records them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnerConfig {
+    /// `-M`: minimum instances per branch.
+    pub min_obj: u32,
+    /// `-C`: pruning confidence.
+    pub confidence: f32,
+    /// Cross-validation folds (0 skips cross-validation).
+    pub cv_folds: u32,
+    /// Cross-validation seed (Weka's `-s`).
+    pub cv_seed: i64,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        LearnerConfig {
+            min_obj: 2,
+            confidence: 0.25,
+            cv_folds: 10,
+            cv_seed: 1,
+        }
+    }
+}
+
+/// How candidate rule sets are evaluated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluationConfig {
+    /// Matches in `match` (6,000 cycles each), seeds `first_seed..`.
+    pub matches: u32,
+    /// Trials in `dribble-static`, seeds `first_seed..`.
+    pub trials: u32,
+    /// The first seed.
+    pub first_seed: u64,
+    /// Worker threads (the machine has two cores).
+    pub threads: u32,
+    /// Record every evaluation episode as an `agent` session (needed for flaw counts).
+    pub record: bool,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        EvaluationConfig {
+            matches: 50,
+            trials: 50,
+            first_seed: 1,
+            threads: 2,
+            record: true,
+        }
+    }
+}
+
+impl EvaluationConfig {
+    /// Every (scenario, seed) episode of an evaluation, in a fixed order.
+    pub fn episodes(&self) -> Vec<(ScenarioKind, u64)> {
+        let mut out = Vec::new();
+        for k in 0..u64::from(self.matches) {
+            out.push((ScenarioKind::Match, self.first_seed + k));
+        }
+        for k in 0..u64::from(self.trials) {
+            out.push((ScenarioKind::DribbleStatic, self.first_seed + k));
+        }
+        out
+    }
+}
+
+/// The retrain job's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RetrainConfig {
+    /// Which sessions make the data set (human by default).
+    pub session_kind: SessionKindName,
+    /// Only sessions of this scenario, when given.
+    pub scenario: Option<String>,
+    /// The learner.
+    pub learner: LearnerConfig,
+    /// The evaluation.
+    pub evaluation: EvaluationConfig,
+}
+
+impl Default for RetrainConfig {
+    fn default() -> Self {
+        RetrainConfig {
+            session_kind: SessionKindName::Human,
+            scenario: None,
+            learner: LearnerConfig::default(),
+            evaluation: EvaluationConfig::default(),
+        }
+    }
+}
+
+/// A session kind as written in config files and job parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionKindName {
+    /// `human`.
+    Human,
+    /// `agent`.
+    Agent,
+    /// `synthetic`.
+    Synthetic,
+}
+
+impl SessionKindName {
+    /// The store's kind.
+    pub fn kind(self) -> SessionKind {
+        match self {
+            SessionKindName::Human => SessionKind::Human,
+            SessionKindName::Agent => SessionKind::Agent,
+            SessionKindName::Synthetic => SessionKind::Synthetic,
+        }
+    }
+}
+
+/// Persisted jobs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JobsConfig {
+    /// A job that crashed the daemon this many times is failed instead of retried.
+    pub max_attempts: u32,
+    /// How often the worker looks for jobs queued by other processes, ms.
+    pub poll_interval_ms: u64,
+}
+
+impl Default for JobsConfig {
+    fn default() -> Self {
+        JobsConfig {
+            max_attempts: 3,
+            poll_interval_ms: 1000,
+        }
+    }
+}
+
+/// Request limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsConfig {
+    /// Largest request body, bytes.
+    pub max_body_bytes: usize,
+    /// Most rows one list request returns.
+    pub max_page_size: u32,
+    /// Most live sessions at once.
+    pub max_live_sessions: u32,
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        LimitsConfig {
+            max_body_bytes: 64 * 1024,
+            max_page_size: 500,
+            max_live_sessions: 16,
+        }
+    }
+}
+
+/// The schedule section of the config file.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct ScheduleFile {
+    nightly: Option<String>,
+}
+
+/// The config file (`--config FILE`, TOML); every section is optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct ConfigFile {
+    bind: Option<String>,
+    data_dir: Option<PathBuf>,
+    token_file: Option<PathBuf>,
+    schedule: ScheduleFile,
+    human: HumanConfig,
+    retrain: RetrainConfig,
+    jobs: JobsConfig,
+    limits: LimitsConfig,
+}
+
+/// The validated configuration the daemon runs with.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Where to listen.
+    pub bind: SocketAddr,
+    /// The data directory (catalogue and MCAP files).
+    pub data_dir: PathBuf,
+    /// The token write endpoints require, when set.
+    pub token: Option<ApiToken>,
+    /// When the nightly retrain runs (UTC); `None` runs it only on demand.
+    pub nightly: Option<CronSchedule>,
+    /// Human sessions.
+    pub human: HumanConfig,
+    /// The retrain job's defaults.
+    pub retrain: RetrainConfig,
+    /// Jobs.
+    pub jobs: JobsConfig,
+    /// Limits.
+    pub limits: LimitsConfig,
+}
+
+impl Config {
+    /// The defaults for `data_dir`, listening on loopback without a token.
+    pub fn for_data_dir(data_dir: impl Into<PathBuf>) -> Config {
+        Config {
+            bind: SocketAddr::from(([127, 0, 0, 1], 7878)),
+            data_dir: data_dir.into(),
+            token: None,
+            nightly: None,
+            human: HumanConfig::default(),
+            retrain: RetrainConfig::default(),
+            jobs: JobsConfig::default(),
+            limits: LimitsConfig::default(),
+        }
+    }
+
+    /// Validates the command line (over the config file, over the defaults). `env_data_dir`
+    /// is the value of [`DATA_DIR_ENV`], passed in so that tests need not touch the process
+    /// environment.
+    pub fn from_args(
+        args: &ServeArgs,
+        env_data_dir: Option<PathBuf>,
+    ) -> Result<Config, ConfigError> {
+        let file = match &args.config_file {
+            None => ConfigFile::default(),
+            Some(path) => read_config_file(path)?,
+        };
+        let nightly = match &file.schedule.nightly {
+            None => None,
+            Some(expr) => Some(
+                CronSchedule::parse(expr).map_err(|source| ConfigError::Cron {
+                    path: args.config_file.clone().unwrap_or_default(),
+                    source,
+                })?,
+            ),
+        };
+        let bind_text = args
+            .bind
+            .clone()
+            .or(file.bind.clone())
+            .unwrap_or_else(|| DEFAULT_BIND.to_string());
+        let bind: SocketAddr = bind_text
+            .parse()
+            .map_err(|_| ConfigError::BadBind(bind_text.clone()))?;
+        let data_dir = args
+            .data_dir
+            .clone()
+            .or(env_data_dir.filter(|p| !p.as_os_str().is_empty()))
+            .or(file.data_dir.clone())
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_DATA_DIR));
+        let token = match args.token_file.as_ref().or(file.token_file.as_ref()) {
+            None => None,
+            Some(path) => Some(read_token(path)?),
+        };
+        if token.is_none() && !bind.ip().is_loopback() {
+            return Err(ConfigError::TokenRequired(bind));
+        }
+        let config = Config {
+            bind,
+            data_dir,
+            token,
+            nightly,
+            human: file.human,
+            retrain: file.retrain,
+            jobs: file.jobs,
+            limits: file.limits,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks the ranges of every setting.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let h = &self.human;
+        if h.min_cycle_ms == 0
+            || h.min_cycle_ms > h.default_cycle_ms
+            || h.default_cycle_ms > h.max_cycle_ms
+        {
+            return Err(ConfigError::Invalid {
+                field: "[human] cycle lengths",
+                reason: format!(
+                    "expected 0 < min_cycle_ms <= default_cycle_ms <= max_cycle_ms, got {} <= {} <= {}",
+                    h.min_cycle_ms, h.default_cycle_ms, h.max_cycle_ms
+                ),
+            });
+        }
+        if h.max_messages_per_cycle == 0 || h.max_message_bytes < 64 {
+            return Err(ConfigError::Invalid {
+                field: "[human] max_messages_per_cycle / max_message_bytes",
+                reason: "expected at least 1 message per cycle and 64 bytes per message".into(),
+            });
+        }
+        self.retrain.validate()?;
+        if self.limits.max_body_bytes < 1024 || self.limits.max_page_size == 0 {
+            return Err(ConfigError::Invalid {
+                field: "[limits]",
+                reason: "expected max_body_bytes >= 1024 and max_page_size >= 1".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl RetrainConfig {
+    /// Checks the learner and evaluation ranges.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let l = &self.learner;
+        if !(l.confidence > 0.0 && l.confidence < 1.0) {
+            return Err(ConfigError::Invalid {
+                field: "retrain.learner.confidence",
+                reason: format!("expected a value in (0, 1), got {}", l.confidence),
+            });
+        }
+        if l.cv_folds == 1 || l.cv_folds > 100 {
+            return Err(ConfigError::Invalid {
+                field: "retrain.learner.cv_folds",
+                reason: format!(
+                    "expected 0 (no cross-validation) or 2..=100, got {}",
+                    l.cv_folds
+                ),
+            });
+        }
+        let e = &self.evaluation;
+        if e.threads == 0 || e.threads > 64 {
+            return Err(ConfigError::Invalid {
+                field: "retrain.evaluation.threads",
+                reason: format!("expected 1..=64, got {}", e.threads),
+            });
+        }
+        if e.matches + e.trials == 0 || e.matches > 10_000 || e.trials > 10_000 {
+            return Err(ConfigError::Invalid {
+                field: "retrain.evaluation.matches / trials",
+                reason: format!(
+                    "expected at least one episode and at most 10000 of each, got {} matches and {} trials",
+                    e.matches, e.trials
+                ),
+            });
+        }
+        if let Some(s) = &self.scenario {
+            if s.parse::<ScenarioKind>().is_err() {
+                return Err(ConfigError::Invalid {
+                    field: "retrain.scenario",
+                    reason: format!(
+                        "unknown scenario `{s}`: expected find-ball, dribble-static or match"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn read_token(path: &Path) -> Result<ApiToken, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::TokenFile {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ApiToken::new(&text).ok_or_else(|| ConfigError::BadToken(path.to_path_buf()))
+}
+
+fn read_config_file(path: &Path) -> Result<ConfigFile, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::ConfigFile {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_config_text(path, &text)
+}
+
+fn parse_config_text(path: &Path, text: &str) -> Result<ConfigFile, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::ConfigSyntax {
+        path: path.to_path_buf(),
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(bind: &str) -> ServeArgs {
+        ServeArgs {
+            bind: Some(bind.into()),
+            ..ServeArgs::default()
+        }
+    }
+
+    #[test]
+    fn defaults_and_token_rule() {
+        let c = Config::from_args(&ServeArgs::default(), None).unwrap();
+        assert_eq!(c.bind.to_string(), "127.0.0.1:7878");
+        assert_eq!(c.data_dir, PathBuf::from("touchline-data"));
+        let c = Config::from_args(&ServeArgs::default(), Some("/tmp/x".into())).unwrap();
+        assert_eq!(c.data_dir, PathBuf::from("/tmp/x"));
+        let err = Config::from_args(&args("0.0.0.0:7878"), None).unwrap_err();
+        assert!(err
+            .to_string()
+            .starts_with("refusing to listen on 0.0.0.0:7878 without an API token"));
+        assert_eq!(
+            Config::from_args(&args("localhost"), None)
+                .unwrap_err()
+                .to_string(),
+            "--bind `localhost`: expected ADDR:PORT, for example 127.0.0.1:7878"
+        );
+        assert!(Config::from_args(&args("[::1]:9000"), None).is_ok());
+    }
+
+    #[test]
+    fn token_compare() {
+        let t = ApiToken::new("0123456789abcdef\n").unwrap();
+        assert!(t.matches("0123456789abcdef"));
+        assert!(!t.matches("0123456789abcdeX"));
+        assert!(!t.matches("0123456789abcdef0"));
+        assert!(ApiToken::new("short").is_none());
+        assert_eq!(format!("{t:?}"), "ApiToken(<redacted>)");
+    }
+
+    #[test]
+    fn config_file_sections() {
+        let file = parse_config_text(
+            Path::new("c.toml"),
+            "[schedule]\nnightly = \"0 3 * * *\"\n[retrain]\nsession_kind = \"synthetic\"\n[retrain.evaluation]\nmatches = 4\n",
+        )
+        .unwrap();
+        assert_eq!(file.schedule.nightly.as_deref(), Some("0 3 * * *"));
+        assert_eq!(file.retrain.session_kind, SessionKindName::Synthetic);
+        assert_eq!(file.retrain.evaluation.matches, 4);
+        assert_eq!(file.retrain.evaluation.trials, 50);
+        let err =
+            parse_config_text(Path::new("c.toml"), "[retrain]\nsesion_kind = 1\n").unwrap_err();
+        assert!(
+            err.to_string().contains("unknown field `sesion_kind`"),
+            "{err}"
+        );
+    }
+}

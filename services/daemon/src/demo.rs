@@ -1,0 +1,216 @@
+//! The first-run demo and the nightly benchmark's fixtures: fill a store with synthetic
+//! demonstration sessions (the agent crate's scripted demonstrator, kind `synthetic`), run a
+//! retrain to its end without a daemon, and print a table like the paper's Table 3.
+
+use crate::config::{Config, RetrainConfig, SessionKindName};
+use crate::error::DaemonError;
+use crate::jobs::{enqueue_retrain, run_claimed};
+use crate::record::{begin, play_session, SessionPlan};
+use crate::registry::{JobStatus, Registry};
+use crate::retrain::RetrainResult;
+use std::fmt::Write as _;
+use std::sync::atomic::AtomicBool;
+use tokio::runtime::Handle;
+use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::runner::PerceptionPath;
+use touchline_agent::scenario::ScenarioKind;
+use touchline_flaws::FlawConfig;
+use touchline_store::schema::SessionKind;
+use touchline_store::{RecorderConfig, SessionId, SessionMeta, Store};
+
+/// What the synthetic demonstrations are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticPlan {
+    /// Stop once this many instances (cycles with an action) are recorded.
+    pub target_instances: u64,
+    /// Scenarios, one session each in turn.
+    pub scenarios: Vec<ScenarioKind>,
+    /// Trials per trial-scenario session (matches are one episode).
+    pub trials_per_session: u32,
+    /// Seed of the first session.
+    pub first_seed: u64,
+}
+
+impl Default for SyntheticPlan {
+    fn default() -> Self {
+        SyntheticPlan {
+            target_instances: 25_000,
+            scenarios: vec![
+                ScenarioKind::Match,
+                ScenarioKind::DribbleStatic,
+                ScenarioKind::FindBall,
+            ],
+            trials_per_session: 5,
+            first_seed: 1001,
+        }
+    }
+}
+
+/// What recording the demonstrations produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticSummary {
+    /// The sessions.
+    pub sessions: Vec<SessionId>,
+    /// Cycles recorded.
+    pub cycles: u64,
+}
+
+/// Records synthetic demonstration sessions until the plan's instance target (blocking).
+pub fn record_synthetic(
+    store: &Store,
+    handle: &Handle,
+    plan: &SyntheticPlan,
+) -> Result<SyntheticSummary, DaemonError> {
+    let stop = AtomicBool::new(false);
+    let mut sessions = Vec::new();
+    let mut cycles = 0u64;
+    let mut k = 0u64;
+    while cycles < plan.target_instances {
+        let scenario = plan.scenarios[(k as usize) % plan.scenarios.len().max(1)];
+        let seed = plan.first_seed + k;
+        k += 1;
+        let mut demo = Demonstrator::new(DemonstratorConfig {
+            seed,
+            ..DemonstratorConfig::default()
+        });
+        let mut meta = SessionMeta::new(SessionKind::Synthetic, scenario.name(), seed);
+        meta.policy = Some("demonstrator".into());
+        meta.tags = vec!["demo".into()];
+        let config = RecorderConfig {
+            fsync_on_flush: false,
+            ..RecorderConfig::default()
+        };
+        let recorder = handle.block_on(begin(store, meta, config))?;
+        let session_plan = SessionPlan {
+            scenario,
+            first_seed: seed,
+            episodes: if scenario.is_trial() {
+                plan.trials_per_session
+            } else {
+                1
+            },
+            perception: PerceptionPath::Text,
+        };
+        let played = play_session(
+            handle,
+            Some(recorder),
+            None,
+            &session_plan,
+            &mut demo,
+            None,
+            &stop,
+            &FlawConfig::default(),
+        )?;
+        cycles += played.cycles;
+        if let Some(s) = played.session {
+            sessions.push(s.id);
+        }
+    }
+    Ok(SyntheticSummary { sessions, cycles })
+}
+
+/// Queues a retrain with `request` and runs it in this process (the caller holds the data
+/// directory's lock, so no daemon runs jobs at the same time).
+pub async fn retrain_now(
+    registry: &Registry,
+    defaults: &RetrainConfig,
+    request: &serde_json::Value,
+) -> Result<RetrainResult, DaemonError> {
+    let job = enqueue_retrain(registry, defaults, request).await?;
+    let stop = AtomicBool::new(false);
+    loop {
+        let Some(next) = registry.claim_next_job().await? else {
+            return Err(DaemonError::Internal(format!(
+                "job {} vanished from the queue",
+                job.id
+            )));
+        };
+        let id = next.id;
+        let status = run_claimed(registry, next, &stop).await?;
+        if id != job.id {
+            continue;
+        }
+        let row = registry.job(id).await?;
+        return match status {
+            JobStatus::Succeeded => row
+                .result
+                .and_then(|r| serde_json::from_value(r).ok())
+                .ok_or_else(|| DaemonError::Internal(format!("job {id} has no result"))),
+            _ => Err(DaemonError::Unprocessable(format!(
+                "job {id} {}: {}",
+                status.as_str(),
+                row.error.unwrap_or_default()
+            ))),
+        };
+    }
+}
+
+/// The demo's retrain settings: synthetic sessions, a short evaluation.
+pub fn demo_request(matches: u32, trials: u32) -> serde_json::Value {
+    serde_json::json!({
+        "session_kind": SessionKindName::Synthetic,
+        "evaluation": { "matches": matches, "trials": trials },
+    })
+}
+
+/// A table like the paper's Table 3 for one retrain.
+pub fn table3(r: &RetrainResult) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:>9}  {:>7}  {:>5}  {:>8}  {:>8}  {:>12}  {:>13}  {:>10}",
+        "Instances",
+        "Version",
+        "Rules",
+        "Accuracy",
+        "Episodes",
+        "Goals scored",
+        "Goals against",
+        "Flaws/1000"
+    );
+    let acc = r
+        .cv_accuracy
+        .map_or("-".to_string(), |a| format!("{:.2}%", 100.0 * a));
+    let rate = if r.cycles > 0 {
+        1000.0 * r.flaws as f64 / r.cycles as f64
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        s,
+        "{:>9}  {:>7}  {:>5}  {:>8}  {:>8}  {:>12}  {:>13}  {:>10.2}",
+        r.instances,
+        format!("v{}", r.version),
+        r.rule_count,
+        acc,
+        r.comparison.candidate_goal_diff.n,
+        format!("+{}", r.goals_for),
+        format!("-{}", r.goals_against),
+        rate
+    );
+    let _ = writeln!(
+        s,
+        "{} {} (champion: v{}): {}",
+        format!("v{}", r.version),
+        if r.promoted { "promoted" } else { "kept out" },
+        r.champion,
+        r.comparison.reason
+    );
+    s
+}
+
+/// Whether the store holds no sessions at all.
+pub async fn store_is_empty(store: &Store) -> Result<bool, DaemonError> {
+    let any = store
+        .sessions(&touchline_store::SessionFilter {
+            limit: Some(1),
+            ..touchline_store::SessionFilter::default()
+        })
+        .await?;
+    Ok(any.is_empty())
+}
+
+/// The config a demo or CLI retrain runs with: the defaults for `data_dir`.
+pub fn default_config(data_dir: impl Into<std::path::PathBuf>) -> Config {
+    Config::for_data_dir(data_dir)
+}

@@ -1,0 +1,98 @@
+//! Detected flaws into the store (`touchline_store::flaws`), and the flaw stats the API serves.
+
+use crate::error::DaemonError;
+use serde::Serialize;
+use tokio::runtime::Handle;
+use touchline_flaws::Flaw;
+use touchline_store::flaws::{FlawGroupBy, FlawRuleCount, FlawStatsQuery, NewFlaw};
+use touchline_store::schema::SessionKind;
+use touchline_store::{RuleSetVersion, SessionId, Store};
+
+/// The store's form of detected flaws.
+pub fn to_new_flaws(flaws: &[Flaw]) -> Vec<NewFlaw> {
+    flaws
+        .iter()
+        .map(|f| NewFlaw {
+            kind: f.kind.as_str().to_string(),
+            first_cycle: f.first_cycle,
+            last_cycle: f.last_cycle,
+            rules: f
+                .rules
+                .iter()
+                .map(|r| FlawRuleCount {
+                    rule_set_version: RuleSetVersion(r.rule.rule_set_version),
+                    rule_index: r.rule.rule_index,
+                    fired_count: r.fired,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// Stores the flaws of one finished session (from a blocking thread).
+pub fn save_flaws(
+    handle: &Handle,
+    store: &Store,
+    session: SessionId,
+    flaws: &[Flaw],
+) -> Result<(), DaemonError> {
+    if flaws.is_empty() {
+        return Ok(());
+    }
+    handle.block_on(store.insert_flaws(session, None, &to_new_flaws(flaws)))?;
+    Ok(())
+}
+
+/// Parses `version`, `scenario`, `kind` or `rule`.
+pub fn parse_group_by(s: &str) -> Option<FlawGroupBy> {
+    [
+        FlawGroupBy::Version,
+        FlawGroupBy::Scenario,
+        FlawGroupBy::Kind,
+        FlawGroupBy::Rule,
+    ]
+    .into_iter()
+    .find(|g| g.as_str() == s)
+}
+
+/// One group of the flaw stats, as the API answers it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlawStat {
+    /// The group key (a version number or null, a scenario or kind name, or a rule).
+    pub key: serde_json::Value,
+    /// Flaws in the group.
+    pub flaws: u64,
+    /// Cycles of the group's sessions.
+    pub cycles: u64,
+    /// Flaws per 1,000 cycles.
+    pub flaws_per_1000_cycles: f64,
+    /// Trials of the group's sessions.
+    pub trials: u64,
+    /// Trials with at least one flaw.
+    pub trials_with_flaw: u64,
+    /// Share of trials with a flaw, [0, 1].
+    pub share_of_trials_with_flaw: f64,
+}
+
+/// Flaw stats grouped by `by`, optionally of one session kind.
+pub async fn flaw_stats(
+    store: &Store,
+    by: FlawGroupBy,
+    session_kind: Option<SessionKind>,
+) -> Result<Vec<FlawStat>, DaemonError> {
+    let rows = store
+        .flaw_stats(&FlawStatsQuery { by, session_kind })
+        .await?;
+    Ok(rows
+        .into_iter()
+        .map(|r| FlawStat {
+            key: serde_json::to_value(&r.key).unwrap_or(serde_json::Value::Null),
+            flaws: r.flaws,
+            cycles: r.cycles,
+            flaws_per_1000_cycles: r.flaws_per_1000_cycles(),
+            trials: r.trials,
+            trials_with_flaw: r.trials_with_flaw,
+            share_of_trials_with_flaw: r.share_of_trials_with_flaw(),
+        })
+        .collect())
+}

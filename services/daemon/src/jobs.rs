@@ -1,0 +1,265 @@
+//! The job worker: takes queued jobs one at a time, runs each on a blocking thread, watches
+//! for cancel requests, and on shutdown puts the running job back in the queue so that the
+//! next start resumes it from its checkpoint. Also the nightly scheduler.
+
+use crate::config::{Config, RetrainConfig};
+use crate::cron::CronSchedule;
+use crate::error::DaemonError;
+use crate::registry::{JobId, JobKind, JobRow, JobStatus, Registry};
+use crate::retrain::{run_retrain, JobContext, RetrainCheckpoint};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{watch, Notify};
+use touchline_store::time::now_ms;
+
+/// How long shutdown waits for the running job to reach a checkpoint.
+pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
+
+/// Shared by the API and the worker.
+#[derive(Debug, Default)]
+pub struct JobSignals {
+    /// Woken when a job is queued.
+    pub queued: Notify,
+}
+
+/// Resolves a retrain request's parameters over the configured defaults: the stored params
+/// are the whole resolved config, so a resumed job runs with the settings it started with.
+pub fn resolve_retrain_params(
+    defaults: &RetrainConfig,
+    request: &serde_json::Value,
+) -> Result<RetrainConfig, DaemonError> {
+    let mut merged = serde_json::to_value(defaults)
+        .map_err(|e| DaemonError::Internal(format!("retrain defaults: {e}")))?;
+    merge_json(&mut merged, request);
+    let config: RetrainConfig = serde_json::from_value(merged)
+        .map_err(|e| DaemonError::BadInput(format!("retrain params: {e}")))?;
+    config
+        .validate()
+        .map_err(|e| DaemonError::BadInput(format!("retrain params: {e}")))?;
+    Ok(config)
+}
+
+fn merge_json(base: &mut serde_json::Value, over: &serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) if slot.is_object() && v.is_object() => merge_json(slot, v),
+                    _ => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o.clone(),
+    }
+}
+
+/// Queues a retrain job with `request` over the defaults.
+pub async fn enqueue_retrain(
+    registry: &Registry,
+    defaults: &RetrainConfig,
+    request: &serde_json::Value,
+) -> Result<JobRow, DaemonError> {
+    if !request.is_object() {
+        return Err(DaemonError::BadInput(
+            "retrain params: expected a JSON object".into(),
+        ));
+    }
+    let config = resolve_retrain_params(defaults, request)?;
+    let params = serde_json::to_value(&config)
+        .map_err(|e| DaemonError::Internal(format!("retrain params: {e}")))?;
+    registry.enqueue_job(JobKind::Retrain, &params).await
+}
+
+/// Runs one claimed job to its end (on a blocking thread) and records how it ended.
+/// `shutdown` set means the daemon is stopping: the job is queued again, not cancelled.
+pub async fn run_claimed(
+    registry: &Registry,
+    job: JobRow,
+    shutdown: &AtomicBool,
+) -> Result<JobStatus, DaemonError> {
+    let id = job.id;
+    let stop = Arc::new(AtomicBool::new(false));
+    let cancelled = Arc::new(AtomicBool::new(false));
+    tracing::info!(job = %id, kind = job.kind.as_str(), attempt = job.attempts, "job started");
+    let config: RetrainConfig = match serde_json::from_value(job.params.clone()) {
+        Ok(c) => c,
+        Err(e) => {
+            let msg = format!("stored params do not parse: {e}");
+            registry
+                .finish_job(id, JobStatus::Failed, "bad parameters", None, Some(&msg))
+                .await?;
+            return Ok(JobStatus::Failed);
+        }
+    };
+    let checkpoint: RetrainCheckpoint = job
+        .checkpoint
+        .clone()
+        .and_then(|c| serde_json::from_value(c).ok())
+        .unwrap_or_default();
+    let handle = tokio::runtime::Handle::current();
+    let reg = registry.clone();
+    let stop_job = Arc::clone(&stop);
+    let mut task = tokio::task::spawn_blocking(move || {
+        let ctx = JobContext {
+            registry: &reg,
+            handle: &handle,
+            job: id,
+            stop: &stop_job,
+        };
+        run_retrain(&ctx, &config, checkpoint)
+    });
+    let outcome = loop {
+        tokio::select! {
+            r = &mut task => break r,
+            _ = tokio::time::sleep(Duration::from_millis(250)) => {
+                if shutdown.load(Ordering::Relaxed) {
+                    stop.store(true, Ordering::Relaxed);
+                } else if !stop.load(Ordering::Relaxed) && registry.cancel_requested(id).await.unwrap_or(false) {
+                    cancelled.store(true, Ordering::Relaxed);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+    };
+    let status = match outcome {
+        Ok(Ok(result)) => {
+            let value = serde_json::to_value(&result).unwrap_or(serde_json::Value::Null);
+            let msg = format!(
+                "version {} {}: {}",
+                result.version,
+                if result.promoted {
+                    "promoted to champion"
+                } else {
+                    "not promoted"
+                },
+                result.comparison.reason
+            );
+            registry
+                .finish_job(id, JobStatus::Succeeded, &msg, Some(&value), None)
+                .await?;
+            tracing::info!(job = %id, version = %result.version, promoted = result.promoted, "job succeeded");
+            JobStatus::Succeeded
+        }
+        Ok(Err(DaemonError::Stopped(_))) if cancelled.load(Ordering::Relaxed) => {
+            registry
+                .finish_job(id, JobStatus::Cancelled, "cancelled", None, None)
+                .await?;
+            mark_evaluation_cancelled(registry, id).await;
+            JobStatus::Cancelled
+        }
+        Ok(Err(DaemonError::Stopped(_))) => {
+            registry
+                .requeue_job(id, "interrupted by shutdown: it resumes at the next start")
+                .await?;
+            JobStatus::Queued
+        }
+        Ok(Err(e)) => {
+            let public = match &e {
+                DaemonError::Unprocessable(m) | DaemonError::BadInput(m) => m.clone(),
+                other => {
+                    tracing::error!(job = %id, error = %other, "job failed");
+                    "internal error (see the daemon's log)".to_string()
+                }
+            };
+            registry
+                .finish_job(id, JobStatus::Failed, "failed", None, Some(&public))
+                .await?;
+            JobStatus::Failed
+        }
+        Err(join) => {
+            tracing::error!(job = %id, error = %join, "job panicked");
+            registry
+                .finish_job(
+                    id,
+                    JobStatus::Failed,
+                    "failed",
+                    None,
+                    Some("internal error (see the daemon's log)"),
+                )
+                .await?;
+            JobStatus::Failed
+        }
+    };
+    Ok(status)
+}
+
+async fn mark_evaluation_cancelled(registry: &Registry, job: JobId) {
+    if let Ok(row) = registry.job(job).await {
+        let cp: Option<RetrainCheckpoint> =
+            row.checkpoint.and_then(|c| serde_json::from_value(c).ok());
+        if let Some(e) = cp.and_then(|c| c.evaluation) {
+            let _ = registry.finish_evaluation(e, "cancelled", None).await;
+        }
+    }
+}
+
+/// The worker loop: runs queued jobs until `shutdown` turns true.
+pub async fn worker(
+    registry: Registry,
+    config: Arc<Config>,
+    signals: Arc<JobSignals>,
+    mut shutdown: watch::Receiver<bool>,
+    stopping: Arc<AtomicBool>,
+) {
+    let poll = Duration::from_millis(config.jobs.poll_interval_ms.max(50));
+    loop {
+        if *shutdown.borrow() {
+            return;
+        }
+        match registry.claim_next_job().await {
+            Ok(Some(job)) => {
+                if let Err(e) = run_claimed(&registry, job, &stopping).await {
+                    tracing::error!(error = %e, "recording a job's end failed");
+                }
+                continue;
+            }
+            Ok(None) => {}
+            Err(e) => tracing::error!(error = %e, "looking for queued jobs failed"),
+        }
+        tokio::select! {
+            _ = signals.queued.notified() => {}
+            _ = tokio::time::sleep(poll) => {}
+            _ = shutdown.changed() => {}
+        }
+    }
+}
+
+/// The nightly scheduler: queues a retrain at every firing time of `schedule`, unless one is
+/// already queued or running.
+pub async fn scheduler(
+    registry: Registry,
+    schedule: CronSchedule,
+    defaults: RetrainConfig,
+    signals: Arc<JobSignals>,
+    mut shutdown: watch::Receiver<bool>,
+) {
+    loop {
+        let now = now_ms();
+        let Some(next) = schedule.next_after_ms(now) else {
+            tracing::warn!(schedule = %schedule, "the nightly schedule never fires");
+            return;
+        };
+        let wait = Duration::from_millis(u64::try_from(next - now).unwrap_or(0));
+        tracing::info!(schedule = %schedule, next_ms = next, "next nightly retrain scheduled");
+        tokio::select! {
+            _ = tokio::time::sleep(wait) => {}
+            _ = shutdown.changed() => return,
+        }
+        match registry.job_pending(JobKind::Retrain).await {
+            Ok(true) => tracing::info!("nightly retrain skipped: one is already queued or running"),
+            Ok(false) => {
+                match enqueue_retrain(&registry, &defaults, &serde_json::json!({})).await {
+                    Ok(job) => {
+                        tracing::info!(job = %job.id, "nightly retrain queued");
+                        signals.queued.notify_one();
+                    }
+                    Err(e) => tracing::error!(error = %e, "queueing the nightly retrain failed"),
+                }
+            }
+            Err(e) => tracing::error!(error = %e, "checking for pending retrains failed"),
+        }
+    }
+}

@@ -1,0 +1,683 @@
+//! Live sessions: agent sessions (a registered rule set plays a scenario on a blocking thread,
+//! recorded as kind `agent`) and human sessions over WebSocket (percept out, one discrete action
+//! in per cycle, recorded as kind `human`).
+//!
+//! Human timing: cycle `t`'s percept is sent when the cycle starts; the client's messages are
+//! collected until the cycle's end (`cycle_ms` later); the last action received in that window
+//! is the decision of cycle `t + 1`, so an action received during cycle `t` is applied at cycle
+//! `t + 1` (sent to the simulator with cycle `t + 1`'s percept, recorded with it).
+
+use crate::error::DaemonError;
+use crate::flawstore::save_flaws;
+use crate::record::{begin, play_session, Pace, Pacer, SessionPlan};
+use crate::registry::RuleSetRef;
+use crate::retrain::load_rules;
+use crate::AppState;
+use axum::extract::ws::{CloseFrame, Message, WebSocket};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use tokio::sync::mpsc;
+use tokio::task::JoinHandle;
+use touchline_agent::action::Action as AgentAction;
+use touchline_agent::attributes::NAMES;
+use touchline_agent::policy::{Decision, Policy, RuleSetPolicy};
+use touchline_agent::runner::{CycleRecord as RunnerCycle, EpisodeOutcome, PerceptionPath};
+use touchline_agent::scenario::ScenarioKind;
+use touchline_agent::world::Percept;
+use touchline_flaws::FlawConfig;
+use touchline_store::schema::SessionKind;
+use touchline_store::time::now_ms;
+use touchline_store::{RecorderConfig, RuleSetVersion, SessionId, SessionMeta};
+
+/// What the API shows of a live session.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LiveInfo {
+    /// The recorded session.
+    pub session_id: SessionId,
+    /// `agent` or `human`.
+    pub kind: SessionKind,
+    /// The scenario.
+    pub scenario: String,
+    /// Seed of the first episode.
+    pub seed: u64,
+    /// Episodes planned.
+    pub episodes: u32,
+    /// The rule set (agent sessions).
+    pub rule_set_version: Option<RuleSetVersion>,
+    /// Cycle length (human sessions), ms.
+    pub cycle_ms: Option<u32>,
+    /// When it started, Unix ms.
+    pub started_at_ms: i64,
+}
+
+struct LiveEntry {
+    info: LiveInfo,
+    stop: Arc<AtomicBool>,
+    task: Option<JoinHandle<()>>,
+}
+
+/// The live sessions of the daemon.
+#[derive(Default)]
+pub struct LiveSessions {
+    inner: Mutex<BTreeMap<SessionId, LiveEntry>>,
+}
+
+impl LiveSessions {
+    /// The running sessions.
+    pub fn list(&self) -> Vec<LiveInfo> {
+        self.inner
+            .lock()
+            .map(|m| m.values().map(|e| e.info.clone()).collect())
+            .unwrap_or_default()
+    }
+
+    /// How many are running.
+    pub fn len(&self) -> usize {
+        self.inner.lock().map(|m| m.len()).unwrap_or(0)
+    }
+
+    /// True when none runs.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn insert(&self, info: LiveInfo, stop: Arc<AtomicBool>) {
+        if let Ok(mut m) = self.inner.lock() {
+            m.insert(
+                info.session_id,
+                LiveEntry {
+                    info,
+                    stop,
+                    task: None,
+                },
+            );
+        }
+    }
+
+    fn set_task(&self, id: SessionId, task: JoinHandle<()>) {
+        if let Ok(mut m) = self.inner.lock() {
+            if let Some(e) = m.get_mut(&id) {
+                e.task = Some(task);
+            }
+        }
+    }
+
+    fn remove(&self, id: SessionId) {
+        if let Ok(mut m) = self.inner.lock() {
+            m.remove(&id);
+        }
+    }
+
+    /// Asks one session to stop; false when it is not live.
+    pub fn stop(&self, id: SessionId) -> bool {
+        match self.inner.lock() {
+            Ok(m) => match m.get(&id) {
+                Some(e) => {
+                    e.stop.store(true, Ordering::Relaxed);
+                    true
+                }
+                None => false,
+            },
+            Err(_) => false,
+        }
+    }
+
+    /// Stops every session and waits (up to `grace`) for them to finish their files.
+    pub async fn stop_all(&self, grace: Duration) {
+        let tasks: Vec<JoinHandle<()>> = match self.inner.lock() {
+            Ok(mut m) => m
+                .values_mut()
+                .filter_map(|e| {
+                    e.stop.store(true, Ordering::Relaxed);
+                    e.task.take()
+                })
+                .collect(),
+            Err(_) => Vec::new(),
+        };
+        let all = async {
+            for t in tasks {
+                let _ = t.await;
+            }
+        };
+        if tokio::time::timeout(grace, all).await.is_err() {
+            tracing::warn!("live sessions did not finish in time: they will be found interrupted at the next start");
+        }
+    }
+}
+
+/// `POST /api/live/agent`: which rule set plays what.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSessionRequest {
+    /// A version number or alias (default `champion`).
+    #[serde(default)]
+    pub rule_set: Option<String>,
+    /// The scenario.
+    pub scenario: String,
+    /// Seed of the first episode (default 1).
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// Episodes (default 1, at most 100).
+    #[serde(default)]
+    pub episodes: Option<u32>,
+}
+
+fn parse_scenario(s: &str) -> Result<ScenarioKind, DaemonError> {
+    s.parse::<ScenarioKind>()
+        .map_err(|e| DaemonError::BadInput(e.to_string()))
+}
+
+fn check_capacity(state: &AppState) -> Result<(), DaemonError> {
+    if state.stopping.load(Ordering::Relaxed) {
+        return Err(DaemonError::Unavailable(
+            "the daemon is shutting down".into(),
+        ));
+    }
+    let max = state.config.limits.max_live_sessions as usize;
+    if state.live.len() >= max {
+        return Err(DaemonError::Unavailable(format!(
+            "{max} live sessions are running already: try again when one ends"
+        )));
+    }
+    Ok(())
+}
+
+/// Starts an agent session; returns once it is recorded and running.
+pub async fn start_agent(
+    state: Arc<AppState>,
+    req: AgentSessionRequest,
+) -> Result<LiveInfo, DaemonError> {
+    let scenario = parse_scenario(&req.scenario)?;
+    let episodes = req.episodes.unwrap_or(1);
+    if episodes == 0 || episodes > 100 {
+        return Err(DaemonError::BadInput(format!(
+            "episodes {episodes}: expected 1..=100"
+        )));
+    }
+    check_capacity(&state)?;
+    let reference: RuleSetRef = req.rule_set.as_deref().unwrap_or("champion").parse()?;
+    let version = state.registry.resolve(&reference).await?;
+    let registry = state.registry.clone();
+    let handle = tokio::runtime::Handle::current();
+    let rules = tokio::task::spawn_blocking(move || load_rules(&registry, &handle, version))
+        .await
+        .map_err(|e| DaemonError::Internal(format!("loading rules: {e}")))??;
+    let seed = req.seed.unwrap_or(1);
+    let mut meta = SessionMeta::new(SessionKind::Agent, scenario.name(), seed);
+    meta.policy = Some(format!("rules:v{version}"));
+    meta.rule_set_version = Some(version);
+    meta.tags = vec!["live".into()];
+    let recorder = begin(state.registry.store(), meta, RecorderConfig::default()).await?;
+    let id = recorder.id();
+    let info = LiveInfo {
+        session_id: id,
+        kind: SessionKind::Agent,
+        scenario: scenario.name().to_string(),
+        seed,
+        episodes,
+        rule_set_version: Some(version),
+        cycle_ms: None,
+        started_at_ms: now_ms(),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    state.live.insert(info.clone(), Arc::clone(&stop));
+    let st = Arc::clone(&state);
+    let handle = tokio::runtime::Handle::current();
+    let task = tokio::task::spawn_blocking(move || {
+        let mut policy = RuleSetPolicy::new(format!("rules:v{version}"), rules);
+        let plan = SessionPlan {
+            scenario,
+            first_seed: seed,
+            episodes,
+            perception: PerceptionPath::Text,
+        };
+        let flaws = FlawConfig::default();
+        match play_session(
+            &handle,
+            Some(recorder),
+            Some(version),
+            &plan,
+            &mut policy,
+            None,
+            &stop,
+            &flaws,
+        ) {
+            Ok(played) => {
+                if let Err(e) = save_flaws(&handle, st.registry.store(), id, &played.flaws) {
+                    tracing::error!(session = %id, error = %e, "storing flaws failed");
+                }
+                tracing::info!(session = %id, cycles = played.cycles, flaws = played.flaws.len(), "agent session finished");
+            }
+            Err(e) => tracing::error!(session = %id, error = %e, "agent session failed"),
+        }
+        st.live.remove(id);
+    });
+    // The task may already have finished (and removed the entry); then nothing waits for it.
+    state.live.set_task(id, task);
+    Ok(info)
+}
+
+/// The query of `GET /api/live/human`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct HumanQuery {
+    /// The scenario (default `find-ball`).
+    pub scenario: Option<String>,
+    /// Seed of the first trial (default 1).
+    pub seed: Option<u64>,
+    /// Cycle length, ms (default from the config, 100).
+    pub cycle_ms: Option<u32>,
+    /// Trials before the session ends by itself (default from the config).
+    pub episodes: Option<u32>,
+    /// The API token, for browsers that cannot set a header on a WebSocket.
+    pub token: Option<String>,
+}
+
+/// A validated human-session request.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HumanPlan {
+    /// The scenario.
+    pub scenario: ScenarioKind,
+    /// First seed.
+    pub seed: u64,
+    /// Cycle length.
+    pub cycle: Duration,
+    /// Trials.
+    pub episodes: u32,
+}
+
+/// Checks a human-session request against the config (before the upgrade, so that a bad one
+/// gets a plain 400).
+pub fn human_plan(state: &AppState, q: &HumanQuery) -> Result<HumanPlan, DaemonError> {
+    let h = &state.config.human;
+    let scenario = parse_scenario(q.scenario.as_deref().unwrap_or("find-ball"))?;
+    let cycle_ms = q.cycle_ms.unwrap_or(h.default_cycle_ms);
+    if cycle_ms < h.min_cycle_ms || cycle_ms > h.max_cycle_ms {
+        return Err(DaemonError::BadInput(format!(
+            "cycle_ms {cycle_ms}: expected {}..={}",
+            h.min_cycle_ms, h.max_cycle_ms
+        )));
+    }
+    let episodes = q.episodes.unwrap_or(h.max_episodes);
+    if episodes == 0 || episodes > h.max_episodes {
+        return Err(DaemonError::BadInput(format!(
+            "episodes {episodes}: expected 1..={}",
+            h.max_episodes
+        )));
+    }
+    check_capacity(state)?;
+    Ok(HumanPlan {
+        scenario,
+        seed: q.seed.unwrap_or(1),
+        cycle: Duration::from_millis(u64::from(cycle_ms)),
+        episodes,
+    })
+}
+
+/// What a client sends: one discrete action.
+#[derive(Debug, Clone, Deserialize)]
+struct ClientMessage {
+    action: String,
+}
+
+/// Why the socket is closed, as the close frame says.
+#[derive(Debug, Clone, PartialEq)]
+struct CloseReason {
+    code: u16,
+    reason: String,
+}
+
+enum ToClient {
+    /// A cycle's percept: starts the cycle's window.
+    Percept(String),
+    /// Anything else (an episode's end).
+    Event(String),
+}
+
+enum WindowEnd {
+    Action(Option<AgentAction>),
+    Closed,
+}
+
+type ActionSlot = Arc<Mutex<Option<AgentAction>>>;
+
+/// The human's policy: the action of the previous cycle's window, once.
+struct HumanPolicy {
+    slot: ActionSlot,
+}
+
+impl Policy for HumanPolicy {
+    fn name(&self) -> String {
+        "human".into()
+    }
+    fn decide(&mut self, _percept: &Percept) -> Decision {
+        let action = self
+            .slot
+            .lock()
+            .ok()
+            .and_then(|mut s| s.take())
+            .unwrap_or(AgentAction::None);
+        Decision::plain(action)
+    }
+}
+
+/// The human session's clock, on the playing thread: send the percept, wait for the window.
+struct HumanPacer {
+    session_id: SessionId,
+    to_client: mpsc::Sender<ToClient>,
+    windows: mpsc::Receiver<WindowEnd>,
+    slot: ActionSlot,
+}
+
+fn percept_message(
+    session_id: SessionId,
+    cycle: u32,
+    episode: u32,
+    rec: &RunnerCycle<'_>,
+) -> String {
+    let mut attributes = serde_json::Map::new();
+    let (see, sense_body, applied) = match rec.agent {
+        Some(a) => {
+            for (name, v) in NAMES.iter().zip(a.percept.attributes.values()) {
+                attributes.insert((*name).to_string(), serde_json::json!(v));
+            }
+            (
+                a.see_text.clone(),
+                a.sense_body_text.clone(),
+                Some(a.decision.action.label()),
+            )
+        }
+        None => (None, None, None),
+    };
+    serde_json::json!({
+        "type": "percept",
+        "session_id": session_id,
+        "cycle": cycle,
+        "episode": episode,
+        "time": rec.time,
+        "play_mode": rec.play_mode.name(),
+        "goals_for": rec.goals_for,
+        "goals_against": rec.goals_against,
+        "applied": applied,
+        "attributes": attributes,
+        "see": see,
+        "sense_body": sense_body,
+    })
+    .to_string()
+}
+
+impl Pacer for HumanPacer {
+    fn after_cycle(&mut self, cycle: u32, episode: u32, record: &RunnerCycle<'_>) -> Pace {
+        let text = percept_message(self.session_id, cycle, episode, record);
+        if self
+            .to_client
+            .blocking_send(ToClient::Percept(text))
+            .is_err()
+        {
+            return Pace::Stop;
+        }
+        match self.windows.blocking_recv() {
+            Some(WindowEnd::Action(a)) => {
+                if let Ok(mut s) = self.slot.lock() {
+                    *s = a;
+                }
+                Pace::Continue
+            }
+            Some(WindowEnd::Closed) | None => Pace::Stop,
+        }
+    }
+
+    fn episode_end(&mut self, episode: u32, outcome: &EpisodeOutcome) {
+        let text = serde_json::json!({
+            "type": "episode_end",
+            "episode": episode,
+            "result": outcome.result.name(),
+            "cycles": outcome.cycles,
+            "goals_for": outcome.goals_for,
+            "goals_against": outcome.goals_against,
+        })
+        .to_string();
+        let _ = self.to_client.blocking_send(ToClient::Event(text));
+    }
+}
+
+fn parse_client_message(text: &str) -> Result<AgentAction, String> {
+    let msg: ClientMessage =
+        serde_json::from_str(text).map_err(|e| format!("expected {{\"action\": ACTION}}: {e}"))?;
+    msg.action.parse::<AgentAction>().map_err(|e| e.to_string())
+}
+
+/// Truncates a close reason to the 123 bytes a close frame allows.
+fn close_text(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars() {
+        if out.len() + c.len_utf8() > 123 {
+            break;
+        }
+        out.push(c);
+    }
+    out
+}
+
+async fn close(socket: &mut WebSocket, reason: &CloseReason) {
+    let frame = CloseFrame {
+        code: reason.code,
+        reason: close_text(&reason.reason).into(),
+    };
+    let _ = socket.send(Message::Close(Some(frame))).await;
+}
+
+/// Runs one human session on an upgraded socket.
+pub async fn human_session(mut socket: WebSocket, state: Arc<AppState>, plan: HumanPlan) {
+    let mut meta = SessionMeta::new(SessionKind::Human, plan.scenario.name(), plan.seed);
+    meta.policy = Some("human".into());
+    meta.tags = vec!["live".into()];
+    let recorder = match begin(state.registry.store(), meta, RecorderConfig::default()).await {
+        Ok(r) => r,
+        Err(e) => {
+            tracing::error!(error = %e, "could not start recording a human session");
+            close(
+                &mut socket,
+                &CloseReason {
+                    code: 1011,
+                    reason: "internal error: the session could not be recorded".into(),
+                },
+            )
+            .await;
+            return;
+        }
+    };
+    let id = recorder.id();
+    let cycle_ms = u32::try_from(plan.cycle.as_millis()).unwrap_or(u32::MAX);
+    let info = LiveInfo {
+        session_id: id,
+        kind: SessionKind::Human,
+        scenario: plan.scenario.name().to_string(),
+        seed: plan.seed,
+        episodes: plan.episodes,
+        rule_set_version: None,
+        cycle_ms: Some(cycle_ms),
+        started_at_ms: now_ms(),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    state.live.insert(info, Arc::clone(&stop));
+    let hello = serde_json::json!({
+        "type": "hello",
+        "session_id": id,
+        "scenario": plan.scenario.name(),
+        "seed": plan.seed,
+        "cycle_ms": cycle_ms,
+        "episodes": plan.episodes,
+        "actions": ["turn10", "turnminus10", "dash60", "dash99", "kick60", "kick99", "none"],
+    })
+    .to_string();
+    let _ = socket.send(Message::Text(hello.into())).await;
+
+    let (to_client_tx, mut to_client) = mpsc::channel::<ToClient>(4);
+    let (windows_tx, windows_rx) = mpsc::channel::<WindowEnd>(1);
+    let slot: ActionSlot = Arc::new(Mutex::new(None));
+    let handle = tokio::runtime::Handle::current();
+    let game_stop = Arc::clone(&stop);
+    let game_slot = Arc::clone(&slot);
+    let store = state.registry.store().clone();
+    let mut game = tokio::task::spawn_blocking(move || {
+        let mut policy = HumanPolicy {
+            slot: game_slot.clone(),
+        };
+        let mut pacer = HumanPacer {
+            session_id: id,
+            to_client: to_client_tx,
+            windows: windows_rx,
+            slot: game_slot,
+        };
+        let plan = SessionPlan {
+            scenario: plan.scenario,
+            first_seed: plan.seed,
+            episodes: plan.episodes,
+            perception: PerceptionPath::Text,
+        };
+        let played = play_session(
+            &handle,
+            Some(recorder),
+            None,
+            &plan,
+            &mut policy,
+            Some(&mut pacer),
+            &game_stop,
+            &FlawConfig::default(),
+        );
+        if let Ok(p) = &played {
+            if let Err(e) = save_flaws(&handle, &store, id, &p.flaws) {
+                tracing::error!(session = %id, error = %e, "storing flaws failed");
+            }
+        }
+        played
+    });
+
+    let h = state.config.human;
+    let mut shutdown = state.shutdown.clone();
+    let mut window_deadline: Option<tokio::time::Instant> = None;
+    let mut pending: Option<AgentAction> = None;
+    let mut received_in_window: u32 = 0;
+    let mut game_result = None;
+    let close_reason: Option<CloseReason> = loop {
+        let deadline = window_deadline;
+        tokio::select! {
+            out = to_client.recv() => match out {
+                Some(out) => {
+                    let (is_percept, text) = match out {
+                        ToClient::Percept(t) => (true, t),
+                        ToClient::Event(t) => (false, t),
+                    };
+                    if socket.send(Message::Text(text.into())).await.is_err() {
+                        break None;
+                    }
+                    if is_percept {
+                        window_deadline = Some(tokio::time::Instant::now() + plan.cycle);
+                        received_in_window = 0;
+                    }
+                }
+                None => {
+                    // The game ended by itself (all trials played).
+                    break Some(CloseReason { code: 1000, reason: "session complete".into() });
+                }
+            },
+            _ = async { match deadline { Some(d) => tokio::time::sleep_until(d).await, None => std::future::pending().await } } => {
+                window_deadline = None;
+                if windows_tx.send(WindowEnd::Action(pending.take())).await.is_err() {
+                    break Some(CloseReason { code: 1000, reason: "session complete".into() });
+                }
+            },
+            msg = socket.recv() => match msg {
+                None | Some(Err(_)) => break None,
+                Some(Ok(Message::Close(_))) => break None,
+                Some(Ok(Message::Text(text))) => {
+                    received_in_window += 1;
+                    if received_in_window > h.max_messages_per_cycle {
+                        break Some(CloseReason { code: 1008, reason: format!("flood: more than {} messages in one cycle", h.max_messages_per_cycle) });
+                    }
+                    match parse_client_message(text.as_str()) {
+                        Ok(a) => pending = Some(a),
+                        Err(why) => break Some(CloseReason { code: 1007, reason: format!("bad message: {why}") }),
+                    }
+                }
+                Some(Ok(Message::Binary(_))) => {
+                    break Some(CloseReason { code: 1003, reason: "binary messages are not accepted: send JSON text".into() });
+                }
+                Some(Ok(_)) => {}
+            },
+            r = &mut game => {
+                game_result = Some(r);
+                break Some(CloseReason { code: 1000, reason: "session complete".into() });
+            }
+            _ = shutdown.changed() => {
+                break Some(CloseReason { code: 1001, reason: "the daemon is shutting down".into() });
+            }
+        }
+    };
+    stop.store(true, Ordering::Relaxed);
+    let _ = windows_tx.try_send(WindowEnd::Closed);
+    drop(windows_tx);
+    // Drain percepts so the playing thread never blocks on a full channel.
+    let drain = async { while to_client.recv().await.is_some() {} };
+    let result = match game_result {
+        Some(r) => r,
+        None => {
+            let (r, _) = tokio::join!(&mut game, drain);
+            r
+        }
+    };
+    match result {
+        Ok(Ok(played)) => {
+            let bye = serde_json::json!({
+                "type": "bye",
+                "session_id": id,
+                "cycles": played.cycles,
+                "episodes": played.outcomes.len(),
+                "flaws": played.flaws.len(),
+                "reason": close_reason.as_ref().map(|c| c.reason.clone()).unwrap_or_else(|| "client left".into()),
+            })
+            .to_string();
+            if close_reason.is_some() {
+                let _ = socket.send(Message::Text(bye.into())).await;
+            }
+            tracing::info!(session = %id, cycles = played.cycles, "human session finished");
+        }
+        Ok(Err(e)) => tracing::error!(session = %id, error = %e, "human session failed"),
+        Err(e) => tracing::error!(session = %id, error = %e, "human session panicked"),
+    }
+    if let Some(reason) = &close_reason {
+        if reason.code != 1000 {
+            tracing::warn!(session = %id, code = reason.code, reason = %reason.reason, "closing a human session's socket");
+        }
+        close(&mut socket, reason).await;
+    }
+    state.live.remove(id);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn client_messages() {
+        assert_eq!(
+            parse_client_message(r#"{"action":"dash60"}"#),
+            Ok(AgentAction::Dash60)
+        );
+        assert_eq!(
+            parse_client_message(r#"{"action":"kick99","cycle":12}"#),
+            Ok(AgentAction::Kick99)
+        );
+        assert!(parse_client_message("dash60")
+            .unwrap_err()
+            .starts_with("expected {\"action\": ACTION}"));
+        assert_eq!(
+            parse_client_message(r#"{"action":"jump"}"#).unwrap_err(),
+            "unknown action `jump`: expected one of turn10, turnminus10, dash60, dash99, kick60, kick99, none"
+        );
+        assert_eq!(close_text(&"x".repeat(200)).len(), 123);
+    }
+}

@@ -1,0 +1,459 @@
+//! Playing sessions on the embedded simulator and recording them: the agent runner's cycles
+//! become the store's [`CycleRecord`]s, flaws are detected on the way, and an optional
+//! [`Pacer`] (the human session's clock) runs after every cycle.
+//!
+//! Everything here runs on a blocking thread; the store's async calls (begin, end of episode,
+//! finish) are driven through a runtime [`Handle`].
+
+use crate::error::DaemonError;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use tokio::runtime::Handle;
+use touchline_agent::action::Action as AgentAction;
+use touchline_agent::attributes::{NAMES, TABLE2_COUNT};
+use touchline_agent::geometry::Side as AgentSide;
+use touchline_agent::policy::Policy;
+use touchline_agent::runner::{
+    run_episode, Controller, CycleObserver, CycleRecord as RunnerCycle, EpisodeInfo,
+    EpisodeOutcome, EpisodeResult, EpisodeSpec, PerceptionPath,
+};
+use touchline_agent::scenario::ScenarioKind;
+use touchline_flaws::{Flaw, FlawConfig, FlawObserver};
+use touchline_store::schema::{
+    Action, ActionLabel, BallState, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
+    PlayerState, RuleFired, Side, Vec2, WorldState,
+};
+use touchline_store::{
+    EpisodeSummary, Recorder, RecorderConfig, RuleSetVersion, SessionMeta, SessionRow, Store,
+    StoreError,
+};
+
+/// What a pacer says after a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pace {
+    /// Go on with the next cycle.
+    Continue,
+    /// Stop the session (the client left, or the daemon is stopping).
+    Stop,
+}
+
+/// Runs after every recorded cycle, on the playing thread: the human session's clock.
+pub trait Pacer: Send {
+    /// Cycle `cycle` (the session's numbering) of episode `episode` was just recorded.
+    fn after_cycle(&mut self, cycle: u32, episode: u32, record: &RunnerCycle<'_>) -> Pace;
+    /// Episode `episode` ended.
+    fn episode_end(&mut self, _episode: u32, _outcome: &EpisodeOutcome) {}
+}
+
+/// How a session is played.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionPlan {
+    /// The scenario.
+    pub scenario: ScenarioKind,
+    /// Seed of the first episode; episode `k` uses `first_seed + k`.
+    pub first_seed: u64,
+    /// Episodes to play (a stop ends the session earlier).
+    pub episodes: u32,
+    /// Text (the real server's path) or structured perception.
+    pub perception: PerceptionPath,
+}
+
+/// Begins recording a session (async; the caller then plays it on a blocking thread).
+pub async fn begin(
+    store: &Store,
+    meta: SessionMeta,
+    config: RecorderConfig,
+) -> Result<Recorder, DaemonError> {
+    Ok(store.begin_session_with(meta, config).await?)
+}
+
+/// What a played session produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayedSession {
+    /// The stored session, when recorded.
+    pub session: Option<SessionRow>,
+    /// Every finished episode's outcome.
+    pub outcomes: Vec<EpisodeOutcome>,
+    /// Flaws found, cycles in the session's numbering.
+    pub flaws: Vec<Flaw>,
+    /// Cycles recorded.
+    pub cycles: u64,
+    /// True when a stop ended it before its planned episodes.
+    pub stopped: bool,
+}
+
+/// The opponents of a scenario: none in `find-ball`, static players in `dribble-static`, the
+/// zone team in `match`.
+pub fn opponents_for(scenario: ScenarioKind) -> Option<Box<dyn touchline_agent::team::TeamPolicy>> {
+    touchline_flaws::escape::scenario_opponents(scenario)
+}
+
+fn store_side(s: AgentSide) -> Side {
+    match s {
+        AgentSide::Left => Side::Left,
+        AgentSide::Right => Side::Right,
+    }
+}
+
+/// The store's label of an agent action.
+pub fn action_label(a: AgentAction) -> ActionLabel {
+    match a {
+        AgentAction::Turn10 => ActionLabel::Turn10,
+        AgentAction::TurnMinus10 => ActionLabel::TurnMinus10,
+        AgentAction::Dash60 => ActionLabel::Dash60,
+        AgentAction::Dash99 => ActionLabel::Dash99,
+        AgentAction::Kick60 => ActionLabel::Kick60,
+        AgentAction::Kick99 => ActionLabel::Kick99,
+        AgentAction::None => ActionLabel::None,
+    }
+}
+
+/// The store's outcome of an episode.
+pub fn outcome_of(o: &EpisodeOutcome) -> Outcome {
+    match o.result {
+        EpisodeResult::Goal => Outcome::Goal,
+        EpisodeResult::Conceded | EpisodeResult::Out => Outcome::BallLost,
+        EpisodeResult::Timeout => Outcome::Timeout,
+        EpisodeResult::FullTime => match o.goals_for.cmp(&o.goals_against) {
+            std::cmp::Ordering::Greater => Outcome::Win,
+            std::cmp::Ordering::Equal => Outcome::Draw,
+            std::cmp::Ordering::Less => Outcome::Loss,
+        },
+    }
+}
+
+/// Converts one runner cycle into the store's record (`cycle` in the session's numbering).
+pub fn to_store_record(
+    cycle: u32,
+    rec: &RunnerCycle<'_>,
+    rule_set_version: Option<RuleSetVersion>,
+    events: Vec<PlayEvent>,
+) -> Option<CycleRecord> {
+    let agent = rec.agent?;
+    let truth = rec.truth;
+    let world = WorldState {
+        cycle,
+        play_mode: rec.play_mode.name(),
+        score_left: rec.goals_for,
+        score_right: rec.goals_against,
+        ball: BallState {
+            pos_m: Vec2 {
+                x: truth.ball_pos.x,
+                y: truth.ball_pos.y,
+            },
+            vel_m_per_cycle: Vec2 {
+                x: truth.ball_vel.x,
+                y: truth.ball_vel.y,
+            },
+        },
+        players: truth
+            .players
+            .iter()
+            .map(|p| PlayerState {
+                side: store_side(p.side),
+                unum: p.unum,
+                goalie: p.goalie,
+                pos_m: Vec2 {
+                    x: p.pos.x,
+                    y: p.pos.y,
+                },
+                vel_m_per_cycle: Vec2 {
+                    x: p.vel.x,
+                    y: p.vel.y,
+                },
+                body_dir_deg: p.body_deg,
+                neck_dir_deg: 0.0,
+                stamina: 0.0,
+            })
+            .collect(),
+    };
+    let mut attributes = BTreeMap::new();
+    let mut memory = BTreeMap::new();
+    for (i, (name, value)) in NAMES
+        .iter()
+        .zip(agent.percept.attributes.values())
+        .enumerate()
+    {
+        if !value.is_finite() {
+            continue;
+        }
+        if i < TABLE2_COUNT {
+            attributes.insert((*name).to_string(), value);
+        } else {
+            memory.insert((*name).to_string(), value);
+        }
+    }
+    let messages = agent
+        .sense_body_text
+        .iter()
+        .chain(agent.see_text.iter())
+        .cloned()
+        .collect();
+    let rule = match (rule_set_version, &agent.decision.explanation) {
+        (Some(v), Some(e)) => e.rule_index.map(|i| RuleFired {
+            cycle,
+            rule_set_version: v,
+            rule_index: u32::try_from(i).unwrap_or(u32::MAX),
+            rule_text: e.text.clone(),
+        }),
+        _ => None,
+    };
+    Some(CycleRecord {
+        cycle,
+        world: Some(world),
+        percept: Percept {
+            cycle,
+            messages,
+            attributes,
+            memory,
+        },
+        action: Action {
+            cycle,
+            label: action_label(agent.decision.action),
+            command: agent.command.map(|c| c.to_text()).unwrap_or_default(),
+        },
+        rule,
+        events,
+    })
+}
+
+/// The runner observer that records, judges and paces one session.
+struct SessionObserver<'a> {
+    recorder: Option<Recorder>,
+    handle: Handle,
+    rule_set_version: Option<RuleSetVersion>,
+    next_cycle: u32,
+    episode: u32,
+    episode_cycles: u32,
+    last_mode: Option<String>,
+    failed: Option<StoreError>,
+    flaws: FlawObserver,
+    found: Vec<Flaw>,
+    pacer: Option<&'a mut dyn Pacer>,
+    stop: &'a AtomicBool,
+    stopped: bool,
+    cycles: u64,
+}
+
+impl CycleObserver for SessionObserver<'_> {
+    fn episode_start(&mut self, _info: &EpisodeInfo) {
+        self.episode_cycles = 0;
+        self.last_mode = None;
+    }
+
+    fn cycle(&mut self, record: &RunnerCycle<'_>) {
+        if self.stopped || self.stop.load(Ordering::Relaxed) {
+            self.stopped = true;
+            return;
+        }
+        let cycle = self.next_cycle;
+        self.next_cycle += 1;
+        self.episode_cycles += 1;
+        self.cycles += 1;
+        // The detectors see the session's cycle numbers, so flaw windows match the file.
+        let renumbered = RunnerCycle {
+            time: cycle,
+            ..*record
+        };
+        self.flaws.cycle(&renumbered);
+        if let Some(recorder) = self.recorder.as_mut() {
+            let mode = record.play_mode.name();
+            let mut events = Vec::new();
+            if self.last_mode.as_deref() != Some(mode.as_str()) {
+                events.push(PlayEvent {
+                    cycle,
+                    kind: PlayEventKind::PlayMode,
+                    text: mode.clone(),
+                });
+                self.last_mode = Some(mode);
+            }
+            if let Some(r) = to_store_record(cycle, record, self.rule_set_version, events) {
+                if let Err(e) = recorder.record_cycle(&r) {
+                    tracing::error!(session = %recorder.id(), error = %e, "recording failed: the rest of the session is not recorded");
+                    self.failed = Some(e);
+                    self.recorder = None;
+                }
+            }
+        }
+        if let Some(p) = self.pacer.as_deref_mut() {
+            if p.after_cycle(cycle, self.episode, record) == Pace::Stop {
+                self.stopped = true;
+            }
+        }
+    }
+
+    fn episode_end(&mut self, outcome: &EpisodeOutcome) {
+        self.flaws.episode_end(outcome);
+        self.found.extend(self.flaws.take_flaws());
+        if let Some(p) = self.pacer.as_deref_mut() {
+            p.episode_end(self.episode, outcome);
+        }
+        if self.episode_cycles > 0 {
+            if let Some(recorder) = self.recorder.as_mut() {
+                let summary = EpisodeSummary {
+                    outcome: if self.stopped {
+                        Outcome::Aborted
+                    } else {
+                        outcome_of(outcome)
+                    },
+                    goals_for: outcome.goals_for,
+                    goals_against: outcome.goals_against,
+                };
+                if let Err(e) = self.handle.block_on(recorder.end_episode(summary)) {
+                    tracing::error!(error = %e, "ending an episode failed: the rest of the session is not recorded");
+                    self.failed = Some(e);
+                    self.recorder = None;
+                }
+            }
+        }
+        self.episode += 1;
+    }
+}
+
+/// A policy that answers `none` once the session is stopped, so that the runner finishes the
+/// episode at full speed.
+struct StoppablePolicy<'a> {
+    inner: &'a mut dyn Policy,
+    stop: &'a AtomicBool,
+}
+
+impl Policy for StoppablePolicy<'_> {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn decide(
+        &mut self,
+        percept: &touchline_agent::world::Percept,
+    ) -> touchline_agent::policy::Decision {
+        if self.stop.load(Ordering::Relaxed) {
+            return touchline_agent::policy::Decision::plain(AgentAction::None);
+        }
+        self.inner.decide(percept)
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+/// Plays a session on a blocking thread, recording it into `recorder` when given (begun with
+/// [`begin`]). `stop` ends it early (shutdown); a pacer that says [`Pace::Stop`] does too.
+#[allow(clippy::too_many_arguments)]
+pub fn play_session<'a>(
+    handle: &Handle,
+    recorder: Option<Recorder>,
+    rule_set_version: Option<RuleSetVersion>,
+    plan: &SessionPlan,
+    policy: &mut dyn Policy,
+    pacer: Option<&'a mut dyn Pacer>,
+    stop: &'a AtomicBool,
+    flaw_config: &FlawConfig,
+) -> Result<PlayedSession, DaemonError> {
+    // Our own stop flag, raised by the pacer's stop too, so the policy winds down either way.
+    let local_stop = AtomicBool::new(false);
+    let mut observer = SessionObserver {
+        recorder,
+        handle: handle.clone(),
+        rule_set_version,
+        next_cycle: 0,
+        episode: 0,
+        episode_cycles: 0,
+        last_mode: None,
+        failed: None,
+        flaws: FlawObserver::new(flaw_config.clone(), rule_set_version.map_or(0, |v| v.0)),
+        found: Vec::new(),
+        pacer,
+        stop,
+        stopped: false,
+        cycles: 0,
+    };
+    let mut outcomes = Vec::new();
+    let mut run_error = None;
+    for k in 0..plan.episodes {
+        if observer.stopped || stop.load(Ordering::Relaxed) {
+            observer.stopped = true;
+            break;
+        }
+        let mut spec = EpisodeSpec::new(plan.scenario, plan.first_seed.wrapping_add(u64::from(k)));
+        spec.perception = plan.perception;
+        let mut opponents = opponents_for(plan.scenario);
+        let mut wrapped = StoppablePolicy {
+            inner: &mut *policy,
+            stop: &local_stop,
+        };
+        let result = {
+            struct Linked<'o, 'p> {
+                inner: &'o mut SessionObserver<'p>,
+                local_stop: &'o AtomicBool,
+            }
+            impl CycleObserver for Linked<'_, '_> {
+                fn episode_start(&mut self, info: &EpisodeInfo) {
+                    self.inner.episode_start(info);
+                }
+                fn cycle(&mut self, record: &RunnerCycle<'_>) {
+                    self.inner.cycle(record);
+                    if self.inner.stopped {
+                        self.local_stop.store(true, Ordering::Relaxed);
+                    }
+                }
+                fn episode_end(&mut self, outcome: &EpisodeOutcome) {
+                    self.inner.episode_end(outcome);
+                }
+            }
+            let mut linked = Linked {
+                inner: &mut observer,
+                local_stop: &local_stop,
+            };
+            run_episode(
+                &spec,
+                Controller::Agent(&mut wrapped),
+                opponents
+                    .as_mut()
+                    .map(|o| o.as_mut() as &mut dyn touchline_agent::team::TeamPolicy),
+                &mut linked,
+            )
+        };
+        match result {
+            Ok(outcome) => {
+                if !observer.stopped {
+                    outcomes.push(outcome);
+                }
+            }
+            Err(e) => {
+                run_error = Some(e);
+                break;
+            }
+        }
+    }
+    let stopped = observer.stopped;
+    let failed = observer.failed.take();
+    let session = match observer.recorder.take() {
+        None => None,
+        Some(recorder) => {
+            let outcome = if stopped || run_error.is_some() {
+                Some(Outcome::Aborted)
+            } else if outcomes.len() == 1 {
+                outcomes.first().map(outcome_of)
+            } else {
+                None
+            };
+            Some(handle.block_on(recorder.finish(outcome))?)
+        }
+    };
+    if let Some(e) = run_error {
+        return Err(DaemonError::Internal(format!("simulation: {e}")));
+    }
+    if let Some(e) = failed {
+        return Err(DaemonError::Store(e));
+    }
+    Ok(PlayedSession {
+        session,
+        outcomes,
+        flaws: observer.found,
+        cycles: observer.cycles,
+        stopped,
+    })
+}
+
+/// A stop flag shared between the daemon and a playing thread.
+pub type StopFlag = Arc<AtomicBool>;

@@ -1,0 +1,430 @@
+//! The retrain job: build the data set from the selected sessions, learn PART rules, register
+//! the new version, evaluate it on fixed seeds (and the champion on the same seeds), compare,
+//! and promote only when better. Every stage is checkpointed in the job row, so a job whose
+//! daemon died resumes where it stopped: training is skipped once the version is registered,
+//! and evaluation episodes already stored are not played again.
+
+use crate::config::{LearnerConfig, RetrainConfig};
+use crate::error::DaemonError;
+use crate::evaluate::{
+    compare, play_parallel, Comparison, Decision, EpisodeDone, EpisodeFigures, EpisodeTask,
+    PlayConfig,
+};
+use crate::registry::{EvaluationId, JobId, NewMatch, NewRuleSet, Registry, CHAMPION};
+use crate::rules::PlayableRules;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+use tokio::runtime::Handle;
+use touchline_agent::runner::PerceptionPath;
+use touchline_agent::scenario::ScenarioKind;
+use touchline_flaws::FlawConfig;
+use touchline_learner::{
+    cross_validate, learn, parse_arff, CvConfig, PartOptions, Pruning, RuleSet,
+};
+use touchline_store::dataset::DatasetOptions;
+use touchline_store::{RuleSetVersion, SessionFilter};
+
+/// How far a retrain job got (stored as the job's checkpoint).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RetrainCheckpoint {
+    /// The trained (or identical existing) version.
+    pub version: Option<RuleSetVersion>,
+    /// True when training produced rules identical to an existing version.
+    pub reused_version: bool,
+    /// Wall time of training, seconds.
+    pub train_secs: Option<f64>,
+    /// The evaluation under way.
+    pub evaluation: Option<EvaluationId>,
+    /// The champion it is compared with.
+    pub baseline: Option<RuleSetVersion>,
+}
+
+/// What a retrain job produced (the job's result).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RetrainResult {
+    /// The version trained.
+    pub version: RuleSetVersion,
+    /// True when its rules equal an existing version's.
+    pub reused_version: bool,
+    /// Instances trained on.
+    pub instances: u64,
+    /// Rules.
+    pub rule_count: u32,
+    /// Cross-validated accuracy.
+    pub cv_accuracy: Option<f64>,
+    /// The evaluation.
+    pub evaluation: EvaluationId,
+    /// The comparison with the champion.
+    pub comparison: Comparison,
+    /// True when the new version became the champion.
+    pub promoted: bool,
+    /// The champion after the job.
+    pub champion: RuleSetVersion,
+    /// Goals for over the candidate's evaluation episodes.
+    pub goals_for: u64,
+    /// Goals against.
+    pub goals_against: u64,
+    /// Flaws over the candidate's episodes.
+    pub flaws: u64,
+    /// Cycles over the candidate's episodes.
+    pub cycles: u64,
+    /// Wall time of training, seconds.
+    pub train_secs: f64,
+    /// Wall time of the evaluation in this run, seconds.
+    pub evaluate_secs: f64,
+    /// Evaluation episodes played in this run (not reused).
+    pub episodes_played: u64,
+}
+
+/// What the job needs from the daemon.
+pub struct JobContext<'a> {
+    /// The registry.
+    pub registry: &'a Registry,
+    /// The runtime.
+    pub handle: &'a Handle,
+    /// The job.
+    pub job: JobId,
+    /// Set on cancel or shutdown.
+    pub stop: &'a AtomicBool,
+}
+
+impl JobContext<'_> {
+    fn progress(&self, fraction: f64, message: &str, checkpoint: Option<&RetrainCheckpoint>) {
+        let cp = checkpoint.and_then(|c| serde_json::to_value(c).ok());
+        if let Err(e) = self.handle.block_on(self.registry.job_progress(
+            self.job,
+            fraction,
+            message,
+            cp.as_ref(),
+        )) {
+            tracing::warn!(job = %self.job, error = %e, "could not record job progress");
+        }
+    }
+
+    fn check_stop(&self) -> Result<(), DaemonError> {
+        if self.stop.load(Ordering::Relaxed) {
+            Err(DaemonError::Stopped(format!("job {} stopped", self.job)))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// PART options from the registry's learner settings.
+pub fn part_options(l: &LearnerConfig) -> PartOptions {
+    PartOptions {
+        min_obj: l.min_obj,
+        pruning: Pruning::Pessimistic {
+            confidence: l.confidence,
+        },
+        binary_splits: false,
+    }
+}
+
+/// A trained rule set with its figures.
+pub struct Trained {
+    /// The rules.
+    pub rules: RuleSet,
+    /// Instances.
+    pub instances: u64,
+    /// CV accuracy, fraction.
+    pub cv_accuracy: Option<f64>,
+    /// The data set's fingerprint.
+    pub fingerprint: String,
+    /// Its sessions.
+    pub sessions: Vec<touchline_store::SessionId>,
+}
+
+/// Builds the data set and trains (blocking).
+pub fn train(
+    registry: &Registry,
+    handle: &Handle,
+    config: &RetrainConfig,
+) -> Result<Trained, DaemonError> {
+    let filter = SessionFilter {
+        kind: Some(config.session_kind.kind()),
+        scenario: config.scenario.clone(),
+        ..SessionFilter::default()
+    };
+    let dataset = handle.block_on(
+        registry
+            .store()
+            .build_dataset(&filter, &DatasetOptions::default()),
+    )?;
+    if dataset.instances.len() < 10 {
+        return Err(DaemonError::Unprocessable(format!(
+            "only {} instances in {} {} session(s): record more sessions (or retrain on synthetic sessions with session_kind = \"synthetic\")",
+            dataset.instances.len(),
+            dataset.sessions.len(),
+            config.session_kind.kind().as_str()
+        )));
+    }
+    let data = parse_arff(&dataset.to_arff()).map_err(|e| {
+        DaemonError::Internal(format!("the data set's own ARFF does not parse: {e}"))
+    })?;
+    let options = part_options(&config.learner);
+    let folds = config.learner.cv_folds;
+    let (rules, cv) = std::thread::scope(|s| {
+        // Cross-validation on a second thread while the final model trains on this one.
+        let cv = (folds >= 2).then(|| {
+            s.spawn(|| {
+                cross_validate(
+                    &data,
+                    &options,
+                    CvConfig {
+                        folds,
+                        seed: config.learner.cv_seed,
+                    },
+                )
+            })
+        });
+        let rules = learn(&data, &options);
+        (rules, cv.map(|h| h.join()))
+    });
+    let cv_accuracy = match cv {
+        None => None,
+        Some(Ok(Ok(report))) => Some(report.accuracy_pct() / 100.0),
+        Some(Ok(Err(e))) => {
+            tracing::warn!(error = %e, "cross-validation skipped");
+            None
+        }
+        Some(Err(_)) => return Err(DaemonError::Internal("cross-validation panicked".into())),
+    };
+    Ok(Trained {
+        rules,
+        instances: dataset.instances.len() as u64,
+        cv_accuracy,
+        fingerprint: dataset.fingerprint(),
+        sessions: dataset.sessions,
+    })
+}
+
+/// Loads a registered rule set for play.
+pub fn load_rules(
+    registry: &Registry,
+    handle: &Handle,
+    v: RuleSetVersion,
+) -> Result<PlayableRules, DaemonError> {
+    let (_, json) = handle.block_on(registry.rule_set_rules(v))?;
+    let json = json.ok_or_else(|| {
+        DaemonError::Unprocessable(format!(
+            "rule set version {v} has no stored JSON, so it cannot be played"
+        ))
+    })?;
+    let rules = RuleSet::from_json(&json)
+        .map_err(|e| DaemonError::Internal(format!("rule set version {v}: {e}")))?;
+    Ok(PlayableRules::new(rules))
+}
+
+/// Runs (or resumes) a retrain job on a blocking thread.
+pub fn run_retrain(
+    ctx: &JobContext<'_>,
+    config: &RetrainConfig,
+    mut checkpoint: RetrainCheckpoint,
+) -> Result<RetrainResult, DaemonError> {
+    let registry = ctx.registry;
+    let handle = ctx.handle;
+    ctx.check_stop()?;
+    // 1. Train and register, unless a previous run did.
+    let version = match checkpoint.version {
+        Some(v) => v,
+        None => {
+            ctx.progress(
+                0.02,
+                "building the data set and training",
+                Some(&checkpoint),
+            );
+            let t0 = Instant::now();
+            let trained = train(registry, handle, config)?;
+            let hash = trained.rules.content_hash().0;
+            let existing = handle.block_on(registry.version_with_hash(&hash))?;
+            let v = match existing {
+                Some(v) => {
+                    checkpoint.reused_version = true;
+                    v
+                }
+                None => handle.block_on(registry.insert_rule_set(&NewRuleSet {
+                    content_hash: hash,
+                    learner_options:
+                        serde_json::to_value(config.learner).unwrap_or(serde_json::Value::Null),
+                    dataset_fingerprint: trained.fingerprint.clone(),
+                    dataset_sessions: trained.sessions.clone(),
+                    instances: trained.instances,
+                    cv_accuracy: trained.cv_accuracy,
+                    rule_count: u32::try_from(trained.rules.rules.len()).unwrap_or(u32::MAX),
+                    rules_text: trained.rules.to_weka_text(),
+                    rules_json: trained.rules.to_json(),
+                    job_id: Some(ctx.job),
+                }))?,
+            };
+            checkpoint.version = Some(v);
+            checkpoint.train_secs = Some(t0.elapsed().as_secs_f64());
+            ctx.progress(0.2, &format!("trained version {v}"), Some(&checkpoint));
+            v
+        }
+    };
+    ctx.check_stop()?;
+    // 2. The evaluation and its baseline.
+    let champion = handle.block_on(registry.alias(CHAMPION))?;
+    let baseline = match checkpoint.evaluation {
+        Some(_) => checkpoint.baseline,
+        None => champion.filter(|c| *c != version),
+    };
+    let evaluation = match checkpoint.evaluation {
+        Some(e) => e,
+        None => {
+            let e =
+                handle.block_on(registry.create_evaluation(version, baseline, Some(ctx.job)))?;
+            checkpoint.evaluation = Some(e);
+            checkpoint.baseline = baseline;
+            ctx.progress(
+                0.2,
+                &format!("evaluating version {version}"),
+                Some(&checkpoint),
+            );
+            e
+        }
+    };
+    let episodes: Vec<(ScenarioKind, u64)> = config.evaluation.episodes();
+    let mut players = vec![(version, load_rules(registry, handle, version)?)];
+    if let Some(b) = baseline {
+        players.push((b, load_rules(registry, handle, b)?));
+    }
+    // Episodes still to play: the candidate's not yet in this evaluation, the champion's not
+    // stored anywhere (the simulation is deterministic, so a stored episode stands for it).
+    let mut tasks = Vec::new();
+    for (player, (v, _)) in players.iter().enumerate() {
+        for (scenario, seed) in &episodes {
+            let stored = handle.block_on(registry.match_for(*v, scenario.name(), *seed))?;
+            let have = match (&stored, player) {
+                (Some(m), 0) => m.evaluation_id == Some(evaluation) || checkpoint.reused_version,
+                (Some(_), _) => true,
+                (None, _) => false,
+            };
+            if !have {
+                tasks.push(EpisodeTask {
+                    player,
+                    scenario: *scenario,
+                    seed: *seed,
+                });
+            }
+        }
+    }
+    let total = tasks.len().max(1);
+    let done = AtomicUsize::new(0);
+    let t_eval = Instant::now();
+    let play = PlayConfig {
+        threads: config.evaluation.threads as usize,
+        record: config.evaluation.record,
+        perception: PerceptionPath::Text,
+        flaws: FlawConfig::default(),
+    };
+    let on_done = |d: &EpisodeDone| -> Result<(), DaemonError> {
+        let (v, _) = &players[d.task.player];
+        handle.block_on(registry.insert_match(&NewMatch {
+            evaluation_id: evaluation,
+            rule_set_version: *v,
+            session_id: d.session_id,
+            scenario: d.task.scenario.name().to_string(),
+            seed: d.task.seed,
+            goals_for: d.outcome.goals_for,
+            goals_against: d.outcome.goals_against,
+            flaws: d.flaws,
+            cycles: u32::try_from(d.cycles).unwrap_or(u32::MAX),
+            outcome: d.outcome.result.name().to_string(),
+        }))?;
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        ctx.progress(
+            0.2 + 0.78 * n as f64 / total as f64,
+            &format!("evaluation {evaluation}: {n} of {total} episodes played"),
+            None,
+        );
+        Ok(())
+    };
+    play_parallel(
+        registry.store(),
+        handle,
+        &players,
+        &tasks,
+        &play,
+        ctx.stop,
+        &on_done,
+    )?;
+    let evaluate_secs = t_eval.elapsed().as_secs_f64();
+    // 3. Compare over the same episodes and decide.
+    let mut cand = Vec::new();
+    let mut champ = Vec::new();
+    let (mut goals_for, mut goals_against, mut flaws, mut cycles) = (0u64, 0u64, 0u64, 0u64);
+    for (scenario, seed) in &episodes {
+        let m = handle
+            .block_on(registry.match_for(version, scenario.name(), *seed))?
+            .ok_or_else(|| {
+                DaemonError::Internal(format!(
+                    "episode {scenario} seed {seed} of version {version} is missing"
+                ))
+            })?;
+        goals_for += u64::from(m.goals_for);
+        goals_against += u64::from(m.goals_against);
+        flaws += u64::from(m.flaws);
+        cycles += u64::from(m.cycles);
+        cand.push(EpisodeFigures::of(
+            m.goals_for,
+            m.goals_against,
+            m.flaws,
+            m.cycles,
+        ));
+        if let Some(b) = baseline {
+            let c = handle
+                .block_on(registry.match_for(b, scenario.name(), *seed))?
+                .ok_or_else(|| {
+                    DaemonError::Internal(format!(
+                        "episode {scenario} seed {seed} of champion {b} is missing"
+                    ))
+                })?;
+            champ.push(EpisodeFigures::of(
+                c.goals_for,
+                c.goals_against,
+                c.flaws,
+                c.cycles,
+            ));
+        }
+    }
+    let comparison = if baseline.is_none() && champion == Some(version) {
+        let mut c = compare(&cand, None);
+        c.decision = Decision::Keep;
+        c.reason = format!("version {version} is already the champion");
+        c
+    } else {
+        compare(&cand, baseline.map(|_| champ.as_slice()))
+    };
+    let promoted = comparison.decision == Decision::Promote;
+    if promoted {
+        handle.block_on(registry.set_alias(CHAMPION, version))?;
+    }
+    let summary = serde_json::to_value(&comparison).unwrap_or(serde_json::Value::Null);
+    handle.block_on(registry.finish_evaluation(evaluation, "complete", Some(&summary)))?;
+    let rs = handle.block_on(registry.rule_set(version))?;
+    Ok(RetrainResult {
+        version,
+        reused_version: checkpoint.reused_version,
+        instances: rs.instances,
+        rule_count: rs.rule_count,
+        cv_accuracy: rs.cv_accuracy,
+        evaluation,
+        comparison,
+        promoted,
+        champion: if promoted {
+            version
+        } else {
+            champion.unwrap_or(version)
+        },
+        goals_for,
+        goals_against,
+        flaws,
+        cycles,
+        train_secs: checkpoint.train_secs.unwrap_or(0.0),
+        evaluate_secs,
+        episodes_played: done.load(Ordering::Relaxed) as u64,
+    })
+}

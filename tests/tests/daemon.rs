@@ -1,0 +1,750 @@
+//! The daemon end to end: started in-process on 127.0.0.1:0 in a temp dir (retrain through
+//! the API, the registry, matches and flaw stats read back, live agent and human sessions, bad
+//! input), and as a child process killed with `kill -9` in the middle of a job, whose restart
+//! resumes the job without losing anything recorded.
+
+use futures_util::{SinkExt, StreamExt};
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader};
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
+use tokio_tungstenite::tungstenite::Message;
+use touchline_daemon::demo::{record_synthetic, SyntheticPlan};
+use touchline_daemon::{Config, Listeners};
+use touchline_store::schema::{ActionLabel, SessionKind};
+use touchline_store::{read_percept_actions, ReadMode, SessionFilter, SessionStatus, Store};
+
+/// A generous bound for anything the tests wait for (debug builds on two busy cores).
+const DEADLINE: Duration = Duration::from_secs(240);
+
+struct Daemon {
+    base: String,
+    addr: SocketAddr,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<Result<(), touchline_daemon::DaemonError>>,
+}
+
+impl Daemon {
+    async fn start(config: Config) -> Daemon {
+        let listeners = Listeners {
+            http: tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap(),
+        };
+        let addr = listeners.http_addr().unwrap();
+        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+        let task = tokio::spawn(touchline_daemon::run(config, listeners, async {
+            let _ = rx.await;
+        }));
+        Daemon {
+            base: format!("http://{addr}"),
+            addr,
+            stop: Some(tx),
+            task,
+        }
+    }
+
+    async fn shutdown(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        let result = tokio::time::timeout(DEADLINE, self.task)
+            .await
+            .unwrap()
+            .unwrap();
+        assert!(result.is_ok(), "{result:?}");
+    }
+}
+
+/// Records synthetic demonstrations into `dir` (no daemon running).
+async fn seed_sessions(dir: &Path, instances: u64) -> usize {
+    let store = Store::open(dir).await.unwrap();
+    let s = store.clone();
+    let handle = tokio::runtime::Handle::current();
+    let plan = SyntheticPlan {
+        target_instances: instances,
+        scenarios: vec![
+            touchline_agent::scenario::ScenarioKind::FindBall,
+            touchline_agent::scenario::ScenarioKind::DribbleStatic,
+        ],
+        trials_per_session: 2,
+        first_seed: 500,
+    };
+    let summary =
+        tokio::task::spawn_blocking(move || record_synthetic(&s, &handle, &plan).unwrap())
+            .await
+            .unwrap();
+    store.close().await;
+    summary.sessions.len()
+}
+
+async fn get(client: &reqwest::Client, url: &str) -> (u16, Value) {
+    let r = client.get(url).send().await.unwrap();
+    let status = r.status().as_u16();
+    let body = r.json::<Value>().await.unwrap_or(Value::Null);
+    (status, body)
+}
+
+async fn wait_job(client: &reqwest::Client, base: &str, id: i64) -> Value {
+    let start = Instant::now();
+    loop {
+        let (status, job) = get(client, &format!("{base}/api/jobs/{id}")).await;
+        assert_eq!(status, 200, "{job}");
+        let s = job["status"].as_str().unwrap_or("").to_string();
+        if s == "succeeded" || s == "failed" || s == "cancelled" {
+            return job;
+        }
+        assert!(start.elapsed() < DEADLINE, "job {id} still {s}: {job}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+fn retrain_params() -> Value {
+    json!({
+        "session_kind": "synthetic",
+        "learner": { "cv_folds": 3 },
+        "evaluation": { "matches": 0, "trials": 3, "threads": 2 },
+    })
+}
+
+fn error_message(body: &Value) -> String {
+    body["error"]["message"].as_str().unwrap_or("").to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
+    let dir = tempfile::tempdir().unwrap();
+    let seeded = seed_sessions(dir.path(), 1500).await;
+    assert!(seeded >= 1);
+    let mut config = Config::for_data_dir(dir.path());
+    config.limits.max_body_bytes = 4096;
+    let daemon = Daemon::start(config).await;
+    let base = daemon.base.clone();
+    let client = reqwest::Client::new();
+
+    let (status, health) = get(&client, &format!("{base}/health")).await;
+    assert_eq!(status, 200);
+    assert_eq!(health["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(health["store"]["status"], "ok");
+
+    // Retrain on demand, through the API.
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .json(&json!({ "kind": "retrain", "params": retrain_params() }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let job: Value = r.json().await.unwrap();
+    assert_eq!(job["status"], "queued");
+    let job = wait_job(&client, &base, job["id"].as_i64().unwrap()).await;
+    assert_eq!(job["status"], "succeeded", "{job}");
+    assert_eq!(job["result"]["version"], 1);
+    assert_eq!(job["result"]["promoted"], true);
+
+    // The registry.
+    let (_, list) = get(&client, &format!("{base}/api/rulesets")).await;
+    assert_eq!(list["champion"], 1);
+    assert_eq!(list["rule_sets"].as_array().unwrap().len(), 1);
+    let (status, champ) = get(&client, &format!("{base}/api/rulesets/champion")).await;
+    assert_eq!(status, 200);
+    let rs = &champ["rule_set"];
+    assert_eq!(rs["version"], 1);
+    assert_eq!(rs["aliases"], json!(["champion"]));
+    assert!(rs["instances"].as_u64().unwrap() >= 1500, "{rs}");
+    assert!(rs["rule_count"].as_u64().unwrap() >= 1);
+    let acc = rs["cv_accuracy"].as_f64().unwrap();
+    assert!(acc > 0.3 && acc <= 1.0, "{acc}");
+    assert_eq!(rs["content_hash"].as_str().unwrap().len(), 64);
+    assert_eq!(rs["dataset_sessions"].as_array().unwrap().len(), seeded);
+    assert!(champ["rules_text"]
+        .as_str()
+        .unwrap()
+        .starts_with("PART decision list"));
+    let text = client
+        .get(format!("{base}/api/rulesets/1/text"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert_eq!(text, champ["rules_text"].as_str().unwrap());
+
+    // Its evaluation matches: fixed seeds 1..=3 in dribble-static, each a recorded session.
+    let (_, matches) = get(&client, &format!("{base}/api/rulesets/1/matches")).await;
+    let matches = matches["matches"].as_array().unwrap().clone();
+    let mut seeds: Vec<u64> = matches
+        .iter()
+        .map(|m| m["seed"].as_u64().unwrap())
+        .collect();
+    seeds.sort();
+    assert_eq!(seeds, vec![1, 2, 3]);
+    for m in &matches {
+        assert_eq!(m["scenario"], "dribble-static");
+        let gd = m["goals_for"].as_f64().unwrap() - m["goals_against"].as_f64().unwrap();
+        assert_eq!(m["score"].as_f64().unwrap(), gd);
+        let sid = m["session_id"].as_i64().unwrap();
+        let (status, s) = get(&client, &format!("{base}/api/sessions/{sid}")).await;
+        assert_eq!(status, 200);
+        assert_eq!(s["session"]["kind"], "agent");
+        assert_eq!(s["session"]["rule_set_version"], 1);
+        assert_eq!(s["session"]["status"], "complete");
+        assert_eq!(
+            s["session"]["cycles"].as_u64().unwrap(),
+            m["cycles"].as_u64().unwrap()
+        );
+    }
+    let eval_id = job["result"]["evaluation"].as_i64().unwrap();
+    let (_, eval) = get(&client, &format!("{base}/api/evaluations/{eval_id}")).await;
+    assert_eq!(eval["evaluation"]["status"], "complete");
+    assert_eq!(eval["evaluation"]["summary"]["decision"], "promote");
+    assert_eq!(eval["matches"].as_array().unwrap().len(), 3);
+
+    // Flaw stats by version hold version 1 with its evaluation cycles.
+    let (status, stats) = get(
+        &client,
+        &format!("{base}/api/flaws/stats?by=version&session_kind=agent"),
+    )
+    .await;
+    assert_eq!(status, 200, "{stats}");
+    let v1 = stats["stats"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["key"] == 1)
+        .cloned()
+        .unwrap_or_else(|| panic!("no version 1 in {stats}"));
+    let cycles: u64 = matches.iter().map(|m| m["cycles"].as_u64().unwrap()).sum();
+    assert_eq!(v1["cycles"].as_u64().unwrap(), cycles);
+    let flaws: u64 = matches.iter().map(|m| m["flaws"].as_u64().unwrap()).sum();
+    assert_eq!(v1["flaws"].as_u64().unwrap(), flaws);
+
+    // Sessions: filters, paging, MCAP download.
+    let (_, agent) = get(&client, &format!("{base}/api/sessions?kind=agent&limit=2")).await;
+    assert_eq!(agent["sessions"].as_array().unwrap().len(), 2);
+    let (_, page2) = get(
+        &client,
+        &format!("{base}/api/sessions?kind=agent&limit=2&offset=2"),
+    )
+    .await;
+    assert_eq!(page2["sessions"].as_array().unwrap().len(), 1);
+    let sid = matches[0]["session_id"].as_i64().unwrap();
+    let bytes = client
+        .get(format!("{base}/api/sessions/{sid}/mcap"))
+        .send()
+        .await
+        .unwrap()
+        .bytes()
+        .await
+        .unwrap();
+    assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
+
+    // A second retrain on the same data trains the same rules: no new version, not promoted.
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .json(&json!({ "kind": "retrain", "params": retrain_params() }))
+        .send()
+        .await
+        .unwrap();
+    let job2: Value = r.json().await.unwrap();
+    let job2 = wait_job(&client, &base, job2["id"].as_i64().unwrap()).await;
+    assert_eq!(job2["status"], "succeeded", "{job2}");
+    assert_eq!(job2["result"]["version"], 1);
+    assert_eq!(job2["result"]["reused_version"], true);
+    assert_eq!(job2["result"]["episodes_played"], 0);
+    let (_, d) = get(&client, &format!("{base}/api/rulesets/1/diff/champion")).await;
+    assert_eq!(
+        (d["added"].as_u64(), d["removed"].as_u64()),
+        (Some(0), Some(0))
+    );
+
+    bad_input(&client, &base).await;
+    live_agent_session(&client, &base).await;
+    human_session(&client, &daemon.addr, &base, dir.path()).await;
+    misbehaving_sockets(&client, &daemon.addr, &base).await;
+
+    daemon.shutdown().await;
+    // After a clean shutdown nothing is left recording.
+    let store = Store::open(dir.path()).await.unwrap();
+    let all = store.sessions(&SessionFilter::default()).await.unwrap();
+    assert!(
+        all.iter().all(|s| s.status == SessionStatus::Complete),
+        "{all:?}"
+    );
+    store.close().await;
+}
+
+async fn bad_input(client: &reqwest::Client, base: &str) {
+    let post = |body: &'static str| {
+        client
+            .post(format!("{base}/api/jobs"))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+    };
+    let r = post("{\"kind\": ").await.unwrap();
+    assert_eq!(r.status().as_u16(), 400);
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(body["error"]["code"], "bad_request");
+    assert!(error_message(&body).contains("EOF"), "{body}");
+    let r = post("{\"kind\": \"retrain\", \"colour\": 1}")
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 422);
+    let body: Value = r.json().await.unwrap();
+    assert!(
+        error_message(&body).contains("unknown field `colour`"),
+        "{body}"
+    );
+    let r = post("{\"kind\": \"dance\"}").await.unwrap();
+    assert_eq!(r.status().as_u16(), 400);
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(error_message(&body), "job kind `dance`: expected retrain");
+    let r = post("{\"kind\": \"retrain\", \"params\": {\"learner\": {\"confidence\": 2}}}")
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 400);
+    let big = format!(
+        "{{\"kind\": \"retrain\", \"params\": {{\"x\": \"{}\"}}}}",
+        "a".repeat(10_000)
+    );
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .header("content-type", "application/json")
+        .body(big)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 413);
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .body("{}")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 415);
+
+    for (url, code, message) in [
+        ("/api/jobs/999", 404, "unknown job 999"),
+        ("/api/sessions/999", 404, "unknown session 999"),
+        (
+            "/api/sessions/abc",
+            400,
+            "session id `abc`: expected a positive integer",
+        ),
+        ("/api/rulesets/7", 404, "unknown rule set version 7"),
+        ("/api/rulesets/best", 404, "unknown rule set alias `best`"),
+        ("/api/evaluations/5", 404, "unknown evaluation 5"),
+        (
+            "/api/sessions?kind=robot",
+            400,
+            "bad session kind `robot`: expected one of human, agent, synthetic",
+        ),
+        ("/api/sessions?limit=0", 400, "limit 0: expected 1..=500"),
+        (
+            "/api/flaws/stats?by=colour",
+            400,
+            "by `colour`: expected version, scenario, kind or rule",
+        ),
+        ("/api/nothing", 404, "no such endpoint (see docs/api.md)"),
+    ] {
+        let (status, body) = get(client, &format!("{base}{url}")).await;
+        assert_eq!(status, code, "{url}: {body}");
+        assert_eq!(error_message(&body), message, "{url}");
+    }
+    let r = client
+        .post(format!("{base}/api/jobs/999/cancel"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 404);
+    let r = client
+        .post(format!("{base}/api/live/agent"))
+        .json(&json!({ "scenario": "penalty" }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 400);
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(
+        error_message(&body),
+        "unknown scenario `penalty`: expected find-ball, dribble-static or match"
+    );
+}
+
+async fn wait_session_complete(client: &reqwest::Client, base: &str, id: i64) -> Value {
+    let start = Instant::now();
+    loop {
+        let (_, s) = get(client, &format!("{base}/api/sessions/{id}")).await;
+        if s["session"]["status"] == "complete" && s["live"] == false {
+            return s;
+        }
+        assert!(
+            start.elapsed() < DEADLINE,
+            "session {id} never completed: {s}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+async fn live_agent_session(client: &reqwest::Client, base: &str) {
+    let r = client
+        .post(format!("{base}/api/live/agent"))
+        .json(&json!({ "rule_set": "champion", "scenario": "find-ball", "seed": 7 }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let info: Value = r.json().await.unwrap();
+    assert_eq!(info["rule_set_version"], 1);
+    let id = info["session_id"].as_i64().unwrap();
+    let s = wait_session_complete(client, base, id).await;
+    assert_eq!(s["session"]["kind"], "agent");
+    assert_eq!(s["session"]["scenario"], "find-ball");
+    assert_eq!(s["session"]["seed"], 7);
+    assert_eq!(s["episodes"].as_array().unwrap().len(), 1);
+}
+
+async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, dir: &Path) {
+    let url =
+        format!("ws://{addr}/api/live/human?scenario=find-ball&seed=3&cycle_ms=100&episodes=1");
+    let (mut ws, _) = tokio_tungstenite::connect_async(url).await.unwrap();
+    let hello: Value = match ws.next().await.unwrap().unwrap() {
+        Message::Text(t) => serde_json::from_str(t.as_str()).unwrap(),
+        other => panic!("expected hello, got {other:?}"),
+    };
+    assert_eq!(hello["type"], "hello");
+    assert_eq!(hello["cycle_ms"], 100);
+    let id = hello["session_id"].as_i64().unwrap();
+    // Answer every percept of cycles 5..=15 with an action (well inside the 100 ms window), then leave.
+    let mut sent = Vec::new();
+    let mut applied_seen = Vec::new();
+    loop {
+        let msg = ws.next().await.unwrap().unwrap();
+        let Message::Text(t) = msg else { continue };
+        let v: Value = serde_json::from_str(t.as_str()).unwrap();
+        if v["type"] != "percept" {
+            continue;
+        }
+        let cycle = v["cycle"].as_u64().unwrap();
+        applied_seen.push((cycle, v["applied"].as_str().unwrap_or("").to_string()));
+        if (5..=15).contains(&cycle) {
+            let action = if cycle % 2 == 0 { "dash99" } else { "turn10" };
+            ws.send(Message::Text(
+                json!({ "action": action }).to_string().into(),
+            ))
+            .await
+            .unwrap();
+            sent.push((cycle, action));
+        }
+        if cycle >= 20 {
+            break;
+        }
+    }
+    ws.close(None).await.unwrap();
+    let s = wait_session_complete(client, base, id).await;
+    assert_eq!(s["session"]["kind"], "human");
+    assert_eq!(s["session"]["policy"], "human");
+    assert!(s["session"]["cycles"].as_u64().unwrap() >= 21);
+    // An action received during cycle t is applied (and recorded) at cycle t + 1.
+    let path = PathBuf::from(s["session"]["mcap_path"].as_str().unwrap());
+    let path = if path.is_absolute() {
+        path
+    } else {
+        dir.join(path)
+    };
+    let pairs = read_percept_actions(&path, ReadMode::Strict).unwrap();
+    for (cycle, action) in &sent {
+        let next = pairs
+            .iter()
+            .find(|p| u64::from(p.action.cycle) == cycle + 1)
+            .unwrap();
+        assert_eq!(
+            next.action.label,
+            ActionLabel::parse(action).unwrap(),
+            "cycle {}",
+            cycle + 1
+        );
+    }
+    let before = pairs.iter().find(|p| p.action.cycle == 5).unwrap();
+    assert_eq!(before.action.label, ActionLabel::None);
+    // The percept of cycle t + 1 reports the action applied with it.
+    for (cycle, action) in &sent {
+        if let Some((_, applied)) = applied_seen.iter().find(|(c, _)| *c == cycle + 1) {
+            assert_eq!(applied, action, "cycle {}", cycle + 1);
+        }
+    }
+}
+
+async fn expect_close(
+    ws: &mut tokio_tungstenite::WebSocketStream<
+        tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>,
+    >,
+) -> (CloseCode, String) {
+    let start = Instant::now();
+    loop {
+        assert!(start.elapsed() < DEADLINE, "the socket was never closed");
+        match ws.next().await {
+            Some(Ok(Message::Close(Some(frame)))) => {
+                return (frame.code, frame.reason.as_str().to_string())
+            }
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    }
+}
+
+async fn misbehaving_sockets(client: &reqwest::Client, addr: &SocketAddr, base: &str) {
+    // Garbage.
+    let url = format!("ws://{addr}/api/live/human?cycle_ms=50");
+    let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    ws.send(Message::Text("kick it!".into())).await.unwrap();
+    let (code, reason) = expect_close(&mut ws).await;
+    assert_eq!(code, CloseCode::Invalid);
+    assert!(
+        reason.starts_with("bad message: expected {\"action\": ACTION}"),
+        "{reason}"
+    );
+    // Flood: more than 4 messages in one cycle (a slow one, 2 s).
+    let url = format!("ws://{addr}/api/live/human?cycle_ms=2000");
+    let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    for _ in 0..10 {
+        if ws
+            .send(Message::Text(
+                json!({"action": "dash60"}).to_string().into(),
+            ))
+            .await
+            .is_err()
+        {
+            break;
+        }
+    }
+    let (code, reason) = expect_close(&mut ws).await;
+    assert_eq!(code, CloseCode::Policy);
+    assert_eq!(reason, "flood: more than 4 messages in one cycle");
+    // A bad request before the upgrade is a plain 400.
+    let (status, body) = get(client, &format!("{base}/api/live/human?cycle_ms=1")).await;
+    assert_eq!(status, 400, "{body}");
+    // The daemon is still fine.
+    let (status, _) = get(client, &format!("{base}/health")).await;
+    assert_eq!(status, 200);
+    // The aborted sessions were finished, not left recording.
+    let start = Instant::now();
+    loop {
+        let (_, humans) = get(client, &format!("{base}/api/sessions?kind=human")).await;
+        let humans = humans["sessions"].as_array().unwrap().clone();
+        if humans.len() == 3 && humans.iter().all(|s| s["status"] == "complete") {
+            break;
+        }
+        assert!(start.elapsed() < DEADLINE, "{humans:?}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_token_guards_write_endpoints_and_configs_are_validated() {
+    let dir = tempfile::tempdir().unwrap();
+    let token_file = dir.path().join("token");
+    std::fs::write(&token_file, "s3cret-token-0123456789\n").unwrap();
+    let args = touchline_daemon::ServeArgs {
+        bind: Some("0.0.0.0:0".into()),
+        data_dir: Some(dir.path().join("data")),
+        ..Default::default()
+    };
+    let err = Config::from_args(&args, None).unwrap_err().to_string();
+    assert!(
+        err.starts_with("refusing to listen on 0.0.0.0:0 without an API token"),
+        "{err}"
+    );
+    let cron_file = dir.path().join("bad.toml");
+    std::fs::write(&cron_file, "[schedule]\nnightly = \"0 25 * * *\"\n").unwrap();
+    let err = Config::from_args(
+        &touchline_daemon::ServeArgs {
+            config_file: Some(cron_file.clone()),
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(
+        err,
+        format!(
+            "--config {}: [schedule] nightly: cron expression `0 25 * * *`: hour field `25`: 25 is outside 0..=23",
+            cron_file.display()
+        )
+    );
+    let config = Config::from_args(
+        &touchline_daemon::ServeArgs {
+            bind: Some("127.0.0.1:0".into()),
+            data_dir: Some(dir.path().join("data")),
+            token_file: Some(token_file),
+            config_file: None,
+        },
+        None,
+    )
+    .unwrap();
+    let daemon = Daemon::start(config).await;
+    let base = daemon.base.clone();
+    let client = reqwest::Client::new();
+    let (status, _) = get(&client, &format!("{base}/api/jobs")).await;
+    assert_eq!(status, 200);
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .json(&json!({ "kind": "retrain" }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 401);
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .bearer_auth("s3cret-token-0123456789")
+        .json(&json!({ "kind": "retrain", "params": { "session_kind": "human" } }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let job: Value = r.json().await.unwrap();
+    // No human sessions: the job fails with a clear reason.
+    let job = wait_job(&client, &base, job["id"].as_i64().unwrap()).await;
+    assert_eq!(job["status"], "failed");
+    assert!(
+        job["error"]
+            .as_str()
+            .unwrap()
+            .starts_with("only 0 instances in 0 human session(s)"),
+        "{job}"
+    );
+    // A second daemon on the same data directory refuses.
+    let second =
+        touchline_daemon::open_data_dir(&Config::for_data_dir(dir.path().join("data"))).await;
+    assert!(matches!(
+        second,
+        Err(touchline_daemon::DaemonError::Conflict(_))
+    ));
+    daemon.shutdown().await;
+}
+
+/// The `touchline` binary next to this test executable (`target/<profile>/touchline`).
+fn touchline_binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().and_then(Path::parent).unwrap();
+    let bin = profile_dir.join("touchline");
+    assert!(
+        bin.exists(),
+        "{} is missing: build it with `cargo build -p touchline` (cargo test --workspace does)",
+        bin.display()
+    );
+    bin
+}
+
+fn spawn_serve(dir: &Path) -> (Child, String) {
+    let mut child = Command::new(touchline_binary())
+        .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+        .arg(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let mut line = String::new();
+    BufReader::new(stdout).read_line(&mut line).unwrap();
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://"))
+        .unwrap_or_else(|| panic!("no address in `{line}`"))
+        .to_string();
+    (child, url)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    seed_sessions(&data, 1500).await;
+    let client = reqwest::Client::new();
+    let (mut child, base) = spawn_serve(&data);
+    let params = json!({
+        "session_kind": "synthetic",
+        "learner": { "cv_folds": 0 },
+        "evaluation": { "matches": 0, "trials": 8, "threads": 1 },
+    });
+    let r = client
+        .post(format!("{base}/api/jobs"))
+        .json(&json!({ "kind": "retrain", "params": params }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let job_id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+    // Wait until some evaluation episodes are stored, then kill -9 the daemon.
+    let start = Instant::now();
+    let before = loop {
+        let (_, m) = get(&client, &format!("{base}/api/matches?rule_set=1")).await;
+        let n = m["matches"].as_array().map_or(0, |a| a.len());
+        if n >= 2 {
+            break m["matches"].as_array().unwrap().clone();
+        }
+        assert!(
+            start.elapsed() < DEADLINE,
+            "no evaluation episodes stored: {m}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let store = Store::open(&data).await.unwrap();
+    let sessions_before = store.sessions(&SessionFilter::default()).await.unwrap();
+    store.close().await;
+    assert!(
+        before.len() < 8,
+        "the job finished before the kill: {before:?}"
+    );
+
+    let (mut child, base) = spawn_serve(&data);
+    let job = wait_job(&client, &base, job_id).await;
+    assert_eq!(job["status"], "succeeded", "{job}");
+    assert_eq!(job["attempts"], 2);
+    assert_eq!(job["result"]["version"], 1);
+    // Every episode exactly once, and the ones stored before the kill unchanged.
+    let (_, after) = get(&client, &format!("{base}/api/matches?rule_set=1")).await;
+    let after = after["matches"].as_array().unwrap().clone();
+    let mut seeds: Vec<u64> = after.iter().map(|m| m["seed"].as_u64().unwrap()).collect();
+    seeds.sort();
+    assert_eq!(seeds, (1..=8).collect::<Vec<u64>>());
+    for m in &before {
+        assert!(after.contains(m), "{m} changed or vanished");
+    }
+    // Nothing recorded is lost: every session that existed is still there, complete ones
+    // unchanged, the one cut short by the kill marked interrupted (readable to its last chunk).
+    let (_, all) = get(&client, &format!("{base}/api/sessions?limit=500")).await;
+    let all = all["sessions"].as_array().unwrap().clone();
+    for s in &sessions_before {
+        let now = all
+            .iter()
+            .find(|a| a["id"] == s.id.0)
+            .unwrap_or_else(|| panic!("session {} lost", s.id));
+        match s.status {
+            SessionStatus::Complete => {
+                assert_eq!(now["status"], "complete");
+                assert_eq!(now["cycles"].as_u64().unwrap(), s.cycles);
+            }
+            _ => assert_eq!(now["status"], "interrupted", "{now}"),
+        }
+    }
+    let synthetic = all
+        .iter()
+        .filter(|s| s["kind"] == SessionKind::Synthetic.as_str())
+        .count();
+    assert_eq!(
+        synthetic,
+        sessions_before
+            .iter()
+            .filter(|s| s.kind == SessionKind::Synthetic)
+            .count()
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
