@@ -1,1 +1,353 @@
-fn main() {}
+//! Recorder throughput and bytes per cycle for a synthetic one-against-four session (raw
+//! percept text included), with baselines measured in the same run:
+//! - JSON serialisation alone (no writing), the encoding the store uses;
+//! - protobuf wire encoding alone and recorded through the same MCAP writer settings
+//!   (a hand-written encoder of the same fields, only to compare the two encodings);
+//! - the synthetic generator alone versus generator plus recorder (the "match" ratio).
+//!
+//! Run: `cargo bench -p touchline-store --bench recorder`.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+use touchline_store::schema::{CycleRecord, PlayerState, Vec2};
+use touchline_store::synthetic::SyntheticSession;
+use touchline_store::{RecorderConfig, SessionMeta};
+
+const CYCLES: usize = 20_000;
+const PASSES: usize = 3;
+
+/// Minimal protobuf wire-format writer (varints, fixed64 doubles, length-delimited fields).
+mod pb {
+    pub fn varint(out: &mut Vec<u8>, mut v: u64) {
+        while v >= 0x80 {
+            out.push((v as u8) | 0x80);
+            v >>= 7;
+        }
+        out.push(v as u8);
+    }
+    pub fn uint(out: &mut Vec<u8>, field: u32, v: u64) {
+        varint(out, u64::from(field) << 3);
+        varint(out, v);
+    }
+    pub fn double(out: &mut Vec<u8>, field: u32, v: f64) {
+        varint(out, (u64::from(field) << 3) | 1);
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    pub fn bytes(out: &mut Vec<u8>, field: u32, v: &[u8]) {
+        varint(out, (u64::from(field) << 3) | 2);
+        varint(out, v.len() as u64);
+        out.extend_from_slice(v);
+    }
+}
+
+fn pb_vec2(out: &mut Vec<u8>, scratch: &mut Vec<u8>, field: u32, v: Vec2) {
+    scratch.clear();
+    pb::double(scratch, 1, v.x);
+    pb::double(scratch, 2, v.y);
+    pb::bytes(out, field, scratch);
+}
+
+fn pb_player(out: &mut Vec<u8>, p: &PlayerState) {
+    let mut s = Vec::with_capacity(96);
+    let mut t = Vec::with_capacity(24);
+    pb::uint(
+        &mut s,
+        1,
+        u64::from(p.side == touchline_store::schema::Side::Right),
+    );
+    pb::uint(&mut s, 2, u64::from(p.unum));
+    pb::uint(&mut s, 3, u64::from(p.goalie));
+    pb_vec2(&mut s, &mut t, 4, p.pos_m);
+    pb_vec2(&mut s, &mut t, 5, p.vel_m_per_cycle);
+    pb::double(&mut s, 6, p.body_dir_deg);
+    pb::double(&mut s, 7, p.neck_dir_deg);
+    pb::double(&mut s, 8, p.stamina);
+    pb::bytes(out, 6, &s);
+}
+
+fn pb_map(out: &mut Vec<u8>, field: u32, map: &BTreeMap<String, f64>) {
+    let mut entry = Vec::with_capacity(40);
+    for (k, v) in map {
+        entry.clear();
+        pb::bytes(&mut entry, 1, k.as_bytes());
+        pb::double(&mut entry, 2, *v);
+        pb::bytes(out, field, &entry);
+    }
+}
+
+/// Encodes one cycle's messages as protobuf, one buffer per channel.
+fn pb_encode(r: &CycleRecord, out: &mut [Vec<u8>; 4]) {
+    for b in out.iter_mut() {
+        b.clear();
+    }
+    let mut t = Vec::with_capacity(24);
+    if let Some(w) = &r.world {
+        let o = &mut out[0];
+        pb::uint(o, 1, u64::from(w.cycle));
+        pb::bytes(o, 2, w.play_mode.as_bytes());
+        pb::uint(o, 3, u64::from(w.score_left));
+        pb::uint(o, 4, u64::from(w.score_right));
+        let mut ball = Vec::with_capacity(48);
+        pb_vec2(&mut ball, &mut t, 1, w.ball.pos_m);
+        pb_vec2(&mut ball, &mut t, 2, w.ball.vel_m_per_cycle);
+        pb::bytes(o, 5, &ball);
+        for p in &w.players {
+            pb_player(o, p);
+        }
+    }
+    let o = &mut out[1];
+    pb::uint(o, 1, u64::from(r.percept.cycle));
+    for m in &r.percept.messages {
+        pb::bytes(o, 2, m.as_bytes());
+    }
+    pb_map(o, 3, &r.percept.attributes);
+    pb_map(o, 4, &r.percept.memory);
+    let o = &mut out[2];
+    pb::uint(o, 1, u64::from(r.action.cycle));
+    pb::uint(o, 2, r.action.label as u64);
+    pb::bytes(o, 3, r.action.command.as_bytes());
+    if let Some(rule) = &r.rule {
+        let o = &mut out[3];
+        pb::uint(o, 1, u64::from(rule.cycle));
+        pb::uint(o, 2, u64::from(rule.rule_set_version.0));
+        pb::uint(o, 3, u64::from(rule.rule_index));
+        pb::bytes(o, 4, rule.rule_text.as_bytes());
+    }
+}
+
+fn json_encode(r: &CycleRecord, buf: &mut Vec<u8>) -> usize {
+    let mut total = 0;
+    let mut one = |v: &dyn erased::Ser| {
+        buf.clear();
+        v.write(buf);
+        total += buf.len();
+    };
+    if let Some(w) = &r.world {
+        one(w);
+    }
+    one(&r.percept);
+    one(&r.action);
+    if let Some(rule) = &r.rule {
+        one(rule);
+    }
+    total
+}
+
+mod erased {
+    pub trait Ser {
+        fn write(&self, buf: &mut Vec<u8>);
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn write(&self, buf: &mut Vec<u8>) {
+            let _ = serde_json::to_writer(buf, self);
+        }
+    }
+}
+
+fn rate(cycles: usize, secs: f64) -> f64 {
+    cycles as f64 / secs
+}
+
+fn best(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() - 1]
+}
+
+fn main() {
+    let mut gen = SyntheticSession::new(42);
+    let records: Vec<CycleRecord> = (0..CYCLES).map(|_| gen.next_cycle()).collect();
+    let raw_text: usize = records
+        .iter()
+        .map(|r| r.percept.messages.iter().map(String::len).sum::<usize>())
+        .sum();
+    println!(
+        "touchline-store recorder bench: {CYCLES} synthetic one-against-four cycles, best of {PASSES}"
+    );
+    println!(
+        "raw percept text: {:.0} bytes/cycle",
+        raw_text as f64 / CYCLES as f64
+    );
+
+    // Baseline 1: JSON serialisation only.
+    let mut buf = Vec::with_capacity(16 * 1024);
+    let mut json_bytes = 0;
+    let mut json_rates = Vec::new();
+    for _ in 0..PASSES {
+        json_bytes = 0;
+        let t = Instant::now();
+        for r in &records {
+            json_bytes += json_encode(r, &mut buf);
+        }
+        json_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+    }
+    let json_only = best(json_rates);
+
+    // Baseline 2: protobuf wire encoding only.
+    let mut pb_bufs: [Vec<u8>; 4] = Default::default();
+    let mut pb_bytes = 0;
+    let mut pb_rates = Vec::new();
+    for _ in 0..PASSES {
+        pb_bytes = 0;
+        let t = Instant::now();
+        for r in &records {
+            pb_encode(r, &mut pb_bufs);
+            pb_bytes += pb_bufs.iter().map(Vec::len).sum::<usize>();
+        }
+        pb_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+    }
+    let pb_only = best(pb_rates);
+
+    // The real recorder (JSON, zstd chunks, flush once a second with fdatasync).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let store = touchline_store::blocking::Store::open(dir.path()).expect("store");
+    let mut rec_rates = Vec::new();
+    let mut rec_size = 0;
+    for pass in 0..PASSES {
+        let meta = SessionMeta::new(
+            touchline_store::schema::SessionKind::Synthetic,
+            "bench",
+            pass as u64,
+        );
+        let mut recorder = store
+            .begin_session_with(meta, RecorderConfig::default())
+            .expect("begin");
+        let t = Instant::now();
+        for r in &records {
+            recorder.record_cycle(r).expect("record");
+        }
+        let row = recorder.finish(None).expect("finish");
+        rec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        rec_size = row.mcap_size_bytes;
+    }
+    let recorded = best(rec_rates);
+
+    // Protobuf through the same MCAP writer settings.
+    let mut pbrec_rates = Vec::new();
+    let mut pbrec_size = 0;
+    for pass in 0..PASSES {
+        let path = dir.path().join(format!("pb-{pass}.mcap"));
+        let file = std::fs::File::create(&path).expect("create");
+        let mut w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(RecorderConfig::default().zstd_level)
+            .compression_threads(0)
+            .create(std::io::BufWriter::with_capacity(256 * 1024, file))
+            .expect("writer");
+        let mut ids = [0u16; 4];
+        for (i, topic) in ["/world", "/percept", "/action", "/rule"]
+            .iter()
+            .enumerate()
+        {
+            let schema = w
+                .add_schema(topic, "protobuf", b"descriptor")
+                .expect("schema");
+            ids[i] = w
+                .add_channel(schema, topic, "protobuf", &BTreeMap::new())
+                .expect("channel");
+        }
+        let t = Instant::now();
+        let mut seq = 0;
+        for r in &records {
+            pb_encode(r, &mut pb_bufs);
+            for (i, b) in pb_bufs.iter().enumerate() {
+                if b.is_empty() {
+                    continue;
+                }
+                let time = u64::from(r.cycle) * touchline_store::CYCLE_NS;
+                w.write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: ids[i],
+                        sequence: seq,
+                        log_time: time,
+                        publish_time: time,
+                    },
+                    b,
+                )
+                .expect("write");
+                seq += 1;
+            }
+        }
+        w.finish().expect("finish");
+        let file = w.into_inner().into_inner().expect("flush");
+        file.sync_all().expect("sync");
+        pbrec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        pbrec_size = file.metadata().expect("meta").len();
+    }
+    let pb_recorded = best(pbrec_rates);
+
+    // Generator alone versus generator + recorder: what recording costs a running session.
+    let mut gen_rates = Vec::new();
+    let mut genrec_rates = Vec::new();
+    for pass in 0..PASSES {
+        let mut g = SyntheticSession::new(pass as u64);
+        let t = Instant::now();
+        let mut sink = 0u64;
+        for _ in 0..CYCLES {
+            sink = sink.wrapping_add(u64::from(g.next_cycle().cycle));
+        }
+        std::hint::black_box(sink);
+        gen_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        let meta = SessionMeta::new(
+            touchline_store::schema::SessionKind::Synthetic,
+            "bench-gen",
+            pass as u64,
+        );
+        let mut recorder = store.begin_session(meta).expect("begin");
+        let mut g = SyntheticSession::new(pass as u64);
+        let t = Instant::now();
+        for _ in 0..CYCLES {
+            recorder.record_cycle(&g.next_cycle()).expect("record");
+        }
+        recorder.finish(None).expect("finish");
+        genrec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+    }
+    let gen_only = best(gen_rates);
+    let gen_rec = best(genrec_rates);
+
+    let per = |b: usize| b as f64 / CYCLES as f64;
+    println!();
+    println!("{:<52} {:>14} {:>16}", "", "cycles/s", "bytes/cycle");
+    println!(
+        "{:<52} {:>14.0} {:>16.0}",
+        "baseline: JSON serialise only (no write)",
+        json_only,
+        per(json_bytes)
+    );
+    println!(
+        "{:<52} {:>14.0} {:>16.0}",
+        "baseline: protobuf encode only (no write)",
+        pb_only,
+        per(pb_bytes)
+    );
+    println!(
+        "{:<52} {:>14.0} {:>16.0}",
+        "recorder: JSON, MCAP zstd, flush+fsync each second",
+        recorded,
+        rec_size as f64 / CYCLES as f64
+    );
+    println!(
+        "{:<52} {:>14.0} {:>16.0}",
+        "protobuf, same MCAP writer settings",
+        pb_recorded,
+        pbrec_size as f64 / CYCLES as f64
+    );
+    println!(
+        "recorder / JSON serialise-only: {:.2}; protobuf recorded / JSON recorded: {:.2}",
+        recorded / json_only,
+        pb_recorded / recorded
+    );
+    println!(
+        "synthetic generator alone {:.0} cycles/s, with recorder {:.0} cycles/s: ratio {:.2}",
+        gen_only,
+        gen_rec,
+        gen_rec / gen_only
+    );
+    println!(
+        "target 1,000,000 cycles/s written: {}",
+        if recorded >= 1_000_000.0 {
+            "met"
+        } else {
+            "NOT met"
+        }
+    );
+}

@@ -115,6 +115,17 @@ impl Store {
         self.runtime.block_on(self.inner.import_arff(path, meta))
     }
 
+    /// Exports a session (see [`crate::Store::export_session`]).
+    pub fn export_session(
+        &self,
+        id: SessionId,
+        out: &Path,
+        format: crate::ExportFormat,
+    ) -> Result<u64, StoreError> {
+        self.runtime
+            .block_on(self.inner.export_session(id, out, format))
+    }
+
     /// Closes the pool (checkpoints the WAL).
     pub fn close(&self) {
         self.runtime.block_on(self.inner.close());

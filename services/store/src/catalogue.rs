@@ -724,3 +724,115 @@ pub(crate) struct SessionTotals {
     pub goals_against: u32,
     pub mcap_size_bytes: u64,
 }
+
+impl SessionRow {
+    /// The flat JSON object the CLI and the API show for a session: `id`, `kind`, `scenario`,
+    /// `status`, `cycles`, `mcap_path` and every other column, times also as ISO 8601 text.
+    pub fn summary_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "id": self.id.0,
+            "kind": self.kind.as_str(),
+            "scenario": self.scenario,
+            "status": self.status.as_str(),
+            "cycles": self.cycles,
+            "mcap_path": self.mcap_path.display().to_string(),
+            "mcap_size_bytes": self.mcap_size_bytes,
+            "seed": self.seed,
+            "policy": self.policy,
+            "rule_set_version": self.rule_set_version.map(|v| v.0),
+            "server_mode": self.server.mode.as_str(),
+            "server_address": self.server.address,
+            "protocol_version": self.server.protocol_version,
+            "controlled_side": self.controlled.side.as_str(),
+            "controlled_unum": self.controlled.unum,
+            "started_at": time::format_ms(self.started_at_ms),
+            "started_at_ms": self.started_at_ms,
+            "ended_at": self.ended_at_ms.map(time::format_ms),
+            "ended_at_ms": self.ended_at_ms,
+            "result": self.result.map(Outcome::as_str),
+            "goals_for": self.goals_for,
+            "goals_against": self.goals_against,
+            "repaired_at": self.repaired_at_ms.map(time::format_ms),
+            "purged": self.purged,
+            "tags": self.tags,
+        })
+    }
+}
+
+/// How [`Store::export_session`] writes a session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// A copy of the MCAP file.
+    Mcap,
+    /// One JSON object per message and line: `topic`, `sequence`, `log_time_ns`, `message`.
+    Jsonl,
+}
+
+impl Store {
+    /// Writes a session's recording to `out` (through a temporary file, so that `out` is either
+    /// whole or untouched). Returns the bytes written.
+    pub async fn export_session(
+        &self,
+        id: SessionId,
+        out: &Path,
+        format: ExportFormat,
+    ) -> Result<u64, StoreError> {
+        let row = self.session(id).await?;
+        if row.purged {
+            return Err(StoreError::WrongStatus {
+                id,
+                status: row.status,
+                reason: "its file was purged",
+            });
+        }
+        let tmp = out.with_extension("export-tmp");
+        let result = match format {
+            ExportFormat::Mcap => {
+                std::fs::copy(&row.mcap_path, &tmp).map_err(StoreError::io(&row.mcap_path))
+            }
+            ExportFormat::Jsonl => {
+                use std::io::Write as _;
+                let file = std::fs::File::create(&tmp).map_err(StoreError::io(&tmp))?;
+                let mut w = std::io::BufWriter::new(file);
+                let mode = crate::ReadMode::for_status(row.status);
+                crate::for_each_message(&row.mcap_path, mode, |m| {
+                    let message: serde_json::Value =
+                        serde_json::from_slice(&m.data).map_err(|source| {
+                            StoreError::BadMessage {
+                                path: row.mcap_path.clone(),
+                                topic: m.topic.clone(),
+                                sequence: u64::from(m.sequence),
+                                source,
+                            }
+                        })?;
+                    let line = serde_json::json!({
+                        "topic": m.topic,
+                        "sequence": m.sequence,
+                        "log_time_ns": m.log_time_ns,
+                        "message": message,
+                    });
+                    writeln!(w, "{line}").map_err(StoreError::io(&tmp))
+                })
+                .and_then(|_| {
+                    let file = w
+                        .into_inner()
+                        .map_err(|e| StoreError::io(&tmp)(e.into_error()))?;
+                    file.sync_all().map_err(StoreError::io(&tmp))?;
+                    file.metadata()
+                        .map(|m| m.len())
+                        .map_err(StoreError::io(&tmp))
+                })
+            }
+        };
+        match result {
+            Ok(bytes) => {
+                std::fs::rename(&tmp, out).map_err(StoreError::io(out))?;
+                Ok(bytes)
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        }
+    }
+}

@@ -9,6 +9,7 @@ pub mod blocking;
 mod catalogue;
 pub mod dataset;
 mod error;
+pub mod flaws;
 mod ids;
 mod reader;
 mod recorder;
@@ -17,8 +18,8 @@ pub mod synthetic;
 pub mod time;
 
 pub use catalogue::{
-    DeleteOptions, EpisodeRow, SessionFilter, SessionMeta, SessionRow, SessionStatus, Store,
-    CATALOGUE_FILE, MCAP_DIR,
+    DeleteOptions, EpisodeRow, ExportFormat, SessionFilter, SessionMeta, SessionRow, SessionStatus,
+    Store, CATALOGUE_FILE, MCAP_DIR,
 };
 pub use error::StoreError;
 pub use ids::{RuleSetVersion, SessionId};

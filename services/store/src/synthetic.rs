@@ -67,8 +67,9 @@ const FLAGS: [(&str, f64, f64); 28] = [
     ("f r b 20", 57.5, 20.0),
 ];
 
-/// The synthetic policy's rules, as PART would print them.
-const RULES: [(&str, ActionLabel); 5] = [
+/// The synthetic policy's rules, as PART would print them (the first reads a memory attribute).
+const RULES: [(&str, ActionLabel); 6] = [
+    ("Cycles_Since_Ball_Seen > 0: turn10", ActionLabel::Turn10),
     (
         "Distance_Ball <= 0.7 AND Valid_Opponent_Goal > 0: kick99",
         ActionLabel::Kick99,
@@ -78,7 +79,7 @@ const RULES: [(&str, ActionLabel); 5] = [
     ("Angle_Ball <= -10: turnminus10", ActionLabel::TurnMinus10),
     ("Distance_Ball > 5: dash99", ActionLabel::Dash99),
 ];
-/// The default rule (index 5) when none of [`RULES`] matches.
+/// The default rule (index 6) when none of [`RULES`] matches.
 const DEFAULT_RULE: &str = ": dash60";
 
 /// splitmix64: a tiny, well-mixed seeded generator (Steele, Lea & Flood 2014).
@@ -330,12 +331,18 @@ impl SyntheticSession {
 
     fn choose(percept: &Percept) -> (usize, ActionLabel) {
         let get = |n: &str| percept.attributes.get(n).copied().unwrap_or(0.0);
+        let unseen = percept
+            .memory
+            .get("Cycles_Since_Ball_Seen")
+            .copied()
+            .unwrap_or(0.0);
         let (dist, angle, goal) = (
             get("Distance_Ball"),
             get("Angle_Ball"),
             get("Valid_Opponent_Goal"),
         );
         let fires = [
+            unseen > 0.0,
             dist <= 0.7 && goal > 0.0,
             dist <= 0.7,
             angle > 10.0,
