@@ -18,6 +18,10 @@ enum Command {
     Sim(cmd::sim::SimArgs),
     /// Learn a PART rule list from an ARFF file, as Weka 3.6's PART does.
     Train(cmd::train::TrainArgs),
+    /// Recorded sessions: list, show, export, delete, repair, record-synthetic.
+    Sessions(cmd::sessions::SessionsArgs),
+    /// Data sets of (attributes, action) instances: build from sessions, import ARFF.
+    Dataset(cmd::dataset::DatasetArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -26,6 +30,8 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Train(args) => cmd::train::run(args),
+        Command::Sessions(args) => cmd::sessions::run(args),
+        Command::Dataset(args) => cmd::dataset::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
