@@ -44,11 +44,13 @@ pub enum PlayMode {
 pub enum Motion {
     /// `before_kick_off`: nothing moves, velocities and accelerations are zeroed.
     Frozen,
-    /// `time_over` (and the pause-like modes): nothing moves at all.
+    /// `time_over`: nothing moves at all.
     Halted,
     /// After a goal, offside, fouls...: objects move but the time does not advance.
     Stopped,
-    /// Play on and the set plays: objects move and the time advances.
+    /// Every other mode (play on, set plays, drop ball, penalties, and also pause,
+    /// human_judge and first_half_over, which the server's step does not single out):
+    /// objects move and the time advances.
     Running,
 }
 
@@ -190,7 +192,7 @@ impl PlayMode {
         use PlayMode::*;
         match self {
             BeforeKickOff => Motion::Frozen,
-            TimeOver | FirstHalfOver | Pause | HumanJudge => Motion::Halted,
+            TimeOver => Motion::Halted,
             AfterGoal(_) | Offside(_) | FoulCharge(_) | FoulPush(_) | BackPass(_)
             | FreeKickFault(_) | CatchFault(_) | IllegalDefense(_) => Motion::Stopped,
             _ => Motion::Running,
