@@ -60,9 +60,11 @@ impl World {
             }
         }
         match motion {
-            Motion::Running => self.time += 1,
-            Motion::Stopped => self.stoppage += 1,
-            Motion::Frozen | Motion::Halted => {}
+            Motion::Running => {
+                self.time += 1;
+                self.stoppage = 0;
+            }
+            Motion::Stopped | Motion::Frozen | Motion::Halted => self.stoppage += 1,
         }
         self.referee_analyse(ball_before);
         if motion == Motion::Stopped && self.mode != mode_at_start {
