@@ -7,9 +7,11 @@ use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
 /// One weighted instance at a node: a row of the training set, its class and its weight here.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Item {
+    /// The value of the attribute this item's list is sorted on (unused in unsorted lists).
+    pub v: f64,
+    pub w: f64,
     pub id: u32,
     pub cls: u32,
-    pub w: f64,
 }
 
 /// `weka.classifiers.trees.j48.Distribution`: weights per bag and class.
@@ -114,7 +116,7 @@ pub(crate) fn max_index_fuzzy(v: &[f64]) -> usize {
 /// `x·log2(x)` with Weka's cut-off, evaluated as `x*Math.log(x)/Math.log(2)`; integral weights
 /// come from a precomputed table of the same expression.
 pub(crate) struct LogTable {
-    table: Vec<f64>,
+    pub table: Vec<f64>,
     ln2: f64,
 }
 
@@ -289,18 +291,18 @@ impl<'a> Selector<'a> {
     pub fn select(&self, lists: &[Vec<Item>], node_dist: &Dist) -> Option<Split> {
         let base = &lists[0];
         let total = node_dist.total;
-        if sm(total, 2.0 * self.min_obj)
-            || eq(total, node_dist.per_class[node_dist.max_class()])
-        {
+        if self.cannot_split(node_dist) {
             return None;
         }
+        let present: Vec<usize> = (0..self.nc).filter(|&c| node_dist.per_class[c] != 0.0).collect();
+        let node_unit = base.iter().all(|it| it.w == 1.0);
         let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
         let mut avg = 0.0;
         let mut valid = 0usize;
         for (attr, kind) in self.kinds.iter().enumerate() {
             let cand = match kind {
                 None => None,
-                Some(0) => self.numeric(attr, &lists[self.list_index[attr]], total),
+                Some(0) => self.numeric(attr, &lists[self.list_index[attr]], node_dist, node_unit, &present),
                 Some(nv) if self.binary => self.binary_nominal(attr, *nv, base, total),
                 Some(nv) => self.multiway(attr, *nv, base, total),
             };
@@ -347,6 +349,12 @@ impl<'a> Selector<'a> {
         Some(split)
     }
 
+    /// The stop conditions of `selectModel`: too little weight, or a pure node.
+    pub fn cannot_split(&self, node_dist: &Dist) -> bool {
+        let total = node_dist.total;
+        sm(total, 2.0 * self.min_obj) || eq(total, node_dist.per_class[node_dist.max_class()])
+    }
+
     /// `addInstWithUnknown`: spread the instances missing the split attribute over the bags.
     fn add_unknowns(&self, split: &mut Split, base: &[Item]) {
         let col = self.columns[split.attr];
@@ -387,18 +395,29 @@ impl<'a> Selector<'a> {
     }
 
     /// `C45Split.handleNumericAttribute` on a list sorted by `attr`, missing values last.
-    fn numeric(&self, attr: usize, list: &[Item], sum_of_weights: f64) -> Option<Candidate> {
-        let col = self.columns[attr];
+    /// Classes absent from the node are skipped in the entropy sums: they only add `0.0`, so
+    /// the result is bit-identical. Unit weights take an integer-count path with the same
+    /// arithmetic.
+    fn numeric(&self, attr: usize, list: &[Item], node_dist: &Dist, node_unit: bool, present: &[usize]) -> Option<Candidate> {
+        let sum_of_weights = node_dist.total;
         let nc = self.nc;
-        let first_miss = list.partition_point(|it| !col[it.id as usize].is_nan());
-        let mut pcpb = vec![0.0; 2 * nc];
-        let mut per_bag = [0.0f64; 2];
+        let first_miss = list.partition_point(|it| !it.v.is_nan());
+        let known_list = &list[..first_miss];
         let mut known = Dist::new(2, nc);
-        for it in &list[..first_miss] {
-            known.add(1, it.cls as usize, it.w);
+        let mut unit = node_unit;
+        if first_miss == list.len() {
+            // No missing values: the known distribution is the node's (Weka sums it in its own
+            // sort order, so the summation order is arbitrary in any case).
+            known.pcpb[nc..].copy_from_slice(&node_dist.per_class);
+            known.per_class.copy_from_slice(&node_dist.per_class);
+            known.per_bag[1] = node_dist.total;
+            known.total = node_dist.total;
+        } else {
+            for it in known_list {
+                known.add(1, it.cls as usize, it.w);
+                unit &= it.w == 1.0;
+            }
         }
-        pcpb[nc..].copy_from_slice(&known.pcpb[nc..]);
-        per_bag[1] = known.per_bag[1];
         let known_total = known.total;
         let mut min_split = 0.1 * known_total / nc as f64;
         if sm_or_eq(min_split, self.min_obj) {
@@ -409,45 +428,17 @@ impl<'a> Selector<'a> {
         if sm(first_miss as f64, 2.0 * min_split) {
             return None;
         }
-        let default_ent = self.logs.old_ent(&known);
-        let mut best_gain = 0.0;
-        let mut split_index: Option<usize> = None;
-        let mut n_cand = 0usize;
-        let mut last = 0usize;
-        let mut prev_v = if first_miss > 0 {
-            col[list[0].id as usize]
-        } else {
-            0.0
-        };
-        for next in 1..first_miss {
-            let v = col[list[next].id as usize];
-            if prev_v + 1e-5 < v {
-                for it in &list[last..next] {
-                    let c = it.cls as usize;
-                    per_bag[1] -= it.w;
-                    pcpb[nc + c] -= it.w;
-                    per_bag[0] += it.w;
-                    pcpb[c] += it.w;
-                }
-                if gr_or_eq(per_bag[0], min_split) && gr_or_eq(per_bag[1], min_split) {
-                    let gain = self.logs.info_gain_raw(
-                        nc,
-                        &pcpb,
-                        &per_bag,
-                        known_total,
-                        sum_of_weights,
-                        default_ent,
-                    );
-                    if gr(gain, best_gain) {
-                        best_gain = gain;
-                        split_index = Some(next - 1);
-                    }
-                    n_cand += 1;
-                }
-                last = next;
-            }
-            prev_v = v;
+        let mut old = 0.0;
+        for &c in present {
+            old += self.logs.l(known.per_class[c]);
         }
+        let default_ent = self.logs.l(known.total) - old;
+        let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
+        let (best_gain, split_index, n_cand) = if unit && (known_total as usize) < self.logs.table.len() {
+            self.sweep_unit(known_list, &known, present, min_split, default_ent, factor, known_total)
+        } else {
+            self.sweep_weighted(known_list, &known, present, min_split, default_ent, factor, known_total)
+        };
         if n_cand == 0 {
             return None;
         }
@@ -456,8 +447,8 @@ impl<'a> Selector<'a> {
             return None;
         }
         let si = split_index?;
-        let lo = col[list[si].id as usize];
-        let hi = col[list[si + 1].id as usize];
+        let lo = list[si].v;
+        let hi = list[si + 1].v;
         let mut threshold = (hi + lo) / 2.0;
         if threshold == hi {
             threshold = lo;
@@ -477,6 +468,121 @@ impl<'a> Selector<'a> {
             dist,
             test: SplitTest::Numeric { threshold },
         })
+    }
+
+    /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
+    #[inline]
+    fn gain_of(new_neg: f64, default_ent: f64, factor: f64, known_total: f64) -> f64 {
+        let mut numerator = default_ent - (-new_neg);
+        numerator *= factor;
+        if eq(numerator, 0.0) {
+            return 0.0;
+        }
+        numerator / known_total
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn sweep_weighted(
+        &self,
+        list: &[Item],
+        known: &Dist,
+        present: &[usize],
+        min_split: f64,
+        default_ent: f64,
+        factor: f64,
+        known_total: f64,
+    ) -> (f64, Option<usize>, usize) {
+        let nc = self.nc;
+        let mut left = vec![0.0; nc];
+        let mut right = known.pcpb[nc..].to_vec();
+        let mut per_bag = [0.0f64, known.per_bag[1]];
+        let mut best_gain = 0.0;
+        let mut split_index = None;
+        let mut n_cand = 0usize;
+        let mut last = 0usize;
+        for next in 1..list.len() {
+            if list[next - 1].v + 1e-5 < list[next].v {
+                for it in &list[last..next] {
+                    let c = it.cls as usize;
+                    per_bag[1] -= it.w;
+                    right[c] -= it.w;
+                    per_bag[0] += it.w;
+                    left[c] += it.w;
+                }
+                if gr_or_eq(per_bag[0], min_split) && gr_or_eq(per_bag[1], min_split) {
+                    let mut r = 0.0;
+                    for &c in present {
+                        r += self.logs.l(left[c]);
+                    }
+                    r -= self.logs.l(per_bag[0]);
+                    for &c in present {
+                        r += self.logs.l(right[c]);
+                    }
+                    r -= self.logs.l(per_bag[1]);
+                    let gain = Self::gain_of(r, default_ent, factor, known_total);
+                    if gr(gain, best_gain) {
+                        best_gain = gain;
+                        split_index = Some(next - 1);
+                    }
+                    n_cand += 1;
+                }
+                last = next;
+            }
+        }
+        (best_gain, split_index, n_cand)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn sweep_unit(
+        &self,
+        list: &[Item],
+        known: &Dist,
+        present: &[usize],
+        min_split: f64,
+        default_ent: f64,
+        factor: f64,
+        known_total: f64,
+    ) -> (f64, Option<usize>, usize) {
+        let nc = self.nc;
+        let t = &self.logs.table;
+        let mut left = vec![0usize; nc];
+        let mut right: Vec<usize> = known.pcpb[nc..].iter().map(|&x| x as usize).collect();
+        let mut n_left = 0usize;
+        let mut n_right = known.per_bag[1] as usize;
+        let mut best_gain = 0.0;
+        let mut split_index = None;
+        let mut n_cand = 0usize;
+        let mut last = 0usize;
+        for next in 1..list.len() {
+            if list[next - 1].v + 1e-5 < list[next].v {
+                for it in &list[last..next] {
+                    let c = it.cls as usize;
+                    right[c] -= 1;
+                    left[c] += 1;
+                }
+                n_left += next - last;
+                n_right -= next - last;
+                if gr_or_eq(n_left as f64, min_split) && gr_or_eq(n_right as f64, min_split) {
+                    let mut r = 0.0;
+                    for &c in present {
+                        r += t[left[c]];
+                    }
+                    r -= t[n_left];
+                    for &c in present {
+                        r += t[right[c]];
+                    }
+                    r -= t[n_right];
+                    let gain = Self::gain_of(r, default_ent, factor, known_total);
+                    if gr(gain, best_gain) {
+                        best_gain = gain;
+                        split_index = Some(next - 1);
+                    }
+                    n_cand += 1;
+                }
+                last = next;
+            }
+        }
+        (best_gain, split_index, n_cand)
     }
 
     fn known_value_dist(&self, attr: usize, nv: usize, base: &[Item]) -> Dist {

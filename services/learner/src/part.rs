@@ -170,6 +170,9 @@ fn collapse(d: &Dist) -> Dist {
     }
 }
 
+/// Route marker of an instance whose split value is missing.
+const MISSING: u16 = u16::MAX;
+
 struct Learner<'a> {
     sel: Selector<'a>,
     pruning: Pruning,
@@ -179,26 +182,37 @@ struct Learner<'a> {
 impl Learner<'_> {
     /// `split(data)` restricted to branch `j`: known values go with full weight, missing ones
     /// with the branch's fraction when it is positive.
-    fn partition(&self, list: &[Item], split: &Split, j: usize) -> Vec<Item> {
-        let col = self.sel.columns[split.attr];
+    fn partition(&self, list: &[Item], split: &Split, route: &[u16], j: usize) -> Vec<Item> {
         let p = split.missing_fraction(j);
         let keep_missing = gr(p, 0.0);
+        let j = j as u16;
         let mut out = Vec::with_capacity(list.len() / 2 + 1);
         for it in list {
-            match split.branch_of(col[it.id as usize]) {
-                Some(b) if b == j => out.push(*it),
-                Some(_) => {}
-                None => {
-                    if keep_missing {
-                        out.push(Item {
-                            w: p * it.w,
-                            ..*it
-                        });
-                    }
-                }
+            let r = route[it.id as usize];
+            if r == j {
+                out.push(*it);
+            } else if r == MISSING && keep_missing {
+                out.push(Item {
+                    w: p * it.w,
+                    ..*it
+                });
             }
         }
         out
+    }
+
+    /// The branch of every instance at this node (`MISSING` for a missing value), indexed by
+    /// row, so that each list is partitioned with one table lookup per item.
+    fn routes(&self, split: &Split, base: &[Item], prune: Option<&[Item]>) -> Vec<u16> {
+        let col = self.sel.columns[split.attr];
+        let mut route = vec![u16::MAX - 1; col.len()];
+        for it in base.iter().chain(prune.unwrap_or(&[])) {
+            route[it.id as usize] = match split.branch_of(col[it.id as usize]) {
+                Some(b) => b as u16,
+                None => MISSING,
+            };
+        }
+        route
     }
 
     /// `new Distribution(test, model)`: the pruning set routed through a split.
@@ -309,17 +323,44 @@ impl Learner<'_> {
         }
     }
 
+    /// Builds child `j` of a split. Its base list is partitioned first: when the child cannot
+    /// split (too light or pure) it is a leaf and the other lists are never partitioned.
+    fn build_child(&self, lists: &[Vec<Item>], prune: Option<&[Item]>, split: &Split, route: &[u16], j: usize) -> Node {
+        let nc = self.sel.nc;
+        let child_prune = prune.map(|p| self.partition(p, split, route, j));
+        let child_base = self.partition(&lists[0], split, route, j);
+        let local = class_dist(&child_base, nc);
+        if self.sel.cannot_split(&local) {
+            return Node::Leaf {
+                dist: local,
+                test: child_prune.as_deref().map(|p| class_dist(p, nc)),
+            };
+        }
+        let mut child_lists = Vec::with_capacity(lists.len());
+        child_lists.push(child_base);
+        for l in &lists[1..] {
+            child_lists.push(self.partition(l, split, route, j));
+        }
+        self.expand(&child_lists, local, child_prune.as_deref())
+    }
+
     /// `buildDecList`: expand one node of a partial tree.
     fn build(&self, lists: &[Vec<Item>], prune: Option<&[Item]>, force_leaf: bool) -> Node {
         let nc = self.sel.nc;
-        let base = &lists[0];
-        let local = class_dist(base, nc);
+        let local = class_dist(&lists[0], nc);
         if force_leaf {
             return Node::Leaf {
                 dist: local,
                 test: prune.map(|p| class_dist(p, nc)),
             };
         }
+        self.expand(lists, local, prune)
+    }
+
+    /// Chooses a split for a node with class distribution `local` and builds its children.
+    fn expand(&self, lists: &[Vec<Item>], local: Dist, prune: Option<&[Item]>) -> Node {
+        let nc = self.sel.nc;
+        let base = &lists[0];
         let Some(split) = self.sel.select(lists, &local) else {
             return Node::Leaf {
                 dist: local,
@@ -328,6 +369,7 @@ impl Learner<'_> {
         };
         let k = split.num_subsets();
         let node_test = prune.map(|p| self.route(p, &split));
+        let route = self.routes(&split, base, prune);
         let mut sons: Vec<Option<Node>> = (0..k).map(|_| None).collect();
         let mut round = 0;
         loop {
@@ -336,8 +378,8 @@ impl Learner<'_> {
                 None => {
                     for (j, son) in sons.iter_mut().enumerate() {
                         if son.is_none() {
-                            let part = self.partition(base, &split, j);
-                            let test = prune.map(|p| class_dist(&self.partition(p, &split, j), nc));
+                            let part = self.partition(base, &split, &route, j);
+                            let test = prune.map(|p| class_dist(&self.partition(p, &split, &route, j), nc));
                             *son = Some(Node::Leaf {
                                 dist: class_dist(&part, nc),
                                 test,
@@ -353,11 +395,7 @@ impl Learner<'_> {
                     break;
                 }
                 Some(ind) => {
-                    let child_lists: Vec<Vec<Item>> =
-                        lists.iter().map(|l| self.partition(l, &split, ind)).collect();
-                    let child_prune = prune.map(|p| self.partition(p, &split, ind));
-                    let son = self.build(&child_lists, child_prune.as_deref(), false);
-                    drop(child_lists);
+                    let son = self.build_child(lists, prune, &split, &route, ind);
                     let leaf = son.is_leaf();
                     sons[ind] = Some(son);
                     if !(round < k && leaf) {
@@ -468,9 +506,10 @@ fn sorted_lists(data: &Dataset, ids: &[usize], numeric: &[usize]) -> Vec<Vec<Ite
     let base: Vec<Item> = ids
         .iter()
         .map(|&r| Item {
+            v: 0.0,
+            w: data.weight(r),
             id: r as u32,
             cls: data.value(r, class_idx) as u32,
-            w: data.weight(r),
         })
         .collect();
     if numeric.is_empty() {
@@ -480,13 +519,16 @@ fn sorted_lists(data: &Dataset, ids: &[usize], numeric: &[usize]) -> Vec<Vec<Ite
         .iter()
         .map(|&a| {
             let col = data.column(a);
-            let mut l = base.clone();
-            l.sort_by(|x, y| {
-                let (vx, vy) = (col[x.id as usize], col[y.id as usize]);
-                match (vx.is_nan(), vy.is_nan()) {
-                    (false, false) => vx.total_cmp(&vy),
-                    (a, b) => a.cmp(&b),
-                }
+            let mut l: Vec<Item> = base
+                .iter()
+                .map(|it| Item {
+                    v: col[it.id as usize],
+                    ..*it
+                })
+                .collect();
+            l.sort_by(|x, y| match (x.v.is_nan(), y.v.is_nan()) {
+                (false, false) => x.v.total_cmp(&y.v),
+                (a, b) => a.cmp(&b),
             });
             l
         })
@@ -577,9 +619,10 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
     let mut prune: Option<Vec<Item>> = prune_ids.map(|ids| {
         ids.iter()
             .map(|&r| Item {
+                v: 0.0,
+                w: data.weight(r),
                 id: r as u32,
                 cls: data.value(r, class_idx) as u32,
-                w: data.weight(r),
             })
             .collect()
     });

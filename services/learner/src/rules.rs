@@ -564,6 +564,9 @@ impl RuleSet {
     }
 }
 
+/// The error weight an imported `(n/0.0)` label gets: positive, and rounds to `0.0`.
+pub const IMPORTED_TINY_ERRORS: f64 = 0.001;
+
 /// Parses the lines of one rule block.
 fn parse_block(
     block: &[(usize, &str)],
@@ -595,9 +598,18 @@ fn parse_block(
         .parse()
         .map_err(|_| err(last_no, format!("expected a count like `12.0` in `({counts})`")))?;
     let errors: f64 = match m_text {
-        Some(m) => m
-            .parse()
-            .map_err(|_| err(last_no, format!("expected an error count like `1.0` in `({counts})`")))?,
+        Some(m) => {
+            let m: f64 = m
+                .parse()
+                .map_err(|_| err(last_no, format!("expected an error count like `1.0` in `({counts})`")))?;
+            // Weka prints `/0.0` for 0 < m < 0.005; keep such an m positive (below the printed
+            // precision) so that the rule prints back identically.
+            if m == 0.0 {
+                IMPORTED_TINY_ERRORS
+            } else {
+                m
+            }
+        }
         None => 0.0,
     };
     let head = &last[..open];

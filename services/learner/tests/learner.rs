@@ -5,3 +5,7 @@
 mod fixtures;
 #[path = "learner/golden.rs"]
 mod golden;
+#[path = "learner/props.rs"]
+mod props;
+#[path = "learner/rules_io.rs"]
+mod rules_io;

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Runs Weka 3.6.14's PART and Touchline's on the robosoccer sets at the paper's sizes (5,370 /
+# 16,124 / 24,594 instances) and prints rule counts, 10-fold CV accuracy (seed 1) and training
+# and CV times side by side, with the speed-up ratios, and whether the rule lists are identical.
+#
+# Usage: scripts/compare-weka.sh [PART options, e.g. -M 10]
+# Needs `apt-get install -y weka` (WEKA_JAR overrides /usr/share/java/weka.jar) and a JDK >= 11
+# (single-file source launch). Times are wall clock inside one process each: Weka's build and
+# crossValidateModel in one JVM (the CV runs warm), Touchline's `learn` and `cross_validate`
+# (single-threaded) with ARFF parsing excluded on both sides.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+WEKA_JAR=${WEKA_JAR:-/usr/share/java/weka.jar}
+DATA=services/learner/tests/data/arff
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target}
+[[ -f "$WEKA_JAR" ]] || { echo "no Weka jar at $WEKA_JAR (apt-get install -y weka)" >&2; exit 1; }
+
+cargo build --release -q -p touchline-learner --example part_timing
+TL="$CARGO_TARGET_DIR/release/examples/part_timing"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+field() { sed -n "s/^$1=//p" "$2"; }
+model() { sed -n '/^PART decision list$/,$p' "$1"; }
+
+printf '%-18s %7s %7s %10s %10s %9s %9s %8s %9s %9s %8s %s\n' \
+  data weka_r tl_r weka_cv% tl_cv% weka_tr_s tl_tr_s tr_x weka_cv_s tl_cv_s cv_x rules
+for n in 5370 16124 24594; do
+  f="$DATA/robosoccer_$n.arff"
+  java -Xmx2g -cp "$WEKA_JAR" scripts/weka/WekaPartTiming.java "$f" "$@" >"$tmp/weka.txt"
+  "$TL" "$f" "$@" >"$tmp/tl.txt"
+  same=differ
+  cmp -s <(model "$tmp/weka.txt") <(model "$tmp/tl.txt") && same=identical
+  wt=$(field train_seconds "$tmp/weka.txt"); tt=$(field train_seconds "$tmp/tl.txt")
+  wc=$(field cv_seconds "$tmp/weka.txt"); tc=$(field cv_seconds "$tmp/tl.txt")
+  printf '%-18s %7s %7s %10s %10s %9s %9s %8s %9s %9s %8s %s\n' "robosoccer_$n" \
+    "$(field rules "$tmp/weka.txt")" "$(field rules "$tmp/tl.txt")" \
+    "$(field cv_accuracy "$tmp/weka.txt")" "$(field cv_accuracy "$tmp/tl.txt")" \
+    "$wt" "$tt" "$(awk -v a="$wt" -v b="$tt" 'BEGIN{printf "%.1fx", a/b}')" \
+    "$wc" "$tc" "$(awk -v a="$wc" -v b="$tc" 'BEGIN{printf "%.1fx", a/b}')" "$same"
+done
