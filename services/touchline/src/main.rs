@@ -22,6 +22,9 @@ enum Command {
     Sessions(cmd::sessions::SessionsArgs),
     /// Data sets of (attributes, action) instances: build from sessions, import ARFF.
     Dataset(cmd::dataset::DatasetArgs),
+    /// Play a policy as one player on an rcssserver-protocol server over UDP (a real
+    /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
+    Agent(cmd::agent::AgentArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -32,6 +35,7 @@ fn main() -> std::process::ExitCode {
         Command::Train(args) => cmd::train::run(args),
         Command::Sessions(args) => cmd::sessions::run(args),
         Command::Dataset(args) => cmd::dataset::run(args),
+        Command::Agent(args) => cmd::agent::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
 //! One module per top-level subcommand; each exposes its clap `Args` and a `run` function.
 
+pub mod agent;
 pub mod dataset;
 pub mod sessions;
 pub mod sim;
+pub mod sim_serve;
 pub mod train;

@@ -35,6 +35,9 @@ enum SimCommand {
         /// The script file.
         file: PathBuf,
     },
+    /// Serve the simulator over the rcssserver protocol (UDP player port, trainer port + 1)
+    /// to any client, in real time or synch mode (see services/net/README.md).
+    Serve(super::sim_serve::ServeArgs),
 }
 
 /// Runs `touchline sim`.
@@ -79,5 +82,6 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
             out.flush().context("writing the CSV to stdout")?;
             Ok(())
         }
+        SimCommand::Serve(args) => super::sim_serve::run(args),
     }
 }

@@ -1,0 +1,316 @@
+//! `touchline agent`: plays one policy as a player on any rcssserver-protocol server over UDP
+//! (the real rcssserver or `touchline sim serve`), optionally with a trainer that places each
+//! episode, and optionally records the session in the store (kind `agent`, external server).
+
+use crate::cmd::sessions::DataDirArg;
+use anyhow::Context;
+use clap::Args;
+use std::collections::BTreeMap;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::time::Duration;
+use touchline_agent::action::Action as AgentAction;
+use touchline_agent::attributes::{NAMES, TABLE2_COUNT};
+use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::geometry::Side as AgentSide;
+use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
+use touchline_agent::rules::LearnedRules;
+use touchline_agent::runner::EpisodeResult;
+use touchline_agent::scenario::ScenarioKind;
+use touchline_net::{run_agent, AgentConfig, ClientCycle, ClientObserver, EpisodePlan};
+use touchline_protocol::{ProtocolVersion, TeamName};
+use touchline_store::blocking::{Recorder, Store};
+use touchline_store::schema::{
+    Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent,
+    PlayEventKind, ServerInfo, ServerMode, SessionKind, Side,
+};
+use touchline_store::{EpisodeSummary, SessionMeta};
+
+/// Arguments of `touchline agent`.
+#[derive(Debug, Args)]
+pub struct AgentArgs {
+    /// The server's player port, HOST:PORT.
+    #[arg(long, default_value = "127.0.0.1:6000")]
+    server: String,
+    /// Team name (1-15 of `[-+_a-zA-Z0-9]`).
+    #[arg(long, default_value = "Touchline")]
+    team: String,
+    /// The policy: demonstrator, idle or rules:PATH (static and zone are team policies that
+    /// play from ground truth, which a network player does not have).
+    #[arg(long, default_value = "demonstrator")]
+    policy: PolicySpec,
+    /// Protocol version sent at init.
+    #[arg(long = "version", value_parser = ["15", "19"], default_value = "19")]
+    protocol: String,
+    /// Stop after this many cycles (decisions); default: play until the server stops.
+    #[arg(long)]
+    cycles: Option<u32>,
+    /// The server's trainer port, HOST:PORT: place ball and player at each episode start.
+    #[arg(long)]
+    trainer: Option<String>,
+    /// Whose placement the trainer uses: find-ball, dribble-static or match.
+    #[arg(long, default_value = "find-ball")]
+    scenario: ScenarioKind,
+    /// Seed of the first episode's placement (episode k uses SEED + k) and of the
+    /// demonstrator's slips.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Cycles per trainer episode (default: the scenario's budget).
+    #[arg(long)]
+    episode_cycles: Option<u32>,
+    /// Connect as the goalie.
+    #[arg(long)]
+    goalie: bool,
+    /// Give up when the server says nothing for this many seconds.
+    #[arg(long, default_value_t = 5.0)]
+    timeout_s: f64,
+    /// Record the session in the store (kind `agent`, server external).
+    #[arg(long)]
+    record: bool,
+    #[command(flatten)]
+    data_dir: DataDirArg,
+}
+
+fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
+    addr.to_socket_addrs()
+        .with_context(|| format!("{what} `{addr}`: expected HOST:PORT"))?
+        .next()
+        .with_context(|| format!("{what} `{addr}` resolves to no address"))
+}
+
+fn policy_for(args: &AgentArgs) -> anyhow::Result<Box<dyn Policy>> {
+    Ok(match &args.policy {
+        PolicySpec::Demonstrator => Box::new(Demonstrator::new(DemonstratorConfig {
+            seed: args.seed,
+            ..DemonstratorConfig::default()
+        })),
+        PolicySpec::Idle => Box::new(IdlePolicy),
+        PolicySpec::Rules(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading rule set {path}"))?;
+            let rules = LearnedRules::from_text(&text)
+                .with_context(|| format!("loading rule set {path}"))?;
+            Box::new(RuleSetPolicy::new(format!("rules:{path}"), rules))
+        }
+        PolicySpec::Static | PolicySpec::Zone => anyhow::bail!(
+            "policy `{}` is a team policy that plays from ground truth; a network player \
+             plays from its percepts: use demonstrator, idle or rules:PATH",
+            args.policy
+        ),
+    })
+}
+
+/// Runs `touchline agent`.
+pub fn run(args: AgentArgs) -> anyhow::Result<()> {
+    let server = resolve("--server", &args.server)?;
+    let team = TeamName::new(&args.team).with_context(|| {
+        format!(
+            "--team `{}`: expected 1 to 15 of [-+_a-zA-Z0-9]",
+            args.team
+        )
+    })?;
+    anyhow::ensure!(
+        args.timeout_s.is_finite() && args.timeout_s > 0.0,
+        "--timeout-s must be a positive number of seconds, got {}",
+        args.timeout_s
+    );
+    let version: u32 = args.protocol.parse().context("--version")?;
+    let mut cfg = AgentConfig::new(server, team);
+    cfg.version = ProtocolVersion(f64::from(version));
+    cfg.goalie = args.goalie;
+    cfg.max_cycles = args.cycles;
+    cfg.silence_timeout = Duration::from_secs_f64(args.timeout_s);
+    cfg.episodes = match &args.trainer {
+        Some(t) => Some(EpisodePlan {
+            trainer: resolve("--trainer", t)?,
+            scenario: args.scenario,
+            first_seed: args.seed,
+            episode_cycles: args.episode_cycles,
+        }),
+        None => None,
+    };
+    let mut policy = policy_for(&args)?;
+
+    let store = if args.record {
+        Some(args.data_dir.open()?)
+    } else {
+        None
+    };
+    let meta = SessionMeta {
+        policy: Some(policy.name()),
+        server: ServerInfo {
+            mode: ServerMode::External,
+            address: Some(server.to_string()),
+            protocol_version: version,
+        },
+        tags: vec!["udp".to_string()],
+        ..SessionMeta::new(SessionKind::Agent, args.scenario.name(), args.seed)
+    };
+    let mut observer = StoreObserver {
+        store: store.as_ref(),
+        meta,
+        recorder: None,
+        failed: None,
+        trainer: cfg.episodes.is_some(),
+    };
+    let result = run_agent(&cfg, policy.as_mut(), &mut observer);
+    let outcome = match &result {
+        Ok(_) => None,
+        Err(_) => Some(Outcome::Aborted),
+    };
+    let recorded = match observer.recorder.take() {
+        Some(rec) => Some(rec.finish(outcome).context("finishing the recorded session")?),
+        None => None,
+    };
+    if let Some(e) = observer.failed.take() {
+        return Err(e);
+    }
+    let summary = result.with_context(|| format!("playing on {server}"))?;
+    let side = match summary.side {
+        AgentSide::Left => "l",
+        AgentSide::Right => "r",
+    };
+    println!(
+        "side={side} unum={} cycles={} commands={} sees={} synch={} last_time={} skipped={} server_errors={}",
+        summary.unum,
+        summary.cycles,
+        summary.commands,
+        summary.sees,
+        summary.synch,
+        summary.last_time,
+        summary.skipped,
+        summary.server_errors
+    );
+    if let Some((x, y, body)) = summary.pose {
+        println!("pose x={x:.2} y={y:.2} body_deg={body:.1}");
+    }
+    for (i, r) in summary.episodes.iter().enumerate() {
+        println!("episode {} result={r}", i + 1);
+    }
+    if let Some(row) = recorded {
+        println!("recorded session {}", row.id);
+    }
+    Ok(())
+}
+
+/// Records every decided cycle; the session begins once the server has assigned the player.
+struct StoreObserver<'a> {
+    store: Option<&'a Store>,
+    meta: SessionMeta,
+    recorder: Option<Recorder>,
+    failed: Option<anyhow::Error>,
+    trainer: bool,
+}
+
+impl StoreObserver<'_> {
+    fn fail(&mut self, e: anyhow::Error) {
+        if self.failed.is_none() {
+            tracing::error!(error = %format!("{e:#}"), "recording stopped");
+            self.failed = Some(e);
+        }
+    }
+}
+
+fn label(a: AgentAction) -> ActionLabel {
+    match a {
+        AgentAction::Turn10 => ActionLabel::Turn10,
+        AgentAction::TurnMinus10 => ActionLabel::TurnMinus10,
+        AgentAction::Dash60 => ActionLabel::Dash60,
+        AgentAction::Dash99 => ActionLabel::Dash99,
+        AgentAction::Kick60 => ActionLabel::Kick60,
+        AgentAction::Kick99 => ActionLabel::Kick99,
+        AgentAction::None => ActionLabel::None,
+    }
+}
+
+impl ClientObserver for StoreObserver<'_> {
+    fn connected(&mut self, side: AgentSide, unum: u8) {
+        let Some(store) = self.store else { return };
+        self.meta.controlled = ControlledPlayer {
+            side: match side {
+                AgentSide::Left => Side::Left,
+                AgentSide::Right => Side::Right,
+            },
+            unum,
+        };
+        match store.begin_session(self.meta.clone()) {
+            Ok(r) => self.recorder = Some(r),
+            Err(e) => self.fail(anyhow::Error::new(e).context("beginning the session")),
+        }
+    }
+
+    fn cycle(&mut self, c: &ClientCycle<'_>) {
+        let Some(rec) = self.recorder.as_mut() else {
+            return;
+        };
+        let cycle = c.index;
+        let mut attributes = BTreeMap::new();
+        let mut memory = BTreeMap::new();
+        for (i, (name, value)) in NAMES
+            .iter()
+            .zip(c.percept.attributes.values())
+            .enumerate()
+        {
+            if !value.is_finite() {
+                continue;
+            }
+            if i < TABLE2_COUNT {
+                attributes.insert((*name).to_string(), value);
+            } else {
+                memory.insert((*name).to_string(), value);
+            }
+        }
+        let record = CycleRecord {
+            cycle,
+            world: None,
+            percept: Percept {
+                cycle,
+                messages: c.messages.to_vec(),
+                attributes,
+                memory,
+            },
+            action: Action {
+                cycle,
+                label: label(c.decision.action),
+                command: c.command.map(|k| k.to_text()).unwrap_or_default(),
+            },
+            rule: None,
+            events: c
+                .referee
+                .iter()
+                .map(|text| PlayEvent {
+                    cycle,
+                    kind: PlayEventKind::Referee,
+                    text: text.clone(),
+                })
+                .collect(),
+        };
+        if let Err(e) = rec.record_cycle(&record) {
+            self.recorder = None;
+            self.fail(anyhow::Error::new(e).context(format!("recording cycle {cycle}")));
+        }
+    }
+
+    fn episode_end(&mut self, _episode: u32, result: EpisodeResult) {
+        if !self.trainer {
+            return;
+        }
+        let Some(rec) = self.recorder.as_mut() else {
+            return;
+        };
+        let (outcome, goals_for, goals_against) = match result {
+            EpisodeResult::Goal => (Outcome::Goal, 1, 0),
+            EpisodeResult::Conceded => (Outcome::BallLost, 0, 1),
+            EpisodeResult::Out => (Outcome::BallLost, 0, 0),
+            EpisodeResult::Timeout => (Outcome::Timeout, 0, 0),
+            EpisodeResult::FullTime => (Outcome::Draw, 0, 0),
+        };
+        if let Err(e) = rec.end_episode(EpisodeSummary {
+            outcome,
+            goals_for,
+            goals_against,
+        }) {
+            self.recorder = None;
+            self.fail(anyhow::Error::new(e).context("ending an episode"));
+        }
+    }
+}
