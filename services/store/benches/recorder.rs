@@ -8,7 +8,6 @@
 //! Run: `cargo bench -p touchline-store --bench recorder`.
 
 use std::collections::BTreeMap;
-use std::time::Instant;
 use touchline_store::schema::{CycleRecord, PlayerState, Vec2};
 use touchline_store::synthetic::SyntheticSession;
 use touchline_store::{RecorderConfig, SessionMeta};
@@ -144,13 +143,39 @@ mod erased {
     }
 }
 
-fn rate(cycles: usize, secs: f64) -> f64 {
-    cycles as f64 / secs
+/// Wall-clock and process CPU time since a start; CPU time is what "on one core" means on a
+/// machine shared with other work (a loaded machine stretches wall time, not CPU time).
+struct Clock {
+    wall: std::time::Instant,
+    cpu: f64,
 }
 
-fn best(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    xs[xs.len() - 1]
+fn process_cpu_secs() -> f64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+impl Clock {
+    fn start() -> Clock {
+        Clock {
+            wall: std::time::Instant::now(),
+            cpu: process_cpu_secs(),
+        }
+    }
+
+    /// (cycles per wall second, cycles per CPU second).
+    fn rates(&self, cycles: usize) -> (f64, f64) {
+        let wall = self.wall.elapsed().as_secs_f64();
+        let cpu = (process_cpu_secs() - self.cpu).max(1e-9);
+        (cycles as f64 / wall, cycles as f64 / cpu)
+    }
+}
+
+/// The best pass of each measure.
+fn best(xs: Vec<(f64, f64)>) -> (f64, f64) {
+    xs.into_iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+        (f64::max(a, x), f64::max(b, y))
+    })
 }
 
 fn main() {
@@ -174,11 +199,11 @@ fn main() {
     let mut json_rates = Vec::new();
     for _ in 0..PASSES {
         json_bytes = 0;
-        let t = Instant::now();
+        let t = Clock::start();
         for r in &records {
             json_bytes += json_encode(r, &mut buf);
         }
-        json_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        json_rates.push(t.rates(CYCLES));
     }
     let json_only = best(json_rates);
 
@@ -188,38 +213,48 @@ fn main() {
     let mut pb_rates = Vec::new();
     for _ in 0..PASSES {
         pb_bytes = 0;
-        let t = Instant::now();
+        let t = Clock::start();
         for r in &records {
             pb_encode(r, &mut pb_bufs);
             pb_bytes += pb_bufs.iter().map(Vec::len).sum::<usize>();
         }
-        pb_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        pb_rates.push(t.rates(CYCLES));
     }
     let pb_only = best(pb_rates);
 
-    // The real recorder (JSON, zstd chunks, flush once a second with fdatasync).
+    // The real recorder (JSON, zstd chunks, flush once a second with fdatasync), compressing
+    // on the recording thread (one core) and with one zstd worker thread.
     let dir = tempfile::tempdir().expect("temp dir");
     let store = touchline_store::blocking::Store::open(dir.path()).expect("store");
-    let mut rec_rates = Vec::new();
-    let mut rec_size = 0;
-    for pass in 0..PASSES {
+    let record_all = |config: RecorderConfig, seed: u64| -> ((f64, f64), u64) {
         let meta = SessionMeta::new(
             touchline_store::schema::SessionKind::Synthetic,
             "bench",
-            pass as u64,
+            seed,
         );
-        let mut recorder = store
-            .begin_session_with(meta, RecorderConfig::default())
-            .expect("begin");
-        let t = Instant::now();
+        let mut recorder = store.begin_session_with(meta, config).expect("begin");
+        let t = Clock::start();
         for r in &records {
             recorder.record_cycle(r).expect("record");
         }
         let row = recorder.finish(None).expect("finish");
-        rec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
-        rec_size = row.mcap_size_bytes;
+        (t.rates(CYCLES), row.mcap_size_bytes)
+    };
+    let mut rec_rates = Vec::new();
+    let mut mt_rates = Vec::new();
+    let mut rec_size = 0;
+    for pass in 0..PASSES {
+        let (r, size) = record_all(RecorderConfig::default(), pass as u64);
+        rec_rates.push(r);
+        rec_size = size;
+        let threaded = RecorderConfig {
+            compression_threads: 1,
+            ..RecorderConfig::default()
+        };
+        mt_rates.push(record_all(threaded, 100 + pass as u64).0);
     }
     let recorded = best(rec_rates);
+    let recorded_mt = best(mt_rates);
 
     // Protobuf through the same MCAP writer settings.
     let mut pbrec_rates = Vec::new();
@@ -245,7 +280,7 @@ fn main() {
                 .add_channel(schema, topic, "protobuf", &BTreeMap::new())
                 .expect("channel");
         }
-        let t = Instant::now();
+        let t = Clock::start();
         let mut seq = 0;
         for r in &records {
             pb_encode(r, &mut pb_bufs);
@@ -270,7 +305,7 @@ fn main() {
         w.finish().expect("finish");
         let file = w.into_inner().into_inner().expect("flush");
         file.sync_all().expect("sync");
-        pbrec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        pbrec_rates.push(t.rates(CYCLES));
         pbrec_size = file.metadata().expect("meta").len();
     }
     let pb_recorded = best(pbrec_rates);
@@ -280,13 +315,13 @@ fn main() {
     let mut genrec_rates = Vec::new();
     for pass in 0..PASSES {
         let mut g = SyntheticSession::new(pass as u64);
-        let t = Instant::now();
+        let t = Clock::start();
         let mut sink = 0u64;
         for _ in 0..CYCLES {
             sink = sink.wrapping_add(u64::from(g.next_cycle().cycle));
         }
         std::hint::black_box(sink);
-        gen_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        gen_rates.push(t.rates(CYCLES));
         let meta = SessionMeta::new(
             touchline_store::schema::SessionKind::Synthetic,
             "bench-gen",
@@ -294,57 +329,66 @@ fn main() {
         );
         let mut recorder = store.begin_session(meta).expect("begin");
         let mut g = SyntheticSession::new(pass as u64);
-        let t = Instant::now();
+        let t = Clock::start();
         for _ in 0..CYCLES {
             recorder.record_cycle(&g.next_cycle()).expect("record");
         }
         recorder.finish(None).expect("finish");
-        genrec_rates.push(rate(CYCLES, t.elapsed().as_secs_f64()));
+        genrec_rates.push(t.rates(CYCLES));
     }
     let gen_only = best(gen_rates);
     let gen_rec = best(genrec_rates);
 
-    let per = |b: usize| b as f64 / CYCLES as f64;
+    let per = |b: u64| b as f64 / CYCLES as f64;
+    let row = |name: &str, (wall, cpu): (f64, f64), bytes: String| {
+        println!("{name:<54} {wall:>12.0} {cpu:>12.0} {bytes:>12}");
+    };
     println!();
-    println!("{:<52} {:>14} {:>16}", "", "cycles/s", "bytes/cycle");
     println!(
-        "{:<52} {:>14.0} {:>16.0}",
+        "{:<54} {:>12} {:>12} {:>12}",
+        "", "cycles/s", "cycles/cpu-s", "bytes/cycle"
+    );
+    row(
         "baseline: JSON serialise only (no write)",
         json_only,
-        per(json_bytes)
+        format!("{:.0}", per(json_bytes as u64)),
     );
-    println!(
-        "{:<52} {:>14.0} {:>16.0}",
+    row(
         "baseline: protobuf encode only (no write)",
         pb_only,
-        per(pb_bytes)
+        format!("{:.0}", per(pb_bytes as u64)),
     );
-    println!(
-        "{:<52} {:>14.0} {:>16.0}",
-        "recorder: JSON, MCAP zstd, flush+fsync each second",
+    row(
+        "recorder: JSON, MCAP zstd-1, flush+fsync each second",
         recorded,
-        rec_size as f64 / CYCLES as f64
+        format!("{:.0}", per(rec_size)),
     );
-    println!(
-        "{:<52} {:>14.0} {:>16.0}",
+    row(
+        "recorder, compression on 1 zstd worker thread",
+        recorded_mt,
+        "same".to_string(),
+    );
+    row(
         "protobuf, same MCAP writer settings",
         pb_recorded,
-        pbrec_size as f64 / CYCLES as f64
+        format!("{:.0}", per(pbrec_size)),
     );
-    println!(
-        "recorder / JSON serialise-only: {:.2}; protobuf recorded / JSON recorded: {:.2}",
-        recorded / json_only,
-        pb_recorded / recorded
-    );
-    println!(
-        "synthetic generator alone {:.0} cycles/s, with recorder {:.0} cycles/s: ratio {:.2}",
+    row(
+        "synthetic generator alone (the session being recorded)",
         gen_only,
-        gen_rec,
-        gen_rec / gen_only
+        "-".to_string(),
+    );
+    row("synthetic generator + recorder", gen_rec, "-".to_string());
+    println!(
+        "ratios (cpu): recorder / JSON serialise-only {:.2}; protobuf recorded / JSON recorded \
+         {:.2}; generator+recorder / generator {:.2}",
+        recorded.1 / json_only.1,
+        pb_recorded.1 / recorded.1,
+        gen_rec.1 / gen_only.1
     );
     println!(
-        "target 1,000,000 cycles/s written: {}",
-        if recorded >= 1_000_000.0 {
+        "target 1,000,000 cycles per cpu-second written: {}",
+        if recorded.1 >= 1_000_000.0 {
             "met"
         } else {
             "NOT met"

@@ -31,6 +31,9 @@ pub struct RecorderConfig {
     pub zstd_level: u32,
     /// Target uncompressed chunk size, bytes.
     pub chunk_size_bytes: u64,
+    /// zstd worker threads: 0 compresses on the recording thread (one core); 1 or more hands
+    /// compression to zstd's own workers so the simulation thread only serialises.
+    pub compression_threads: u32,
 }
 
 impl Default for RecorderConfig {
@@ -40,6 +43,7 @@ impl Default for RecorderConfig {
             fsync_on_flush: true,
             zstd_level: 1,
             chunk_size_bytes: 1024 * 1024,
+            compression_threads: 0,
         }
     }
 }
@@ -51,8 +55,7 @@ pub(crate) fn write_options(config: &RecorderConfig) -> mcap::WriteOptions {
         .library(concat!("touchline-store ", env!("CARGO_PKG_VERSION")))
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(config.zstd_level)
-        // One core: the recorder runs beside the simulation on the same thread.
-        .compression_threads(0)
+        .compression_threads(config.compression_threads)
         .chunk_size(Some(config.chunk_size_bytes))
 }
 
