@@ -348,3 +348,79 @@ fn dead_server_ends_the_agent_with_a_clear_error() {
         "{err}"
     );
 }
+
+/// The v15 see pattern in synch mode, as captured (reference §4.2): sees in two of every
+/// three cycles, one of them after `(think)`; v19 sees every second cycle before `(think)`.
+#[test]
+fn synch_see_schedules_follow_the_capture() {
+    let server = start_server(Timing::Synch);
+    let mut v15 = RawClient::new(server.player_addr());
+    v15.send("(init Probe (version 15))");
+    let init = v15.recv_n(21);
+    assert_eq!(init[0], "(init l 1 before_kick_off)");
+    assert!(init[20].starts_with("(player_type (id 17)"), "{}", init[20]);
+    let mut v19 = RawClient::new(server.player_addr());
+    v19.send("(init Probe (version 19))");
+    assert_eq!(v19.recv_n(22)[0], "(init l 2 before_kick_off)");
+    // Both clients answer every think; their message heads are logged in arrival order.
+    let mut logs: [Vec<String>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..12 {
+        for (k, client) in [&mut v15, &mut v19].into_iter().enumerate() {
+            loop {
+                let m = client.recv();
+                logs[k].push(m.split_whitespace().next().unwrap_or("").to_string());
+                if m == "(think)" {
+                    client.send("(done)");
+                    break;
+                }
+            }
+        }
+    }
+    server.shutdown().unwrap();
+    // Per cycle (from one sense_body to the next): sees before and after think.
+    let cycles = |log: &[String]| -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        let mut cur: Option<(u32, u32, bool)> = None;
+        for h in log {
+            match h.as_str() {
+                "(sense_body" => {
+                    if let Some((b, a, _)) = cur {
+                        out.push((b, a));
+                    }
+                    cur = Some((0, 0, false));
+                }
+                "(see" => {
+                    if let Some(c) = cur.as_mut() {
+                        if c.2 {
+                            c.1 += 1;
+                        } else {
+                            c.0 += 1;
+                        }
+                    }
+                }
+                "(think)" => {
+                    if let Some(c) = cur.as_mut() {
+                        c.2 = true;
+                    }
+                }
+                _ => {}
+            }
+        }
+        out
+    };
+    // The first cycles overlap the second client's init; the last one may miss its late see.
+    let v15_cycles = cycles(&logs[0]);
+    let v15_cycles = &v15_cycles[2..v15_cycles.len() - 1];
+    assert!(v15_cycles.len() >= 6, "{v15_cycles:?}");
+    for w in v15_cycles.windows(3) {
+        let before: u32 = w.iter().map(|c| c.0).sum();
+        let after: u32 = w.iter().map(|c| c.1).sum();
+        assert_eq!((before, after), (1, 1), "v15 cycles {v15_cycles:?}");
+    }
+    let v19_cycles = cycles(&logs[1]);
+    let v19_cycles = &v19_cycles[2..v19_cycles.len() - 1];
+    for w in v19_cycles.windows(2) {
+        assert_eq!(w[0].0 + w[1].0, 1, "v19 cycles {v19_cycles:?}");
+        assert_eq!(w[0].1 + w[1].1, 0, "v19 cycles {v19_cycles:?}");
+    }
+}

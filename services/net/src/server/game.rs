@@ -458,16 +458,26 @@ impl Game {
         };
         let schedule =
             schedule::SeeSchedule::new(protocol, sim::ViewWidth::Normal, sim::ViewQuality::High);
+        // The clock is built for step 0; wind it to the first step this player sees, so that
+        // the pattern keeps the captures' phase (v19: even steps; v15: a see before think at
+        // steps ≡ 0 and after think at steps ≡ 1 (mod 3)). It repeats every 6 steps.
+        let mut clock = schedule::SeeClock::new(&schedule);
+        let first = self.stats.steps + 1;
+        for c in first - first % 6..first {
+            clock.advance(c, protocol, sim::ViewWidth::Normal, sim::ViewQuality::High);
+        }
         self.players.push(PlayerConn {
             id,
             team: init.team,
             socket,
             peer: from,
             protocol,
-            clock: schedule::SeeClock::new(&schedule),
+            clock,
             view: vision::Percept::default(),
             late_sees: 0,
-            done: false,
+            // Not asked to think yet: a player joining during a think window is not waited
+            // for until the next cycle's `(think)`.
+            done: true,
             connected: true,
         });
         self.stats.players_connected += 1;
