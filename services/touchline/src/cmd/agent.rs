@@ -20,8 +20,8 @@ use touchline_net::{run_agent, AgentConfig, ClientCycle, ClientObserver, Episode
 use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{
-    Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent,
-    PlayEventKind, ServerInfo, ServerMode, SessionKind, Side,
+    Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
+    ServerInfo, ServerMode, SessionKind, Side,
 };
 use touchline_store::{EpisodeSummary, SessionMeta};
 
@@ -70,10 +70,17 @@ pub struct AgentArgs {
     data_dir: DataDirArg,
 }
 
+/// The address of HOST:PORT, IPv4 first (`localhost` may list `::1` first while rcssserver
+/// listens on IPv4 only).
 fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
-    addr.to_socket_addrs()
+    let all: Vec<SocketAddr> = addr
+        .to_socket_addrs()
         .with_context(|| format!("{what} `{addr}`: expected HOST:PORT"))?
-        .next()
+        .collect();
+    all.iter()
+        .find(|a| a.is_ipv4())
+        .or_else(|| all.first())
+        .copied()
         .with_context(|| format!("{what} `{addr}` resolves to no address"))
 }
 
@@ -102,12 +109,8 @@ fn policy_for(args: &AgentArgs) -> anyhow::Result<Box<dyn Policy>> {
 /// Runs `touchline agent`.
 pub fn run(args: AgentArgs) -> anyhow::Result<()> {
     let server = resolve("--server", &args.server)?;
-    let team = TeamName::new(&args.team).with_context(|| {
-        format!(
-            "--team `{}`: expected 1 to 15 of [-+_a-zA-Z0-9]",
-            args.team
-        )
-    })?;
+    let team = TeamName::new(&args.team)
+        .with_context(|| format!("--team `{}`: expected 1 to 15 of [-+_a-zA-Z0-9]", args.team))?;
     anyhow::ensure!(
         args.timeout_s.is_finite() && args.timeout_s > 0.0,
         "--timeout-s must be a positive number of seconds, got {}",
@@ -158,7 +161,10 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         Err(_) => Some(Outcome::Aborted),
     };
     let recorded = match observer.recorder.take() {
-        Some(rec) => Some(rec.finish(outcome).context("finishing the recorded session")?),
+        Some(rec) => Some(
+            rec.finish(outcome)
+                .context("finishing the recorded session")?,
+        ),
         None => None,
     };
     if let Some(e) = observer.failed.take() {
@@ -245,11 +251,7 @@ impl ClientObserver for StoreObserver<'_> {
         let cycle = c.index;
         let mut attributes = BTreeMap::new();
         let mut memory = BTreeMap::new();
-        for (i, (name, value)) in NAMES
-            .iter()
-            .zip(c.percept.attributes.values())
-            .enumerate()
-        {
+        for (i, (name, value)) in NAMES.iter().zip(c.percept.attributes.values()).enumerate() {
             if !value.is_finite() {
                 continue;
             }
