@@ -3,6 +3,9 @@
 //! input), and as a child process killed with `kill -9` in the middle of a job, whose restart
 //! resumes the job without losing anything recorded.
 
+// Test code: a failed step should stop the test with its backtrace, helpers included.
+#![allow(clippy::unwrap_used)]
+
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader};
@@ -431,7 +434,7 @@ async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, 
         let cycle = v["cycle"].as_u64().unwrap();
         applied_seen.push((cycle, v["applied"].as_str().unwrap_or("").to_string()));
         if (5..=15).contains(&cycle) {
-            let action = if cycle % 2 == 0 { "dash99" } else { "turn10" };
+            let action = if cycle.is_multiple_of(2) { "dash99" } else { "turn10" };
             ws.send(Message::Text(
                 json!({ "action": action }).to_string().into(),
             ))

@@ -165,22 +165,22 @@ impl CronSchedule {
         const DAY_MS: i64 = 86_400_000;
         // The next whole minute after `after_ms`.
         let start_min = after_ms.div_euclid(MINUTE_MS) + 1;
-        let mut day = (start_min * MINUTE_MS).div_euclid(DAY_MS);
-        let mut first_minute_of_day = (start_min * MINUTE_MS - day * DAY_MS) / MINUTE_MS;
-        for _ in 0..(8 * 366) {
+        let first_day = (start_min * MINUTE_MS).div_euclid(DAY_MS);
+        let first_minute = (start_min * MINUTE_MS - first_day * DAY_MS) / MINUTE_MS;
+        for day in first_day..first_day + 8 * 366 {
             let (_, month, dom) = civil_from_days(day);
             // 1970-01-01 was a Thursday (4).
             let weekday = (day + 4).rem_euclid(7) as u32;
-            if self.day_matches(month, dom, weekday) {
-                for minute_of_day in first_minute_of_day..1440 {
-                    let (h, m) = ((minute_of_day / 60) as u32, (minute_of_day % 60) as u32);
-                    if self.hour.has(h) && self.minute.has(m) {
-                        return Some(day * DAY_MS + minute_of_day * MINUTE_MS);
-                    }
+            if !self.day_matches(month, dom, weekday) {
+                continue;
+            }
+            let from = if day == first_day { first_minute } else { 0 };
+            for minute_of_day in from..1440 {
+                let (h, m) = ((minute_of_day / 60) as u32, (minute_of_day % 60) as u32);
+                if self.hour.has(h) && self.minute.has(m) {
+                    return Some(day * DAY_MS + minute_of_day * MINUTE_MS);
                 }
             }
-            day += 1;
-            first_minute_of_day = 0;
         }
         None
     }

@@ -190,8 +190,8 @@ pub fn table3(r: &RetrainResult) -> String {
     );
     let _ = writeln!(
         s,
-        "{} {} (champion: v{}): {}",
-        format!("v{}", r.version),
+        "v{} {} (champion: v{}): {}",
+        r.version,
         if r.promoted { "promoted" } else { "kept out" },
         r.champion,
         r.comparison.reason

@@ -591,6 +591,9 @@ pub async fn human_session(mut socket: WebSocket, state: Arc<AppState>, plan: Hu
                 }
             },
             msg = socket.recv() => match msg {
+                Some(Err(e)) if e.to_string().contains("too long") => {
+                    break Some(CloseReason { code: 1009, reason: format!("message too large: at most {} bytes", h.max_message_bytes) });
+                }
                 None | Some(Err(_)) => break None,
                 Some(Ok(Message::Close(_))) => break None,
                 Some(Ok(Message::Text(text))) => {

@@ -22,6 +22,12 @@ enum Command {
     Sessions(cmd::sessions::SessionsArgs),
     /// Data sets of (attributes, action) instances: build from sessions, import ARFF.
     Dataset(cmd::dataset::DatasetArgs),
+    /// The daemon: HTTP API, live sessions, rule-set registry, jobs, nightly retrain.
+    Serve(cmd::serve::ServeArgs),
+    /// Train, evaluate against the champion, and promote when better.
+    Retrain(cmd::retrain::RetrainArgs),
+    /// The whole loop on synthetic demonstrations, ending with a table like the paper's Table 3.
+    Demo(cmd::demo::DemoArgs),
     /// Play a policy as one player on an rcssserver-protocol server over UDP (a real
     /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
     Agent(cmd::agent::AgentArgs),
@@ -35,6 +41,9 @@ fn main() -> std::process::ExitCode {
         Command::Train(args) => cmd::train::run(args),
         Command::Sessions(args) => cmd::sessions::run(args),
         Command::Dataset(args) => cmd::dataset::run(args),
+        Command::Serve(args) => cmd::serve::run(args),
+        Command::Retrain(args) => cmd::retrain::run(args),
+        Command::Demo(args) => cmd::demo::run(args),
         Command::Agent(args) => cmd::agent::run(args),
     };
     match result {

@@ -2,6 +2,9 @@
 
 pub mod agent;
 pub mod dataset;
+pub mod demo;
+pub mod retrain;
+pub mod serve;
 pub mod sessions;
 pub mod sim;
 pub mod sim_serve;

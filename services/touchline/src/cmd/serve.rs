@@ -1,0 +1,98 @@
+//! `touchline serve`: run the daemon (HTTP API, live sessions, jobs, nightly retrain) until
+//! SIGTERM or Ctrl-C.
+
+use anyhow::Context;
+use clap::Args;
+use std::path::PathBuf;
+use touchline_daemon::config::DATA_DIR_ENV;
+use touchline_daemon::{Config, ServeArgs as DaemonArgs};
+
+/// Arguments of `touchline serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Address to listen on; anything but loopback needs --token-file.
+    #[arg(long, value_name = "ADDR:PORT")]
+    bind: Option<String>,
+    /// The data directory (catalogue and MCAP files); default $TOUCHLINE_DATA_DIR or
+    /// ./touchline-data.
+    #[arg(long, value_name = "DIR")]
+    data_dir: Option<PathBuf>,
+    /// A file holding the API token that write endpoints require.
+    #[arg(long, value_name = "FILE")]
+    token_file: Option<PathBuf>,
+    /// A TOML config file (schedule, retrain, human sessions, limits; see docs/api.md).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+/// The validated config of `serve`-like commands.
+pub fn config_from(
+    bind: Option<String>,
+    data_dir: Option<PathBuf>,
+    token_file: Option<PathBuf>,
+    config: Option<PathBuf>,
+) -> anyhow::Result<Config> {
+    let args = DaemonArgs {
+        bind,
+        data_dir,
+        token_file,
+        config_file: config,
+    };
+    let env = std::env::var_os(DATA_DIR_ENV).map(PathBuf::from);
+    Ok(Config::from_args(&args, env)?)
+}
+
+/// A multi-threaded runtime on two workers (the machine's two cores).
+pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("starting the async runtime")
+}
+
+/// Completes at SIGTERM or Ctrl-C.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::error!(error = %e, "cannot listen for Ctrl-C");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(e) => {
+                tracing::error!(error = %e, "cannot listen for SIGTERM");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {}
+        _ = term => {}
+    }
+}
+
+/// Runs `touchline serve`.
+pub fn run(args: ServeArgs) -> anyhow::Result<()> {
+    let config = config_from(args.bind, args.data_dir, args.token_file, args.config)?;
+    let rt = runtime()?;
+    rt.block_on(async {
+        let listeners = touchline_daemon::bind(&config).await?;
+        let addr = listeners.http_addr()?;
+        // The first stdout line names the real address (useful with port 0).
+        println!(
+            "touchline: listening on http://{addr} (data: {})",
+            config.data_dir.display()
+        );
+        touchline_daemon::run(config, listeners, shutdown_signal()).await?;
+        anyhow::Ok(())
+    })?;
+    Ok(())
+}
