@@ -10,6 +10,7 @@ pub mod attributes;
 pub mod demonstrator;
 pub mod geometry;
 pub mod policy;
+pub mod rules;
 pub mod runner;
 pub mod scenario;
 pub mod sense;

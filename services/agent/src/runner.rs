@@ -282,40 +282,6 @@ fn fill_truth(world: &sim::World, t: &mut FieldTruth) {
         }));
 }
 
-/// The `sense_body` state of `p` as the simulator's printer needs it.
-fn body_state(world: &sim::World, p: &sim::Player, protocol: vision::Protocol) -> body::BodyState {
-    let mut b = body::BodyState::new(world.time(), protocol);
-    b.view_quality = p.view_quality;
-    b.view_width = p.view_width;
-    b.stamina = p.stamina;
-    b.effort = p.effort;
-    b.stamina_capacity = p.capacity;
-    b.vel_per_cycle = p.vel;
-    b.body_dir_deg = p.body_dir_deg;
-    b.neck_dir_deg = p.neck_dir_deg;
-    b.counts = body::CommandCounts {
-        kick: p.counts.kick,
-        dash: p.counts.dash,
-        turn: p.counts.turn,
-        say: 0,
-        turn_neck: p.counts.turn_neck,
-        catch: p.counts.catch,
-        moves: p.counts.moves,
-        change_view: p.counts.change_view,
-        change_focus: p.counts.change_focus,
-    };
-    b.tackle_expires_cycles = p.tackle_cycles_left;
-    b.tackle_count = p.counts.tackle;
-    b.collision = body::Collisions {
-        ball: p.flags.ball_collision,
-        player: p.flags.player_collision,
-        post: p.flags.post_collision,
-    };
-    b.focus_dist_m = p.focus_dist_m;
-    b.focus_dir_deg = p.focus_dir_deg;
-    b
-}
-
 fn body_sense_from_state(b: &body::BodyState) -> BodySense {
     BodySense {
         time: b.time,
@@ -457,50 +423,22 @@ fn perceive(
     step: u32,
     draws_rng: &mut SimRng,
 ) -> Result<(Option<String>, Option<String>), RunError> {
-    let p = world.player(slot.id).ok_or(RunError::BadPlayer {
+    let bad = || RunError::BadPlayer {
         side: slot.side,
         unum: slot.unum,
-    })?;
-    let body_state = body_state(world, p, spec.protocol);
+    };
+    let p = world.player(slot.id).ok_or_else(bad)?;
+    let body_state = vision::glue::body_state(world, slot.id, spec.protocol).ok_or_else(bad)?;
     let slots = slot
         .clock
         .advance(u64::from(step), spec.protocol, p.view_width, p.view_quality);
     // v<18 sees that arrive after `(think)` are taken in the same cycle (a simplification).
     let sees_now = !slots.is_empty();
     if sees_now {
-        let mut obs = vision::Observer::new(
-            p.id.side,
-            p.id.unum.get(),
-            world.time(),
-            p.pos,
-            p.body_dir_deg,
-            spec.protocol,
-        );
-        obs.vel_per_cycle = p.vel;
-        obs.neck_dir_deg = p.neck_dir_deg;
-        obs.view_width = p.view_width;
-        obs.view_quality = p.view_quality;
-        obs.focus_dist_m = p.focus_dist_m;
-        obs.focus_dir_deg = p.focus_dir_deg;
-        slot.scene_players.clear();
-        slot.scene_players
-            .extend(world.players().iter().map(|q| vision::PlayerView {
-                side: q.id.side,
-                unum: q.id.unum.get(),
-                goalie: q.is_goalie(),
-                pos_m: q.pos,
-                vel_per_cycle: q.vel,
-                body_dir_deg: q.body_dir_deg,
-                neck_dir_deg: q.neck_dir_deg,
-                arm_target_m: q.point_to,
-                tackling: q.tackle_cycles_left > 0,
-                kicked: q.flags.kick && !q.flags.kick_fault,
-            }));
+        let obs = vision::glue::observer(world, slot.id, spec.protocol).ok_or_else(bad)?;
+        vision::glue::fill_players(world, &mut slot.scene_players);
         let scene = vision::Scene {
-            ball: Some(vision::BallView {
-                pos_m: world.ball().pos,
-                vel_per_cycle: world.ball().vel,
-            }),
+            ball: Some(vision::glue::ball_view(world)),
             players: &slot.scene_players,
         };
         let mut draws = vision::Draws::Random(draws_rng);
@@ -635,7 +573,7 @@ pub fn run_episode(
     } else {
         max_cycles.saturating_mul(2)
     };
-    let vision_sys = vision::Vision::default();
+    let vision_sys = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
     let mut draws_rng = SimRng::new(spec.seed).fork(0x5ee);
     let mut truth = FieldTruth::default();
     let mut team_commands: Vec<(Side, u8, Command)> = Vec::new();

@@ -252,12 +252,12 @@ impl WorldModel {
                 SeenKind::Landmark {
                     goal: Some(owner), ..
                 } if *owner == self.attacked_goal => latest.goal = Some(at(d, o.dir_deg)),
-                SeenKind::Player { team, unum, .. } => {
-                    if team.as_deref() != Some(self.cfg.team_name.as_str()) {
-                        let rel = at(d, o.dir_deg);
-                        latest.opponents.push(rel);
-                        sighted_opponents.push((*unum, rel));
-                    }
+                SeenKind::Player { team, unum, .. }
+                    if team.as_deref() != Some(self.cfg.team_name.as_str()) =>
+                {
+                    let rel = at(d, o.dir_deg);
+                    latest.opponents.push(rel);
+                    sighted_opponents.push((*unum, rel));
                 }
                 _ => {}
             }

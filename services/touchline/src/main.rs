@@ -18,10 +18,14 @@ enum Command {
     Sim(cmd::sim::SimArgs),
     /// Learn a PART rule list from an ARFF file, as Weka 3.6's PART does.
     Train(cmd::train::TrainArgs),
+    /// Flawed behaviours: rescan sessions, statistics, the escape mechanism's effect.
+    Flaws(cmd::flaws::FlawsArgs),
     /// Recorded sessions: list, show, export, delete, repair, record-synthetic.
     Sessions(cmd::sessions::SessionsArgs),
     /// Data sets of (attributes, action) instances: build from sessions, import ARFF.
     Dataset(cmd::dataset::DatasetArgs),
+    /// Run the trainer's scenarios (find-ball, dribble-static, match) with a policy.
+    Run(cmd::run::RunArgs),
     /// The daemon: HTTP API, live sessions, rule-set registry, jobs, nightly retrain.
     Serve(cmd::serve::ServeArgs),
     /// Train, evaluate against the champion, and promote when better.
@@ -39,8 +43,10 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Train(args) => cmd::train::run(args),
+        Command::Flaws(args) => cmd::flaws::run(args),
         Command::Sessions(args) => cmd::sessions::run(args),
         Command::Dataset(args) => cmd::dataset::run(args),
+        Command::Run(args) => cmd::run::run(args),
         Command::Serve(args) => cmd::serve::run(args),
         Command::Retrain(args) => cmd::retrain::run(args),
         Command::Demo(args) => cmd::demo::run(args),

@@ -3,7 +3,9 @@
 pub mod agent;
 pub mod dataset;
 pub mod demo;
+pub mod flaws;
 pub mod retrain;
+pub mod run;
 pub mod serve;
 pub mod sessions;
 pub mod sim;

@@ -1,0 +1,203 @@
+//! `touchline run SCENARIO --policy POLICY --episodes N --seed S`: runs the trainer's
+//! scenarios on the embedded simulator as fast as it goes, one line per episode and a summary
+//! whose last line is `total: episodes=N cycles=C wall_s=W`.
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use std::time::Instant;
+use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::geometry::Side;
+use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
+use touchline_agent::rules::LearnedRules;
+use touchline_agent::runner::{
+    run_episode, Controller, EpisodeOutcome, EpisodeResult, EpisodeSpec, NoObserver, PerceptionPath,
+};
+use touchline_agent::scenario::ScenarioKind;
+use touchline_agent::team::{four_zone_formation, StaticTeam, TeamPolicy, ZoneConfig, ZoneTeam};
+
+/// Who plays against the controlled side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OpponentsArg {
+    /// The scenario's own: none in find-ball, static in dribble-static, zone in match.
+    Default,
+    /// Nobody.
+    None,
+    /// Static players that only kick the ball away.
+    Static,
+    /// The zone-defence team.
+    Zone,
+}
+
+/// How the controlled player's messages reach its world model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PerceptionArg {
+    /// Print and parse the server's see/sense_body text (the real server's path).
+    Text,
+    /// Convert the simulator's typed view directly (same values, faster).
+    Structured,
+}
+
+/// Arguments of `touchline run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario: find-ball, dribble-static or match.
+    scenario: ScenarioKind,
+    /// The controlled side's policy: demonstrator, static, zone, idle or rules:PATH.
+    #[arg(long, default_value = "demonstrator")]
+    policy: PolicySpec,
+    /// The opponents.
+    #[arg(long, value_enum, default_value = "default")]
+    opponents: OpponentsArg,
+    /// Number of episodes; episode i (from 0) uses seed S + i.
+    #[arg(long, default_value_t = 1)]
+    episodes: u32,
+    /// Seed of the first episode.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Cycle budget per episode (default: the scenario's).
+    #[arg(long)]
+    max_cycles: Option<u32>,
+    /// Perception path of the controlled player.
+    #[arg(long, value_enum, default_value = "text")]
+    perception: PerceptionArg,
+    /// Demonstrator: reaction delay in cycles.
+    #[arg(long, default_value_t = DemonstratorConfig::default().reaction_delay_cycles)]
+    reaction_delay: u32,
+    /// Demonstrator: probability of a random slip per cycle.
+    #[arg(long, default_value_t = DemonstratorConfig::default().error_rate)]
+    error_rate: f64,
+}
+
+/// The controlled side, built afresh for every episode.
+enum Own {
+    Agent(Box<dyn Policy>),
+    Team(Box<dyn TeamPolicy>),
+}
+
+fn opponents_for(args: &RunArgs) -> Option<Box<dyn TeamPolicy>> {
+    let kind = match args.opponents {
+        OpponentsArg::Default => match args.scenario {
+            ScenarioKind::FindBall => OpponentsArg::None,
+            ScenarioKind::DribbleStatic => OpponentsArg::Static,
+            ScenarioKind::Match => OpponentsArg::Zone,
+        },
+        other => other,
+    };
+    match kind {
+        OpponentsArg::Static => Some(Box::new(StaticTeam::new(Side::Right))),
+        OpponentsArg::Zone => Some(Box::new(ZoneTeam::new(
+            Side::Right,
+            four_zone_formation(),
+            ZoneConfig::default(),
+        ))),
+        OpponentsArg::None | OpponentsArg::Default => None,
+    }
+}
+
+/// Validated, ready-to-run arguments.
+struct Plan {
+    rules: Option<LearnedRules>,
+}
+
+fn own_for(args: &RunArgs, plan: &Plan, seed: u64) -> Own {
+    match &args.policy {
+        PolicySpec::Demonstrator => Own::Agent(Box::new(Demonstrator::new(DemonstratorConfig {
+            reaction_delay_cycles: args.reaction_delay,
+            error_rate: args.error_rate,
+            seed,
+        }))),
+        PolicySpec::Idle => Own::Agent(Box::new(IdlePolicy)),
+        PolicySpec::Rules(path) => match &plan.rules {
+            Some(r) => Own::Agent(Box::new(RuleSetPolicy::new(
+                format!("rules:{path}"),
+                r.clone(),
+            ))),
+            None => Own::Agent(Box::new(IdlePolicy)),
+        },
+        PolicySpec::Static => Own::Team(Box::new(StaticTeam::new(Side::Left))),
+        PolicySpec::Zone => Own::Team(Box::new(ZoneTeam::new(
+            Side::Left,
+            four_zone_formation(),
+            ZoneConfig::default(),
+        ))),
+    }
+}
+
+/// Runs `touchline run`.
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&args.error_rate),
+        "--error-rate must be within 0..=1, got {}",
+        args.error_rate
+    );
+    let rules = match &args.policy {
+        PolicySpec::Rules(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading rule set {path}"))?;
+            Some(
+                LearnedRules::from_text(&text)
+                    .with_context(|| format!("loading rule set {path}"))?,
+            )
+        }
+        _ => None,
+    };
+    let plan = Plan { rules };
+    let perception = match args.perception {
+        PerceptionArg::Text => PerceptionPath::Text,
+        PerceptionArg::Structured => PerceptionPath::Structured,
+    };
+    let mut outcomes: Vec<EpisodeOutcome> = Vec::with_capacity(args.episodes as usize);
+    let started = Instant::now();
+    for i in 0..args.episodes {
+        let seed = args.seed.wrapping_add(u64::from(i));
+        let spec = EpisodeSpec {
+            max_cycles: args.max_cycles,
+            perception,
+            ..EpisodeSpec::new(args.scenario, seed)
+        };
+        let mut own = own_for(&args, &plan, seed);
+        let mut opp = opponents_for(&args);
+        let controller = match &mut own {
+            Own::Agent(p) => Controller::Agent(p.as_mut()),
+            Own::Team(t) => Controller::Team(t.as_mut()),
+        };
+        // Coerce inside the closure: `Option<&mut T>` does not shorten the object lifetime.
+        let opp_ref = opp.as_mut().map(|o| o.as_mut() as &mut dyn TeamPolicy);
+        let out = run_episode(&spec, controller, opp_ref, &mut NoObserver)
+            .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
+        println!(
+            "episode {} seed={seed} result={} cycles={} goals_for={} goals_against={}",
+            i + 1,
+            out.result,
+            out.cycles,
+            out.goals_for,
+            out.goals_against
+        );
+        outcomes.push(out);
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let count = |r: EpisodeResult| outcomes.iter().filter(|o| o.result == r).count();
+    let cycles: u64 = outcomes.iter().map(|o| u64::from(o.cycles)).sum();
+    let goals_for: u32 = outcomes.iter().map(|o| o.goals_for).sum();
+    let goals_against: u32 = outcomes.iter().map(|o| o.goals_against).sum();
+    println!(
+        "results: goal={} conceded={} out={} timeout={} full-time={}",
+        count(EpisodeResult::Goal),
+        count(EpisodeResult::Conceded),
+        count(EpisodeResult::Out),
+        count(EpisodeResult::Timeout),
+        count(EpisodeResult::FullTime)
+    );
+    println!(
+        "scenario={} policy={} goals_for={goals_for} goals_against={goals_against} cycles_per_s={:.0}",
+        args.scenario,
+        args.policy,
+        cycles as f64 / wall_s.max(1e-9)
+    );
+    println!(
+        "total: episodes={} cycles={cycles} wall_s={wall_s:.3}",
+        outcomes.len()
+    );
+    Ok(())
+}
