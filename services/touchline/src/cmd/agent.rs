@@ -16,14 +16,16 @@ use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::runner::EpisodeResult;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_net::{run_agent, AgentConfig, ClientCycle, ClientObserver, EpisodePlan};
+use touchline_net::{
+    run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver, EpisodePlan,
+};
 use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{
     Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
     ServerInfo, ServerMode, SessionKind, Side,
 };
-use touchline_store::{EpisodeSummary, SessionMeta};
+use touchline_store::{EpisodeSummary, SessionMeta, SessionRow};
 
 /// Arguments of `touchline agent`.
 #[derive(Debug, Args)]
@@ -148,29 +150,8 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         tags: vec!["udp".to_string()],
         ..SessionMeta::new(SessionKind::Agent, args.scenario.name(), args.seed)
     };
-    let mut observer = StoreObserver {
-        store: store.as_ref(),
-        meta,
-        recorder: None,
-        failed: None,
-        trainer: cfg.episodes.is_some(),
-    };
-    let result = run_agent(&cfg, policy.as_mut(), &mut observer);
-    let outcome = match &result {
-        Ok(_) => None,
-        Err(_) => Some(Outcome::Aborted),
-    };
-    let recorded = match observer.recorder.take() {
-        Some(rec) => Some(
-            rec.finish(outcome)
-                .context("finishing the recorded session")?,
-        ),
-        None => None,
-    };
-    if let Some(e) = observer.failed.take() {
-        return Err(e);
-    }
-    let summary = result.with_context(|| format!("playing on {server}"))?;
+    let (summary, recorded) = play_and_record(&cfg, policy.as_mut(), store.as_ref(), meta)
+        .with_context(|| format!("playing on {server}"))?;
     let side = match summary.side {
         AgentSide::Left => "l",
         AgentSide::Right => "r",
@@ -196,6 +177,39 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         println!("recorded session {}", row.id);
     }
     Ok(())
+}
+
+/// Plays `cfg` with `policy`, recording into `store` when given (the session is finished
+/// `aborted` when the agent fails).
+fn play_and_record(
+    cfg: &AgentConfig,
+    policy: &mut dyn Policy,
+    store: Option<&Store>,
+    meta: SessionMeta,
+) -> anyhow::Result<(AgentSummary, Option<SessionRow>)> {
+    let mut observer = StoreObserver {
+        store,
+        meta,
+        recorder: None,
+        failed: None,
+        trainer: cfg.episodes.is_some(),
+    };
+    let result = run_agent(cfg, policy, &mut observer);
+    let outcome = match &result {
+        Ok(_) => None,
+        Err(_) => Some(Outcome::Aborted),
+    };
+    let recorded = match observer.recorder.take() {
+        Some(rec) => Some(
+            rec.finish(outcome)
+                .context("finishing the recorded session")?,
+        ),
+        None => None,
+    };
+    if let Some(e) = observer.failed.take() {
+        return Err(e);
+    }
+    Ok((result?, recorded))
 }
 
 /// Records every decided cycle; the session begins once the server has assigned the player.
@@ -314,5 +328,64 @@ impl ClientObserver for StoreObserver<'_> {
             self.recorder = None;
             self.fail(anyhow::Error::new(e).context("ending an episode"));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::net::UdpSocket;
+    use touchline_net::{Server, ServerConfig, Timing};
+
+    /// A session played over UDP against the embedded server is stored as an agent session on
+    /// an external server, with every decided cycle and the trainer's episodes.
+    #[test]
+    fn records_a_udp_session() {
+        let server = Server::from_sockets(
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+            ServerConfig {
+                timing: Timing::Synch,
+                ..ServerConfig::default()
+            },
+        )
+        .spawn()
+        .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
+        cfg.max_cycles = Some(40);
+        cfg.episodes = Some(EpisodePlan {
+            trainer: server.trainer_addr(),
+            scenario: ScenarioKind::FindBall,
+            first_seed: 2,
+            episode_cycles: Some(25),
+        });
+        let meta = SessionMeta {
+            policy: Some("idle".to_string()),
+            server: ServerInfo {
+                mode: ServerMode::External,
+                address: Some(server.player_addr().to_string()),
+                protocol_version: 19,
+            },
+            ..SessionMeta::new(SessionKind::Agent, "find-ball", 2)
+        };
+        let (summary, row) = play_and_record(&cfg, &mut IdlePolicy, Some(&store), meta).unwrap();
+        let row = row.unwrap();
+        assert_eq!(summary.cycles, 40);
+        assert_eq!(row.kind, SessionKind::Agent);
+        assert_eq!(row.cycles, 40);
+        assert_eq!(row.server.mode, ServerMode::External);
+        assert_eq!(row.server.protocol_version, 19);
+        assert_eq!(
+            row.server.address.as_deref(),
+            Some(server.player_addr().to_string().as_str())
+        );
+        assert_eq!(row.controlled.unum, 1);
+        let episodes = store.episodes(row.id).unwrap();
+        let outcomes: Vec<Outcome> = episodes.iter().map(|e| e.outcome).collect();
+        assert_eq!(outcomes, vec![Outcome::Timeout, Outcome::Timeout]);
+        assert_eq!((episodes[0].first_cycle, episodes[0].last_cycle), (1, 25));
+        server.shutdown().unwrap();
     }
 }
