@@ -434,7 +434,11 @@ async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, 
         let cycle = v["cycle"].as_u64().unwrap();
         applied_seen.push((cycle, v["applied"].as_str().unwrap_or("").to_string()));
         if (5..=15).contains(&cycle) {
-            let action = if cycle.is_multiple_of(2) { "dash99" } else { "turn10" };
+            let action = if cycle.is_multiple_of(2) {
+                "dash99"
+            } else {
+                "turn10"
+            };
             ws.send(Message::Text(
                 json!({ "action": action }).to_string().into(),
             ))
@@ -748,6 +752,30 @@ async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
             .filter(|s| s.kind == SessionKind::Synthetic)
             .count()
     );
-    child.kill().unwrap();
-    child.wait().unwrap();
+    // SIGTERM: a clean exit, with the live agent session finished rather than interrupted.
+    let r = client
+        .post(format!("{base}/api/live/agent"))
+        .json(&json!({ "scenario": "match", "seed": 2 }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let live = r.json::<Value>().await.unwrap()["session_id"]
+        .as_i64()
+        .unwrap();
+    let term = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(term.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    let store = Store::open(&data).await.unwrap();
+    let s = store
+        .session(touchline_store::SessionId(live))
+        .await
+        .unwrap();
+    assert_eq!(s.status, SessionStatus::Complete);
+    assert_eq!(s.result, Some(touchline_store::schema::Outcome::Aborted));
+    store.close().await;
 }
