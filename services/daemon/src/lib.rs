@@ -17,6 +17,7 @@ pub mod flawstore;
 pub mod jobs;
 pub mod live;
 pub mod lock;
+pub mod pages;
 pub mod record;
 pub mod registry;
 pub mod retrain;
@@ -134,7 +135,7 @@ pub async fn run(
     });
     let addr = listeners.http_addr()?;
     tracing::info!(%addr, data_dir = %config.data_dir.display(), auth = config.token.is_some(), "touchline daemon listening");
-    let app = api::router(Arc::clone(&state));
+    let app = api::router(Arc::clone(&state)).merge(pages::router(Arc::clone(&state)));
     let stop_flag = Arc::clone(&stopping);
     let graceful = async move {
         shutdown.await;

@@ -232,6 +232,8 @@ pub struct VariantSummary {
     pub flaws_by_kind: [u32; 4],
     /// Cycles played.
     pub cycles: u64,
+    /// Cycles inside flaw windows.
+    pub flawed_cycles: u64,
     /// Escapes started.
     pub escapes: u32,
 }
@@ -245,6 +247,7 @@ impl VariantSummary {
             episodes_with_flaw: 0,
             flaws_by_kind: [0; 4],
             cycles: 0,
+            flawed_cycles: 0,
             escapes: 0,
         };
         for e in episodes {
@@ -254,6 +257,7 @@ impl VariantSummary {
                 if let Some(i) = FlawKind::ALL.iter().position(|k| *k == f.kind) {
                     s.flaws_by_kind[i] += 1;
                 }
+                s.flawed_cycles += u64::from(f.last_cycle - f.first_cycle) + 1;
             }
             s.cycles += u64::from(e.outcome.cycles);
             s.escapes += e.escapes;

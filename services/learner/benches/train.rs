@@ -21,7 +21,9 @@ fn robosoccer_24594() -> &'static Dataset {
 
 /// A `key=value` figure from Weka's golden summary of the default run.
 fn weka_seconds(key: &str) -> Option<f64> {
-    let text = std::fs::read_to_string(data_dir().join("golden/robosoccer_24594.default.summary.txt")).ok()?;
+    let text =
+        std::fs::read_to_string(data_dir().join("golden/robosoccer_24594.default.summary.txt"))
+            .ok()?;
     text.lines()
         .find_map(|l| l.strip_prefix(key)?.strip_prefix('=')?.parse().ok())
 }
@@ -38,14 +40,16 @@ fn main() {
     let rules = learn(data, &PartOptions::default());
     let train_s = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
-    let report = cross_validate(data, &PartOptions::default(), CvConfig::default()).unwrap_or_else(|e| panic!("{e}"));
+    let report = cross_validate(data, &PartOptions::default(), CvConfig::default())
+        .unwrap_or_else(|e| panic!("{e}"));
     let cv_s = started.elapsed().as_secs_f64();
     println!(
         "robosoccer_24594 default: {} rules, train {train_s:.3} s, 10-fold CV {cv_s:.3} s, cv_accuracy={:.4}",
         rules.rules.len(),
         report.accuracy_pct()
     );
-    if let (Some(weka_train), Some(weka_cv)) = (weka_seconds("seconds"), weka_seconds("cv_seconds")) {
+    if let (Some(weka_train), Some(weka_cv)) = (weka_seconds("seconds"), weka_seconds("cv_seconds"))
+    {
         println!(
             "vs Weka 3.6.14 recorded (train {weka_train:.3} s, CV {weka_cv:.3} s): train {:.1}x faster, CV {:.1}x faster",
             weka_train / train_s,

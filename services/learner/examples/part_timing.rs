@@ -7,7 +7,9 @@ use touchline_learner::{cross_validate, learn, parse_arff, CvConfig, PartFlags, 
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let path = args.first().ok_or("usage: part_timing FILE [PART options]")?;
+    let path = args
+        .first()
+        .ok_or("usage: part_timing FILE [PART options]")?;
     let mut flags = PartFlags::default();
     let mut it = args[1..].iter();
     while let Some(o) = it.next() {

@@ -108,7 +108,10 @@ fn split_tokens(text: &str, line: usize) -> Result<Vec<String>, ArffError> {
                     }
                 }
                 if !closed {
-                    return Err(err(line, ArffErrorKind::UnterminatedQuote(text.to_string())));
+                    return Err(err(
+                        line,
+                        ArffErrorKind::UnterminatedQuote(text.to_string()),
+                    ));
                 }
             }
             Some(c) => {
@@ -194,9 +197,9 @@ pub fn parse_arff(text: &str) -> Result<Dataset, ArffError> {
                 return Err(err(line_no, ArffErrorKind::BadAttribute(line.to_string())));
             }
             let kind = if let Some(inner) = ty.strip_prefix('{') {
-                let inner = inner.strip_suffix('}').ok_or_else(|| {
-                    err(line_no, ArffErrorKind::BadAttribute(line.to_string()))
-                })?;
+                let inner = inner
+                    .strip_suffix('}')
+                    .ok_or_else(|| err(line_no, ArffErrorKind::BadAttribute(line.to_string())))?;
                 AttributeKind::Nominal {
                     values: split_tokens(inner, line_no)?,
                 }
@@ -219,7 +222,10 @@ pub fn parse_arff(text: &str) -> Result<Dataset, ArffError> {
             data_line = Some(line_no);
             break;
         } else {
-            return Err(err(line_no, ArffErrorKind::UnexpectedHeader(line.to_string())));
+            return Err(err(
+                line_no,
+                ArffErrorKind::UnexpectedHeader(line.to_string()),
+            ));
         }
     }
     let header_end = data_line.ok_or_else(|| err(text.lines().count(), ArffErrorKind::NoData))?;
@@ -315,7 +321,10 @@ mod tests {
         let d = parse_arff(SMALL).unwrap();
         assert_eq!(d.relation, "tiny set");
         assert_eq!(d.attributes()[0].name, "a b");
-        assert_eq!(d.attributes()[1].values(), &["x y".to_string(), "z".to_string()]);
+        assert_eq!(
+            d.attributes()[1].values(),
+            &["x y".to_string(), "z".to_string()]
+        );
         assert_eq!(d.len(), 2);
         assert_eq!(d.value(0, 0), 1.5);
         assert!(d.value(1, 0).is_nan());
@@ -354,6 +363,9 @@ mod tests {
             "@relation r\n@attribute a numeric\n@attribute c numeric\n@data\n",
             "arff line 4: class attribute `c` must be nominal",
         );
-        check_error("@relation r\n@attribute c {p}\n", "arff line 2: expected `@data` before the end of the file");
+        check_error(
+            "@relation r\n@attribute c {p}\n",
+            "arff line 2: expected `@data` before the end of the file",
+        );
     }
 }

@@ -294,7 +294,9 @@ impl<'a> Selector<'a> {
         if self.cannot_split(node_dist) {
             return None;
         }
-        let present: Vec<usize> = (0..self.nc).filter(|&c| node_dist.per_class[c] != 0.0).collect();
+        let present: Vec<usize> = (0..self.nc)
+            .filter(|&c| node_dist.per_class[c] != 0.0)
+            .collect();
         let node_unit = base.iter().all(|it| it.w == 1.0);
         let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
         let mut avg = 0.0;
@@ -302,7 +304,13 @@ impl<'a> Selector<'a> {
         for (attr, kind) in self.kinds.iter().enumerate() {
             let cand = match kind {
                 None => None,
-                Some(0) => self.numeric(attr, &lists[self.list_index[attr]], node_dist, node_unit, &present),
+                Some(0) => self.numeric(
+                    attr,
+                    &lists[self.list_index[attr]],
+                    node_dist,
+                    node_unit,
+                    &present,
+                ),
                 Some(nv) if self.binary => self.binary_nominal(attr, *nv, base, total),
                 Some(nv) => self.multiway(attr, *nv, base, total),
             };
@@ -398,7 +406,14 @@ impl<'a> Selector<'a> {
     /// Classes absent from the node are skipped in the entropy sums: they only add `0.0`, so
     /// the result is bit-identical. Unit weights take an integer-count path with the same
     /// arithmetic.
-    fn numeric(&self, attr: usize, list: &[Item], node_dist: &Dist, node_unit: bool, present: &[usize]) -> Option<Candidate> {
+    fn numeric(
+        &self,
+        attr: usize,
+        list: &[Item],
+        node_dist: &Dist,
+        node_unit: bool,
+        present: &[usize],
+    ) -> Option<Candidate> {
         let sum_of_weights = node_dist.total;
         let nc = self.nc;
         let first_miss = list.partition_point(|it| !it.v.is_nan());
@@ -434,11 +449,28 @@ impl<'a> Selector<'a> {
         }
         let default_ent = self.logs.l(known.total) - old;
         let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
-        let (best_gain, split_index, n_cand) = if unit && (known_total as usize) < self.logs.table.len() {
-            self.sweep_unit(known_list, &known, present, min_split, default_ent, factor, known_total)
-        } else {
-            self.sweep_weighted(known_list, &known, present, min_split, default_ent, factor, known_total)
-        };
+        let (best_gain, split_index, n_cand) =
+            if unit && (known_total as usize) < self.logs.table.len() {
+                self.sweep_unit(
+                    known_list,
+                    &known,
+                    present,
+                    min_split,
+                    default_ent,
+                    factor,
+                    known_total,
+                )
+            } else {
+                self.sweep_weighted(
+                    known_list,
+                    &known,
+                    present,
+                    min_split,
+                    default_ent,
+                    factor,
+                    known_total,
+                )
+            };
         if n_cand == 0 {
             return None;
         }
@@ -615,7 +647,13 @@ impl<'a> Selector<'a> {
     }
 
     /// `BinC45Split.handleEnumeratedAttribute`: the best `= v` / `!= v` split.
-    fn binary_nominal(&self, attr: usize, nv: usize, base: &[Item], total: f64) -> Option<Candidate> {
+    fn binary_nominal(
+        &self,
+        attr: usize,
+        nv: usize,
+        base: &[Item],
+        total: f64,
+    ) -> Option<Candidate> {
         let full = self.known_value_dist(attr, nv, base);
         let mut found: Option<(f64, f64, usize, Dist)> = None;
         let mut usable = false;

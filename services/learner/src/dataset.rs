@@ -110,10 +110,18 @@ pub struct Dataset {
 
 impl Dataset {
     /// An empty data set whose class is the last attribute, which must be nominal.
-    pub fn new(relation: impl Into<String>, attributes: Vec<Attribute>) -> Result<Self, DatasetError> {
-        let class_index = attributes.len().checked_sub(1).ok_or(DatasetError::NoAttributes)?;
+    pub fn new(
+        relation: impl Into<String>,
+        attributes: Vec<Attribute>,
+    ) -> Result<Self, DatasetError> {
+        let class_index = attributes
+            .len()
+            .checked_sub(1)
+            .ok_or(DatasetError::NoAttributes)?;
         if attributes[class_index].is_numeric() {
-            return Err(DatasetError::NumericClass(attributes[class_index].name.clone()));
+            return Err(DatasetError::NumericClass(
+                attributes[class_index].name.clone(),
+            ));
         }
         let columns = vec![Vec::new(); attributes.len()];
         Ok(Self {
@@ -226,7 +234,9 @@ impl Dataset {
     /// The same data without the instances whose class is missing (Weka's
     /// `deleteWithMissingClass`).
     pub fn without_missing_class(&self) -> Dataset {
-        let rows: Vec<usize> = (0..self.len()).filter(|&r| self.class_of(r).is_some()).collect();
+        let rows: Vec<usize> = (0..self.len())
+            .filter(|&r| self.class_of(r).is_some())
+            .collect();
         self.subset(&rows)
     }
 }

@@ -15,11 +15,14 @@ pub fn stratify<C: PartialEq>(order: &mut Vec<usize>, folds: usize, class_of: im
     let mut index = 1;
     while index < n {
         let c = class_of(order[index - 1]);
-        for j in index..n {
+        // Weka moves `index` forward inside its scan, so the scan is a plain while loop.
+        let mut j = index;
+        while j < n {
             if class_of(order[j]) == c {
                 order.swap(index, j);
                 index += 1;
             }
+            j += 1;
         }
         index += 1;
     }
@@ -110,7 +113,9 @@ pub struct CvReport {
 impl CvReport {
     /// Correctly classified weight.
     pub fn correct(&self) -> f64 {
-        (0..self.confusion.len()).map(|i| self.confusion[i][i]).sum()
+        (0..self.confusion.len())
+            .map(|i| self.confusion[i][i])
+            .sum()
     }
 
     /// Percentage correct, over all test weight (unclassified counts as wrong).
@@ -160,8 +165,9 @@ impl CvReport {
                 }
             }
         }
-        let id_width = 1 + ((maxval.ln() / 10f64.ln() + if fractional { 3.0 } else { 0.0 }) as i32)
-            .max(((nc as f64).ln() / (IDS.len() as f64).ln()) as i32);
+        let id_width = 1
+            + ((maxval.ln() / 10f64.ln() + if fractional { 3.0 } else { 0.0 }) as i32)
+                .max(((nc as f64).ln() / (IDS.len() as f64).ln()) as i32);
         let id_width = id_width.max(1) as usize;
         let short_id = |num: usize, width: usize| -> String {
             let mut id = vec![b' '; width];
@@ -187,7 +193,11 @@ impl CvReport {
         for i in 0..nc {
             for j in 0..nc {
                 s.push(' ');
-                s.push_str(&weka_padded(self.confusion[i][j], id_width, if fractional { 2 } else { 0 }));
+                s.push_str(&weka_padded(
+                    self.confusion[i][j],
+                    id_width,
+                    if fractional { 2 } else { 0 },
+                ));
             }
             let _ = writeln!(s, " | {} = {}", short_id(i, id_width), self.class_labels[i]);
         }
@@ -231,9 +241,7 @@ fn weka_padded(value: f64, width: usize, decimals: usize) -> String {
         return temp;
     }
     let offset = offset as usize;
-    for i in 0..dot {
-        result[offset + i] = chars[i];
-    }
+    result[offset..offset + dot].copy_from_slice(&chars[..dot]);
     for i in dot + 1..chars.len() {
         if offset + i < width {
             result[offset + i] = chars[i];
@@ -242,36 +250,72 @@ fn weka_padded(value: f64, width: usize, decimals: usize) -> String {
     result.into_iter().collect()
 }
 
-/// Stratified k-fold cross-validation of PART with `options`, shuffled and stratified exactly
-/// as Weka's `crossValidateModel(PART, data, folds, new Random(seed))`.
-pub fn cross_validate(data: &Dataset, options: &PartOptions, config: CvConfig) -> Result<CvReport, CvError> {
-    let n = data.len();
-    let k = config.folds as usize;
-    if k < 2 || k > n {
-        return Err(CvError::Folds {
-            folds: config.folds,
-            instances: n,
-        });
+/// The folds of a cross-validation, drawn up front: the shuffle and every training part's
+/// reshuffle consume one `java.util.Random` in Weka's order, after which the folds are
+/// independent and can be learned in any order (or on several threads, by the caller).
+#[derive(Debug, Clone)]
+pub struct CvPlan {
+    config: CvConfig,
+    /// Per fold: training rows (shuffled as Weka does) and test rows.
+    folds: Vec<(Vec<usize>, Vec<usize>)>,
+}
+
+/// What one fold contributes to a [`CvReport`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoldResult {
+    /// `confusion[actual][predicted]` on the fold's test rows.
+    pub confusion: Vec<Vec<f64>>,
+    /// Test weight no rule covered.
+    pub unclassified: f64,
+    /// Test weight with a known class.
+    pub total: f64,
+    /// Rules learned on the fold's training part.
+    pub rules: usize,
+}
+
+impl CvPlan {
+    /// Shuffles and stratifies exactly as `crossValidateModel(.., folds, new Random(seed))`.
+    pub fn new(data: &Dataset, config: CvConfig) -> Result<CvPlan, CvError> {
+        let n = data.len();
+        let k = config.folds as usize;
+        if k < 2 || k > n {
+            return Err(CvError::Folds {
+                folds: config.folds,
+                instances: n,
+            });
+        }
+        let mut rnd = JavaRandom::new(config.seed);
+        let mut order: Vec<usize> = (0..n).collect();
+        randomize(&mut order, &mut rnd);
+        stratify(&mut order, k, |r| data.class_of(r));
+        let folds = (0..k)
+            .map(|fold| {
+                let train = train_fold(&order, k, fold, &mut rnd);
+                let test = order[test_fold_range(n, k, fold)].to_vec();
+                (train, test)
+            })
+            .collect();
+        Ok(CvPlan { config, folds })
     }
-    let mut rnd = JavaRandom::new(config.seed);
-    let mut order: Vec<usize> = (0..n).collect();
-    randomize(&mut order, &mut rnd);
-    stratify(&mut order, k, |r| data.class_of(r));
-    let nc = data.num_classes();
-    let mut report = CvReport {
-        config,
-        class_labels: data.class_attribute().values().to_vec(),
-        confusion: vec![vec![0.0; nc]; nc],
-        unclassified: 0.0,
-        total: 0.0,
-        fold_rules: Vec::with_capacity(k),
-    };
-    for fold in 0..k {
-        let train = data.subset(&train_fold(&order, k, fold, &mut rnd));
-        let model = learn(&train, options);
-        report.fold_rules.push(model.rules.len());
+
+    /// Number of folds.
+    pub fn num_folds(&self) -> usize {
+        self.folds.len()
+    }
+
+    /// Learns PART on fold `fold`'s training part and evaluates it on its test part.
+    pub fn run_fold(&self, data: &Dataset, options: &PartOptions, fold: usize) -> FoldResult {
+        let (train_rows, test_rows) = &self.folds[fold];
+        let model = learn(&data.subset(train_rows), options);
+        let nc = data.num_classes();
+        let mut result = FoldResult {
+            confusion: vec![vec![0.0; nc]; nc],
+            unclassified: 0.0,
+            total: 0.0,
+            rules: model.rules.len(),
+        };
         let mut values = vec![0.0; data.attributes().len()];
-        for &r in &order[test_fold_range(n, k, fold)] {
+        for &r in test_rows {
             let Some(actual) = data.class_of(r) else {
                 continue;
             };
@@ -279,14 +323,52 @@ pub fn cross_validate(data: &Dataset, options: &PartOptions, config: CvConfig) -
                 *v = data.value(r, a);
             }
             let w = data.weight(r);
-            report.total += w;
+            result.total += w;
             match model.classify_values(&values) {
-                Some((predicted, _)) => report.confusion[actual][predicted] += w,
-                None => report.unclassified += w,
+                Some((predicted, _)) => result.confusion[actual][predicted] += w,
+                None => result.unclassified += w,
             }
         }
+        result
     }
-    Ok(report)
+
+    /// Sums fold results (in fold order) into a report.
+    pub fn report(&self, data: &Dataset, results: &[FoldResult]) -> CvReport {
+        let nc = data.num_classes();
+        let mut report = CvReport {
+            config: self.config,
+            class_labels: data.class_attribute().values().to_vec(),
+            confusion: vec![vec![0.0; nc]; nc],
+            unclassified: 0.0,
+            total: 0.0,
+            fold_rules: Vec::with_capacity(results.len()),
+        };
+        for f in results {
+            for (row, frow) in report.confusion.iter_mut().zip(&f.confusion) {
+                for (x, y) in row.iter_mut().zip(frow) {
+                    *x += y;
+                }
+            }
+            report.unclassified += f.unclassified;
+            report.total += f.total;
+            report.fold_rules.push(f.rules);
+        }
+        report
+    }
+}
+
+/// Stratified k-fold cross-validation of PART with `options`, shuffled and stratified exactly
+/// as Weka's `crossValidateModel(PART, data, folds, new Random(seed))`; folds run in order.
+pub fn cross_validate(
+    data: &Dataset,
+    options: &PartOptions,
+    config: CvConfig,
+) -> Result<CvReport, CvError> {
+    let plan = CvPlan::new(data, config)?;
+    let results: Vec<FoldResult> = (0..plan.num_folds())
+        .map(|fold| plan.run_fold(data, options, fold))
+        .collect();
+    Ok(plan.report(data, &results))
 }
 
 #[cfg(test)]
@@ -312,8 +394,16 @@ mod tests {
     fn check_confusion_matrix_text_like_weka_iris() {
         let report = CvReport {
             config: CvConfig::default(),
-            class_labels: vec!["Iris-setosa".into(), "Iris-versicolor".into(), "Iris-virginica".into()],
-            confusion: vec![vec![49.0, 1.0, 0.0], vec![0.0, 47.0, 3.0], vec![0.0, 5.0, 45.0]],
+            class_labels: vec![
+                "Iris-setosa".into(),
+                "Iris-versicolor".into(),
+                "Iris-virginica".into(),
+            ],
+            confusion: vec![
+                vec![49.0, 1.0, 0.0],
+                vec![0.0, 47.0, 3.0],
+                vec![0.0, 5.0, 45.0],
+            ],
             unclassified: 0.0,
             total: 150.0,
             fold_rules: vec![],

@@ -7,7 +7,7 @@
 pub fn weka_double_to_string(value: f64, decimals: u32) -> String {
     let temp = value * 10f64.powi(decimals as i32);
     // Java compares against Long.MAX_VALUE converted to double, 2^63.
-    if !(temp.abs() < 9.223_372_036_854_775_807e18) {
+    if temp.is_nan() || temp.abs() >= i64::MAX as f64 {
         return java_double_to_string(value);
     }
     // Java's (long) cast truncates toward zero, which `as i64` does too.
@@ -49,7 +49,12 @@ pub fn java_double_to_string(value: f64) -> String {
         return if value > 0.0 { "Infinity" } else { "-Infinity" }.to_string();
     }
     if value == 0.0 {
-        return if value.is_sign_negative() { "-0.0" } else { "0.0" }.to_string();
+        return if value.is_sign_negative() {
+            "-0.0"
+        } else {
+            "0.0"
+        }
+        .to_string();
     }
     let abs = value.abs();
     let sign = if value < 0.0 { "-" } else { "" };

@@ -22,6 +22,6 @@ pub mod stats;
 
 pub use arff::{parse_arff, ArffError};
 pub use dataset::{AttrValue, Attribute, AttributeKind, Dataset};
-pub use eval::{cross_validate, CvConfig, CvReport};
+pub use eval::{cross_validate, CvConfig, CvPlan, CvReport, FoldResult};
 pub use part::{learn, PartFlags, PartOptions, Pruning};
 pub use rules::{Condition, Rule, RuleSet, RuleSetHash, Test, ThresholdFormat};

@@ -79,7 +79,9 @@ pub enum OptionsError {
     #[error("-C {0}: the confidence factor has to be greater than zero and smaller than one")]
     ConfidenceRange(f32),
     /// `-N` without `-R`.
-    #[error("-N: setting the number of folds doesn't make sense without reduced-error pruning (-R)")]
+    #[error(
+        "-N: setting the number of folds doesn't make sense without reduced-error pruning (-R)"
+    )]
     FoldsWithoutReducedError,
     /// `-N` below 2.
     #[error("-N {0}: reduced-error pruning needs at least 2 folds")]
@@ -192,10 +194,7 @@ impl Learner<'_> {
             if r == j {
                 out.push(*it);
             } else if r == MISSING && keep_missing {
-                out.push(Item {
-                    w: p * it.w,
-                    ..*it
-                });
+                out.push(Item { w: p * it.w, ..*it });
             }
         }
         out
@@ -288,7 +287,12 @@ impl Learner<'_> {
     }
 
     /// `pruneEnd`: whether an all-leaf node collapses into a leaf.
-    fn should_collapse(&self, split: &Split, node_test: Option<&Dist>, sons: &[Option<Node>]) -> bool {
+    fn should_collapse(
+        &self,
+        split: &Split,
+        node_test: Option<&Dist>,
+        sons: &[Option<Node>],
+    ) -> bool {
         match self.pruning {
             Pruning::Unpruned => false,
             Pruning::Pessimistic { confidence } => {
@@ -325,7 +329,14 @@ impl Learner<'_> {
 
     /// Builds child `j` of a split. Its base list is partitioned first: when the child cannot
     /// split (too light or pure) it is a leaf and the other lists are never partitioned.
-    fn build_child(&self, lists: &[Vec<Item>], prune: Option<&[Item]>, split: &Split, route: &[u16], j: usize) -> Node {
+    fn build_child(
+        &self,
+        lists: &[Vec<Item>],
+        prune: Option<&[Item]>,
+        split: &Split,
+        route: &[u16],
+        j: usize,
+    ) -> Node {
         let nc = self.sel.nc;
         let child_prune = prune.map(|p| self.partition(p, split, route, j));
         let child_base = self.partition(&lists[0], split, route, j);
@@ -379,7 +390,8 @@ impl Learner<'_> {
                     for (j, son) in sons.iter_mut().enumerate() {
                         if son.is_none() {
                             let part = self.partition(base, &split, &route, j);
-                            let test = prune.map(|p| class_dist(&self.partition(p, &split, &route, j), nc));
+                            let test = prune
+                                .map(|p| class_dist(&self.partition(p, &split, &route, j), nc));
                             *son = Some(Node::Leaf {
                                 dist: class_dist(&part, nc),
                                 test,
@@ -561,9 +573,7 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             }
         })
         .collect();
-    let numeric: Vec<usize> = (0..attrs.len())
-        .filter(|&i| kinds[i] == Some(0))
-        .collect();
+    let numeric: Vec<usize> = (0..attrs.len()).filter(|&i| kinds[i] == Some(0)).collect();
     let mut list_index = vec![0; attrs.len()];
     for (k, &a) in numeric.iter().enumerate() {
         list_index[a] = k;
@@ -573,7 +583,12 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             if kinds[a] != Some(0) {
                 return Vec::new();
             }
-            let mut v: Vec<f64> = data.column(a).iter().copied().filter(|x| !x.is_nan()).collect();
+            let mut v: Vec<f64> = data
+                .column(a)
+                .iter()
+                .copied()
+                .filter(|x| !x.is_nan())
+                .collect();
             v.sort_by(f64::total_cmp);
             v.dedup();
             v
@@ -596,7 +611,7 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             all_count: n,
             multi_val,
             list_index,
-            logs: LogTable::new(total_weight.min(1e7).max(0.0) as usize + 1),
+            logs: LogTable::new(total_weight.clamp(0.0, 1e7) as usize + 1),
         },
         pruning: options.pruning,
         min_obj: f64::from(options.min_obj),

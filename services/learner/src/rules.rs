@@ -278,7 +278,11 @@ impl RuleSet {
     }
 
     fn label_text(&self, rule: &Rule) -> String {
-        let class = self.class_labels().get(rule.class).cloned().unwrap_or_default();
+        let class = self
+            .class_labels()
+            .get(rule.class)
+            .cloned()
+            .unwrap_or_default();
         let mut s = format!("{class} ({}", java_double_to_string(round2(rule.covered)));
         if gr(rule.errors, 0.0) {
             s.push('/');
@@ -327,19 +331,27 @@ impl RuleSet {
         class_index: usize,
     ) -> Result<RuleSet, RuleTextError> {
         let err = |line: usize, message: String| RuleTextError { line, message };
-        let class_attr = attributes
-            .get(class_index)
-            .ok_or_else(|| err(1, format!("class index {class_index} is outside the header")))?;
+        let class_attr = attributes.get(class_index).ok_or_else(|| {
+            err(
+                1,
+                format!("class index {class_index} is outside the header"),
+            )
+        })?;
         let lines: Vec<&str> = text.lines().collect();
         let start = lines
             .iter()
             .position(|l| l.trim_end() == "PART decision list")
             .ok_or_else(|| err(1, "expected a `PART decision list` header".to_string()))?;
         if lines.get(start + 1).map(|l| l.trim_end()) != Some("------------------") {
-            return Err(err(start + 2, "expected `------------------` under the header".into()));
+            return Err(err(
+                start + 2,
+                "expected `------------------` under the header".into(),
+            ));
         }
         // Names longest first so that `a b` wins over `a`.
-        let mut by_len: Vec<usize> = (0..attributes.len()).filter(|&i| i != class_index).collect();
+        let mut by_len: Vec<usize> = (0..attributes.len())
+            .filter(|&i| i != class_index)
+            .collect();
         by_len.sort_by_key(|&i| std::cmp::Reverse(attributes[i].name.len()));
         let mut class_by_len: Vec<usize> = (0..class_attr.num_values()).collect();
         class_by_len.sort_by_key(|&i| std::cmp::Reverse(class_attr.values()[i].len()));
@@ -355,7 +367,10 @@ impl RuleSet {
             if let Some(rest) = line.strip_prefix("Number of Rules") {
                 let n_text = rest.trim_start().trim_start_matches(':').trim();
                 let n: usize = n_text.parse().map_err(|_| {
-                    err(i + 1, format!("expected `Number of Rules  : \\tN`, got `{line}`"))
+                    err(
+                        i + 1,
+                        format!("expected `Number of Rules  : \\tN`, got `{line}`"),
+                    )
                 })?;
                 declared = Some((i + 1, n));
                 break;
@@ -380,13 +395,22 @@ impl RuleSet {
         }
         if !block.is_empty() {
             let (line_no, _) = block[block.len() - 1];
-            return Err(err(line_no + 1, "expected a blank line after the rule".into()));
+            return Err(err(
+                line_no + 1,
+                "expected a blank line after the rule".into(),
+            ));
         }
         let Some((line_no, n)) = declared else {
-            return Err(err(lines.len() + 1, "expected a `Number of Rules  : \\tN` line".into()));
+            return Err(err(
+                lines.len() + 1,
+                "expected a `Number of Rules  : \\tN` line".into(),
+            ));
         };
         if n != rules.len() {
-            return Err(err(line_no, format!("the text declares {n} rules but contains {}", rules.len())));
+            return Err(err(
+                line_no,
+                format!("the text declares {n} rules but contains {}", rules.len()),
+            ));
         }
         Ok(RuleSet {
             relation: relation.to_string(),
@@ -424,11 +448,19 @@ impl RuleSet {
         }
         for (ri, rule) in self.rules.iter().enumerate() {
             if rule.class >= self.num_classes() {
-                return Err(RuleSetError::Invalid(format!("rule {}: class {} is not a label", ri + 1, rule.class)));
+                return Err(RuleSetError::Invalid(format!(
+                    "rule {}: class {} is not a label",
+                    ri + 1,
+                    rule.class
+                )));
             }
             for c in &rule.conditions {
                 let Some(attr) = self.attributes.get(c.attr) else {
-                    return Err(RuleSetError::Invalid(format!("rule {}: attribute {} is outside the header", ri + 1, c.attr)));
+                    return Err(RuleSetError::Invalid(format!(
+                        "rule {}: attribute {} is outside the header",
+                        ri + 1,
+                        c.attr
+                    )));
                 };
                 if attr.name != c.name || c.attr == self.class_index {
                     return Err(RuleSetError::Invalid(format!(
@@ -441,7 +473,9 @@ impl RuleSet {
                 }
                 let ok = match (&c.test, &attr.kind) {
                     (Test::Le(_) | Test::Gt(_), AttributeKind::Numeric) => true,
-                    (Test::Eq(k) | Test::Ne(k), AttributeKind::Nominal { values }) => *k < values.len(),
+                    (Test::Eq(k) | Test::Ne(k), AttributeKind::Nominal { values }) => {
+                        *k < values.len()
+                    }
                     _ => false,
                 };
                 if !ok {
@@ -468,7 +502,12 @@ impl RuleSet {
         RuleSetHash(hex)
     }
 
-    fn code_condition(&self, c: &Condition, arr: &str, nan_check: &dyn Fn(&str) -> String) -> String {
+    fn code_condition(
+        &self,
+        c: &Condition,
+        arr: &str,
+        nan_check: &dyn Fn(&str) -> String,
+    ) -> String {
         let x = format!("{arr}[{}]", c.attr);
         match c.test {
             // Weka's fuzzy `<=`: x - t < 1e-6; NaN (missing) fails both `<=` and `>`.
@@ -490,9 +529,16 @@ impl RuleSet {
     /// rule fires.
     pub fn to_c(&self, fn_name: &str) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "/* PART decision list for relation `{}`, exported by touchline-learner.", self.relation.replace("*/", "* /"));
+        let _ = writeln!(
+            s,
+            "/* PART decision list for relation `{}`, exported by touchline-learner.",
+            self.relation.replace("*/", "* /")
+        );
         let _ = writeln!(s, " * rule set sha256 {} */", self.content_hash());
-        let _ = writeln!(s, "/* attrs[i] is attribute i (nominal: label index, missing: NAN):");
+        let _ = writeln!(
+            s,
+            "/* attrs[i] is attribute i (nominal: label index, missing: NAN):"
+        );
         for (i, a) in self.attributes.iter().enumerate() {
             if i != self.class_index {
                 let _ = writeln!(s, " *   attrs[{i}] = {}", a.name.replace("*/", "* /"));
@@ -516,7 +562,12 @@ impl RuleSet {
                     .map(|c| format!("({})", self.code_condition(c, "attrs", &nan)))
                     .collect();
                 let kw = if i == 0 { "if" } else { "else if" };
-                let _ = writeln!(s, "    {kw} ({}) return {};", conds.join(" && "), rule.class);
+                let _ = writeln!(
+                    s,
+                    "    {kw} ({}) return {};",
+                    conds.join(" && "),
+                    rule.class
+                );
             }
         }
         if !self.rules.last().is_some_and(Rule::is_default) {
@@ -531,17 +582,54 @@ impl RuleSet {
     /// [`RuleSet::to_c`].
     pub fn to_rust(&self, fn_name: &str) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "// PART decision list for relation `{}`, exported by touchline-learner.", self.relation);
+        let _ = writeln!(
+            s,
+            "// PART decision list for relation `{}`, exported by touchline-learner.",
+            self.relation
+        );
         let _ = writeln!(s, "// rule set sha256 {}", self.content_hash());
-        let labels: Vec<String> = self.class_labels().iter().map(|l| format!("{l:?}")).collect();
-        let _ = writeln!(s, "/// Class labels, indexed by the class `{fn_name}` returns.");
-        let _ = writeln!(s, "pub const CLASSES: [&str; {}] = [{}];", labels.len(), labels.join(", "));
-        let names: Vec<String> = self.attributes.iter().map(|a| format!("{:?}", a.name)).collect();
-        let _ = writeln!(s, "/// Attribute names in the order `attrs` holds them (the class slot is unused).");
-        let _ = writeln!(s, "pub const ATTRIBUTES: [&str; {}] = [{}];", names.len(), names.join(", "));
-        let _ = writeln!(s, "/// Applies the decision list; nominal values are label indices, NaN is missing.");
-        let _ = writeln!(s, "/// Returns (class index, index of the rule that fired).");
-        let _ = writeln!(s, "pub fn {fn_name}(attrs: &[f64]) -> Option<(usize, usize)> {{");
+        let labels: Vec<String> = self
+            .class_labels()
+            .iter()
+            .map(|l| format!("{l:?}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "/// Class labels, indexed by the class `{fn_name}` returns."
+        );
+        let _ = writeln!(
+            s,
+            "pub const CLASSES: [&str; {}] = [{}];",
+            labels.len(),
+            labels.join(", ")
+        );
+        let names: Vec<String> = self
+            .attributes
+            .iter()
+            .map(|a| format!("{:?}", a.name))
+            .collect();
+        let _ = writeln!(
+            s,
+            "/// Attribute names in the order `attrs` holds them (the class slot is unused)."
+        );
+        let _ = writeln!(
+            s,
+            "pub const ATTRIBUTES: [&str; {}] = [{}];",
+            names.len(),
+            names.join(", ")
+        );
+        let _ = writeln!(
+            s,
+            "/// Applies the decision list; nominal values are label indices, NaN is missing."
+        );
+        let _ = writeln!(
+            s,
+            "/// Returns (class index, index of the rule that fired)."
+        );
+        let _ = writeln!(
+            s,
+            "pub fn {fn_name}(attrs: &[f64]) -> Option<(usize, usize)> {{"
+        );
         let nan = |x: &str| format!("!{x}.is_nan()");
         for (i, rule) in self.rules.iter().enumerate() {
             let _ = writeln!(s, "    // {}", self.rule_comment(i, rule));
@@ -553,7 +641,12 @@ impl RuleSet {
                     .iter()
                     .map(|c| format!("({})", self.code_condition(c, "attrs", &nan)))
                     .collect();
-                let _ = writeln!(s, "    if {} {{\n        return Some(({}, {i}));\n    }}", conds.join(" && "), rule.class);
+                let _ = writeln!(
+                    s,
+                    "    if {} {{\n        return Some(({}, {i}));\n    }}",
+                    conds.join(" && "),
+                    rule.class
+                );
             }
         }
         if !self.rules.last().is_some_and(Rule::is_default) {
@@ -584,24 +677,42 @@ fn parse_block(
         let test = line.strip_suffix(" AND").ok_or_else(|| {
             err(no, format!("expected a test ending in ` AND` (only the last line has `: class (n/m)`), got `{line}`"))
         })?;
-        conditions.push(parse_test(no, test, attributes, by_len, any_numeric_text, java_style)?);
+        conditions.push(parse_test(
+            no,
+            test,
+            attributes,
+            by_len,
+            any_numeric_text,
+            java_style,
+        )?);
     }
     // Last line: `<test>: <label> (<n>[/<m>])` or `: <label> (...)`.
-    let bad = || err(last_no, format!("expected `TEST: CLASS (n/m)` or `: CLASS (n/m)`, got `{last}`"));
+    let bad = || {
+        err(
+            last_no,
+            format!("expected `TEST: CLASS (n/m)` or `: CLASS (n/m)`, got `{last}`"),
+        )
+    };
     let open = last.rfind(" (").ok_or_else(bad)?;
     let counts = last[open + 2..].strip_suffix(')').ok_or_else(bad)?;
     let (n_text, m_text) = match counts.split_once('/') {
         Some((n, m)) => (n, Some(m)),
         None => (counts, None),
     };
-    let covered: f64 = n_text
-        .parse()
-        .map_err(|_| err(last_no, format!("expected a count like `12.0` in `({counts})`")))?;
+    let covered: f64 = n_text.parse().map_err(|_| {
+        err(
+            last_no,
+            format!("expected a count like `12.0` in `({counts})`"),
+        )
+    })?;
     let errors: f64 = match m_text {
         Some(m) => {
-            let m: f64 = m
-                .parse()
-                .map_err(|_| err(last_no, format!("expected an error count like `1.0` in `({counts})`")))?;
+            let m: f64 = m.parse().map_err(|_| {
+                err(
+                    last_no,
+                    format!("expected an error count like `1.0` in `({counts})`"),
+                )
+            })?;
             // Weka prints `/0.0` for 0 < m < 0.005; keep such an m positive (below the printed
             // precision) so that the rule prints back identically.
             if m == 0.0 {
@@ -622,10 +733,23 @@ fn parse_block(
                 .map(|t| (k, t))
         })
         .ok_or_else(|| {
-            err(last_no, format!("expected one of the class labels {{{}}} before `(`, got `{head}`", class_attr.values().join(",")))
+            err(
+                last_no,
+                format!(
+                    "expected one of the class labels {{{}}} before `(`, got `{head}`",
+                    class_attr.values().join(",")
+                ),
+            )
         })?;
     if !test_text.is_empty() {
-        conditions.push(parse_test(last_no, test_text, attributes, by_len, any_numeric_text, java_style)?);
+        conditions.push(parse_test(
+            last_no,
+            test_text,
+            attributes,
+            by_len,
+            any_numeric_text,
+            java_style,
+        )?);
     }
     Ok(Rule {
         conditions,
@@ -654,19 +778,17 @@ fn parse_test(
         let Some(rest) = text.strip_prefix(attr.name.as_str()) else {
             continue;
         };
-        for (op, make) in [
-            (" <= ", 0u8),
-            (" > ", 1),
-            (" != ", 3),
-            (" = ", 2),
-        ] {
+        for (op, make) in [(" <= ", 0u8), (" > ", 1), (" != ", 3), (" = ", 2)] {
             let Some(value) = rest.strip_prefix(op) else {
                 continue;
             };
             let test = match (&attr.kind, make) {
                 (AttributeKind::Numeric, 0 | 1) => {
                     let t: f64 = value.parse().map_err(|_| {
-                        err(format!("attribute `{}` expects a numeric threshold, got `{value}`", attr.name))
+                        err(format!(
+                            "attribute `{}` expects a numeric threshold, got `{value}`",
+                            attr.name
+                        ))
                     })?;
                     *any_numeric_text = true;
                     if value.contains('E') || value.ends_with(".0") {
@@ -680,7 +802,11 @@ fn parse_test(
                 }
                 (AttributeKind::Nominal { values }, 2 | 3) => {
                     let k = values.iter().position(|v| v == value).ok_or_else(|| {
-                        err(format!("attribute `{}` expects one of {{{}}}, got `{value}`", attr.name, values.join(",")))
+                        err(format!(
+                            "attribute `{}` expects one of {{{}}}, got `{value}`",
+                            attr.name,
+                            values.join(",")
+                        ))
                     })?;
                     if make == 2 {
                         Test::Eq(k)
@@ -689,10 +815,16 @@ fn parse_test(
                     }
                 }
                 (AttributeKind::Numeric, _) => {
-                    return Err(err(format!("numeric attribute `{}` expects `<=` or `>`, got `{text}`", attr.name)))
+                    return Err(err(format!(
+                        "numeric attribute `{}` expects `<=` or `>`, got `{text}`",
+                        attr.name
+                    )))
                 }
                 (AttributeKind::Nominal { .. }, _) => {
-                    return Err(err(format!("nominal attribute `{}` expects `=` or `!=`, got `{text}`", attr.name)))
+                    return Err(err(format!(
+                        "nominal attribute `{}` expects `=` or `!=`, got `{text}`",
+                        attr.name
+                    )))
                 }
             };
             return Ok(Condition {

@@ -1,6 +1,9 @@
 //! C4.5's pessimistic error estimate (`weka.core.Stats.addErrs`) and the inverse normal CDF it
 //! needs (Cephes `ndtri`, as in `weka.core.Statistics.normalInverse`).
 
+// The Cephes coefficients are kept digit for digit as Weka prints them.
+#![allow(clippy::excessive_precision)]
+
 /// Extra errors predicted at a node of weight `n` with `e` training errors, for the confidence
 /// factor `cf` (Weka passes it as a Java float; callers give the float widened to f64).
 pub fn add_errs(n: f64, e: f64, cf: f32) -> f64 {
@@ -23,8 +26,9 @@ pub fn add_errs(n: f64, e: f64, cf: f32) -> f64 {
     // `1 - CF` is evaluated in float arithmetic in Weka.
     let z = normal_inverse(f64::from(1.0f32 - cf));
     let f = (e + 0.5) / n;
-    let r = (f + (z * z) / (2.0 * n) + z * ((f / n) - (f * f / n) + (z * z / (4.0 * n * n))).sqrt())
-        / (1.0 + (z * z) / n);
+    let r =
+        (f + (z * z) / (2.0 * n) + z * ((f / n) - (f * f / n) + (z * z / (4.0 * n * n))).sqrt())
+            / (1.0 + (z * z) / n);
     (r * n) - e
 }
 
@@ -145,9 +149,18 @@ mod tests {
 
     #[test]
     fn check_z_values_from_part_md() {
-        check_close(normal_inverse(f64::from(1.0f32 - 0.25f32)), 0.6744897501960816);
-        check_close(normal_inverse(f64::from(1.0f32 - 0.1f32)), 1.281551429692279);
-        check_close(normal_inverse(f64::from(1.0f32 - 0.05f32)), 1.6448535113665226);
+        check_close(
+            normal_inverse(f64::from(1.0f32 - 0.25f32)),
+            0.6744897501960816,
+        );
+        check_close(
+            normal_inverse(f64::from(1.0f32 - 0.1f32)),
+            1.281551429692279,
+        );
+        check_close(
+            normal_inverse(f64::from(1.0f32 - 0.05f32)),
+            1.6448535113665226,
+        );
     }
 
     #[test]

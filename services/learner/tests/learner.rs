@@ -1,5 +1,6 @@
 //! Integration tests of touchline-learner: golden comparisons with Weka 3.6.14's PART, rule
 //! text import/export, and property tests.
+#![allow(clippy::unwrap_used)]
 
 #[path = "learner/fixtures.rs"]
 mod fixtures;

@@ -35,6 +35,10 @@ enum Command {
     /// Play a policy as one player on an rcssserver-protocol server over UDP (a real
     /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
     Agent(cmd::agent::AgentArgs),
+    /// Open a recorded session in a rerun viewer (spawned, or one already running).
+    View(cmd::view::ViewArgs),
+    /// Write a recorded session as a rerun `.rrd` recording.
+    ExportRrd(cmd::view::ExportRrdArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -51,6 +55,8 @@ fn main() -> std::process::ExitCode {
         Command::Retrain(args) => cmd::retrain::run(args),
         Command::Demo(args) => cmd::demo::run(args),
         Command::Agent(args) => cmd::agent::run(args),
+        Command::View(args) => cmd::view::run(args),
+        Command::ExportRrd(args) => cmd::view::run_export(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

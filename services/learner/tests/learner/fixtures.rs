@@ -44,13 +44,22 @@ impl GoldenCase {
     }
 
     pub fn expected_rules(&self) -> String {
-        std::fs::read_to_string(data_dir().join("golden").join(format!("{}.rules.txt", self.name))).unwrap()
+        std::fs::read_to_string(
+            data_dir()
+                .join("golden")
+                .join(format!("{}.rules.txt", self.name)),
+        )
+        .unwrap()
     }
 
     /// A `key=value` field of the summary file.
     pub fn summary(&self, key: &str) -> Option<String> {
-        let text =
-            std::fs::read_to_string(data_dir().join("golden").join(format!("{}.summary.txt", self.name))).ok()?;
+        let text = std::fs::read_to_string(
+            data_dir()
+                .join("golden")
+                .join(format!("{}.summary.txt", self.name)),
+        )
+        .ok()?;
         text.lines()
             .find_map(|l| l.strip_prefix(key).and_then(|r| r.strip_prefix('=')))
             .map(str::to_string)

@@ -3,7 +3,8 @@
 
 use proptest::prelude::*;
 use touchline_learner::{
-    learn, parse_arff, Attribute, Condition, Dataset, PartOptions, Rule, RuleSet, Test, ThresholdFormat,
+    learn, parse_arff, Attribute, Condition, Dataset, PartOptions, Rule, RuleSet, Test,
+    ThresholdFormat,
 };
 
 /// A random data set: two numeric attributes on a 0.5 grid, one nominal, a 3-class label
@@ -21,11 +22,21 @@ fn dataset_strategy() -> impl Strategy<Value = Dataset> {
         for (x, y, c, noise, missing) in rows {
             let xv = f64::from(x) * 0.5;
             let yv = f64::from(y) * 0.5;
-            let mut class = if xv > 5.0 { 0.0 } else if c == 1 { 1.0 } else { 2.0 };
+            let mut class = if xv > 5.0 {
+                0.0
+            } else if c == 1 {
+                1.0
+            } else {
+                2.0
+            };
             if noise == 0 {
                 class = f64::from(y % 3);
             }
-            let xv = if missing == 0 && noise < 3 { f64::NAN } else { xv };
+            let xv = if missing == 0 && noise < 3 {
+                f64::NAN
+            } else {
+                xv
+            };
             d.push(&[xv, yv, f64::from(c), class], 1.0).unwrap();
         }
         d
@@ -45,60 +56,74 @@ fn first_match(rs: &RuleSet, values: &[f64]) -> Option<usize> {
 
 fn rule_set_strategy() -> impl Strategy<Value = RuleSet> {
     let cond = (0usize..3, 0u8..4, -2000i32..2000, 0usize..3);
-    let rule = (proptest::collection::vec(cond, 1..4), 0usize..3, 1u32..5000, 0u32..100);
+    let rule = (
+        proptest::collection::vec(cond, 1..4),
+        0usize..3,
+        1u32..5000,
+        0u32..100,
+    );
     let default = (0usize..3, 1u32..5000, 0u32..100);
-    (proptest::collection::vec(rule, 0..8), default, any::<bool>()).prop_map(|(rules, default, java)| {
-        let attributes = vec![
-            Attribute::numeric("Distance Ball"),
-            Attribute::numeric("Distance"),
-            Attribute::nominal("mode", &["play on", "kick: off", "x"]),
-            Attribute::nominal("class", &["dash60", "turn 10", "kick: 99"]),
-        ];
-        let make_cond = |(attr, op, t, k): (usize, u8, i32, usize)| {
-            let attr = attr.min(2);
-            let test = if attr == 2 {
-                if op % 2 == 0 {
-                    Test::Eq(k)
+    (
+        proptest::collection::vec(rule, 0..8),
+        default,
+        any::<bool>(),
+    )
+        .prop_map(|(rules, default, java)| {
+            let attributes = vec![
+                Attribute::numeric("Distance Ball"),
+                Attribute::numeric("Distance"),
+                Attribute::nominal("mode", &["play on", "kick: off", "x"]),
+                Attribute::nominal("class", &["dash60", "turn 10", "kick: 99"]),
+            ];
+            let make_cond = |(attr, op, t, k): (usize, u8, i32, usize)| {
+                let attr = attr.min(2);
+                let test = if attr == 2 {
+                    if op % 2 == 0 {
+                        Test::Eq(k)
+                    } else {
+                        Test::Ne(k)
+                    }
+                } else if op % 2 == 0 {
+                    Test::Le(f64::from(t) / 100.0)
                 } else {
-                    Test::Ne(k)
+                    Test::Gt(f64::from(t) / 100.0)
+                };
+                Condition {
+                    attr,
+                    name: attributes[attr].name.clone(),
+                    test,
+                    missing_fraction: None,
                 }
-            } else if op % 2 == 0 {
-                Test::Le(f64::from(t) / 100.0)
-            } else {
-                Test::Gt(f64::from(t) / 100.0)
             };
-            Condition {
-                attr,
-                name: attributes[attr].name.clone(),
-                test,
-                missing_fraction: None,
-            }
-        };
-        let mut out: Vec<Rule> = rules
-            .into_iter()
-            .map(|(conds, class, n, m)| Rule {
-                conditions: conds.into_iter().map(make_cond).collect(),
-                class,
-                covered: f64::from(n) / 100.0,
-                errors: f64::from(m.min(n)) / 100.0,
+            let mut out: Vec<Rule> = rules
+                .into_iter()
+                .map(|(conds, class, n, m)| Rule {
+                    conditions: conds.into_iter().map(make_cond).collect(),
+                    class,
+                    covered: f64::from(n) / 100.0,
+                    errors: f64::from(m.min(n)) / 100.0,
+                    distribution: None,
+                })
+                .collect();
+            out.push(Rule {
+                conditions: vec![],
+                class: default.0,
+                covered: f64::from(default.1) / 100.0,
+                errors: f64::from(default.2.min(default.1)) / 100.0,
                 distribution: None,
-            })
-            .collect();
-        out.push(Rule {
-            conditions: vec![],
-            class: default.0,
-            covered: f64::from(default.1) / 100.0,
-            errors: f64::from(default.2.min(default.1)) / 100.0,
-            distribution: None,
-        });
-        RuleSet {
-            relation: "r".into(),
-            attributes,
-            class_index: 3,
-            rules: out,
-            threshold_format: if java { ThresholdFormat::JavaDouble } else { ThresholdFormat::Weka6 },
-        }
-    })
+            });
+            RuleSet {
+                relation: "r".into(),
+                attributes,
+                class_index: 3,
+                rules: out,
+                threshold_format: if java {
+                    ThresholdFormat::JavaDouble
+                } else {
+                    ThresholdFormat::Weka6
+                },
+            }
+        })
 }
 
 proptest! {

@@ -33,14 +33,18 @@ fn check_import_of_weka_cli_output_skips_the_banner() {
 
 fn check_import_error(text: &str, expected: &str) {
     let data = load_arff("weather.nominal.arff");
-    let err = RuleSet::parse_weka(text, "weather", data.attributes(), data.class_index()).unwrap_err();
+    let err =
+        RuleSet::parse_weka(text, "weather", data.attributes(), data.class_index()).unwrap_err();
     assert_eq!(err.to_string(), expected);
 }
 
 #[test]
 fn check_import_errors_name_the_line() {
     let head = "PART decision list\n------------------\n\n";
-    check_import_error("hello\n", "rule text line 1: expected a `PART decision list` header");
+    check_import_error(
+        "hello\n",
+        "rule text line 1: expected a `PART decision list` header",
+    );
     check_import_error(
         &format!("{head}outlook = cloudy: yes (4.0)\n\nNumber of Rules  : \t1\n"),
         "rule text line 4: attribute `outlook` expects one of {sunny,overcast,rainy}, got `cloudy`",
@@ -66,7 +70,13 @@ fn check_import_errors_name_the_line() {
 #[test]
 fn check_classify_by_name_uses_first_matching_rule() {
     let data = load_arff("weather.numeric.arff");
-    let rs = learn(&data, &PartOptions { min_obj: 1, ..PartOptions::default() });
+    let rs = learn(
+        &data,
+        &PartOptions {
+            min_obj: 1,
+            ..PartOptions::default()
+        },
+    );
     // weather.numeric.M1: `outlook = overcast: yes`, then `windy = TRUE AND outlook = rainy: no`,
     // then `outlook = sunny AND humidity > 75: no`, then `: yes`.
     let lookup = |outlook: &'static str, humidity: f64, windy: &'static str| {
@@ -80,7 +90,11 @@ fn check_classify_by_name_uses_first_matching_rule() {
     let labels = rs.class_labels().to_vec();
     let check = |outlook, humidity, windy, class: &str, rule: usize| {
         let (c, r) = rs.classify(lookup(outlook, humidity, windy)).unwrap();
-        assert_eq!((labels[c].as_str(), r), (class, rule), "{outlook} {humidity} {windy}");
+        assert_eq!(
+            (labels[c].as_str(), r),
+            (class, rule),
+            "{outlook} {humidity} {windy}"
+        );
     };
     check("overcast", 90.0, "TRUE", "yes", 0);
     check("rainy", 70.0, "TRUE", "no", 1);
@@ -92,12 +106,24 @@ fn check_classify_by_name_uses_first_matching_rule() {
 #[test]
 fn check_exports_and_hash() {
     let data = load_arff("weather.numeric.arff");
-    let rs = learn(&data, &PartOptions { min_obj: 1, ..PartOptions::default() });
+    let rs = learn(
+        &data,
+        &PartOptions {
+            min_obj: 1,
+            ..PartOptions::default()
+        },
+    );
     let c = rs.to_c("part_classify");
     assert!(c.contains("int part_classify(const double *attrs)\n{"));
     assert!(c.contains("    if ((attrs[0] == 1.0)) return 0;"), "{c}");
-    assert!(c.contains("    else if ((attrs[3] == 0.0) && (attrs[0] == 2.0)) return 1;"), "{c}");
-    assert!(c.contains("    else if ((attrs[0] == 0.0) && (attrs[2] - 75.0 >= 1e-6)) return 1;"), "{c}");
+    assert!(
+        c.contains("    else if ((attrs[3] == 0.0) && (attrs[0] == 2.0)) return 1;"),
+        "{c}"
+    );
+    assert!(
+        c.contains("    else if ((attrs[0] == 0.0) && (attrs[2] - 75.0 >= 1e-6)) return 1;"),
+        "{c}"
+    );
     assert!(c.trim_end().ends_with("return 0;\n}"), "{c}");
     let rust = rs.to_rust("classify");
     assert!(rust.contains("pub fn classify(attrs: &[f64]) -> Option<(usize, usize)> {"));

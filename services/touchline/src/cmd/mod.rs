@@ -11,3 +11,4 @@ pub mod sessions;
 pub mod sim;
 pub mod sim_serve;
 pub mod train;
+pub mod view;

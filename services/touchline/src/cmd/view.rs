@@ -1,0 +1,110 @@
+//! `touchline view SESSION` (open a session in a rerun viewer, spawned or running) and
+//! `touchline export-rrd SESSION -o FILE` (write it as an `.rrd` recording).
+
+use crate::cmd::sessions::DataDirArg;
+use anyhow::Context as _;
+use clap::Args;
+use std::path::{Path, PathBuf};
+use touchline_store::{ReadMode, SessionId, Store};
+use touchline_viewer::{export, SessionView, ViewOptions, ViewerTarget};
+
+/// Which session, and how to draw it.
+#[derive(Debug, Clone, Args)]
+pub struct SessionArgs {
+    /// A catalogue session id, or the path of a session's `.mcap` file (then without flaws).
+    #[arg(value_name = "SESSION")]
+    session: String,
+    #[command(flatten)]
+    data_dir: DataDirArg,
+    /// The controlled agent's team name as `see` messages show it (default: learnt from
+    /// the ground truth).
+    #[arg(long, value_name = "NAME")]
+    own_team: Option<String>,
+    /// Ghosts fade out over this many cycles since last seen.
+    #[arg(long, default_value_t = 100, value_name = "CYCLES")]
+    ghost_fade_cycles: u32,
+}
+
+/// `touchline view`.
+#[derive(Debug, Clone, Args)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    session: SessionArgs,
+    /// Stream to a running viewer at this URL (e.g. `rerun+http://127.0.0.1:9876/proxy`)
+    /// instead of spawning `rerun` from PATH.
+    #[arg(long, value_name = "URL")]
+    connect: Option<String>,
+}
+
+/// `touchline export-rrd`.
+#[derive(Debug, Clone, Args)]
+pub struct ExportRrdArgs {
+    #[command(flatten)]
+    session: SessionArgs,
+    /// The `.rrd` file to write.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
+}
+
+/// Opens the session in a viewer.
+pub fn run(args: ViewArgs) -> anyhow::Result<()> {
+    let target = match args.connect {
+        Some(url) => ViewerTarget::Connect(url),
+        None => ViewerTarget::Spawn,
+    };
+    send(&args.session, &target)
+}
+
+/// Writes the session as an `.rrd` file.
+pub fn run_export(args: ExportRrdArgs) -> anyhow::Result<()> {
+    send(&args.session, &ViewerTarget::File(args.output))
+}
+
+fn send(args: &SessionArgs, target: &ViewerTarget) -> anyhow::Result<()> {
+    let view = load(args)?;
+    let options = ViewOptions {
+        own_team: args.own_team.clone(),
+        ghost_fade_cycles: args.ghost_fade_cycles,
+        ..ViewOptions::default()
+    };
+    let summary = export(&view, &options, target)
+        .with_context(|| format!("sending session {} to {target}", args.session))?;
+    let rows: usize = summary.rows.values().sum();
+    println!(
+        "sent session {} ({} cycles, {} entities, {rows} rows, {} flaw windows) to {target}",
+        view.metadata.session_id,
+        summary.cycles,
+        summary.rows.len(),
+        view.flaws.len()
+    );
+    Ok(())
+}
+
+fn load(args: &SessionArgs) -> anyhow::Result<SessionView> {
+    let as_path = Path::new(&args.session);
+    if as_path.extension().is_some_and(|e| e == "mcap") || as_path.is_file() {
+        return SessionView::read(as_path, ReadMode::Tolerant)
+            .with_context(|| format!("reading session file {}", as_path.display()));
+    }
+    let id: SessionId = args.session.parse().with_context(|| {
+        format!(
+            "SESSION `{}`: expected a session id or a .mcap file",
+            args.session
+        )
+    })?;
+    let dir = args.data_dir.resolve();
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    runtime.block_on(async {
+        let store = Store::open(&dir)
+            .await
+            .with_context(|| format!("opening the session store in {}", dir.display()))?;
+        let view = SessionView::load(&store, id)
+            .await
+            .with_context(|| format!("loading session {id}"));
+        store.close().await;
+        view
+    })
+}
