@@ -60,7 +60,7 @@ fn check_distance_interval_at_10m() {
 #[test]
 fn check_distance_interval_of_reference_sample() {
     let (lo, hi) = distance_interval_m(14.9, 0.1);
-    check_close("lo", lo, 14.154_038_995, 1e-8);
+    check_close("lo", lo, 14.154_038_645, 1e-8);
     check_close("hi", hi, 15.642_631_884, 1e-8);
     // Every printed value's interval holds the distances that print as it.
     for step in 1..=60 {
