@@ -7,7 +7,7 @@
 # Needs `apt-get install -y weka` (WEKA_JAR overrides /usr/share/java/weka.jar) and a JDK >= 11
 # (single-file source launch). Times are wall clock inside one process each: Weka's build and
 # crossValidateModel in one JVM (the CV runs warm), Touchline's `learn` and `cross_validate`
-# (single-threaded) with ARFF parsing excluded on both sides.
+# (its CV folds on all cores, `--threads`) with ARFF parsing excluded on both sides.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -7,6 +7,9 @@
 #   <name>.summary.txt  rule count, build time, training accuracy, 10-fold CV (seed 1) figures
 # Existing files are kept unless --force is given (the robosoccer summaries came from a slower
 # reference run and include timings worth keeping). --only REGEX restricts to matching names.
+# --check writes nothing: it reruns Weka for every (matching) case and reports, per case,
+# whether the committed rules file is byte-identical to Weka's and whether the committed
+# summary has Weka's rule count, training accuracy and CV accuracy; it exits 1 on any difference.
 #
 # Needs: `apt-get install -y weka` (jar at /usr/share/java/weka.jar, override with WEKA_JAR).
 set -euo pipefail
@@ -16,12 +19,14 @@ WEKA_JAR=${WEKA_JAR:-/usr/share/java/weka.jar}
 GOLDEN=services/learner/tests/data/golden
 ARFF_DIR=services/learner/tests/data/arff
 force=0
+check=0
 only='.'
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --force) force=1 ;;
+    --check) check=1 ;;
     --only) only="$2"; shift ;;
-    *) echo "usage: $0 [--force] [--only REGEX]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--force | --check] [--only REGEX]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -29,11 +34,17 @@ done
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+out_dir=$GOLDEN
+if [[ $check == 1 ]]; then
+  out_dir=$tmp/golden
+  mkdir -p "$out_dir"
+  : >"$tmp/failed"
+fi
 
 grep -v '^#' "$GOLDEN/manifest.txt" | while read -r name arff opts; do
   [[ -z "$name" ]] && continue
   [[ "$name" =~ $only ]] || continue
-  if [[ $force == 0 && -f "$GOLDEN/$name.rules.txt" && -f "$GOLDEN/$name.summary.txt" ]]; then
+  if [[ $check == 0 && $force == 0 && -f "$GOLDEN/$name.rules.txt" && -f "$GOLDEN/$name.summary.txt" ]]; then
     continue
   fi
   echo "== $name: PART $opts on $arff" >&2
@@ -42,7 +53,7 @@ grep -v '^#' "$GOLDEN/manifest.txt" | while read -r name arff opts; do
     -x 10 -s 1 >"$tmp/out.txt"
   # The model text: from the "PART decision list" header to the "Number of Rules" line.
   awk '/^PART decision list$/ {on=1} on {print} /^Number of Rules/ {exit}' "$tmp/out.txt" \
-    >"$GOLDEN/$name.rules.txt"
+    >"$out_dir/$name.rules.txt"
   awk -v name="$name" -v opts="$opts" -v arff="$arff" '
     function pct(c, t) { return sprintf("%.4f", 100 * c / t) }
     /^Number of Rules/ { rules = $NF }
@@ -61,5 +72,23 @@ grep -v '^#' "$GOLDEN/manifest.txt" | while read -r name arff opts; do
       printf "train_accuracy=%s\n", pct(correct["train"], correct["train"] + wrong["train"])
       printf "cv_folds=10\ncv_seed=1\ncv_accuracy=%s\ncv_correct=%s\ncv_kappa=%s\n", pct(correct["cv"], correct["cv"] + wrong["cv"]), correct["cv"], kappa["cv"]
       printf "%s", conf
-    }' "$tmp/out.txt" >"$GOLDEN/$name.summary.txt"
+    }' "$tmp/out.txt" >"$out_dir/$name.summary.txt"
+  if [[ $check == 1 ]]; then
+    rules_ok=differ summary_ok=differ
+    cmp -s "$out_dir/$name.rules.txt" "$GOLDEN/$name.rules.txt" && rules_ok=identical
+    # Some committed summaries came from another reference run with more fields; compare the
+    # figures both kinds have.
+    key_fields() { grep -E '^(rules|train_accuracy|cv_accuracy)=' "$1" 2>/dev/null; }
+    cmp -s <(key_fields "$out_dir/$name.summary.txt") <(key_fields "$GOLDEN/$name.summary.txt") \
+      && summary_ok=identical
+    printf '%-28s rules %-9s summary %s\n' "$name" "$rules_ok" "$summary_ok"
+    [[ $rules_ok == identical && $summary_ok == identical ]] || echo "$name" >>"$tmp/failed"
+  fi
 done
+if [[ $check == 1 ]]; then
+  if [[ -s "$tmp/failed" ]]; then
+    echo "$(wc -l <"$tmp/failed") case(s) differ from Weka" >&2
+    exit 1
+  fi
+  echo "all checked cases equal Weka's output" >&2
+fi

@@ -1,9 +1,48 @@
 //! Times PART training and 10-fold CV on an ARFF file, printing the same `key=value` lines as
 //! `touchline train --timings` (used by `scripts/compare-weka.sh` when the binary is unavailable).
-//! Usage: `part_timing FILE [-C c] [-M m] [-R] [-N n] [-Q seed] [-U] [-B]`.
+//! Usage: `part_timing FILE [-C c] [-M m] [-R] [-N n] [-Q seed] [-U] [-B] [--threads N]`.
+//! The CV folds run on `--threads` threads (default: the available cores); the fold plan is
+//! fixed before any fold runs, so the result does not depend on the thread count.
 
 use std::time::Instant;
-use touchline_learner::{cross_validate, learn, parse_arff, CvConfig, PartFlags, PartOptions};
+use touchline_learner::{
+    learn, parse_arff, CvConfig, CvPlan, CvReport, Dataset, FoldResult, PartFlags, PartOptions,
+};
+
+/// 10-fold CV (seed 1) with the folds spread over `threads` scoped threads.
+fn cross_validate_threaded(
+    data: &Dataset,
+    options: &PartOptions,
+    threads: usize,
+) -> Result<CvReport, String> {
+    let plan = CvPlan::new(data, CvConfig::default()).map_err(|e| e.to_string())?;
+    let folds = plan.num_folds();
+    let threads = threads.clamp(1, folds);
+    let mut results: Vec<Option<FoldResult>> = vec![None; folds];
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let plan = &plan;
+                scope.spawn(move || {
+                    (t..folds)
+                        .step_by(threads)
+                        .map(|fold| (fold, plan.run_fold(data, options, fold)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for h in handles {
+            if let Ok(done) = h.join() {
+                for (fold, r) in done {
+                    results[fold] = Some(r);
+                }
+            }
+        }
+    });
+    let results: Option<Vec<FoldResult>> = results.into_iter().collect();
+    let results = results.ok_or("a cross-validation thread panicked")?;
+    Ok(plan.report(data, &results))
+}
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -11,6 +50,7 @@ fn main() -> Result<(), String> {
         .first()
         .ok_or("usage: part_timing FILE [PART options]")?;
     let mut flags = PartFlags::default();
+    let mut threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut it = args[1..].iter();
     while let Some(o) = it.next() {
         let mut value = || it.next().ok_or(format!("{o} needs a value"));
@@ -22,6 +62,9 @@ fn main() -> Result<(), String> {
             "-R" => flags.reduced_error = true,
             "-U" => flags.unpruned = true,
             "-B" => flags.binary_splits = true,
+            "--threads" => {
+                threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?;
+            }
             other => return Err(format!("unknown option {other}")),
         }
     }
@@ -32,13 +75,16 @@ fn main() -> Result<(), String> {
     let rules = learn(&data, &options);
     let train_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let report = cross_validate(&data, &options, CvConfig::default()).map_err(|e| e.to_string())?;
+    let report = cross_validate_threaded(&data, &options, threads)?;
     let cv_s = started.elapsed().as_secs_f64();
     println!("rules={}", rules.rules.len());
     println!("train_seconds={train_s:.4}");
     println!("cv_accuracy={:.4}", report.accuracy_pct());
     println!("cv_seconds={cv_s:.4}");
+    println!("cv_threads={threads}");
     println!("rules_sha256={}", rules.content_hash());
-    print!("{}", rules.to_weka_text());
+    // A closed pipe (e.g. `| head`) ends the output quietly.
+    use std::io::Write as _;
+    let _ = std::io::stdout().write_all(rules.to_weka_text().as_bytes());
     Ok(())
 }

@@ -135,3 +135,142 @@ fn check_exports_and_hash() {
     other.rules[0].class = 1;
     assert_ne!(other.content_hash(), h);
 }
+
+/// Header-ordered values as literals both C and Rust accept (`NAN` is defined for Rust below).
+fn literal(v: f64) -> String {
+    if v.is_nan() {
+        "NAN".to_string()
+    } else {
+        format!("{v:?}")
+    }
+}
+
+/// The first rule all of whose tests hold, a missing value failing every test on it: what the
+/// C and Rust exports compute.
+fn strict_first_match(rs: &RuleSet, values: &[f64]) -> Option<(usize, usize)> {
+    rs.rules
+        .iter()
+        .position(|r| {
+            r.conditions
+                .iter()
+                .all(|c| !values[c.attr].is_nan() && c.passes(values[c.attr]))
+        })
+        .map(|i| (rs.rules[i].class, i))
+}
+
+fn run(cmd: &mut std::process::Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Compiles the C export with the system C compiler and the Rust export with rustc, runs both
+/// over every row of the training data and checks each answer against the library: on rows
+/// without missing values the class and rule equal `classify_row` (Weka's classification); on
+/// every row they equal the first rule whose tests all hold.
+#[test]
+fn check_c_and_rust_exports_compile_and_classify_like_the_library() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("learner-exports");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".to_string());
+    // Numeric (Weka6 thresholds), nominal with missing values, `-B` (`!=` and Java-printed
+    // thresholds), and the robosoccer shape.
+    let cases = [
+        ("iris", "iris.arff", PartOptions::default()),
+        ("soybean", "soybean.arff", PartOptions::default()),
+        (
+            "labor_b",
+            "labor.arff",
+            PartOptions {
+                binary_splits: true,
+                ..PartOptions::default()
+            },
+        ),
+        (
+            "vote_b",
+            "vote.arff",
+            PartOptions {
+                binary_splits: true,
+                ..PartOptions::default()
+            },
+        ),
+        ("robosoccer", "robosoccer_5370.arff", PartOptions::default()),
+    ];
+    for (name, arff, options) in cases {
+        let data = load_arff(arff);
+        let rs = learn(&data, &options);
+        let rows: Vec<Vec<f64>> = (0..data.len()).map(|r| data.row(r)).collect();
+        let table: Vec<String> = rows
+            .iter()
+            .map(|r| {
+                let cells: Vec<String> = r.iter().map(|&v| literal(v)).collect();
+                format!("{{{}}}", cells.join(", "))
+            })
+            .collect();
+        let width = data.attributes().len();
+
+        let c_src = format!(
+            "#include <math.h>\n#include <stdio.h>\n{}\nstatic const double ROWS[{}][{width}] = {{\n{}\n}};\nint main(void)\n{{\n    for (int i = 0; i < {}; i++) printf(\"%d\\n\", part_classify(ROWS[i]));\n    return 0;\n}}\n",
+            rs.to_c("part_classify"),
+            rows.len(),
+            table.join(",\n"),
+            rows.len()
+        );
+        let c_path = dir.join(format!("{name}.c"));
+        let c_bin = dir.join(format!("{name}_c"));
+        std::fs::write(&c_path, c_src).unwrap();
+        run(std::process::Command::new(&cc)
+            .arg("-O1")
+            .arg("-o")
+            .arg(&c_bin)
+            .arg(&c_path)
+            .arg("-lm"));
+        let c_out = run(&mut std::process::Command::new(&c_bin));
+
+        let rust_table: Vec<String> = table
+            .iter()
+            .map(|r| format!("[{}]", &r[1..r.len() - 1]))
+            .collect();
+        let rs_src = format!(
+            "#![allow(dead_code, clippy::all)]\nconst NAN: f64 = f64::NAN;\n{}\nstatic ROWS: [[f64; {width}]; {}] = [\n{}\n];\nfn main() {{\n    for row in ROWS.iter() {{\n        match classify(row) {{\n            Some((c, r)) => println!(\"{{c}} {{r}}\"),\n            None => println!(\"none\"),\n        }}\n    }}\n}}\n",
+            rs.to_rust("classify"),
+            rows.len(),
+            rust_table.join(",\n")
+        );
+        let rs_path = dir.join(format!("{name}.rs"));
+        let rs_bin = dir.join(format!("{name}_rs"));
+        std::fs::write(&rs_path, rs_src).unwrap();
+        run(std::process::Command::new(&rustc)
+            .args(["--edition", "2021", "-O", "-o"])
+            .arg(&rs_bin)
+            .arg(&rs_path));
+        let rs_out = run(&mut std::process::Command::new(&rs_bin));
+
+        let c_lines: Vec<&str> = c_out.lines().collect();
+        let rs_lines: Vec<&str> = rs_out.lines().collect();
+        assert_eq!(c_lines.len(), rows.len(), "{name}: C output rows");
+        assert_eq!(rs_lines.len(), rows.len(), "{name}: Rust output rows");
+        let mut complete = 0;
+        for (i, row) in rows.iter().enumerate() {
+            let strict = strict_first_match(&rs, row);
+            let c_expected = strict.map_or(-1, |(c, _)| c as i64).to_string();
+            let rs_expected = strict.map_or("none".to_string(), |(c, r)| format!("{c} {r}"));
+            assert_eq!(c_lines[i], c_expected, "{name} row {i}: C export");
+            assert_eq!(rs_lines[i], rs_expected, "{name} row {i}: Rust export");
+            let attrs_complete = row
+                .iter()
+                .enumerate()
+                .all(|(a, v)| a == data.class_index() || !v.is_nan());
+            if attrs_complete {
+                complete += 1;
+                assert_eq!(strict, rs.classify_row(&data, i), "{name} row {i}: library");
+            }
+        }
+        assert!(complete > 0, "{name}: no complete rows");
+    }
+}
