@@ -24,8 +24,20 @@ test.after(async () => {
 
 const waitFor = (fn, arg, timeout = 30_000) => page.waitForFunction(fn, arg, { timeout, polling: 20 });
 
-/** Presses `key` and waits until the daemon reports the press applied (a new latency entry). */
+/**
+ * Waits until the latest percept arrived less than a third of a cycle ago, so that what is
+ * pressed next reaches the daemon inside that cycle's window.
+ */
+async function earlyInCycle() {
+  await page.waitForFunction(() => {
+    const s = window.touchlinePlay;
+    return s.connected && s.lastPerceptAt !== null && performance.now() - s.lastPerceptAt < s.cycleMs / 3;
+  }, null, { timeout: 10_000, polling: 2 });
+}
+
+/** Presses `key` early in a cycle and waits until the daemon reports the press applied. */
 async function pressApplied(key) {
+  await earlyInCycle();
   const before = await page.evaluate(() => window.touchlinePlay.latencies.length);
   await page.keyboard.press(key);
   await waitFor((n) => window.touchlinePlay.latencies.length > n, before, 10_000);
@@ -46,6 +58,7 @@ test('/play: a short session with key presses is recorded as human with those ac
   for (const [key] of keys) await pressApplied(key);
   // Holding a key for 650 ms (six cycles) repeats its action every cycle after the first.
   const appliedBefore = await page.evaluate(() => window.touchlinePlay.applied.length);
+  await earlyInCycle();
   await page.keyboard.down('ArrowLeft');
   await page.waitForTimeout(650);
   await page.keyboard.up('ArrowLeft');
@@ -77,14 +90,20 @@ test('/play: a short session with key presses is recorded as human with those ac
   sessionId = played.sessionId;
   assert.ok(sessionId > 0, 'the hello message named the session');
 
-  // Every key press was applied, one cycle after the cycle it was pressed in (the median;
-  // a press landing just after a window closed is applied one cycle later still).
+  // Every key press was applied exactly one cycle after the cycle it was pressed in.
   const pressed = [...keys.map(([, a]) => a), 'turn10', ...Array(rightTurns).fill('turnminus10')];
   assert.equal(played.latencies.length, pressed.length);
   assert.deepEqual(played.latencies.map((l) => l.action), pressed);
-  const cycles = played.latencies.map((l) => l.cycles).sort((a, b) => a - b);
-  assert.equal(cycles[Math.floor(cycles.length / 2)], 1, `cycles from press to applied: ${cycles}`);
-  assert.ok(cycles.every((c) => c >= 1 && c <= 3), `cycles from press to applied: ${cycles}`);
+  assert.deepEqual(played.latencies.map((l) => l.cycles), pressed.map(() => 1),
+    `cycles from press to applied: ${played.latencies.map((l) => l.cycles)}`);
+  // The page sends at most one message per cycle here (taps wait for the previous one to be
+  // applied, a held key repeats once per cycle), so each is applied at its cycle + 1.
+  const perCycle = new Map();
+  for (const s of played.sends) perCycle.set(s.cycle, s.action);
+  assert.equal(perCycle.size, played.sends.length, 'one message per cycle');
+  const expected = [...perCycle].map(([cycle, action]) => [cycle + 1, action]);
+  assert.deepEqual(played.applied.map((a) => [a.cycle, a.action]), expected,
+    'the daemon reported each message applied at the cycle after it was sent');
 
   // The catalogue has it as a finished human session.
   const { session, episodes } = await api(`/api/sessions/${sessionId}`);
@@ -94,12 +113,10 @@ test('/play: a short session with key presses is recorded as human with those ac
   assert.equal(session.status, 'complete');
   assert.ok(episodes.length >= 1);
 
-  // The recorded actions are exactly those the daemon reported applied, at the same cycles.
+  // The recorded actions are exactly those pressed, each at the cycle after its press.
   const recorded = await api(`/api/pages/sessions/${sessionId}/actions`);
-  assert.deepEqual(
-    recorded.actions.map((a) => [a.cycle, a.label]),
-    played.applied.map((a) => [a.cycle, a.action]),
-  );
+  assert.equal(recorded.truncated, false);
+  assert.deepEqual(recorded.actions.map((a) => [a.cycle, a.label]), expected);
   const want = {};
   for (const [, a] of keys) want[a] = (want[a] || 0) + 1;
   want.turnminus10 += rightTurns;

@@ -16,10 +16,17 @@
     cycleMs: null,
     cycle: null,
     lastPercept: null,
+    /** performance.now() when the latest percept arrived. */
+    lastPerceptAt: null,
     connected: false,
     closed: null,
     /** Actions sent, by label (key presses and held-key repeats). */
     sent: {},
+    /**
+     * Every message sent, in order: `{action, cycle, repeat}` (`cycle`: the latest percept's
+     * cycle when it was sent, so the daemon applies the last one of a cycle at `cycle + 1`).
+     */
+    sends: [],
     /** Key presses (not repeats) in order: `{action, cycle}`. */
     presses: [],
     /**
@@ -66,13 +73,14 @@
     return null;
   }
 
-  function send(action) {
+  function send(action, repeat) {
     if (!state.socket || state.socket.readyState !== WebSocket.OPEN) return false;
     // The daemon closes a socket that sends more than max_messages_per_cycle in one cycle.
     if (sentInWindow >= state.config.max_messages_per_cycle - 1) return false;
     state.socket.send(JSON.stringify({ action }));
     sentInWindow++;
     state.sent[action] = (state.sent[action] || 0) + 1;
+    state.sends.push({ action, cycle: state.cycle, repeat: Boolean(repeat) });
     return true;
   }
 
@@ -289,6 +297,7 @@
 
   function onPercept(msg) {
     lastPerceptAt = performance.now();
+    state.lastPerceptAt = lastPerceptAt;
     sentInWindow = 0;
     state.cycle = msg.cycle;
     state.lastPercept = msg;
@@ -301,7 +310,7 @@
     settle(msg, performance.now());
     // A key held for a whole cycle repeats its action every cycle; a shorter tap acts once,
     // even when it spans the start of a cycle.
-    if (held && performance.now() - heldSince >= state.cycleMs) send(held);
+    if (held && performance.now() - heldSince >= state.cycleMs) send(held, true);
     $('score').textContent = `${msg.goals_for} : ${msg.goals_against}`;
     $('time').textContent = String(msg.time);
     $('cycle-no').textContent = String(msg.cycle);
@@ -354,6 +363,7 @@
     state.latencies = [];
     state.presses = [];
     state.sent = {};
+    state.sends = [];
     state.episodes = [];
     state.percepts = 0;
     $('status').textContent = 'connecting…';
