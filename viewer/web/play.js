@@ -411,9 +411,11 @@
     if (p.seed) $('seed').value = p.seed;
     if (p.episodes) $('episodes').value = p.episodes;
     if (p.turn_right === '0') $('turn-right').checked = false;
-    $('turn-right').addEventListener('change', () => {
+    const markTurnRight = () => {
       document.querySelector('#keys tr[data-action="turnminus10"]').classList.toggle('disabled', !$('turn-right').checked);
-    });
+    };
+    $('turn-right').addEventListener('change', markTurnRight);
+    markTurnRight();
     $('token-box').hidden = !state.config.auth;
     if (p.token) $('token').value = p.token;
     $('start').addEventListener('click', start);
