@@ -2,12 +2,26 @@
 //! `touchline train --timings` (used by `scripts/compare-weka.sh` when the binary is unavailable).
 //! Usage: `part_timing FILE [-C c] [-M m] [-R] [-N n] [-Q seed] [-U] [-B] [--threads N]`.
 //! The CV folds run on `--threads` threads (default: the available cores); the fold plan is
-//! fixed before any fold runs, so the result does not depend on the thread count.
+//! fixed before any fold runs, so the result does not depend on the thread count. `--no-cv`
+//! skips the CV. `train_cpu_seconds` is the training thread's CPU time (Linux
+//! `/proc/thread-self/stat`), which machine load inflates far less than wall time.
 
 use std::time::Instant;
 use touchline_learner::{
     learn, parse_arff, CvConfig, CvPlan, CvReport, Dataset, FoldResult, PartFlags, PartOptions,
 };
+
+/// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`
+/// (clock ticks of 10 ms); None where that file does not exist.
+fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // Fields after the `(comm)`: state is field 3, utime 14 and stime 15 (1-based).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
 
 /// 10-fold CV (seed 1) with the folds spread over `threads` scoped threads.
 fn cross_validate_threaded(
@@ -51,6 +65,7 @@ fn main() -> Result<(), String> {
         .ok_or("usage: part_timing FILE [PART options]")?;
     let mut flags = PartFlags::default();
     let mut threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut no_cv = false;
     let mut it = args[1..].iter();
     while let Some(o) = it.next() {
         let mut value = || it.next().ok_or(format!("{o} needs a value"));
@@ -62,6 +77,7 @@ fn main() -> Result<(), String> {
             "-R" => flags.reduced_error = true,
             "-U" => flags.unpruned = true,
             "-B" => flags.binary_splits = true,
+            "--no-cv" => no_cv = true,
             "--threads" => {
                 threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?;
             }
@@ -71,17 +87,24 @@ fn main() -> Result<(), String> {
     let options = PartOptions::from_flags(&flags).map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(path).map_err(|e| format!("reading {path}: {e}"))?;
     let data = parse_arff(&text).map_err(|e| e.to_string())?;
+    let cpu_before = thread_cpu_seconds();
     let started = Instant::now();
     let rules = learn(&data, &options);
     let train_s = started.elapsed().as_secs_f64();
-    let started = Instant::now();
-    let report = cross_validate_threaded(&data, &options, threads)?;
-    let cv_s = started.elapsed().as_secs_f64();
+    let train_cpu_s = thread_cpu_seconds().zip(cpu_before).map(|(b, a)| b - a);
     println!("rules={}", rules.rules.len());
     println!("train_seconds={train_s:.4}");
-    println!("cv_accuracy={:.4}", report.accuracy_pct());
-    println!("cv_seconds={cv_s:.4}");
-    println!("cv_threads={threads}");
+    if let Some(cpu) = train_cpu_s {
+        println!("train_cpu_seconds={cpu:.4}");
+    }
+    if !no_cv {
+        let started = Instant::now();
+        let report = cross_validate_threaded(&data, &options, threads)?;
+        let cv_s = started.elapsed().as_secs_f64();
+        println!("cv_accuracy={:.4}", report.accuracy_pct());
+        println!("cv_seconds={cv_s:.4}");
+        println!("cv_threads={threads}");
+    }
     println!("rules_sha256={}", rules.content_hash());
     // A closed pipe (e.g. `| head`) ends the output quietly.
     use std::io::Write as _;
