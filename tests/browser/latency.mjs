@@ -38,6 +38,7 @@ async function run(page, cycleMs, presses) {
   const random = rng(cycleMs);
   const keys = ['ArrowLeft', 'ArrowRight'];
   const nodeMs = [];
+  let lost = 0;
   for (let i = 0; i < presses; i++) {
     // Wait for a fresh cycle, then a random part of it, so presses fall at every phase.
     const cycle = await page.evaluate(() => window.touchlinePlay.cycle);
@@ -46,7 +47,13 @@ async function run(page, cycleMs, presses) {
     const before = await page.evaluate(() => window.touchlinePlay.latencies.length);
     const t0 = performance.now();
     await page.keyboard.press(keys[i % 2]);
-    await page.waitForFunction((n) => window.touchlinePlay.latencies.length > n, before, { timeout: 10_000, polling: 'raf' });
+    try {
+      await page.waitForFunction((n) => window.touchlinePlay.latencies.length > n, before, { timeout: 5_000, polling: 'raf' });
+    } catch (e) {
+      // Counted and reported rather than ending the run: the page never saw it applied.
+      lost++;
+      continue;
+    }
     nodeMs.push(performance.now() - t0);
   }
   const result = await page.evaluate(() => {
@@ -54,7 +61,7 @@ async function run(page, cycleMs, presses) {
     s.socket && s.socket.close(1000, 'benchmark done');
     return s.latencies;
   });
-  return { lat: result, nodeMs };
+  return { lat: result, nodeMs, lost };
 }
 
 function row(label, values, digits = 1) {
@@ -68,7 +75,7 @@ const browser = await launch();
 try {
   console.log(`key press → applied and drawn, ${presses} presses per cycle length, chromium ${browser.context.browser()?.version() ?? ''}`);
   for (const cycleMs of cycles) {
-    const { lat, nodeMs } = await run(browser.page, cycleMs, presses);
+    const { lat, nodeMs, lost } = await run(browser.page, cycleMs, presses);
     const ms = lat.map((l) => l.ms);
     // What the rule itself costs: the rest of the press's cycle (cycles x cycle - time since
     // the press cycle's percept arrived); the remainder is the daemon, the socket and drawing.
@@ -84,6 +91,7 @@ try {
     console.log(row('  of which the rest of the cycle (the rule)', wait));
     console.log(row('  of which daemon + socket + drawing', overhead));
     console.log(row('node: keyboard.press() call → seen by node', nodeMs));
+    if (lost) console.log(`not seen applied within 5 s: ${lost} of ${presses} presses`);
     console.log(`applied after: ${Object.entries(byCycles).map(([c, n]) => `${c} cycle${c === '1' ? '' : 's'}: ${n}`).join(', ')}`);
     console.log(`ratio p50 measured / p50 ideal: ${(percentile(ms, 50) / percentile(ideal, 50)).toFixed(2)}; p50 / cycle: ${(percentile(ms, 50) / cycleMs).toFixed(2)}`);
   }

@@ -129,7 +129,9 @@
       state.latencies.push({ ms: now - p.t, cycles: msg.cycle - p.cycle, action: p.action, since_percept_ms: p.sincePercept });
       pending = pending.slice(i + 1);
     }
-    pending = pending.filter((p) => msg.cycle - p.cycle <= 5);
+    // A press not reported applied within 5 cycles and 2 s is given up (the socket closed, or
+    // its action was replaced by a later press of the same window).
+    pending = pending.filter((p) => msg.cycle - p.cycle <= 5 || now - p.t < 2000);
     const recent = state.latencies.slice(-50).map((l) => l.ms);
     if (recent.length) {
       const last = state.latencies[state.latencies.length - 1];
