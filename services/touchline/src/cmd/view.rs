@@ -108,3 +108,96 @@ fn load(args: &SessionArgs) -> anyhow::Result<SessionView> {
         view
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! The command-line path end to end, in process: `sessions record-synthetic`, `flaws
+    //! rescan`, `export-rrd ID -o FILE` parsed by the binary's own clap definitions, then the
+    //! file checked with the pinned `rerun rrd verify` and `rerun rrd print`.
+
+    use crate::{Cli, Command};
+    use clap::Parser as _;
+    use std::path::Path;
+
+    fn touchline(args: &[&str]) -> anyhow::Result<()> {
+        let cli = Cli::try_parse_from(std::iter::once("touchline").chain(args.iter().copied()))?;
+        match cli.command {
+            Command::Sessions(a) => crate::cmd::sessions::run(a),
+            Command::Flaws(a) => crate::cmd::flaws::run(a),
+            Command::ExportRrd(a) => super::run_export(a),
+            other => anyhow::bail!("not used here: {other:?}"),
+        }
+    }
+
+    fn rerun(args: &[&str], rrd: &Path) -> String {
+        let out = std::process::Command::new("rerun")
+            .args(args)
+            .arg(rrd)
+            .output()
+            .unwrap_or_else(|e| {
+                panic!("cannot run `rerun` ({e}); install it: pip install rerun-sdk==0.36.3")
+            });
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            out.status.success(),
+            "rerun {args:?}: {}\n{text}",
+            out.status
+        );
+        text
+    }
+
+    #[test]
+    fn export_rrd_writes_a_recording_rerun_verifies() {
+        let dir = tempfile::tempdir().unwrap();
+        let data = dir.path().join("data");
+        let data = data.to_str().unwrap();
+        let rrd = dir.path().join("f.rrd");
+        let rrd_arg = rrd.to_str().unwrap();
+        touchline(&[
+            "sessions",
+            "--data-dir",
+            data,
+            "record-synthetic",
+            "--seed",
+            "7",
+            "--cycles",
+            "120",
+        ])
+        .unwrap();
+        touchline(&["flaws", "rescan", "--data-dir", data, "--session", "1"]).unwrap();
+        touchline(&["export-rrd", "1", "--data-dir", data, "-o", rrd_arg]).unwrap();
+
+        let verify = rerun(&["rrd", "verify"], &rrd);
+        assert!(verify.contains("1 file verified without error"), "{verify}");
+        let print = rerun(&["rrd", "print"], &rrd);
+        // 120 cycles of ground truth, in one chunk or several.
+        let truth_rows: usize = print
+            .lines()
+            .filter(|l| l.contains(" - /truth/players - ") && l.contains("Points2D:positions"))
+            .filter_map(|l| {
+                l.split_once(" with ")?
+                    .1
+                    .split_once(" rows")?
+                    .0
+                    .parse::<usize>()
+                    .ok()
+            })
+            .sum();
+        assert_eq!(truth_rows, 120, "{print}");
+        assert!(print.contains("/panel/rule"), "{print}");
+
+        // Bad input names the input and the problem.
+        let err =
+            touchline(&["export-rrd", "seven", "--data-dir", data, "-o", rrd_arg]).unwrap_err();
+        assert!(
+            format!("{err:#}").contains("SESSION `seven`: expected a session id or a .mcap file"),
+            "{err:#}"
+        );
+        let err = touchline(&["export-rrd", "99", "--data-dir", data, "-o", rrd_arg]).unwrap_err();
+        assert!(format!("{err:#}").contains("loading session 99"), "{err:#}");
+    }
+}
