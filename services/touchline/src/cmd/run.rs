@@ -2,6 +2,7 @@
 //! scenarios on the embedded simulator as fast as it goes, one line per episode and a summary
 //! whose last line is `total: episodes=N cycles=C wall_s=W`.
 
+use crate::cmd::sessions::DataDirArg;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::time::Instant;
@@ -66,6 +67,11 @@ pub struct RunArgs {
     /// Demonstrator: probability of a random slip per cycle.
     #[arg(long, default_value_t = DemonstratorConfig::default().error_rate)]
     error_rate: f64,
+    /// Store each episode as a session (kind `agent`, embedded server), with its flaws.
+    #[arg(long)]
+    record: bool,
+    #[command(flatten)]
+    data_dir: DataDirArg,
 }
 
 /// The controlled side, built afresh for every episode.
@@ -147,9 +153,47 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         PerceptionArg::Text => PerceptionPath::Text,
         PerceptionArg::Structured => PerceptionPath::Structured,
     };
+    let recording = if args.record {
+        anyhow::ensure!(
+            args.max_cycles.is_none(),
+            "--max-cycles: recorded episodes play the scenario's own budget; drop it or --record"
+        );
+        anyhow::ensure!(
+            matches!(
+                args.policy,
+                PolicySpec::Demonstrator | PolicySpec::Idle | PolicySpec::Rules(_)
+            ),
+            "--record: policy {} is a ground-truth team, not a recordable player; use \
+             demonstrator, idle or rules:PATH",
+            args.policy
+        );
+        let runtime = crate::cmd::serve::runtime()?;
+        let dir = args.data_dir.resolve();
+        let store = runtime
+            .block_on(touchline_store::Store::open(&dir))
+            .with_context(|| format!("opening the session store in {}", dir.display()))?;
+        Some((runtime, store))
+    } else {
+        None
+    };
     let mut outcomes: Vec<EpisodeOutcome> = Vec::with_capacity(args.episodes as usize);
     let started = Instant::now();
     for i in 0..args.episodes {
+        if let Some((runtime, store)) = &recording {
+            let seed = args.seed.wrapping_add(u64::from(i));
+            let (out, id) = record_episode(&args, &plan, perception, seed, runtime, store)
+                .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
+            println!(
+                "episode {} seed={seed} result={} cycles={} goals_for={} goals_against={} session={id}",
+                i + 1,
+                out.result,
+                out.cycles,
+                out.goals_for,
+                out.goals_against
+            );
+            outcomes.push(out);
+            continue;
+        }
         let seed = args.seed.wrapping_add(u64::from(i));
         let spec = EpisodeSpec {
             max_cycles: args.max_cycles,
@@ -200,4 +244,56 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         outcomes.len()
     );
     Ok(())
+}
+
+/// Plays one episode through the daemon's recording path (the same one live sessions use):
+/// every cycle into the session's MCAP file, flaws detected on the way and stored.
+fn record_episode(
+    args: &RunArgs,
+    plan: &Plan,
+    perception: PerceptionPath,
+    seed: u64,
+    runtime: &tokio::runtime::Runtime,
+    store: &touchline_store::Store,
+) -> anyhow::Result<(EpisodeOutcome, touchline_store::SessionId)> {
+    use touchline_daemon::record::{begin, play_session, SessionPlan};
+    let Own::Agent(mut policy) = own_for(args, plan, seed) else {
+        anyhow::bail!("--record needs a player policy");
+    };
+    let mut meta = touchline_store::SessionMeta::new(
+        touchline_store::schema::SessionKind::Agent,
+        args.scenario.name(),
+        seed,
+    );
+    meta.policy = Some(policy.name());
+    let recorder = runtime.block_on(begin(
+        store,
+        meta,
+        touchline_store::RecorderConfig::default(),
+    ))?;
+    let id = recorder.id();
+    let session_plan = SessionPlan {
+        scenario: args.scenario,
+        first_seed: seed,
+        episodes: 1,
+        perception,
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let played = play_session(
+        runtime.handle(),
+        Some(recorder),
+        None,
+        &session_plan,
+        policy.as_mut(),
+        None,
+        &never,
+        &touchline_flaws::FlawConfig::default(),
+    )?;
+    touchline_daemon::flawstore::save_flaws(runtime.handle(), store, id, &played.flaws)?;
+    let out = played
+        .outcomes
+        .into_iter()
+        .next()
+        .context("the recorded episode ended without an outcome")?;
+    Ok((out, id))
 }

@@ -1,0 +1,179 @@
+//! The `touchline` binary as people script it: exact output lines of the main commands, and
+//! bad input that must name the input and the problem. (Being an integration test of this
+//! package, it also makes `cargo test --workspace` build `target/<profile>/touchline`, which
+//! the daemon's end-to-end tests in `tests/` start as a child process.)
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn touchline(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(args)
+        .env_remove("TOUCHLINE_DATA_DIR")
+        .output()
+        .unwrap()
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The command fails with exit code 1 and its error line contains every `needle`.
+fn check_fails_saying(out: &Output, needles: &[&str]) {
+    assert_eq!(out.status.code(), Some(1), "stderr: {}", stderr(out));
+    let err = stderr(out);
+    for needle in needles {
+        assert!(err.contains(needle), "{needle:?} not in stderr: {err}");
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn check_sim_episode_is_seeded_and_repeatable() {
+    let first = touchline(&["sim", "episode", "--seed", "1"]);
+    assert!(first.status.success(), "stderr: {}", stderr(&first));
+    let again = touchline(&["sim", "episode", "--seed", "1"]);
+    assert_eq!(stdout(&first), stdout(&again));
+    let text = stdout(&first);
+    assert_eq!(text.lines().next(), Some("seed       1"), "{text}");
+    assert!(text.contains("play_mode  goal_l"), "{text}");
+    let other = touchline(&["sim", "episode", "--seed", "2"]);
+    assert_ne!(stdout(&first), stdout(&other));
+}
+
+#[test]
+fn check_sim_script_prints_the_csv_and_rejects_a_bad_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write(
+        dir.path(),
+        "dash.script",
+        "noise off\nplace ball 10 10\nplace l 1 0 0 0\nat 1 l 1 dash 100\nrun 2\n",
+    );
+    let out = touchline(&["sim", "script", &good]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let text = stdout(&out);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("cycle,object,x,y,vx,vy,body_deg,neck_deg,stamina")
+    );
+    // A dash 100 from rest: acceleration 100 x dash_power_rate 0.006 = 0.6 m/cycle moves the
+    // player 0.6 m, then the speed decays by player_decay 0.4 to 0.24; the next cycle 0.096.
+    let l1: Vec<&str> = text.lines().filter(|l| l.contains(",l1,")).collect();
+    assert_eq!(
+        l1,
+        [
+            "1,l1,0.6000000000,0.0000000000,0.2400000000,0.0000000000,0.0000000000,0.0000000000,7945.0000000000",
+            "2,l1,0.8400000000,0.0000000000,0.0960000000,0.0000000000,0.0000000000,0.0000000000,7990.0000000000",
+        ],
+        "{text}"
+    );
+
+    let bad = write(
+        dir.path(),
+        "bad.script",
+        "noise off\nplace l 1 0 0 0\nat 1 l 1 dash lots\nrun 2\n",
+    );
+    let out = touchline(&["sim", "script", &bad]);
+    check_fails_saying(&out, &["bad.script", "line 3"]);
+    assert!(stdout(&out).is_empty(), "nothing is simulated");
+}
+
+#[test]
+fn check_train_names_the_line_of_a_bad_arff() {
+    let dir = tempfile::tempdir().unwrap();
+    let arff = write(
+        dir.path(),
+        "bad.arff",
+        "@relation r\n@attribute x numeric\n@attribute class {a,b}\n@data\n1,a\nnope,b\n",
+    );
+    let out = touchline(&["train", "--arff", &arff, "--no-cv"]);
+    check_fails_saying(&out, &["bad.arff", "line 6"]);
+}
+
+#[test]
+fn check_serve_refuses_a_public_bind_without_a_token() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let out = touchline(&[
+        "serve",
+        "--bind",
+        "0.0.0.0:0",
+        "--data-dir",
+        &data.to_string_lossy(),
+    ]);
+    check_fails_saying(&out, &["--token-file"]);
+}
+
+#[test]
+fn check_sessions_of_an_empty_store_and_an_unknown_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    let out = touchline(&["sessions", "--data-dir", &data, "list", "--format", "json"]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    assert_eq!(stdout(&out).trim(), "[]");
+    let out = touchline(&["sessions", "--data-dir", &data, "show", "999"]);
+    check_fails_saying(&out, &["999"]);
+}
+
+#[test]
+fn check_run_prints_episodes_and_records_each_as_a_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    let args = [
+        "run",
+        "find-ball",
+        "--policy",
+        "demonstrator",
+        "--episodes",
+        "2",
+        "--seed",
+        "3",
+    ];
+    let plain = touchline(&args);
+    assert!(plain.status.success(), "stderr: {}", stderr(&plain));
+    let plain_text = stdout(&plain);
+    let last = plain_text.lines().last().unwrap();
+    assert!(
+        last.starts_with("total: episodes=2 cycles="),
+        "{plain_text}"
+    );
+
+    let mut recorded_args = args.to_vec();
+    recorded_args.extend(["--record", "--data-dir", &data]);
+    let recorded = touchline(&recorded_args);
+    assert!(recorded.status.success(), "stderr: {}", stderr(&recorded));
+    let recorded_text = stdout(&recorded);
+    // The same seeds play the same episodes, recorded or not.
+    let episode_lines = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.starts_with("episode "))
+            .map(|l| l.split(" session=").next().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(episode_lines(&plain_text), episode_lines(&recorded_text));
+    assert_eq!(episode_lines(&plain_text).len(), 2);
+
+    let list = touchline(&["sessions", "--data-dir", &data, "list", "--format", "json"]);
+    assert!(list.status.success(), "stderr: {}", stderr(&list));
+    let sessions: serde_json::Value = serde_json::from_str(&stdout(&list)).unwrap();
+    let sessions = sessions.as_array().unwrap();
+    assert_eq!(sessions.len(), 2, "{sessions:?}");
+    for s in sessions {
+        assert_eq!(s["kind"], "agent", "{s}");
+        assert_eq!(s["status"], "complete", "{s}");
+        assert_eq!(s["scenario"], "find-ball", "{s}");
+    }
+}
