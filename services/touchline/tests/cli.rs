@@ -177,3 +177,27 @@ fn check_run_prints_episodes_and_records_each_as_a_session() {
         assert_eq!(s["scenario"], "find-ball", "{s}");
     }
 }
+
+#[test]
+fn check_train_prints_weka_text_then_the_cv_lines() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../learner/tests/data");
+    let arff = data.join("arff/iris.arff");
+    let golden = std::fs::read_to_string(data.join("golden/iris.default.rules.txt")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let saved = dir.path().join("iris.rules.txt");
+    let out = touchline(&[
+        "train",
+        "--arff",
+        &arff.to_string_lossy(),
+        "--out",
+        &saved.to_string_lossy(),
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let text = stdout(&out);
+    // Weka 3.6.14's PART toString, byte for byte, then the cross-validation.
+    assert!(text.starts_with(golden.trim_end()), "{text}");
+    assert!(text.contains("\ncv_accuracy=94.0000\n"), "{text}");
+    assert!(text.contains(" 49  1  0 |  a = Iris-setosa"), "{text}");
+    assert!(text.contains("  0  5 45 |  c = Iris-virginica"), "{text}");
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), golden);
+}
