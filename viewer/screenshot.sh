@@ -4,7 +4,7 @@
 # exports it with `touchline export-rrd`, and has the pinned viewer (rerun-sdk 0.36.3) draw it
 # headless on the CPU (Debian's mesa-vulkan-drivers: lavapipe).
 #
-# Usage: viewer/screenshot.sh [OUT.png] [CYCLE]   (defaults: docs/viewer.png, 150)
+# Usage: viewer/screenshot.sh [OUT.png] [CYCLES]   (defaults: docs/viewer.png, 150)
 # Needs: `rerun` on PATH (pip install rerun-sdk==0.36.3), mesa-vulkan-drivers (apt-get).
 set -euo pipefail
 
@@ -30,7 +30,6 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 data="$work/data"
 
-# The recording ends at cycle $cycles - 1, which is where the viewer opens.
 "$touchline" sessions --data-dir "$data" record-synthetic --seed 7 --cycles "$cycles" >"$work/rec.txt"
 id=$(grep -o 'session [0-9]*' "$work/rec.txt" | head -1 | cut -d' ' -f2)
 "$touchline" flaws rescan --data-dir "$data" --session "$id" >/dev/null
