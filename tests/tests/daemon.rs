@@ -267,6 +267,7 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
     live_agent_session(&client, &base).await;
     human_session(&client, &daemon.addr, &base, dir.path()).await;
     misbehaving_sockets(&client, &daemon.addr, &base).await;
+    flawed_human_session(&client, &daemon.addr, &base, dir.path()).await;
 
     daemon.shutdown().await;
     // After a clean shutdown nothing is left recording.
@@ -504,6 +505,17 @@ async fn expect_close(
 }
 
 async fn misbehaving_sockets(client: &reqwest::Client, addr: &SocketAddr, base: &str) {
+    // A live agent session plays a whole match meanwhile: the bad sockets must not touch it.
+    let r = client
+        .post(format!("{base}/api/live/agent"))
+        .json(&json!({ "scenario": "match", "seed": 5, "episodes": 20 }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let bystander = r.json::<Value>().await.unwrap()["session_id"]
+        .as_i64()
+        .unwrap();
     // Garbage.
     let url = format!("ws://{addr}/api/live/human?cycle_ms=50");
     let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
@@ -531,23 +543,161 @@ async fn misbehaving_sockets(client: &reqwest::Client, addr: &SocketAddr, base: 
     let (code, reason) = expect_close(&mut ws).await;
     assert_eq!(code, CloseCode::Policy);
     assert_eq!(reason, "flood: more than 4 messages in one cycle");
+    // Oversized: a message over `max_message_bytes` (1024).
+    let url = format!("ws://{addr}/api/live/human?cycle_ms=50");
+    let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    let big = json!({ "action": "x".repeat(2000) }).to_string();
+    ws.send(Message::Text(big.into())).await.unwrap();
+    let (code, reason) = expect_close(&mut ws).await;
+    assert_eq!(code, CloseCode::Size);
+    assert_eq!(reason, "message too large: at most 1024 bytes");
     // A bad request before the upgrade is a plain 400.
     let (status, body) = get(client, &format!("{base}/api/live/human?cycle_ms=1")).await;
     assert_eq!(status, 400, "{body}");
-    // The daemon is still fine.
+    // The daemon is still fine, and so is the other session, still playing.
     let (status, _) = get(client, &format!("{base}/health")).await;
     assert_eq!(status, 200);
+    let (_, live) = get(client, &format!("{base}/api/live")).await;
+    assert!(
+        live["live"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l["session_id"] == bystander),
+        "{live}"
+    );
+    let r = client
+        .post(format!("{base}/api/live/{bystander}/stop"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let s = wait_session_complete(client, base, bystander).await;
+    assert!(s["session"]["cycles"].as_u64().unwrap() > 0, "{s}");
     // The aborted sessions were finished, not left recording.
     let start = Instant::now();
     loop {
         let (_, humans) = get(client, &format!("{base}/api/sessions?kind=human")).await;
         let humans = humans["sessions"].as_array().unwrap().clone();
-        if humans.len() == 3 && humans.iter().all(|s| s["status"] == "complete") {
+        if humans.len() == 4 && humans.iter().all(|s| s["status"] == "complete") {
             break;
         }
         assert!(start.elapsed() < DEADLINE, "{humans:?}");
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
+}
+
+/// A human who kicks at a ball out of reach for eleven cycles: the detectors run while the
+/// session records, and its flaw shows in the API's and the CLI's flaw stats.
+async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, dir: &Path) {
+    let (_, before) = get(
+        client,
+        &format!("{base}/api/flaws/stats?by=kind&session_kind=human"),
+    )
+    .await;
+    let kick_forever = |stats: &Value| -> Value {
+        stats["stats"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["key"] == "kick-forever")
+            .cloned()
+            .unwrap_or_else(|| panic!("no kick-forever row in {stats}"))
+    };
+    assert_eq!(kick_forever(&before)["flaws"], 0, "{before}");
+    let url =
+        format!("ws://{addr}/api/live/human?scenario=find-ball&seed=3&cycle_ms=100&episodes=1");
+    let (mut ws, _) = tokio_tungstenite::connect_async(url).await.unwrap();
+    let mut id = None;
+    loop {
+        let Message::Text(t) = ws.next().await.unwrap().unwrap() else {
+            continue;
+        };
+        let v: Value = serde_json::from_str(t.as_str()).unwrap();
+        if v["type"] == "hello" {
+            id = v["session_id"].as_i64();
+            continue;
+        }
+        if v["type"] != "percept" {
+            continue;
+        }
+        let cycle = v["cycle"].as_u64().unwrap();
+        // Kicks sent during cycles 5..=15 are applied at 6..=16; the player never moves, and
+        // find-ball puts the ball metres away.
+        if (5..=15).contains(&cycle) {
+            ws.send(Message::Text(
+                json!({ "action": "kick99" }).to_string().into(),
+            ))
+            .await
+            .unwrap();
+        }
+        if cycle >= 25 {
+            break;
+        }
+    }
+    ws.close(None).await.unwrap();
+    let id = id.unwrap();
+    wait_session_complete(client, base, id).await;
+    let (status, after) = get(
+        client,
+        &format!("{base}/api/flaws/stats?by=kind&session_kind=human"),
+    )
+    .await;
+    assert_eq!(status, 200, "{after}");
+    let row = kick_forever(&after);
+    assert_eq!(row["flaws"], 1, "{after}");
+    assert_eq!(row["trials_with_flaw"], 1, "{after}");
+    for other in after["stats"].as_array().unwrap() {
+        if other["key"] != "kick-forever" {
+            assert_eq!(other["flaws"], 0, "{after}");
+        }
+    }
+    // The stored window is exactly the kicking cycles.
+    let store = Store::open(dir).await.unwrap();
+    let flaws = store.flaws(touchline_store::SessionId(id)).await.unwrap();
+    store.close().await;
+    let windows: Vec<(String, u32, u32)> = flaws
+        .iter()
+        .map(|f| (f.kind.clone(), f.first_cycle, f.last_cycle))
+        .collect();
+    assert_eq!(windows, vec![("kick-forever".to_string(), 6, 16)]);
+    // The CLI reads the same numbers from the daemon's data directory while it runs.
+    let out = Command::new(touchline_binary())
+        .args([
+            "flaws",
+            "stats",
+            "--by",
+            "kind",
+            "--format",
+            "json",
+            "--session-kind",
+            "human",
+            "--data-dir",
+        ])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cli: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cli_row = cli
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["kind"] == "kick-forever")
+        .cloned()
+        .unwrap();
+    for field in ["flaws", "cycles", "trials", "trials_with_flaw"] {
+        assert_eq!(cli_row[field], row[field], "{field}: {cli} vs {after}");
+    }
+    let per_1000 = cli_row["flaws_per_1000_cycles"].as_f64().unwrap();
+    assert!(
+        (per_1000 - row["flaws_per_1000_cycles"].as_f64().unwrap()).abs() < 1e-3,
+        "{cli} vs {after}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
