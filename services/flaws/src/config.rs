@@ -1,5 +1,6 @@
 //! The detectors' thresholds: one serde struct, loadable from TOML or JSON by the binary, with
-//! defaults justified in `ARCH-NOTES.md` (rcssserver's type-0 player parameters).
+//! defaults justified in `ARCHITECTURE.md`, section `services/flaws` (rcssserver's type-0
+//! player parameters).
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
