@@ -179,22 +179,14 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let mut outcomes: Vec<EpisodeOutcome> = Vec::with_capacity(args.episodes as usize);
     let started = Instant::now();
     for i in 0..args.episodes {
+        let seed = args.seed.wrapping_add(u64::from(i));
         if let Some((runtime, store)) = &recording {
-            let seed = args.seed.wrapping_add(u64::from(i));
             let (out, id) = record_episode(&args, &plan, perception, seed, runtime, store)
                 .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-            println!(
-                "episode {} seed={seed} result={} cycles={} goals_for={} goals_against={} session={id}",
-                i + 1,
-                out.result,
-                out.cycles,
-                out.goals_for,
-                out.goals_against
-            );
+            println!("{} session={id}", episode_line(i, seed, &out));
             outcomes.push(out);
             continue;
         }
-        let seed = args.seed.wrapping_add(u64::from(i));
         let spec = EpisodeSpec {
             max_cycles: args.max_cycles,
             perception,
@@ -210,14 +202,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let opp_ref = opp.as_mut().map(|o| o.as_mut() as &mut dyn TeamPolicy);
         let out = run_episode(&spec, controller, opp_ref, &mut NoObserver)
             .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-        println!(
-            "episode {} seed={seed} result={} cycles={} goals_for={} goals_against={}",
-            i + 1,
-            out.result,
-            out.cycles,
-            out.goals_for,
-            out.goals_against
-        );
+        println!("{}", episode_line(i, seed, &out));
         outcomes.push(out);
     }
     let wall_s = started.elapsed().as_secs_f64();
@@ -244,6 +229,18 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         outcomes.len()
     );
     Ok(())
+}
+
+/// The line printed for episode `i` (from 0).
+fn episode_line(i: u32, seed: u64, out: &EpisodeOutcome) -> String {
+    format!(
+        "episode {} seed={seed} result={} cycles={} goals_for={} goals_against={}",
+        i + 1,
+        out.result,
+        out.cycles,
+        out.goals_for,
+        out.goals_against
+    )
 }
 
 /// Plays one episode through the daemon's recording path (the same one live sessions use):
