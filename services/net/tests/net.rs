@@ -53,6 +53,7 @@ fn agent_config(server: &ServerHandle, version: f64, cycles: u32, seed: u64) -> 
         scenario: ScenarioKind::FindBall,
         first_seed: seed,
         episode_cycles: None,
+        episodes: None,
     });
     cfg
 }

@@ -68,6 +68,9 @@ pub struct EpisodePlan {
     pub first_seed: u64,
     /// Cycles per episode; `None` takes the scenario's budget.
     pub episode_cycles: Option<u32>,
+    /// Episodes to play: the agent leaves after the last one ends. `None`: until
+    /// `max_cycles` or the server stops.
+    pub episodes: Option<u32>,
 }
 
 /// How the agent connects and plays.
@@ -502,6 +505,11 @@ impl Agent<'_> {
         self.episode += 1;
         self.episode_cycles = 0;
         self.place_next = true;
+        if let Some(plan) = &self.cfg.episodes {
+            if plan.episodes.is_some_and(|n| self.episode >= n) {
+                self.finished = true;
+            }
+        }
     }
 
     fn decide(&mut self) -> Result<(), ClientError> {

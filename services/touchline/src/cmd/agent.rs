@@ -74,7 +74,7 @@ pub struct AgentArgs {
 
 /// The address of HOST:PORT, IPv4 first (`localhost` may list `::1` first while rcssserver
 /// listens on IPv4 only).
-fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
+pub(crate) fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
     let all: Vec<SocketAddr> = addr
         .to_socket_addrs()
         .with_context(|| format!("{what} `{addr}`: expected HOST:PORT"))?
@@ -130,6 +130,7 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
             scenario: args.scenario,
             first_seed: args.seed,
             episode_cycles: args.episode_cycles,
+            episodes: None,
         }),
         None => None,
     };
@@ -360,6 +361,7 @@ mod tests {
             scenario: ScenarioKind::FindBall,
             first_seed: 2,
             episode_cycles: Some(25),
+            episodes: None,
         });
         let meta = SessionMeta {
             policy: Some("idle".to_string()),

@@ -68,8 +68,16 @@ pub struct RunArgs {
     #[arg(long, default_value_t = DemonstratorConfig::default().error_rate)]
     error_rate: f64,
     /// Store each episode as a session (kind `agent`, embedded server), with its flaws.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "server")]
     record: bool,
+    /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
+    /// serve`) instead of the embedded simulator; its trainer places every episode. To record
+    /// such a session use `touchline agent --record`.
+    #[arg(long, value_name = "HOST:PORT")]
+    server: Option<String>,
+    /// The server's trainer port (default: the player port + 1, as rcssserver has it).
+    #[arg(long, value_name = "HOST:PORT", requires = "server")]
+    trainer: Option<String>,
     #[command(flatten)]
     data_dir: DataDirArg,
 }
@@ -178,7 +186,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     };
     let mut outcomes: Vec<EpisodeOutcome> = Vec::with_capacity(args.episodes as usize);
     let started = Instant::now();
+    if let Some(server) = &args.server {
+        outcomes = run_on_server(&args, &plan, server)?;
+    }
     for i in 0..args.episodes {
+        if args.server.is_some() {
+            break;
+        }
         let seed = args.seed.wrapping_add(u64::from(i));
         if let Some((runtime, store)) = &recording {
             let (out, id) = record_episode(&args, &plan, perception, seed, runtime, store)
@@ -229,6 +243,99 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         outcomes.len()
     );
     Ok(())
+}
+
+/// Plays the episodes over UDP: the client places each with the trainer, and the referee's
+/// messages give each episode's goals. Prints the episode lines as they end.
+fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Vec<EpisodeOutcome>> {
+    use touchline_net::{run_agent, AgentConfig, ClientCycle, ClientObserver, EpisodePlan};
+    let server_addr = crate::cmd::agent::resolve("--server", server)?;
+    let trainer_addr = match &args.trainer {
+        Some(t) => crate::cmd::agent::resolve("--trainer", t)?,
+        None => {
+            let mut t = server_addr;
+            let port = server_addr
+                .port()
+                .checked_add(1)
+                .with_context(|| format!("--server {server}: no port after it for the trainer"))?;
+            t.set_port(port);
+            t
+        }
+    };
+    let Own::Agent(mut policy) = own_for(args, plan, args.seed) else {
+        anyhow::bail!(
+            "--server: policy {} is a ground-truth team; a network player needs demonstrator, \
+             idle or rules:PATH",
+            args.policy
+        );
+    };
+    let team = touchline_protocol::TeamName::new("Touchline").context("team name")?;
+    let mut cfg = AgentConfig::new(server_addr, team);
+    cfg.episodes = Some(EpisodePlan {
+        trainer: trainer_addr,
+        scenario: args.scenario,
+        first_seed: args.seed,
+        episode_cycles: args.max_cycles,
+        episodes: Some(args.episodes),
+    });
+
+    /// Counts each episode's cycles and goals from what the client reports.
+    struct Tally {
+        first_seed: u64,
+        ours: &'static str,
+        cycles: u32,
+        goals_for: u32,
+        goals_against: u32,
+        outcomes: Vec<EpisodeOutcome>,
+    }
+    impl ClientObserver for Tally {
+        fn connected(&mut self, side: Side, _unum: u8) {
+            self.ours = match side {
+                Side::Left => "goal_l_",
+                Side::Right => "goal_r_",
+            };
+        }
+        fn cycle(&mut self, c: &ClientCycle<'_>) {
+            self.cycles += 1;
+            for r in c.referee {
+                if r.starts_with(self.ours) {
+                    self.goals_for += 1;
+                } else if r.starts_with("goal_") {
+                    self.goals_against += 1;
+                }
+            }
+        }
+        fn episode_end(&mut self, episode: u32, result: EpisodeResult) {
+            // A trial ends on the goal's referee message itself, before any cycle carries it.
+            match result {
+                EpisodeResult::Goal => self.goals_for = self.goals_for.max(1),
+                EpisodeResult::Conceded => self.goals_against = self.goals_against.max(1),
+                _ => {}
+            }
+            let out = EpisodeOutcome {
+                result,
+                cycles: self.cycles,
+                goals_for: self.goals_for,
+                goals_against: self.goals_against,
+            };
+            let seed = self.first_seed.wrapping_add(u64::from(episode));
+            println!("{}", episode_line(episode, seed, &out));
+            self.outcomes.push(out);
+            self.cycles = 0;
+            self.goals_for = 0;
+            self.goals_against = 0;
+        }
+    }
+    let mut tally = Tally {
+        first_seed: args.seed,
+        ours: "goal_l_",
+        cycles: 0,
+        goals_for: 0,
+        goals_against: 0,
+        outcomes: Vec::new(),
+    };
+    run_agent(&cfg, policy.as_mut(), &mut tally).with_context(|| format!("playing on {server}"))?;
+    Ok(tally.outcomes)
 }
 
 /// The line printed for episode `i` (from 0).
@@ -293,4 +400,65 @@ fn record_episode(
         .next()
         .context("the recorded episode ended without an outcome")?;
     Ok((out, id))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+    use std::net::UdpSocket;
+    use touchline_net::{Server, ServerConfig, Timing};
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    /// `--server` plays the asked number of trainer-placed episodes over real UDP (the embedded
+    /// simulator served in synch mode on ephemeral ports) and then leaves.
+    #[test]
+    fn check_run_on_a_server_plays_the_asked_episodes() {
+        let server = Server::from_sockets(
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+            ServerConfig {
+                timing: Timing::Synch,
+                ..ServerConfig::default()
+            },
+        )
+        .spawn()
+        .unwrap();
+        let player = server.player_addr().to_string();
+        let trainer = server.trainer_addr().to_string();
+        let cli = Cli::try_parse_from([
+            "run",
+            "find-ball",
+            "--policy",
+            "demonstrator",
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+            "--max-cycles",
+            "150",
+            "--server",
+            &player,
+            "--trainer",
+            &trainer,
+        ])
+        .unwrap();
+        let outcomes = run_on_server(&cli.run, &Plan { rules: None }, &player).unwrap();
+        assert_eq!(outcomes.len(), 2, "{outcomes:?}");
+        for o in &outcomes {
+            assert!(o.cycles > 0 && o.cycles <= 150, "{o:?}");
+            match o.result {
+                EpisodeResult::Goal => assert_eq!((o.goals_for, o.goals_against), (1, 0)),
+                EpisodeResult::Timeout => assert_eq!(o.cycles, 150, "{o:?}"),
+                _ => {}
+            }
+        }
+        server.shutdown().unwrap();
+    }
 }
