@@ -335,23 +335,13 @@ impl ClientObserver for StoreObserver<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::net::UdpSocket;
-    use touchline_net::{Server, ServerConfig, Timing};
+    use crate::cmd::test_support::synch_server;
 
     /// A session played over UDP against the embedded server is stored as an agent session on
     /// an external server, with every decided cycle and the trainer's episodes.
     #[test]
     fn records_a_udp_session() {
-        let server = Server::from_sockets(
-            UdpSocket::bind("127.0.0.1:0").unwrap(),
-            UdpSocket::bind("127.0.0.1:0").unwrap(),
-            ServerConfig {
-                timing: Timing::Synch,
-                ..ServerConfig::default()
-            },
-        )
-        .spawn()
-        .unwrap();
+        let server = synch_server();
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
         let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());

@@ -10,5 +10,7 @@ pub mod serve;
 pub mod sessions;
 pub mod sim;
 pub mod sim_serve;
+#[cfg(test)]
+pub mod test_support;
 pub mod train;
 pub mod view;

@@ -184,41 +184,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let mut outcomes: Vec<EpisodeOutcome> = Vec::with_capacity(args.episodes as usize);
     let started = Instant::now();
-    if let Some(server) = &args.server {
-        outcomes = run_on_server(&args, &plan, server)?;
-    }
-    for i in 0..args.episodes {
-        if args.server.is_some() {
-            break;
-        }
-        let seed = args.seed.wrapping_add(u64::from(i));
-        if let Some((runtime, store)) = &recording {
-            let (out, id) = record_episode(&args, &plan, perception, seed, runtime, store)
-                .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-            println!("{} session={id}", episode_line(i, seed, &out));
-            outcomes.push(out);
-            continue;
-        }
-        let spec = EpisodeSpec {
-            max_cycles: args.max_cycles,
-            perception,
-            ..EpisodeSpec::new(args.scenario, seed)
-        };
-        let mut own = own_for(&args, &plan, seed);
-        let mut opp = opponents_for(&args);
-        let controller = match &mut own {
-            Own::Agent(p) => Controller::Agent(p.as_mut()),
-            Own::Team(t) => Controller::Team(t.as_mut()),
-        };
-        // Coerce inside the closure: `Option<&mut T>` does not shorten the object lifetime.
-        let opp_ref = opp.as_mut().map(|o| o.as_mut() as &mut dyn TeamPolicy);
-        let out = run_episode(&spec, controller, opp_ref, &mut NoObserver)
-            .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-        println!("{}", episode_line(i, seed, &out));
-        outcomes.push(out);
-    }
+    let outcomes = match &args.server {
+        Some(server) => run_on_server(&args, &plan, server)?,
+        None => run_embedded(&args, &plan, perception, recording.as_ref())?,
+    };
     let wall_s = started.elapsed().as_secs_f64();
     let count = |r: EpisodeResult| outcomes.iter().filter(|o| o.result == r).count();
     let cycles: u64 = outcomes.iter().map(|o| u64::from(o.cycles)).sum();
@@ -243,6 +213,45 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         outcomes.len()
     );
     Ok(())
+}
+
+/// Plays the episodes on the embedded simulator, through the recorder when `recording` is
+/// given. Prints the episode lines as they end.
+fn run_embedded(
+    args: &RunArgs,
+    plan: &Plan,
+    perception: PerceptionPath,
+    recording: Option<&(tokio::runtime::Runtime, touchline_store::Store)>,
+) -> anyhow::Result<Vec<EpisodeOutcome>> {
+    let mut outcomes = Vec::with_capacity(args.episodes as usize);
+    for i in 0..args.episodes {
+        let seed = args.seed.wrapping_add(u64::from(i));
+        if let Some((runtime, store)) = recording {
+            let (out, id) = record_episode(args, plan, perception, seed, runtime, store)
+                .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
+            println!("{} session={id}", episode_line(i, seed, &out));
+            outcomes.push(out);
+            continue;
+        }
+        let spec = EpisodeSpec {
+            max_cycles: args.max_cycles,
+            perception,
+            ..EpisodeSpec::new(args.scenario, seed)
+        };
+        let mut own = own_for(args, plan, seed);
+        let mut opp = opponents_for(args);
+        let controller = match &mut own {
+            Own::Agent(p) => Controller::Agent(p.as_mut()),
+            Own::Team(t) => Controller::Team(t.as_mut()),
+        };
+        // Coerce inside the closure: `Option<&mut T>` does not shorten the object lifetime.
+        let opp_ref = opp.as_mut().map(|o| o.as_mut() as &mut dyn TeamPolicy);
+        let out = run_episode(&spec, controller, opp_ref, &mut NoObserver)
+            .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
+        println!("{}", episode_line(i, seed, &out));
+        outcomes.push(out);
+    }
+    Ok(outcomes)
 }
 
 /// Plays the episodes over UDP: the client places each with the trainer, and the referee's
@@ -406,9 +415,8 @@ fn record_episode(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::cmd::test_support::synch_server;
     use clap::Parser;
-    use std::net::UdpSocket;
-    use touchline_net::{Server, ServerConfig, Timing};
 
     #[derive(Parser)]
     struct Cli {
@@ -420,16 +428,7 @@ mod tests {
     /// simulator served in synch mode on ephemeral ports) and then leaves.
     #[test]
     fn check_run_on_a_server_plays_the_asked_episodes() {
-        let server = Server::from_sockets(
-            UdpSocket::bind("127.0.0.1:0").unwrap(),
-            UdpSocket::bind("127.0.0.1:0").unwrap(),
-            ServerConfig {
-                timing: Timing::Synch,
-                ..ServerConfig::default()
-            },
-        )
-        .spawn()
-        .unwrap();
+        let server = synch_server();
         let player = server.player_addr().to_string();
         let trainer = server.trainer_addr().to_string();
         let cli = Cli::try_parse_from([
