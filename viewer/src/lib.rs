@@ -113,16 +113,18 @@ pub struct ExportSummary {
     pub rows: BTreeMap<String, usize>,
 }
 
-/// Sends `view` with the default blueprint to `target`, and waits until it is all out.
-pub fn export(
-    view: &SessionView,
-    options: &ViewOptions,
-    target: &ViewerTarget,
-) -> Result<ExportSummary, ViewerError> {
-    let sink_err = |reason: String| ViewerError::Sink {
+fn sink_err(target: &ViewerTarget) -> impl Fn(String) -> ViewerError + '_ {
+    move |reason| ViewerError::Sink {
         target: target.to_string(),
         reason,
-    };
+    }
+}
+
+/// A recording stream for `view`'s session, with the default blueprint, going to `target`.
+fn open_stream(
+    view: &SessionView,
+    target: &ViewerTarget,
+) -> Result<rerun::RecordingStream, ViewerError> {
     let builder = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(format!("session-{}", view.metadata.session_id))
         .recording_name(format!(
@@ -130,13 +132,89 @@ pub fn export(
             view.metadata.session_id, view.metadata.scenario
         ))
         .with_blueprint(blueprint::default_blueprint());
-    let rec = match target {
+    match target {
         ViewerTarget::File(path) => builder.save(path),
         ViewerTarget::Spawn => builder.spawn(),
         ViewerTarget::Connect(url) => builder.connect_grpc_opts(url.clone()),
     }
-    .map_err(|e| sink_err(e.to_string()))?;
+    .map_err(|e| sink_err(target)(e.to_string()))
+}
+
+/// Sends `view` with the default blueprint to `target`, and waits until it is all out.
+pub fn export(
+    view: &SessionView,
+    options: &ViewOptions,
+    target: &ViewerTarget,
+) -> Result<ExportSummary, ViewerError> {
+    let rec = open_stream(view, target)?;
     let summary = recording::send_session(&rec, view, options)?;
-    rec.flush_blocking().map_err(|e| sink_err(e.to_string()))?;
+    rec.flush_blocking()
+        .map_err(|e| sink_err(target)(e.to_string()))?;
     Ok(summary)
+}
+
+/// One look at a session that may still be recording.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Every whole cycle readable now (and, once finished, the stored flaw windows).
+    pub view: SessionView,
+    /// The session is no longer recording: this look is the last.
+    pub finished: bool,
+}
+
+/// What following a session sent.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct FollowSummary {
+    /// Everything sent, over all parts.
+    pub sent: ExportSummary,
+    /// Parts that carried new cycles (more than one: the session was sent while it recorded).
+    pub parts: usize,
+}
+
+/// Follows a session live: every `poll`, `look` reads what has been recorded so far, and the
+/// cycles not yet sent go to `target`; ends after the look that says the session finished
+/// (sending its flaw windows then), or when `stop` is set. `on_part` runs after each part
+/// with new cycles (progress for whoever started the stream).
+pub fn follow(
+    target: &ViewerTarget,
+    options: &ViewOptions,
+    poll: std::time::Duration,
+    stop: &std::sync::atomic::AtomicBool,
+    mut look: impl FnMut() -> Result<Snapshot, ViewerError>,
+    mut on_part: impl FnMut(&FollowSummary),
+) -> Result<FollowSummary, ViewerError> {
+    let mut snapshot = look()?;
+    let rec = open_stream(&snapshot.view, target)?;
+    let mut summary = FollowSummary::default();
+    let mut last_sent: Option<u32> = None;
+    let mut episodes_sent = 0;
+    loop {
+        let last = snapshot.view.cycles.last().map(|c| c.cycle);
+        let part = recording::Part {
+            after_cycle: last_sent,
+            episodes_sent,
+            flaws: snapshot.finished,
+            statics: summary.parts == 0 && last_sent.is_none(),
+        };
+        if last != last_sent || snapshot.finished {
+            let sent = recording::send_part(&rec, &snapshot.view, options, part)?;
+            if sent.cycles > 0 {
+                summary.parts += 1;
+            }
+            summary.sent.cycles += sent.cycles;
+            for (path, rows) in sent.rows {
+                *summary.sent.rows.entry(path).or_default() += rows;
+            }
+            rec.flush_blocking()
+                .map_err(|e| sink_err(target)(e.to_string()))?;
+            last_sent = last.or(last_sent);
+            episodes_sent = snapshot.view.episodes.len();
+            on_part(&summary);
+        }
+        if snapshot.finished || stop.load(std::sync::atomic::Ordering::Relaxed) {
+            return Ok(summary);
+        }
+        std::thread::sleep(poll);
+        snapshot = look()?;
+    }
 }

@@ -16,7 +16,7 @@ use rerun::{
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use touchline_sim::ViewWidth as SimViewWidth;
-use touchline_store::schema::{Side, WorldState};
+use touchline_store::schema::{EpisodeEnd, Side, WorldState};
 
 /// The timeline every per-cycle row is on.
 pub const TIMELINE: &str = "cycle";
@@ -145,6 +145,25 @@ impl<T> Rows<T> {
     fn time(&self) -> [TimeColumn; 1] {
         [TimeColumn::new_sequence(TIMELINE, self.cycles.clone())]
     }
+
+    /// Keeps only the rows of cycles after `cycle` (rows need not be in cycle order).
+    fn retain_after(&mut self, cycle: u32) {
+        let after = i64::from(cycle);
+        let mut items = std::mem::take(&mut self.items).into_iter();
+        let mut kept = Rows::default();
+        for (&row_cycle, &len) in self.cycles.iter().zip(&self.lengths) {
+            let batch = items.by_ref().take(len);
+            if row_cycle > after {
+                let before = kept.items.len();
+                kept.items.extend(batch);
+                kept.cycles.push(row_cycle);
+                kept.lengths.push(kept.items.len() - before);
+            } else {
+                batch.for_each(drop);
+            }
+        }
+        *self = kept;
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -191,6 +210,37 @@ struct Scene {
     action_lane: Rows<String>,
     episode_lane: Rows<String>,
     flaw_lanes: BTreeMap<String, Rows<String>>,
+}
+
+impl Scene {
+    fn retain_after(&mut self, cycle: u32) {
+        self.players.retain_after(cycle);
+        self.ball.retain_after(cycle);
+        self.body.retain_after(cycle);
+        self.head.retain_after(cycle);
+        self.cone.retain_after(cycle);
+        self.ghosts.retain_after(cycle);
+        for rows in self.percepts.values_mut() {
+            rows.retain_after(cycle);
+        }
+        self.log.retain_after(cycle);
+        for rows in [&mut self.rule_panel, &mut self.action_lane] {
+            rows.retain_after(cycle);
+        }
+        for rows in self.flaw_lanes.values_mut() {
+            rows.retain_after(cycle);
+        }
+        for rows in [
+            &mut self.ball_true,
+            &mut self.ball_perceived,
+            &mut self.stamina,
+        ] {
+            rows.retain_after(cycle);
+        }
+        for rows in self.attributes.values_mut().chain(self.memory.values_mut()) {
+            rows.retain_after(cycle);
+        }
+    }
 }
 
 fn sim_width(width: touchline_protocol::ViewWidth) -> SimViewWidth {
@@ -418,14 +468,13 @@ fn build_scene(view: &SessionView, options: &ViewOptions) -> Scene {
             .action_lane
             .push_one(cycle, record.action.label.as_str().to_string());
     }
-    annotate_ranges(view, &mut scene);
     scene
 }
 
-/// Episodes and flaw windows as state lanes; flaws also as warnings in the log.
-fn annotate_ranges(view: &SessionView, scene: &mut Scene) {
+/// Episodes as a state lane.
+fn annotate_episodes(episodes_ended: &[EpisodeEnd], scene: &mut Scene) {
     let mut episodes: Vec<(u32, String)> = Vec::new();
-    for e in &view.episodes {
+    for e in episodes_ended {
         episodes.push((
             e.first_cycle,
             format!("trial {} · {}", e.index, e.outcome.as_str()),
@@ -433,6 +482,10 @@ fn annotate_ranges(view: &SessionView, scene: &mut Scene) {
         episodes.push((e.last_cycle.saturating_add(1), String::new()));
     }
     push_lane(&mut scene.episode_lane, episodes);
+}
+
+/// Flaw windows as state lanes, and as warnings in the log.
+fn annotate_flaws(view: &SessionView, scene: &mut Scene) {
     let mut by_kind: BTreeMap<&str, Vec<(u32, u32)>> = BTreeMap::new();
     for flaw in &view.flaws {
         by_kind
@@ -524,6 +577,8 @@ fn rr_err(path: &str) -> impl Fn(String) -> ViewerError + '_ {
 struct Sender<'a> {
     rec: &'a RecordingStream,
     summary: &'a mut ExportSummary,
+    /// Send the static layers and styling (once per stream).
+    statics: bool,
 }
 
 impl Sender<'_> {
@@ -553,6 +608,9 @@ impl Sender<'_> {
         path: &str,
         archetype: &impl rerun::AsComponents,
     ) -> Result<(), ViewerError> {
+        if !self.statics {
+            return Ok(());
+        }
         self.rec
             .log_static(path, archetype)
             .map_err(|e| rr_err(path)(e.to_string()))
@@ -630,20 +688,72 @@ impl Sender<'_> {
     }
 }
 
+/// Which part of a session one send covers. Following a live session sends it in parts:
+/// each part the cycles recorded since the previous one, and the flaw windows once, at the end
+/// (the daemon stores them when the session ends).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Part {
+    /// Send only the rows of cycles after this one (`None`: every cycle).
+    pub after_cycle: Option<u32>,
+    /// Episodes already sent: their lane rows are left out (an episode's range is only
+    /// known once it ends, which may be after its first cycles were sent).
+    pub episodes_sent: usize,
+    /// Send the flaw lanes and warnings (all of them: a part never sends them twice).
+    pub flaws: bool,
+    /// Send the static layers (field, styling); the session panel goes with every part that
+    /// sends statics or flaws, so it ends with the final counts.
+    pub statics: bool,
+}
+
+impl Part {
+    /// The whole session at once.
+    pub const WHOLE: Part = Part {
+        after_cycle: None,
+        episodes_sent: 0,
+        flaws: true,
+        statics: true,
+    };
+}
+
 /// Sends the whole session to `rec` (which already has its sink and blueprint).
 pub fn send_session(
     rec: &RecordingStream,
     view: &SessionView,
     options: &ViewOptions,
 ) -> Result<ExportSummary, ViewerError> {
-    let scene = build_scene(view, options);
+    send_part(rec, view, options, Part::WHOLE)
+}
+
+/// Sends one part of the session to `rec`. The scene is built from every cycle of `view`
+/// (ghosts and team sides need the whole history) and then cut to the part.
+pub fn send_part(
+    rec: &RecordingStream,
+    view: &SessionView,
+    options: &ViewOptions,
+    part: Part,
+) -> Result<ExportSummary, ViewerError> {
+    let mut scene = build_scene(view, options);
+    if let Some(cycle) = part.after_cycle {
+        scene.retain_after(cycle);
+    }
+    annotate_episodes(
+        view.episodes.get(part.episodes_sent..).unwrap_or_default(),
+        &mut scene,
+    );
+    if part.flaws {
+        annotate_flaws(view, &mut scene);
+    }
     let mut summary = ExportSummary {
-        cycles: view.cycles.len(),
+        cycles: match part.after_cycle {
+            None => view.cycles.len(),
+            Some(after) => view.cycles.iter().filter(|c| c.cycle > after).count(),
+        },
         rows: BTreeMap::new(),
     };
     let mut send = Sender {
         rec,
         summary: &mut summary,
+        statics: part.statics || part.flaws,
     };
     let strips = |lines: Vec<Vec<FieldPoint>>| -> Vec<Vec<[f32; 2]>> {
         lines
@@ -651,6 +761,11 @@ pub fn send_session(
             .map(|l| l.into_iter().map(p32).collect())
             .collect()
     };
+    send.static_(
+        paths::PANEL_SESSION,
+        &TextDocument::new(session_text(view)).with_media_type(MediaType::markdown()),
+    )?;
+    send.statics = part.statics;
     send.static_(
         paths::FIELD_LINES,
         &LineStrips2D::new(strips(geometry::pitch_lines()))
@@ -662,10 +777,6 @@ pub fn send_session(
         &LineStrips2D::new(strips(geometry::goals().to_vec()))
             .with_colors([GOAL_COLOUR])
             .with_radii([0.25f32]),
-    )?;
-    send.static_(
-        paths::PANEL_SESSION,
-        &TextDocument::new(session_text(view)).with_media_type(MediaType::markdown()),
     )?;
     send.points(paths::TRUTH_PLAYERS, &scene.players)?;
     send.points(paths::TRUTH_BALL, &scene.ball)?;

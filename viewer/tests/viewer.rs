@@ -421,3 +421,65 @@ fn check_session_view_reads_what_was_recorded() {
         assert_eq!(record.rule, want.rule);
     }
 }
+
+/// The fixture as a live session sees it after `cycles` cycles: the cycles and the episodes
+/// ended so far, and no flaws yet (the daemon stores them at the end).
+fn prefix(view: &SessionView, cycles: usize) -> SessionView {
+    let mut seen = view.clone().with_flaws(Vec::new());
+    seen.cycles.truncate(cycles);
+    let last = seen.cycles.last().map_or(0, |c| c.cycle);
+    seen.episodes.retain(|e| e.last_cycle <= last);
+    seen
+}
+
+#[test]
+fn check_following_in_parts_sends_what_one_export_sends() {
+    let f = fixture();
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("followed.rrd");
+    let total = f.view.cycles.len();
+    let mut looks = vec![
+        (prefix(&f.view, total / 3), false),
+        (prefix(&f.view, total / 3), false),
+        (prefix(&f.view, 2 * total / 3), false),
+        (f.view.clone(), true),
+    ]
+    .into_iter();
+    let mut progress = Vec::new();
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let followed = touchline_viewer::follow(
+        &ViewerTarget::File(rrd.clone()),
+        &ViewOptions::default(),
+        std::time::Duration::ZERO,
+        &stop,
+        || {
+            let (view, finished) = looks.next().unwrap();
+            Ok(touchline_viewer::Snapshot { view, finished })
+        },
+        |s| progress.push((s.parts, s.sent.cycles)),
+    )
+    .unwrap();
+    // The unchanged second look sends nothing; three parts carry new cycles.
+    assert_eq!(followed.parts, 3);
+    assert_eq!(followed.sent.cycles, total);
+    assert_eq!(
+        progress,
+        vec![(1, total / 3), (2, 2 * total / 3), (3, total)]
+    );
+    let whole = rows_by_entity(&rerun(&["rrd", "print"], &f.rrd));
+    let parts = rows_by_entity(&rerun(&["rrd", "print"], &rrd));
+    // Every per-cycle entity holds the same rows (static layers are sent with each part;
+    // the episode lane may repeat a reset row that falls between two parts).
+    // Blueprint entities (no per-cycle rows) differ by their random container ids.
+    let per_cycle = |rows: &BTreeMap<String, usize>| -> BTreeMap<String, usize> {
+        rows.iter()
+            .filter(|(path, n)| {
+                **n > 0 && ![paths::PANEL_SESSION, paths::TIMELINE_EPISODE].contains(&path.as_str())
+            })
+            .map(|(path, n)| (path.clone(), *n))
+            .collect()
+    };
+    assert!(per_cycle(&whole).len() > 20);
+    assert_eq!(per_cycle(&parts), per_cycle(&whole));
+    assert!(parts[paths::TIMELINE_EPISODE] >= whole[paths::TIMELINE_EPISODE]);
+}
