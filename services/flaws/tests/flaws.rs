@@ -1,5 +1,5 @@
 //! Flaw detection end to end: scripted streams, scripted agents on the embedded simulator,
-//! and rescans of sessions in a real store.
+//! rescans of sessions in a real store, and the stats totals.
 
 // Test code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
@@ -8,5 +8,7 @@
 mod rescan;
 #[path = "flaws/sim_runs.rs"]
 mod sim_runs;
+#[path = "flaws/stats.rs"]
+mod stats;
 #[path = "flaws/streams.rs"]
 mod streams;

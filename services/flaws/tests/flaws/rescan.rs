@@ -17,7 +17,7 @@ use touchline_store::{EpisodeSummary, RuleSetVersion, SessionId, SessionMeta, St
 
 /// The same conversion as the `touchline flaws rescan` command's (which lives in the
 /// binary, the only crate that sees both the store and the detectors).
-struct Detector {
+pub(super) struct Detector {
     detectors: LiveDetectors,
     hash: String,
 }
@@ -69,7 +69,7 @@ impl SessionDetector for Detector {
     }
 }
 
-fn detector(config: FlawConfig) -> Detector {
+pub(super) fn detector(config: FlawConfig) -> Detector {
     Detector {
         hash: config.content_hash(),
         detectors: LiveDetectors::new(config),
@@ -132,7 +132,7 @@ fn record(
 
 /// Episode 0 (cycles 0..=19): kicks at a ball 5 m away at cycles 2..=9 (rule 1), dashes
 /// otherwise. Episode 1 (cycles 20..=59): 36 left turns at cycles 21..=56 (rule 2).
-async fn record_agent_session(store: &Store) -> SessionId {
+pub(super) async fn record_agent_session(store: &Store) -> SessionId {
     let mut meta = SessionMeta::new(SessionKind::Agent, "find-ball", 7);
     meta.rule_set_version = Some(RuleSetVersion(3));
     let mut rec = store.begin_session(meta).await.unwrap();
@@ -170,7 +170,7 @@ async fn record_agent_session(store: &Store) -> SessionId {
 }
 
 /// A human session of 100 cycles of varied play, one trial, no flaws.
-async fn record_human_session(store: &Store) -> SessionId {
+pub(super) async fn record_human_session(store: &Store) -> SessionId {
     let mut rec = store
         .begin_session(SessionMeta::new(SessionKind::Human, "dribble-static", 1))
         .await
@@ -190,17 +190,33 @@ async fn record_human_session(store: &Store) -> SessionId {
     rec.finish(None).await.unwrap().id
 }
 
-/// Every row of every table but `flaws` and `flaw_rules`, as text, plus the MCAP files.
+/// The tables a rescan may change: the flaws, their rules, and the stats totals derived from
+/// them (migration 0005, maintained by triggers).
+const FLAW_TABLES: [&str; 8] = [
+    "flaws",
+    "flaw_rules",
+    "flaw_session_stats",
+    "flaw_trial_kinds",
+    "flaw_trial_rules",
+    "flaw_totals_sessions",
+    "flaw_totals_kinds",
+    "flaw_totals_rules",
+];
+
+/// Every row of every table but the [`FLAW_TABLES`], as text, plus the MCAP files.
 async fn everything_else(store: &Store) -> Vec<String> {
     let tables: Vec<(String,)> = sqlx::query_as(
-        "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT IN \
-         ('flaws', 'flaw_rules') AND name NOT LIKE 'sqlite_%' ORDER BY name",
+        "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' \
+         ORDER BY name",
     )
     .fetch_all(store.pool())
     .await
     .unwrap();
     let mut out = Vec::new();
     for (table,) in tables {
+        if FLAW_TABLES.contains(&table.as_str()) {
+            continue;
+        }
         let sql = format!("SELECT * FROM {table}");
         let rows = sqlx::query(&sql).fetch_all(store.pool()).await.unwrap();
         for row in rows {
