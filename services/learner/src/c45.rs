@@ -4,14 +4,112 @@
 
 use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
 
-/// One weighted instance at a node: a row of the training set, its class and its weight here.
+/// The rank of a missing value: sorted after every known value.
+pub(crate) const MISSING_RANK: u32 = u32::MAX;
+
+/// One instance at a node: a row of the training set, its class, its weight here and, in a
+/// list sorted on a numeric attribute, the rank of its value among that attribute's distinct
+/// values (`MISSING_RANK` when missing; unused in unsorted lists).
+pub(crate) trait NodeItem: Copy {
+    /// Whether every item of this type weighs exactly 1 (so no weight is stored).
+    const UNIT: bool;
+    fn id(&self) -> usize;
+    fn cls(&self) -> usize;
+    fn w(&self) -> f64;
+    fn rank(&self) -> u32;
+    fn with_rank(self, rank: u32) -> Self;
+    /// The item with its weight multiplied by `f` (never called on unit items).
+    fn scaled(self, f: f64) -> Self;
+}
+
+/// An item of weight 1, for data without missing values or weights (they stay 1 throughout):
+/// row id (24 bits) and class (8 bits) packed, and the rank.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Item {
-    /// The value of the attribute this item's list is sorted on (unused in unsorted lists).
-    pub v: f64,
+pub(crate) struct UnitItem {
+    id_cls: u32,
+    rank: u32,
+}
+
+impl UnitItem {
+    /// Largest row count and class count a `UnitItem` can hold.
+    pub const MAX_ROWS: usize = 1 << 24;
+    pub const MAX_CLASSES: usize = 1 << 8;
+
+    pub fn new(id: usize, cls: usize) -> Self {
+        debug_assert!(id < Self::MAX_ROWS && cls < Self::MAX_CLASSES);
+        Self {
+            id_cls: ((id as u32) << 8) | cls as u32,
+            rank: 0,
+        }
+    }
+}
+
+impl NodeItem for UnitItem {
+    const UNIT: bool = true;
+    #[inline]
+    fn id(&self) -> usize {
+        (self.id_cls >> 8) as usize
+    }
+    #[inline]
+    fn cls(&self) -> usize {
+        (self.id_cls & 0xff) as usize
+    }
+    #[inline]
+    fn w(&self) -> f64 {
+        1.0
+    }
+    #[inline]
+    fn rank(&self) -> u32 {
+        self.rank
+    }
+    #[inline]
+    fn with_rank(self, rank: u32) -> Self {
+        Self { rank, ..self }
+    }
+    #[inline]
+    fn scaled(self, _f: f64) -> Self {
+        self
+    }
+}
+
+/// A weighted item (any data).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WeightedItem {
     pub w: f64,
     pub id: u32,
     pub cls: u32,
+    pub rank: u32,
+}
+
+impl NodeItem for WeightedItem {
+    const UNIT: bool = false;
+    #[inline]
+    fn id(&self) -> usize {
+        self.id as usize
+    }
+    #[inline]
+    fn cls(&self) -> usize {
+        self.cls as usize
+    }
+    #[inline]
+    fn w(&self) -> f64 {
+        self.w
+    }
+    #[inline]
+    fn rank(&self) -> u32 {
+        self.rank
+    }
+    #[inline]
+    fn with_rank(self, rank: u32) -> Self {
+        Self { rank, ..self }
+    }
+    #[inline]
+    fn scaled(self, f: f64) -> Self {
+        Self {
+            w: self.w * f,
+            ..self
+        }
+    }
 }
 
 /// `weka.classifiers.trees.j48.Distribution`: weights per bag and class.
@@ -269,6 +367,13 @@ pub(crate) struct Selector<'a> {
     pub binary: bool,
     /// Sorted distinct known values of each numeric attribute over `ALL`.
     pub all_values: Vec<Vec<f64>>,
+    /// The values behind the ranks of each numeric attribute: its distinct known values over
+    /// `ALL` in `total_cmp` order (bitwise-distinct, so `-0.0` and `0.0` are two ranks).
+    pub rank_values: Vec<Vec<f64>>,
+    /// Whether consecutive rank values of each numeric attribute are all more than 1e-5 apart
+    /// (in the sweep's own `a + 1e-5 < b` arithmetic): then any two different ranks are a
+    /// candidate cut and the sweep compares ranks only.
+    pub separated: Vec<bool>,
     pub all_count: usize,
     pub multi_val: bool,
     /// For each numeric attribute, which of a node's lists is sorted on it.
@@ -288,7 +393,7 @@ struct Candidate {
 impl<'a> Selector<'a> {
     /// `C45ModelSelection.selectModel` on a node. `lists[list_index[attr]]` is the node's
     /// instance list sorted on numeric attribute `attr`; `lists[0]` doubles as the base list.
-    pub fn select(&self, lists: &[Vec<Item>], node_dist: &Dist) -> Option<Split> {
+    pub fn select<I: NodeItem>(&self, lists: &[Vec<I>], node_dist: &Dist) -> Option<Split> {
         let base = &lists[0];
         let total = node_dist.total;
         if self.cannot_split(node_dist) {
@@ -297,7 +402,7 @@ impl<'a> Selector<'a> {
         let present: Vec<usize> = (0..self.nc)
             .filter(|&c| node_dist.per_class[c] != 0.0)
             .collect();
-        let node_unit = base.iter().all(|it| it.w == 1.0);
+        let node_unit = I::UNIT || base.iter().all(|it| it.w() == 1.0);
         let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
         let mut avg = 0.0;
         let mut valid = 0usize;
@@ -364,7 +469,11 @@ impl<'a> Selector<'a> {
     }
 
     /// `addInstWithUnknown`: spread the instances missing the split attribute over the bags.
-    fn add_unknowns(&self, split: &mut Split, base: &[Item]) {
+    fn add_unknowns<I: NodeItem>(&self, split: &mut Split, base: &[I]) {
+        if I::UNIT {
+            // Unit items come from data without missing values.
+            return;
+        }
         let col = self.columns[split.attr];
         let d = &mut split.dist;
         let nb = d.num_bags();
@@ -378,12 +487,12 @@ impl<'a> Selector<'a> {
             })
             .collect();
         for it in base {
-            if col[it.id as usize].is_nan() {
-                let c = it.cls as usize;
-                d.per_class[c] += it.w;
-                d.total += it.w;
+            if col[it.id()].is_nan() {
+                let c = it.cls();
+                d.per_class[c] += it.w();
+                d.total += it.w();
                 for (j, p) in probs.iter().enumerate() {
-                    let nw = p * it.w;
+                    let nw = p * it.w();
                     d.pcpb[j * d.nc + c] += nw;
                     d.per_bag[j] += nw;
                 }
@@ -406,17 +515,21 @@ impl<'a> Selector<'a> {
     /// Classes absent from the node are skipped in the entropy sums: they only add `0.0`, so
     /// the result is bit-identical. Unit weights take an integer-count path with the same
     /// arithmetic.
-    fn numeric(
+    fn numeric<I: NodeItem>(
         &self,
         attr: usize,
-        list: &[Item],
+        list: &[I],
         node_dist: &Dist,
         node_unit: bool,
         present: &[usize],
     ) -> Option<Candidate> {
         let sum_of_weights = node_dist.total;
         let nc = self.nc;
-        let first_miss = list.partition_point(|it| !it.v.is_nan());
+        let first_miss = if I::UNIT {
+            list.len()
+        } else {
+            list.partition_point(|it| it.rank() != MISSING_RANK)
+        };
         let known_list = &list[..first_miss];
         let mut known = Dist::new(2, nc);
         let mut unit = node_unit;
@@ -429,8 +542,8 @@ impl<'a> Selector<'a> {
             known.total = node_dist.total;
         } else {
             for it in known_list {
-                known.add(1, it.cls as usize, it.w);
-                unit &= it.w == 1.0;
+                known.add(1, it.cls(), it.w());
+                unit &= it.w() == 1.0;
             }
         }
         let known_total = known.total;
@@ -449,27 +562,20 @@ impl<'a> Selector<'a> {
         }
         let default_ent = self.logs.l(known.total) - old;
         let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
+        let sweep = Sweep {
+            vals: &self.rank_values[attr],
+            separated: self.separated[attr],
+            present,
+            min_split,
+            default_ent,
+            factor,
+            known_total,
+        };
         let (best_gain, split_index, n_cand) =
             if unit && (known_total as usize) < self.logs.table.len() {
-                self.sweep_unit(
-                    known_list,
-                    &known,
-                    present,
-                    min_split,
-                    default_ent,
-                    factor,
-                    known_total,
-                )
+                sweep.unit(known_list, &known, &self.logs.table)
             } else {
-                self.sweep_weighted(
-                    known_list,
-                    &known,
-                    present,
-                    min_split,
-                    default_ent,
-                    factor,
-                    known_total,
-                )
+                sweep.weighted(known_list, &known, &self.logs)
             };
         if n_cand == 0 {
             return None;
@@ -479,18 +585,19 @@ impl<'a> Selector<'a> {
             return None;
         }
         let si = split_index?;
-        let lo = list[si].v;
-        let hi = list[si + 1].v;
+        let vals = &self.rank_values[attr];
+        let lo = vals[list[si].rank() as usize];
+        let hi = vals[list[si + 1].rank() as usize];
         let mut threshold = (hi + lo) / 2.0;
         if threshold == hi {
             threshold = lo;
         }
         let mut dist = Dist::new(2, nc);
         for it in &list[..=si] {
-            dist.add(0, it.cls as usize, it.w);
+            dist.add(0, it.cls(), it.w());
         }
         for it in &list[si + 1..first_miss] {
-            dist.add(1, it.cls as usize, it.w);
+            dist.add(1, it.cls(), it.w());
         }
         let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
         Some(Candidate {
@@ -502,135 +609,26 @@ impl<'a> Selector<'a> {
         })
     }
 
-    /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
-    #[inline]
-    fn gain_of(new_neg: f64, default_ent: f64, factor: f64, known_total: f64) -> f64 {
-        let mut numerator = default_ent - (-new_neg);
-        numerator *= factor;
-        if eq(numerator, 0.0) {
-            return 0.0;
-        }
-        numerator / known_total
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn sweep_weighted(
-        &self,
-        list: &[Item],
-        known: &Dist,
-        present: &[usize],
-        min_split: f64,
-        default_ent: f64,
-        factor: f64,
-        known_total: f64,
-    ) -> (f64, Option<usize>, usize) {
-        let nc = self.nc;
-        let mut left = vec![0.0; nc];
-        let mut right = known.pcpb[nc..].to_vec();
-        let mut per_bag = [0.0f64, known.per_bag[1]];
-        let mut best_gain = 0.0;
-        let mut split_index = None;
-        let mut n_cand = 0usize;
-        let mut last = 0usize;
-        for next in 1..list.len() {
-            if list[next - 1].v + 1e-5 < list[next].v {
-                for it in &list[last..next] {
-                    let c = it.cls as usize;
-                    per_bag[1] -= it.w;
-                    right[c] -= it.w;
-                    per_bag[0] += it.w;
-                    left[c] += it.w;
-                }
-                if gr_or_eq(per_bag[0], min_split) && gr_or_eq(per_bag[1], min_split) {
-                    let mut r = 0.0;
-                    for &c in present {
-                        r += self.logs.l(left[c]);
-                    }
-                    r -= self.logs.l(per_bag[0]);
-                    for &c in present {
-                        r += self.logs.l(right[c]);
-                    }
-                    r -= self.logs.l(per_bag[1]);
-                    let gain = Self::gain_of(r, default_ent, factor, known_total);
-                    if gr(gain, best_gain) {
-                        best_gain = gain;
-                        split_index = Some(next - 1);
-                    }
-                    n_cand += 1;
-                }
-                last = next;
-            }
-        }
-        (best_gain, split_index, n_cand)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn sweep_unit(
-        &self,
-        list: &[Item],
-        known: &Dist,
-        present: &[usize],
-        min_split: f64,
-        default_ent: f64,
-        factor: f64,
-        known_total: f64,
-    ) -> (f64, Option<usize>, usize) {
-        let nc = self.nc;
-        let t = &self.logs.table;
-        let mut left = vec![0usize; nc];
-        let mut right: Vec<usize> = known.pcpb[nc..].iter().map(|&x| x as usize).collect();
-        let mut n_left = 0usize;
-        let mut n_right = known.per_bag[1] as usize;
-        let mut best_gain = 0.0;
-        let mut split_index = None;
-        let mut n_cand = 0usize;
-        let mut last = 0usize;
-        for next in 1..list.len() {
-            if list[next - 1].v + 1e-5 < list[next].v {
-                for it in &list[last..next] {
-                    let c = it.cls as usize;
-                    right[c] -= 1;
-                    left[c] += 1;
-                }
-                n_left += next - last;
-                n_right -= next - last;
-                if gr_or_eq(n_left as f64, min_split) && gr_or_eq(n_right as f64, min_split) {
-                    let mut r = 0.0;
-                    for &c in present {
-                        r += t[left[c]];
-                    }
-                    r -= t[n_left];
-                    for &c in present {
-                        r += t[right[c]];
-                    }
-                    r -= t[n_right];
-                    let gain = Self::gain_of(r, default_ent, factor, known_total);
-                    if gr(gain, best_gain) {
-                        best_gain = gain;
-                        split_index = Some(next - 1);
-                    }
-                    n_cand += 1;
-                }
-                last = next;
-            }
-        }
-        (best_gain, split_index, n_cand)
-    }
-
-    fn known_value_dist(&self, attr: usize, nv: usize, base: &[Item]) -> Dist {
+    fn known_value_dist<I: NodeItem>(&self, attr: usize, nv: usize, base: &[I]) -> Dist {
         let col = self.columns[attr];
         let mut d = Dist::new(nv, self.nc);
         for it in base {
-            let v = col[it.id as usize];
+            let v = col[it.id()];
             if !v.is_nan() {
-                d.add(v as usize, it.cls as usize, it.w);
+                d.add(v as usize, it.cls(), it.w());
             }
         }
         d
     }
 
     /// `C45Split.handleEnumeratedAttribute`.
-    fn multiway(&self, attr: usize, nv: usize, base: &[Item], total: f64) -> Option<Candidate> {
+    fn multiway<I: NodeItem>(
+        &self,
+        attr: usize,
+        nv: usize,
+        base: &[I],
+        total: f64,
+    ) -> Option<Candidate> {
         let dist = self.known_value_dist(attr, nv, base);
         if !dist.check(self.min_obj) {
             return None;
@@ -647,11 +645,11 @@ impl<'a> Selector<'a> {
     }
 
     /// `BinC45Split.handleEnumeratedAttribute`: the best `= v` / `!= v` split.
-    fn binary_nominal(
+    fn binary_nominal<I: NodeItem>(
         &self,
         attr: usize,
         nv: usize,
-        base: &[Item],
+        base: &[I],
         total: f64,
     ) -> Option<Candidate> {
         let full = self.known_value_dist(attr, nv, base);
@@ -692,5 +690,129 @@ impl<'a> Selector<'a> {
                 test: SplitTest::Multiway,
             }),
         }
+    }
+}
+
+/// The fixed inputs of one numeric sweep over a node's known values.
+struct Sweep<'a> {
+    /// The attribute's rank values.
+    vals: &'a [f64],
+    separated: bool,
+    present: &'a [usize],
+    min_split: f64,
+    default_ent: f64,
+    factor: f64,
+    known_total: f64,
+}
+
+impl Sweep<'_> {
+    /// Whether the sweep may cut between consecutive items of ranks `a` <= `b`: their values
+    /// are more than 1e-5 apart (`v[p-1] + 1e-5 < v[p]`).
+    #[inline]
+    fn cut(&self, a: u32, b: u32) -> bool {
+        if self.separated {
+            a != b
+        } else {
+            self.vals[a as usize] + 1e-5 < self.vals[b as usize]
+        }
+    }
+
+    /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
+    #[inline]
+    fn gain_of(&self, new_neg: f64) -> f64 {
+        let mut numerator = self.default_ent - (-new_neg);
+        numerator *= self.factor;
+        if eq(numerator, 0.0) {
+            return 0.0;
+        }
+        numerator / self.known_total
+    }
+
+    /// The sweep over weighted items: the items move from the right bag to the left one in
+    /// list order, each with Weka's four updates, and every cut is evaluated after the items
+    /// before it have moved.
+    fn weighted<I: NodeItem>(
+        &self,
+        list: &[I],
+        known: &Dist,
+        logs: &LogTable,
+    ) -> (f64, Option<usize>, usize) {
+        let nc = known.nc;
+        let mut left = vec![0.0; nc];
+        let mut right = known.pcpb[nc..].to_vec();
+        let mut per_bag = [0.0f64, known.per_bag[1]];
+        let mut best_gain = 0.0;
+        let mut split_index = None;
+        let mut n_cand = 0usize;
+        for p in 1..list.len() {
+            let it = list[p - 1];
+            let (c, w) = (it.cls(), it.w());
+            per_bag[1] -= w;
+            right[c] -= w;
+            per_bag[0] += w;
+            left[c] += w;
+            if self.cut(it.rank(), list[p].rank())
+                && gr_or_eq(per_bag[0], self.min_split)
+                && gr_or_eq(per_bag[1], self.min_split)
+            {
+                let mut r = 0.0;
+                for &c in self.present {
+                    r += logs.l(left[c]);
+                }
+                r -= logs.l(per_bag[0]);
+                for &c in self.present {
+                    r += logs.l(right[c]);
+                }
+                r -= logs.l(per_bag[1]);
+                let gain = self.gain_of(r);
+                if gr(gain, best_gain) {
+                    best_gain = gain;
+                    split_index = Some(p - 1);
+                }
+                n_cand += 1;
+            }
+        }
+        (best_gain, split_index, n_cand)
+    }
+
+    /// The same sweep over unit weights with integer counts; `table[k]` is `l(k)`.
+    fn unit<I: NodeItem>(
+        &self,
+        list: &[I],
+        known: &Dist,
+        table: &[f64],
+    ) -> (f64, Option<usize>, usize) {
+        let nc = known.nc;
+        let n = list.len();
+        let mut left = vec![0usize; nc];
+        let total: Vec<usize> = known.pcpb[nc..].iter().map(|&x| x as usize).collect();
+        let mut best_gain = 0.0;
+        let mut split_index = None;
+        let mut n_cand = 0usize;
+        for p in 1..n {
+            let it = list[p - 1];
+            left[it.cls()] += 1;
+            if self.cut(it.rank(), list[p].rank())
+                && gr_or_eq(p as f64, self.min_split)
+                && gr_or_eq((n - p) as f64, self.min_split)
+            {
+                let mut r = 0.0;
+                for &c in self.present {
+                    r += table[left[c]];
+                }
+                r -= table[p];
+                for &c in self.present {
+                    r += table[total[c] - left[c]];
+                }
+                r -= table[n - p];
+                let gain = self.gain_of(r);
+                if gr(gain, best_gain) {
+                    best_gain = gain;
+                    split_index = Some(p - 1);
+                }
+                n_cand += 1;
+            }
+        }
+        (best_gain, split_index, n_cand)
     }
 }

@@ -1,7 +1,9 @@
 //! PART's separate-and-conquer loop over partial C4.5 trees, as Weka 3.6.14's `MakeDecList`,
 //! `ClassifierDecList`, `C45PruneableDecList` and `PruneableDecList` do it (part.md §2, §3, §6, §9).
 
-use crate::c45::{Dist, Item, LogTable, Selector, Split, SplitTest};
+use crate::c45::{
+    Dist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem, MISSING_RANK,
+};
 use crate::dataset::{AttributeKind, Dataset};
 use crate::eval::{stratify, test_fold_range, train_fold};
 use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
@@ -154,10 +156,10 @@ impl Node {
     }
 }
 
-fn class_dist(items: &[Item], nc: usize) -> Dist {
+fn class_dist<I: NodeItem>(items: &[I], nc: usize) -> Dist {
     let mut d = Dist::new(1, nc);
     for it in items {
-        d.add(0, it.cls as usize, it.w);
+        d.add(0, it.cls(), it.w());
     }
     d
 }
@@ -184,17 +186,22 @@ struct Learner<'a> {
 impl Learner<'_> {
     /// `split(data)` restricted to branch `j`: known values go with full weight, missing ones
     /// with the branch's fraction when it is positive.
-    fn partition(&self, list: &[Item], split: &Split, route: &[u16], j: usize) -> Vec<Item> {
+    fn partition<I: NodeItem>(&self, list: &[I], split: &Split, route: &[u16], j: usize) -> Vec<I> {
+        let j16 = j as u16;
+        let mut out = Vec::with_capacity(split.dist.per_bag[j] as usize + 1);
+        if I::UNIT {
+            // Unit data has no missing values.
+            out.extend(list.iter().filter(|it| route[it.id()] == j16));
+            return out;
+        }
         let p = split.missing_fraction(j);
         let keep_missing = gr(p, 0.0);
-        let j = j as u16;
-        let mut out = Vec::with_capacity(list.len() / 2 + 1);
         for it in list {
-            let r = route[it.id as usize];
-            if r == j {
+            let r = route[it.id()];
+            if r == j16 {
                 out.push(*it);
             } else if r == MISSING && keep_missing {
-                out.push(Item { w: p * it.w, ..*it });
+                out.push(it.scaled(p));
             }
         }
         out
@@ -202,11 +209,11 @@ impl Learner<'_> {
 
     /// The branch of every instance at this node (`MISSING` for a missing value), indexed by
     /// row, so that each list is partitioned with one table lookup per item.
-    fn routes(&self, split: &Split, base: &[Item], prune: Option<&[Item]>) -> Vec<u16> {
+    fn routes<I: NodeItem>(&self, split: &Split, base: &[I], prune: Option<&[I]>) -> Vec<u16> {
         let col = self.sel.columns[split.attr];
         let mut route = vec![u16::MAX - 1; col.len()];
         for it in base.iter().chain(prune.unwrap_or(&[])) {
-            route[it.id as usize] = match split.branch_of(col[it.id as usize]) {
+            route[it.id()] = match split.branch_of(col[it.id()]) {
                 Some(b) => b as u16,
                 None => MISSING,
             };
@@ -215,17 +222,17 @@ impl Learner<'_> {
     }
 
     /// `new Distribution(test, model)`: the pruning set routed through a split.
-    fn route(&self, items: &[Item], split: &Split) -> Dist {
+    fn route<I: NodeItem>(&self, items: &[I], split: &Split) -> Dist {
         let col = self.sel.columns[split.attr];
         let nb = split.num_subsets();
         let mut d = Dist::new(nb, self.sel.nc);
         for it in items {
-            let c = it.cls as usize;
-            match split.branch_of(col[it.id as usize]) {
-                Some(b) => d.add(b, c, it.w),
+            let c = it.cls();
+            match split.branch_of(col[it.id()]) {
+                Some(b) => d.add(b, c, it.w()),
                 None => {
                     for j in 0..nb {
-                        d.add(j, c, it.w * split.missing_fraction(j));
+                        d.add(j, c, it.w() * split.missing_fraction(j));
                     }
                 }
             }
@@ -329,10 +336,10 @@ impl Learner<'_> {
 
     /// Builds child `j` of a split. Its base list is partitioned first: when the child cannot
     /// split (too light or pure) it is a leaf and the other lists are never partitioned.
-    fn build_child(
+    fn build_child<I: NodeItem>(
         &self,
-        lists: &[Vec<Item>],
-        prune: Option<&[Item]>,
+        lists: &[Vec<I>],
+        prune: Option<&[I]>,
         split: &Split,
         route: &[u16],
         j: usize,
@@ -356,7 +363,7 @@ impl Learner<'_> {
     }
 
     /// `buildDecList`: expand one node of a partial tree.
-    fn build(&self, lists: &[Vec<Item>], prune: Option<&[Item]>, force_leaf: bool) -> Node {
+    fn build<I: NodeItem>(&self, lists: &[Vec<I>], prune: Option<&[I]>, force_leaf: bool) -> Node {
         let nc = self.sel.nc;
         let local = class_dist(&lists[0], nc);
         if force_leaf {
@@ -369,7 +376,7 @@ impl Learner<'_> {
     }
 
     /// Chooses a split for a node with class distribution `local` and builds its children.
-    fn expand(&self, lists: &[Vec<Item>], local: Dist, prune: Option<&[Item]>) -> Node {
+    fn expand<I: NodeItem>(&self, lists: &[Vec<I>], local: Dist, prune: Option<&[I]>) -> Node {
         let nc = self.sel.nc;
         let base = &lists[0];
         let Some(split) = self.sel.select(lists, &local) else {
@@ -513,38 +520,81 @@ impl Path<'_> {
     }
 }
 
-fn sorted_lists(data: &Dataset, ids: &[usize], numeric: &[usize]) -> Vec<Vec<Item>> {
-    let class_idx = data.class_index();
-    let base: Vec<Item> = ids
-        .iter()
-        .map(|&r| Item {
-            v: 0.0,
-            w: data.weight(r),
-            id: r as u32,
-            cls: data.value(r, class_idx) as u32,
+/// Rank of every row's value of numeric attribute `attr` among `vals` (its distinct known
+/// values in `total_cmp` order); `MISSING_RANK` for a missing value.
+fn ranks_of(col: &[f64], vals: &[f64]) -> Vec<u32> {
+    col.iter()
+        .map(|v| {
+            if v.is_nan() {
+                MISSING_RANK
+            } else {
+                vals.partition_point(|x| x.total_cmp(v).is_lt()) as u32
+            }
         })
-        .collect();
-    if numeric.is_empty() {
-        return vec![base];
+        .collect()
+}
+
+/// The node lists of the root: one per numeric attribute, sorted on it (ties in `items`
+/// order, missing values last); just `items` when there is no numeric attribute.
+fn sorted_lists<I: NodeItem>(items: Vec<I>, ranks: &[Vec<u32>]) -> Vec<Vec<I>> {
+    if ranks.is_empty() {
+        return vec![items];
     }
-    numeric
+    ranks
         .iter()
-        .map(|&a| {
-            let col = data.column(a);
-            let mut l: Vec<Item> = base
-                .iter()
-                .map(|it| Item {
-                    v: col[it.id as usize],
-                    ..*it
-                })
-                .collect();
-            l.sort_by(|x, y| match (x.v.is_nan(), y.v.is_nan()) {
-                (false, false) => x.v.total_cmp(&y.v),
-                (a, b) => a.cmp(&b),
-            });
+        .map(|rank| {
+            let mut l: Vec<I> = items.iter().map(|it| it.with_rank(rank[it.id()])).collect();
+            l.sort_by_key(|it| it.rank());
             l
         })
         .collect()
+}
+
+/// The separate-and-conquer loop (`MakeDecList`) on the grow (and prune) items.
+fn make_dec_list<I: NodeItem>(
+    learner: &Learner<'_>,
+    data: &Dataset,
+    mut lists: Vec<Vec<I>>,
+    mut prune: Option<Vec<I>>,
+) -> Vec<Rule> {
+    let columns = &learner.sel.columns;
+    let mut rules = Vec::new();
+    let mut cov = vec![0.0f64; data.len()];
+    while !lists[0].is_empty() {
+        let node = learner.build(&lists, prune.as_deref(), false);
+        let path = path_of(&node);
+        for it in &lists[0] {
+            cov[it.id()] = path.coverage(columns, it.id());
+        }
+        for l in lists.iter_mut() {
+            l.retain_mut(|it| {
+                let c = cov[it.id()];
+                if sm(c, 1.0) {
+                    if !I::UNIT {
+                        *it = it.scaled(1.0 - c);
+                    }
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        if let Some(p) = prune.as_mut() {
+            p.retain_mut(|it| {
+                let c = path.coverage(columns, it.id());
+                if sm(c, 1.0) {
+                    if !I::UNIT {
+                        *it = it.scaled(1.0 - c);
+                    }
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        rules.push(path.to_rule(data));
+    }
+    rules
 }
 
 /// Learns a PART decision list from `data` (its class attribute must be nominal). Instances
@@ -594,6 +644,26 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             v
         })
         .collect();
+    let rank_values: Vec<Vec<f64>> = (0..attrs.len())
+        .map(|a| {
+            if kinds[a] != Some(0) {
+                return Vec::new();
+            }
+            let mut v: Vec<f64> = data
+                .column(a)
+                .iter()
+                .copied()
+                .filter(|x| !x.is_nan())
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup_by(|x, y| x.total_cmp(y).is_eq());
+            v
+        })
+        .collect();
+    let separated: Vec<bool> = rank_values
+        .iter()
+        .map(|v| v.windows(2).all(|w| w[0] + 1e-5 < w[1]))
+        .collect();
     let n = data.len();
     let multi_val = (0..attrs.len())
         .filter(|&i| i != class_idx)
@@ -608,6 +678,8 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             min_obj: f64::from(options.min_obj),
             binary: options.binary_splits,
             all_values,
+            rank_values,
+            separated,
             all_count: n,
             multi_val,
             list_index,
@@ -630,50 +702,35 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
         }
         _ => ((0..n).collect(), None),
     };
-    let mut lists = sorted_lists(data, &grow_ids, &numeric);
-    let mut prune: Option<Vec<Item>> = prune_ids.map(|ids| {
-        ids.iter()
-            .map(|&r| Item {
-                v: 0.0,
-                w: data.weight(r),
-                id: r as u32,
-                cls: data.value(r, class_idx) as u32,
-            })
-            .collect()
-    });
-
-    let mut rules = Vec::new();
-    let mut cov = vec![0.0f64; n];
-    while !lists[0].is_empty() {
-        let node = learner.build(&lists, prune.as_deref(), false);
-        let path = path_of(&node);
-        for it in &lists[0] {
-            cov[it.id as usize] = path.coverage(&columns, it.id as usize);
-        }
-        for l in lists.iter_mut() {
-            l.retain_mut(|it| {
-                let c = cov[it.id as usize];
-                if sm(c, 1.0) {
-                    it.w *= 1.0 - c;
-                    true
-                } else {
-                    false
-                }
-            });
-        }
-        if let Some(p) = prune.as_mut() {
-            p.retain_mut(|it| {
-                let c = path.coverage(&columns, it.id as usize);
-                if sm(c, 1.0) {
-                    it.w *= 1.0 - c;
-                    true
-                } else {
-                    false
-                }
-            });
-        }
-        rules.push(path.to_rule(data));
-    }
+    let ranks: Vec<Vec<u32>> = numeric
+        .iter()
+        .map(|&a| ranks_of(data.column(a), &learner.sel.rank_values[a]))
+        .collect();
+    let cls_of = |r: usize| data.value(r, class_idx) as usize;
+    // Without weights and missing values every weight stays 1 (coverage is 0 or 1, no item is
+    // split over branches), so the compact unit items apply.
+    let unit = n < UnitItem::MAX_ROWS
+        && nc <= UnitItem::MAX_CLASSES
+        && data.weights().iter().all(|&w| w == 1.0)
+        && (0..attrs.len())
+            .filter(|&a| a != class_idx)
+            .all(|a| data.column(a).iter().all(|v| !v.is_nan()));
+    let rules = if unit {
+        let item = |r: usize| UnitItem::new(r, cls_of(r));
+        let lists = sorted_lists(grow_ids.iter().map(|&r| item(r)).collect(), &ranks);
+        let prune = prune_ids.map(|ids| ids.iter().map(|&r| item(r)).collect());
+        make_dec_list(&learner, data, lists, prune)
+    } else {
+        let item = |r: usize| WeightedItem {
+            w: data.weight(r),
+            id: r as u32,
+            cls: cls_of(r) as u32,
+            rank: 0,
+        };
+        let lists = sorted_lists(grow_ids.iter().map(|&r| item(r)).collect(), &ranks);
+        let prune = prune_ids.map(|ids| ids.iter().map(|&r| item(r)).collect());
+        make_dec_list(&learner, data, lists, prune)
+    };
     RuleSet {
         relation: data.relation.clone(),
         attributes: attrs.to_vec(),
