@@ -929,3 +929,217 @@ async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
     assert_eq!(s.result, Some(touchline_store::schema::Outcome::Aborted));
     store.close().await;
 }
+
+/// Rows of an `.rrd` entity's data chunks, from `rerun rrd print`'s `Chunk(..) with N rows
+/// (..) - /entity - data columns: [..]` lines.
+fn rrd_rows(rrd: &Path, entity: &str) -> usize {
+    let out = Command::new("rerun")
+        .args(["rrd", "print"])
+        .arg(rrd)
+        .output()
+        .expect("`rerun` on PATH: pip install rerun-sdk==0.36.3");
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "rerun rrd print {}: {text}",
+        rrd.display()
+    );
+    text.lines()
+        .filter(|l| l.starts_with("Chunk(") && l.contains(&format!(" - /{entity} - ")))
+        .filter(|l| l.contains("StateChange:state"))
+        .filter_map(|l| {
+            l.split_once(" with ")?
+                .1
+                .split_once(" rows")?
+                .0
+                .trim()
+                .parse::<usize>()
+                .ok()
+        })
+        .sum()
+}
+
+fn rrd_verify(rrd: &Path) {
+    let out = Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(rrd)
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && text.contains("1 file verified without error"),
+        "rerun rrd verify {}: {text}",
+        rrd.display()
+    );
+}
+
+/// Starts `rerun --serve-grpc --save FILE` on a free loopback port: a real rerun gRPC
+/// endpoint that writes what it receives; returns it and its SDK URL once it accepts.
+fn spawn_rerun_sink(save: &Path) -> (Child, String) {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let child = Command::new("rerun")
+        .args([
+            "--serve-grpc",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &port.to_string(),
+            "--save",
+        ])
+        .arg(save)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("`rerun` on PATH: pip install rerun-sdk==0.36.3");
+    let start = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(start.elapsed() < DEADLINE, "rerun never listened on {port}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    (child, format!("rerun+http://127.0.0.1:{port}/proxy"))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let client = reqwest::Client::new();
+    let (mut daemon, base) = spawn_serve(&data);
+    let saved = dir.path().join("viewer-received.rrd");
+    let (mut sink, url) = spawn_rerun_sink(&saved);
+    let addr = base.trim_start_matches("http://");
+    let ws_url =
+        format!("ws://{addr}/api/live/human?scenario=find-ball&seed=5&cycle_ms=20&episodes=1");
+    let (mut ws, _) = tokio_tungstenite::connect_async(ws_url).await.unwrap();
+    let hello: Value = match ws.next().await.unwrap().unwrap() {
+        Message::Text(t) => serde_json::from_str(t.as_str()).unwrap(),
+        other => panic!("expected hello, got {other:?}"),
+    };
+    let id = hello["session_id"].as_i64().unwrap();
+    // Ask the daemon to stream the session while it is being played.
+    let r = client
+        .post(format!("{base}/api/sessions/{id}/view"))
+        .json(&json!({ "url": url }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let stream: Value = r.json().await.unwrap();
+    assert_eq!(stream["session_id"], id);
+    assert_eq!(stream["url"], url.as_str());
+    let n = stream["stream_id"].as_u64().unwrap();
+    // Play 150 cycles of 20 ms (3 s: the recorder flushes every second, so the stream sends
+    // several parts while the session records).
+    loop {
+        let Message::Text(t) = ws.next().await.unwrap().unwrap() else {
+            continue;
+        };
+        let v: Value = serde_json::from_str(t.as_str()).unwrap();
+        if v["type"] != "percept" {
+            continue;
+        }
+        let cycle = v["cycle"].as_u64().unwrap();
+        let action = if cycle % 3 == 0 { "dash60" } else { "turn10" };
+        ws.send(Message::Text(
+            json!({ "action": action }).to_string().into(),
+        ))
+        .await
+        .unwrap();
+        if cycle >= 150 {
+            break;
+        }
+    }
+    ws.close(None).await.unwrap();
+    let session = wait_session_complete(&client, &base, id).await;
+    let cycles = session["session"]["cycles"].as_u64().unwrap();
+    assert!(cycles > 150, "{session}");
+    let start = Instant::now();
+    let done = loop {
+        let (status, s) = get(&client, &format!("{base}/api/viewer/streams/{n}")).await;
+        assert_eq!(status, 200, "{s}");
+        if s["state"] != "streaming" {
+            break s;
+        }
+        assert!(start.elapsed() < DEADLINE, "the stream never ended: {s}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert_eq!(done["state"], "done", "{done}");
+    assert_eq!(done["sent"]["cycles"].as_u64(), Some(cycles), "{done}");
+    assert!(
+        done["sent"]["parts"].as_u64().unwrap() >= 2,
+        "the session was sent in one part, not followed: {done}"
+    );
+    let (_, list) = get(&client, &format!("{base}/api/viewer/streams")).await;
+    assert_eq!(list["streams"].as_array().unwrap().len(), 1);
+    // What the viewer received: one action per cycle, every part together.
+    let int = Command::new("kill")
+        .args(["-INT", &sink.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(int.success());
+    sink.wait().unwrap();
+    assert_eq!(rrd_rows(&saved, "timeline/action") as u64, cycles);
+    // The stored session as a downloaded .rrd.
+    let r = client
+        .get(format!("{base}/api/sessions/{id}/rrd"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    assert_eq!(
+        r.headers()["content-disposition"],
+        format!("attachment; filename=\"session-{id:06}.rrd\"").as_str()
+    );
+    let rrd = dir.path().join("download.rrd");
+    std::fs::write(&rrd, r.bytes().await.unwrap()).unwrap();
+    rrd_verify(&rrd);
+    assert_eq!(rrd_rows(&rrd, "timeline/action") as u64, cycles);
+    // Bad requests: clear answers, nothing started.
+    for (method_url, body, status, says) in [
+        (
+            format!("{base}/api/sessions/{id}/view"),
+            json!({ "url": "http://x/proxy" }),
+            400,
+            "expected rerun://",
+        ),
+        (
+            format!("{base}/api/sessions/999/view"),
+            json!({}),
+            404,
+            "unknown session 999",
+        ),
+        (
+            format!("{base}/api/sessions/{id}/view"),
+            json!({ "uri": url }),
+            422,
+            "uri",
+        ),
+    ] {
+        let r = client.post(&method_url).json(&body).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), status, "{method_url} {body}");
+        let v: Value = r.json().await.unwrap();
+        assert!(error_message(&v).contains(says), "{method_url}: {v}");
+    }
+    let (status, v) = get(&client, &format!("{base}/api/sessions/999/rrd")).await;
+    assert_eq!(
+        (status, error_message(&v).contains("unknown session 999")),
+        (404, true),
+        "{v}"
+    );
+    let (status, _) = get(&client, &format!("{base}/api/viewer/streams/7")).await;
+    assert_eq!(status, 404);
+    let (_, list) = get(&client, &format!("{base}/api/viewer/streams")).await;
+    assert_eq!(list["streams"].as_array().unwrap().len(), 1);
+    let term = Command::new("kill")
+        .args(["-TERM", &daemon.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(term.success());
+    assert!(daemon.wait().unwrap().success());
+}

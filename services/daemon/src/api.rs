@@ -7,6 +7,7 @@ use crate::error::DaemonError;
 use crate::flawstore::{flaw_stats, parse_group_by};
 use crate::live::{human_plan, human_session, start_agent, AgentSessionRequest, HumanQuery};
 use crate::registry::{EvaluationId, JobId, JobKind, JobStatus, Page, RuleSetRef};
+use crate::viewing::{check_viewer_url, SessionViewer, StreamJob, ViewContext, DEFAULT_VIEWER_URL};
 use crate::AppState;
 use axum::body::Body;
 use axum::extract::rejection::{JsonRejection, QueryRejection};
@@ -45,6 +46,8 @@ pub enum ApiError {
     Unprocessable(String),
     /// 503: shutting down or at capacity.
     Unavailable(String),
+    /// 501: this daemon was started without the part that would answer.
+    NotImplemented(String),
     /// 500: something broke; details are in the log only.
     Internal,
 }
@@ -74,6 +77,9 @@ impl ApiError {
                 (StatusCode::UNPROCESSABLE_ENTITY, "unprocessable", m.clone())
             }
             ApiError::Unavailable(m) => (StatusCode::SERVICE_UNAVAILABLE, "unavailable", m.clone()),
+            ApiError::NotImplemented(m) => {
+                (StatusCode::NOT_IMPLEMENTED, "not_implemented", m.clone())
+            }
             ApiError::Internal => (
                 StatusCode::INTERNAL_SERVER_ERROR,
                 "internal",
@@ -244,6 +250,7 @@ pub fn router(state: Shared) -> Router {
         .route("/api/jobs", post(jobs_enqueue))
         .route("/api/jobs/{id}/cancel", post(jobs_cancel))
         .route("/api/rulesets/aliases/{alias}", put(alias_set))
+        .route("/api/sessions/{id}/view", post(sessions_view))
         .route_layer(middleware::from_fn_with_state(
             Arc::clone(&state),
             require_token,
@@ -253,6 +260,9 @@ pub fn router(state: Shared) -> Router {
         .route("/api/sessions", get(sessions_list))
         .route("/api/sessions/{id}", get(sessions_get))
         .route("/api/sessions/{id}/mcap", get(sessions_mcap))
+        .route("/api/sessions/{id}/rrd", get(sessions_rrd))
+        .route("/api/viewer/streams", get(viewer_streams))
+        .route("/api/viewer/streams/{n}", get(viewer_stream))
         .route("/api/live", get(live_list))
         .route("/api/flaws/stats", get(flaws_stats))
         .route("/api/rulesets", get(rulesets_list))
@@ -446,6 +456,147 @@ async fn sessions_mcap(State(state): State<Shared>, Path(id): Path<String>) -> A
         Body::from(bytes),
     )
         .into_response())
+}
+
+// ---- rerun viewer ----------------------------------------------------------------------------
+
+fn session_viewer(state: &AppState) -> ApiResult<Arc<dyn SessionViewer>> {
+    state.config.viewer.clone().ok_or_else(|| {
+        ApiError::NotImplemented(
+            "this daemon was started without the rerun viewer bridge (run `touchline serve`)"
+                .into(),
+        )
+    })
+}
+
+/// `finished` for a session: not live any more (a live session's task stores its flaws
+/// before it leaves the live list).
+fn finished_fn(state: &Shared, id: SessionId) -> impl Fn() -> bool + Sync + Send + 'static {
+    let live = Arc::clone(&state.live);
+    move || !live.contains(id)
+}
+
+async fn sessions_rrd(State(state): State<Shared>, Path(id): Path<String>) -> ApiResult<Response> {
+    let id = SessionId(parse_id(&id, "session id")?);
+    let viewer = session_viewer(&state)?;
+    let session = state.registry.store().session(id).await?;
+    if session.purged {
+        return Err(ApiError::NotFound(format!(
+            "session {id}'s MCAP file (it was purged)"
+        )));
+    }
+    let dir = state.config.data_dir.join("tmp");
+    let out = dir.join(format!(
+        "session-{:06}-{}.rrd",
+        id.0,
+        touchline_store::time::now_ms()
+    ));
+    let store = state.registry.store().clone();
+    let handle = tokio::runtime::Handle::current();
+    let finished = finished_fn(&state, id);
+    let stopping = Arc::clone(&state.stopping);
+    let written = tokio::task::spawn_blocking(move || {
+        std::fs::create_dir_all(&dir).map_err(|e| {
+            tracing::error!(path = %dir.display(), error = %e, "cannot create the export folder");
+            ApiError::Internal
+        })?;
+        let ctx = ViewContext {
+            handle: &handle,
+            store: &store,
+            finished: &finished,
+            stop: &stopping,
+            progress: &|_| {},
+        };
+        let result = viewer
+            .write_rrd(&ctx, id, &out)
+            .map_err(|e| ApiError::from(DaemonError::from(e)))
+            .and_then(|sent| {
+                std::fs::read(&out).map(|b| (sent, b)).map_err(|e| {
+                    tracing::error!(path = %out.display(), error = %e, "reading an exported .rrd failed");
+                    ApiError::Internal
+                })
+            });
+        let _ = std::fs::remove_file(&out);
+        result
+    })
+    .await
+    .map_err(|e| {
+        tracing::error!(error = %e, "the .rrd export task failed");
+        ApiError::Internal
+    })?;
+    let (sent, bytes) = written?;
+    let name = format!("session-{:06}.rrd", id.0);
+    Ok((
+        [
+            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+            (
+                header::HeaderName::from_static("x-touchline-cycles"),
+                sent.cycles.to_string(),
+            ),
+        ],
+        Body::from(bytes),
+    )
+        .into_response())
+}
+
+/// `POST /api/sessions/{id}/view`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ViewRequest {
+    /// The viewer (default [`DEFAULT_VIEWER_URL`]).
+    url: Option<String>,
+}
+
+async fn sessions_view(
+    State(state): State<Shared>,
+    Path(id): Path<String>,
+    ApiJson(req): ApiJson<ViewRequest>,
+) -> ApiResult<Response> {
+    let id = SessionId(parse_id(&id, "session id")?);
+    let viewer = session_viewer(&state)?;
+    let url = req.url.unwrap_or_else(|| DEFAULT_VIEWER_URL.to_string());
+    check_viewer_url(&url)?;
+    let session = state.registry.store().session(id).await?;
+    if session.purged {
+        return Err(ApiError::NotFound(format!(
+            "session {id}'s MCAP file (it was purged)"
+        )));
+    }
+    if state.stopping.load(Ordering::Relaxed) {
+        return Err(ApiError::Unavailable("the daemon is stopping".into()));
+    }
+    let stream_id = state.streams.open(id, &url);
+    let job = StreamJob {
+        viewer,
+        streams: Arc::clone(&state.streams),
+        stream_id,
+        session_id: id,
+        url,
+    };
+    let store = state.registry.store().clone();
+    let handle = tokio::runtime::Handle::current();
+    let finished = finished_fn(&state, id);
+    let stopping = Arc::clone(&state.stopping);
+    tokio::task::spawn_blocking(move || job.run(&handle, &store, &finished, &stopping));
+    let info = state.streams.get(stream_id).ok_or(ApiError::Internal)?;
+    Ok((StatusCode::ACCEPTED, Json(info)).into_response())
+}
+
+async fn viewer_streams(State(state): State<Shared>) -> Json<serde_json::Value> {
+    Json(serde_json::json!({ "streams": state.streams.list() }))
+}
+
+async fn viewer_stream(State(state): State<Shared>, Path(n): Path<String>) -> ApiResult<Response> {
+    let n = parse_id(&n, "stream id")?;
+    let info = u64::try_from(n)
+        .ok()
+        .and_then(|n| state.streams.get(n))
+        .ok_or_else(|| ApiError::NotFound(format!("unknown stream {n}")))?;
+    Ok(Json(info).into_response())
 }
 
 // ---- live ----------------------------------------------------------------------------------

@@ -347,6 +347,9 @@ pub struct Config {
     pub jobs: JobsConfig,
     /// Limits.
     pub limits: LimitsConfig,
+    /// Writes `.rrd` files and streams sessions to rerun viewers; `None` (a daemon built
+    /// without the viewer) answers those endpoints with 501. The binary sets it.
+    pub viewer: Option<std::sync::Arc<dyn crate::viewing::SessionViewer>>,
 }
 
 impl Config {
@@ -361,6 +364,7 @@ impl Config {
             retrain: RetrainConfig::default(),
             jobs: JobsConfig::default(),
             limits: LimitsConfig::default(),
+            viewer: None,
         }
     }
 
@@ -414,6 +418,7 @@ impl Config {
             retrain: file.retrain,
             jobs: file.jobs,
             limits: file.limits,
+            viewer: None,
         };
         config.validate()?;
         Ok(config)

@@ -22,6 +22,7 @@ pub mod record;
 pub mod registry;
 pub mod retrain;
 pub mod rules;
+pub mod viewing;
 
 pub use config::{Config, ConfigError, ServeArgs};
 pub use error::DaemonError;
@@ -77,6 +78,8 @@ pub struct AppState {
     pub stopping: Arc<AtomicBool>,
     /// When the daemon started, Unix ms.
     pub started_at_ms: i64,
+    /// Streams to rerun viewers.
+    pub streams: Arc<viewing::ViewStreams>,
 }
 
 /// Opens the store of `data_dir` under its lock and recovers what a crash left: sessions
@@ -116,6 +119,7 @@ pub async fn run(
         shutdown: shutdown_rx.clone(),
         stopping: Arc::clone(&stopping),
         started_at_ms: touchline_store::time::now_ms(),
+        streams: Arc::new(viewing::ViewStreams::default()),
     });
     let worker = tokio::spawn(jobs::worker(
         registry.clone(),

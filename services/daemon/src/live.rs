@@ -74,6 +74,14 @@ impl LiveSessions {
             .unwrap_or_default()
     }
 
+    /// True while session `id` runs (its flaws are stored before it stops being live).
+    pub fn contains(&self, id: SessionId) -> bool {
+        self.inner
+            .lock()
+            .map(|m| m.contains_key(&id))
+            .unwrap_or(false)
+    }
+
     /// How many are running.
     pub fn len(&self) -> usize {
         self.inner.lock().map(|m| m.len()).unwrap_or(0)

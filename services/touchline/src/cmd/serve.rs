@@ -81,7 +81,8 @@ async fn shutdown_signal() {
 
 /// Runs `touchline serve`.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
-    let config = config_from(args.bind, args.data_dir, args.token_file, args.config)?;
+    let mut config = config_from(args.bind, args.data_dir, args.token_file, args.config)?;
+    config.viewer = Some(std::sync::Arc::new(crate::cmd::view::RerunBridge));
     let rt = runtime()?;
     rt.block_on(async {
         let listeners = touchline_daemon::bind(&config).await?;

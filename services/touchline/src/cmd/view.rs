@@ -1,12 +1,14 @@
-//! `touchline view SESSION` (open a session in a rerun viewer, spawned or running) and
-//! `touchline export-rrd SESSION -o FILE` (write it as an `.rrd` recording).
+//! `touchline view SESSION` (open a session in a rerun viewer, spawned or running),
+//! `touchline export-rrd SESSION -o FILE` (write it as an `.rrd` recording), and the daemon's
+//! bridge to the viewer (`.rrd` downloads, streams that follow live sessions).
 
 use crate::cmd::sessions::DataDirArg;
 use anyhow::Context as _;
 use clap::Args;
 use std::path::{Path, PathBuf};
-use touchline_store::{ReadMode, SessionId, Store};
-use touchline_viewer::{export, SessionView, ViewOptions, ViewerTarget};
+use touchline_daemon::viewing::{SessionViewer, ViewContext, ViewSent, ViewerFailure, FOLLOW_POLL};
+use touchline_store::{ReadMode, SessionId, Store, StoreError};
+use touchline_viewer::{export, follow, SessionView, Snapshot, ViewOptions, ViewerTarget};
 
 /// Which session, and how to draw it.
 #[derive(Debug, Clone, Args)]
@@ -78,6 +80,73 @@ fn send(args: &SessionArgs, target: &ViewerTarget) -> anyhow::Result<()> {
         view.flaws.len()
     );
     Ok(())
+}
+
+/// The daemon's way into the viewer: `.rrd` downloads and streams to running viewers, live
+/// sessions followed while they record (`touchline serve` plugs it into the daemon's config).
+#[derive(Debug, Default)]
+pub struct RerunBridge;
+
+fn failure(e: touchline_viewer::ViewerError) -> ViewerFailure {
+    match e {
+        touchline_viewer::ViewerError::Store(StoreError::UnknownSession(id)) => {
+            ViewerFailure::NotFound(id)
+        }
+        other => ViewerFailure::Failed(other.to_string()),
+    }
+}
+
+fn sent_of(summary: &touchline_viewer::ExportSummary, parts: usize) -> ViewSent {
+    ViewSent {
+        cycles: summary.cycles as u64,
+        rows: summary.rows.values().sum::<usize>() as u64,
+        parts: parts as u64,
+    }
+}
+
+impl SessionViewer for RerunBridge {
+    fn write_rrd(
+        &self,
+        ctx: &ViewContext<'_>,
+        id: SessionId,
+        out: &Path,
+    ) -> Result<ViewSent, ViewerFailure> {
+        let view = ctx
+            .handle
+            .block_on(SessionView::load(ctx.store, id))
+            .map_err(failure)?;
+        let summary = export(
+            &view,
+            &ViewOptions::default(),
+            &ViewerTarget::File(out.to_path_buf()),
+        )
+        .map_err(failure)?;
+        Ok(sent_of(&summary, 1))
+    }
+
+    fn stream(
+        &self,
+        ctx: &ViewContext<'_>,
+        id: SessionId,
+        url: &str,
+    ) -> Result<ViewSent, ViewerFailure> {
+        let look = || {
+            // Asked before reading: once it says finished, this read holds everything.
+            let finished = (ctx.finished)();
+            let view = ctx.handle.block_on(SessionView::load(ctx.store, id))?;
+            Ok(Snapshot { view, finished })
+        };
+        let followed = follow(
+            &ViewerTarget::Connect(url.to_string()),
+            &ViewOptions::default(),
+            FOLLOW_POLL,
+            ctx.stop,
+            look,
+            |s| (ctx.progress)(sent_of(&s.sent, s.parts)),
+        )
+        .map_err(failure)?;
+        Ok(sent_of(&followed.sent, followed.parts))
+    }
 }
 
 fn load(args: &SessionArgs) -> anyhow::Result<SessionView> {
