@@ -6,6 +6,8 @@
 
 #[path = "flaws/rescan.rs"]
 mod rescan;
+#[path = "flaws/sim_collisions.rs"]
+mod sim_collisions;
 #[path = "flaws/sim_runs.rs"]
 mod sim_runs;
 #[path = "flaws/stats.rs"]
