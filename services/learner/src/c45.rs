@@ -571,11 +571,13 @@ impl<'a> Selector<'a> {
             factor,
             known_total,
         };
-        let (best_gain, split_index, n_cand) =
+        let (best_gain, split_index, n_cand, unit_left) =
             if unit && (known_total as usize) < self.logs.table.len() {
-                sweep.unit(known_list, &known, &self.logs.table)
+                let (g, i, n, left) = sweep.unit(known_list, &known, &self.logs.table);
+                (g, i, n, Some(left))
             } else {
-                sweep.weighted(known_list, &known, &self.logs)
+                let (g, i, n) = sweep.weighted(known_list, &known, &self.logs);
+                (g, i, n, None)
             };
         if n_cand == 0 {
             return None;
@@ -593,11 +595,23 @@ impl<'a> Selector<'a> {
             threshold = lo;
         }
         let mut dist = Dist::new(2, nc);
-        for it in &list[..=si] {
-            dist.add(0, it.cls(), it.w());
-        }
-        for it in &list[si + 1..first_miss] {
-            dist.add(1, it.cls(), it.w());
+        if let Some(left) = unit_left {
+            // Integer counts: the sums of 1.0 in any order are these exact values.
+            for (c, &l) in left.iter().enumerate() {
+                let l = l as f64;
+                dist.pcpb[c] = l;
+                dist.pcpb[nc + c] = known.per_class[c] - l;
+                dist.per_class[c] = known.per_class[c];
+            }
+            dist.per_bag = vec![(si + 1) as f64, (first_miss - si - 1) as f64];
+            dist.total = first_miss as f64;
+        } else {
+            for it in &list[..=si] {
+                dist.add(0, it.cls(), it.w());
+            }
+            for it in &list[si + 1..first_miss] {
+                dist.add(1, it.cls(), it.w());
+            }
         }
         let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
         Some(Candidate {
@@ -775,20 +789,37 @@ impl Sweep<'_> {
         (best_gain, split_index, n_cand)
     }
 
-    /// The same sweep over unit weights with integer counts; `table[k]` is `l(k)`.
+    /// The same sweep over unit weights with integer counts; `table[k]` is `l(k)`. Also
+    /// returns the left bag's class counts at the best cut.
+    ///
+    /// Cuts that provably cannot beat the best gain so far are counted but not evaluated:
+    /// moving one item across changes `r` (minus newEnt) by at most `bound` = 2·(log2 n + 1.5)
+    /// (each of `l(left_c)` and `l(n_right)` moves by at most the slope of `x·log2 x`, and the
+    /// other two terms only decrease), so after evaluating `r` at one cut, the next `d` items
+    /// cannot raise it by more than `d·bound`. A cut is skipped only while that ceiling stays
+    /// below the current best (EPS slack dropped, plus a margin far above rounding), where
+    /// `gr(gain, best)` would be false anyway: the chosen cut, its gain and `n_cand` are the
+    /// ones of the full sweep.
     fn unit<I: NodeItem>(
         &self,
         list: &[I],
         known: &Dist,
         table: &[f64],
-    ) -> (f64, Option<usize>, usize) {
+    ) -> (f64, Option<usize>, usize, Vec<usize>) {
         let nc = known.nc;
         let n = list.len();
         let mut left = vec![0usize; nc];
+        let mut best_left = vec![0usize; nc];
         let total: Vec<usize> = known.pcpb[nc..].iter().map(|&x| x as usize).collect();
         let mut best_gain = 0.0;
         let mut split_index = None;
         let mut n_cand = 0usize;
+        // In unit data factor is 1 and the gain is (default_ent + r) / known_total.
+        let exact_bound = self.factor == 1.0;
+        let bound = 2.0 * ((n as f64).log2() + 1.5);
+        let scale = self.default_ent.abs() + table[n.min(table.len() - 1)] * 2.0 + 1.0;
+        let margin = 1e-9 * scale + 1e-6;
+        let mut skip_until = 0usize;
         for p in 1..n {
             let it = list[p - 1];
             left[it.cls()] += 1;
@@ -796,6 +827,10 @@ impl Sweep<'_> {
                 && gr_or_eq(p as f64, self.min_split)
                 && gr_or_eq((n - p) as f64, self.min_split)
             {
+                n_cand += 1;
+                if p <= skip_until {
+                    continue;
+                }
                 let mut r = 0.0;
                 for &c in self.present {
                     r += table[left[c]];
@@ -809,10 +844,17 @@ impl Sweep<'_> {
                 if gr(gain, best_gain) {
                     best_gain = gain;
                     split_index = Some(p - 1);
+                    best_left.copy_from_slice(&left);
+                } else if exact_bound {
+                    // The r below which a cut's gain is at most the best gain.
+                    let ceiling = best_gain * self.known_total - self.default_ent - margin;
+                    let room = (ceiling - r) / bound;
+                    if room >= 1.0 {
+                        skip_until = p + room as usize;
+                    }
                 }
-                n_cand += 1;
             }
         }
-        (best_gain, split_index, n_cand)
+        (best_gain, split_index, n_cand, best_left)
     }
 }
