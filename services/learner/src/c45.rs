@@ -376,9 +376,35 @@ pub(crate) struct Selector<'a> {
     pub separated: Vec<bool>,
     pub all_count: usize,
     pub multi_val: bool,
-    /// For each numeric attribute, which of a node's lists is sorted on it.
+    /// For each numeric attribute kept in sorted lists, which of a node's lists it is.
     pub list_index: Vec<usize>,
+    /// Unit data only: the numeric attributes with few distinct values, which have no sorted
+    /// list but are counted into a per-node histogram of (rank, class).
+    pub dense: DenseAttrs,
     pub logs: LogTable,
+}
+
+/// The histogram-counted numeric attributes of a unit-weight run.
+#[derive(Default)]
+pub(crate) struct DenseAttrs {
+    /// For each attribute, its index among the dense attributes.
+    pub index: Vec<Option<usize>>,
+    /// Number of dense attributes.
+    pub count: usize,
+    /// Row-major ranks: `ranks[row * count + k]` is the rank of row's value of dense
+    /// attribute k.
+    pub ranks: Vec<u16>,
+    /// Start of dense attribute k's cells (`rank * nc + class`) in the histogram.
+    pub offsets: Vec<usize>,
+    /// Total number of histogram cells.
+    pub cells: usize,
+    /// The histogram, reused from node to node (zeroed before each count).
+    pub scratch: std::cell::RefCell<Vec<u32>>,
+}
+
+impl DenseAttrs {
+    /// Most distinct values a numeric attribute may have to be counted by histogram.
+    pub const MAX_VALUES: usize = 1024;
 }
 
 /// The candidate split of one attribute, before choosing.
@@ -403,12 +429,19 @@ impl<'a> Selector<'a> {
             .filter(|&c| node_dist.per_class[c] != 0.0)
             .collect();
         let node_unit = I::UNIT || base.iter().all(|it| it.w() == 1.0);
+        let mut hist = self.dense.scratch.borrow_mut();
+        if I::UNIT && self.dense.count > 0 {
+            self.count_dense(base, &mut hist);
+        }
         let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
         let mut avg = 0.0;
         let mut valid = 0usize;
         for (attr, kind) in self.kinds.iter().enumerate() {
             let cand = match kind {
                 None => None,
+                Some(0) if I::UNIT && self.dense.index[attr].is_some() => {
+                    self.numeric_dense(attr, &hist, node_dist, &present)
+                }
                 Some(0) => self.numeric(
                     attr,
                     &lists[self.list_index[attr]],
@@ -432,6 +465,7 @@ impl<'a> Selector<'a> {
             }
             candidates.push(cand);
         }
+        drop(hist);
         if valid == 0 {
             return None;
         }
@@ -623,6 +657,134 @@ impl<'a> Selector<'a> {
         })
     }
 
+    /// Counts a unit node's items into the histogram of every dense attribute.
+    fn count_dense<I: NodeItem>(&self, base: &[I], hist: &mut Vec<u32>) {
+        let d = &self.dense;
+        hist.clear();
+        hist.resize(d.cells, 0);
+        let nc = self.nc;
+        for it in base {
+            let row = &d.ranks[it.id() * d.count..(it.id() + 1) * d.count];
+            let c = it.cls();
+            for (&rank, &off) in row.iter().zip(&d.offsets) {
+                hist[off + rank as usize * nc + c] += 1;
+            }
+        }
+    }
+
+    /// `numeric` for a dense attribute of unit data (no missing values, weights 1): the same
+    /// sweep, cut by cut, over the attribute's ranks present at the node, from the histogram.
+    /// The counts at every cut, hence every sum, equal those of the item sweep.
+    fn numeric_dense(
+        &self,
+        attr: usize,
+        hist: &[u32],
+        node_dist: &Dist,
+        present: &[usize],
+    ) -> Option<Candidate> {
+        let nc = self.nc;
+        let vals = &self.rank_values[attr];
+        let k = self.dense.index[attr]?;
+        let cells = &hist[self.dense.offsets[k]..self.dense.offsets[k] + vals.len() * nc];
+        let sum_of_weights = node_dist.total;
+        let known_total = node_dist.total;
+        let n = known_total as usize;
+        let mut min_split = 0.1 * known_total / nc as f64;
+        if sm_or_eq(min_split, self.min_obj) {
+            min_split = self.min_obj;
+        } else if gr(min_split, 25.0) {
+            min_split = 25.0;
+        }
+        if sm(n as f64, 2.0 * min_split) {
+            return None;
+        }
+        let table = &self.logs.table;
+        if n >= table.len() {
+            return None;
+        }
+        let mut old = 0.0;
+        for &c in present {
+            old += self.logs.l(node_dist.per_class[c]);
+        }
+        let default_ent = self.logs.l(known_total) - old;
+        let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
+        let sweep = Sweep {
+            vals,
+            separated: self.separated[attr],
+            present,
+            min_split,
+            default_ent,
+            factor,
+            known_total,
+        };
+        let total: Vec<usize> = node_dist.per_class.iter().map(|&x| x as usize).collect();
+        let mut left = vec![0usize; nc];
+        let mut best_left = vec![0usize; nc];
+        let mut n_left = 0usize;
+        let mut prev: Option<u32> = None;
+        let mut best_gain = 0.0;
+        let mut best_cut: Option<(u32, u32, usize)> = None;
+        let mut n_cand = 0usize;
+        for (rank, row) in cells.chunks_exact(nc).enumerate() {
+            let count: u32 = row.iter().sum();
+            if count == 0 {
+                continue;
+            }
+            let rank = rank as u32;
+            if let Some(pr) = prev {
+                if sweep.cut(pr, rank)
+                    && gr_or_eq(n_left as f64, min_split)
+                    && gr_or_eq((n - n_left) as f64, min_split)
+                {
+                    n_cand += 1;
+                    let r = sweep.r_unit(&left, &total, n_left, n, table);
+                    let gain = sweep.gain_of(r);
+                    if gr(gain, best_gain) {
+                        best_gain = gain;
+                        best_cut = Some((pr, rank, n_left));
+                        best_left.copy_from_slice(&left);
+                    }
+                }
+            }
+            for (l, &x) in left.iter_mut().zip(row) {
+                *l += x as usize;
+            }
+            n_left += count as usize;
+            prev = Some(rank);
+        }
+        if n_cand == 0 {
+            return None;
+        }
+        let info_gain = best_gain - (n_cand as f64).ln() / 2f64.ln() / sum_of_weights;
+        if sm_or_eq(info_gain, 0.0) {
+            return None;
+        }
+        let (lo_rank, hi_rank, n_lo) = best_cut?;
+        let lo = vals[lo_rank as usize];
+        let hi = vals[hi_rank as usize];
+        let mut threshold = (hi + lo) / 2.0;
+        if threshold == hi {
+            threshold = lo;
+        }
+        let mut dist = Dist::new(2, nc);
+        for (c, &l) in best_left.iter().enumerate() {
+            let l = l as f64;
+            dist.pcpb[c] = l;
+            dist.pcpb[nc + c] = node_dist.per_class[c] - l;
+            dist.per_class[c] = node_dist.per_class[c];
+        }
+        dist.per_bag = vec![n_lo as f64, (n - n_lo) as f64];
+        dist.total = n as f64;
+        let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
+        Some(Candidate {
+            attr,
+            info_gain,
+            gain_ratio,
+            dist,
+            test: SplitTest::Numeric { threshold },
+        })
+    }
+
     fn known_value_dist<I: NodeItem>(&self, attr: usize, nv: usize, base: &[I]) -> Dist {
         let col = self.columns[attr];
         let mut d = Dist::new(nv, self.nc);
@@ -731,6 +893,22 @@ impl Sweep<'_> {
         }
     }
 
+    /// Minus newEnt of the cut with `left` (`p` items) against `total - left` (`n - p`), in
+    /// Weka's summation order over the present classes.
+    #[inline]
+    fn r_unit(&self, left: &[usize], total: &[usize], p: usize, n: usize, table: &[f64]) -> f64 {
+        let mut r = 0.0;
+        for &c in self.present {
+            r += table[left[c]];
+        }
+        r -= table[p];
+        for &c in self.present {
+            r += table[total[c] - left[c]];
+        }
+        r -= table[n - p];
+        r
+    }
+
     /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
     #[inline]
     fn gain_of(&self, new_neg: f64) -> f64 {
@@ -831,15 +1009,7 @@ impl Sweep<'_> {
                 if p <= skip_until {
                     continue;
                 }
-                let mut r = 0.0;
-                for &c in self.present {
-                    r += table[left[c]];
-                }
-                r -= table[p];
-                for &c in self.present {
-                    r += table[total[c] - left[c]];
-                }
-                r -= table[n - p];
+                let r = self.r_unit(&left, &total, p, n, table);
                 let gain = self.gain_of(r);
                 if gr(gain, best_gain) {
                     best_gain = gain;

@@ -2,7 +2,8 @@
 //! `ClassifierDecList`, `C45PruneableDecList` and `PruneableDecList` do it (part.md §2, §3, §6, §9).
 
 use crate::c45::{
-    Dist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem, MISSING_RANK,
+    DenseAttrs, Dist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem,
+    MISSING_RANK,
 };
 use crate::dataset::{AttributeKind, Dataset};
 use crate::eval::{stratify, test_fold_range, train_fold};
@@ -534,6 +535,41 @@ fn ranks_of(col: &[f64], vals: &[f64]) -> Vec<u32> {
         .collect()
 }
 
+/// The histogram layout of the dense attributes (empty when there are none).
+fn dense_layout(
+    data: &Dataset,
+    dense: &[usize],
+    rank_values: &[Vec<f64>],
+    nc: usize,
+) -> DenseAttrs {
+    let mut index = vec![None; data.attributes().len()];
+    let mut offsets = Vec::with_capacity(dense.len());
+    let mut cells = 0;
+    for (k, &a) in dense.iter().enumerate() {
+        index[a] = Some(k);
+        offsets.push(cells);
+        cells += rank_values[a].len() * nc;
+    }
+    let count = dense.len();
+    let mut ranks = vec![0u16; data.len() * count];
+    for (k, &a) in dense.iter().enumerate() {
+        for (row, r) in ranks_of(data.column(a), &rank_values[a])
+            .into_iter()
+            .enumerate()
+        {
+            ranks[row * count + k] = r as u16;
+        }
+    }
+    DenseAttrs {
+        index,
+        count,
+        ranks,
+        offsets,
+        cells,
+        scratch: std::cell::RefCell::new(Vec::new()),
+    }
+}
+
 /// The node lists of the root: one per numeric attribute, sorted on it (ties in `items`
 /// order, missing values last); just `items` when there is no numeric attribute.
 fn sorted_lists<I: NodeItem>(items: Vec<I>, ranks: &[Vec<u32>]) -> Vec<Vec<I>> {
@@ -623,11 +659,6 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             }
         })
         .collect();
-    let numeric: Vec<usize> = (0..attrs.len()).filter(|&i| kinds[i] == Some(0)).collect();
-    let mut list_index = vec![0; attrs.len()];
-    for (k, &a) in numeric.iter().enumerate() {
-        list_index[a] = k;
-    }
     let all_values: Vec<Vec<f64>> = (0..attrs.len())
         .map(|a| {
             if kinds[a] != Some(0) {
@@ -665,6 +696,23 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
         .map(|v| v.windows(2).all(|w| w[0] + 1e-5 < w[1]))
         .collect();
     let n = data.len();
+    // Without weights and missing values every weight stays 1 (coverage is 0 or 1, no item is
+    // split over branches), so the compact unit items and the dense histograms apply.
+    let unit = n < UnitItem::MAX_ROWS.min(10_000_000)
+        && nc <= UnitItem::MAX_CLASSES
+        && data.weights().iter().all(|&w| w == 1.0)
+        && (0..attrs.len())
+            .filter(|&a| a != class_idx)
+            .all(|a| data.column(a).iter().all(|v| !v.is_nan()));
+    let numeric: Vec<usize> = (0..attrs.len()).filter(|&i| kinds[i] == Some(0)).collect();
+    let (dense_attrs, sorted_attrs): (Vec<usize>, Vec<usize>) = numeric
+        .iter()
+        .partition(|&&a| unit && rank_values[a].len() <= DenseAttrs::MAX_VALUES);
+    let mut list_index = vec![0; attrs.len()];
+    for (k, &a) in sorted_attrs.iter().enumerate() {
+        list_index[a] = k;
+    }
+    let dense = dense_layout(data, &dense_attrs, &rank_values, nc);
     let multi_val = (0..attrs.len())
         .filter(|&i| i != class_idx)
         .all(|i| kinds[i] != Some(0) && !sm(attrs[i].num_values() as f64, 0.3 * n as f64));
@@ -683,6 +731,7 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             all_count: n,
             multi_val,
             list_index,
+            dense,
             logs: LogTable::new(total_weight.clamp(0.0, 1e7) as usize + 1),
         },
         pruning: options.pruning,
@@ -702,19 +751,11 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
         }
         _ => ((0..n).collect(), None),
     };
-    let ranks: Vec<Vec<u32>> = numeric
+    let ranks: Vec<Vec<u32>> = sorted_attrs
         .iter()
         .map(|&a| ranks_of(data.column(a), &learner.sel.rank_values[a]))
         .collect();
     let cls_of = |r: usize| data.value(r, class_idx) as usize;
-    // Without weights and missing values every weight stays 1 (coverage is 0 or 1, no item is
-    // split over branches), so the compact unit items apply.
-    let unit = n < UnitItem::MAX_ROWS
-        && nc <= UnitItem::MAX_CLASSES
-        && data.weights().iter().all(|&w| w == 1.0)
-        && (0..attrs.len())
-            .filter(|&a| a != class_idx)
-            .all(|a| data.column(a).iter().all(|v| !v.is_nan()));
     let rules = if unit {
         let item = |r: usize| UnitItem::new(r, cls_of(r));
         let lists = sorted_lists(grow_ids.iter().map(|&r| item(r)).collect(), &ranks);
