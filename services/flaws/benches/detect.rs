@@ -1,7 +1,9 @@
 //! Flaw detection cost and the stats query, each with a baseline measured in the same run:
 //! - detection over every cycle of a simulated match versus the simulation of that match
 //!   (the embedded simulator, the zone team, the demonstrator, the text perception path);
-//! - `flaw_stats` over 100,000 generated sessions versus a plain scan of the sessions table.
+//! - `flaw_stats` over 100,000 generated sessions versus a plain scan of the sessions table;
+//! - what the stats totals (migration 0005's triggers) cost the writes: generating the same
+//!   sessions, episodes and flaws into a catalogue at migration 0004 and into a full one.
 //!
 //! Run: `cargo bench -p touchline-flaws --bench detect`. The ratios print first, then
 //! divan's table.
@@ -24,6 +26,8 @@ use touchline_store::Store;
 const MATCH_CYCLES: u32 = 3000;
 /// Sessions generated for the stats query.
 const SESSIONS: u32 = 100_000;
+/// Sessions generated for the write-cost comparison.
+const WRITE_SESSIONS: u32 = 10_000;
 
 /// One recorded detector input, owned.
 struct OwnedInput {
@@ -127,7 +131,7 @@ fn fixture() -> &'static StatsFixture {
             .expect("runtime");
         let store = runtime.block_on(async {
             let store = Store::open(dir.path()).await.expect("store");
-            generate(&store).await;
+            generate(store.pool(), SESSIONS).await;
             store
         });
         StatsFixture {
@@ -138,11 +142,11 @@ fn fixture() -> &'static StatsFixture {
     })
 }
 
-async fn generate(store: &Store) {
+async fn generate(pool: &sqlx::SqlitePool, sessions: u32) {
     let kinds = ["kick-forever", "turn-cycle", "collision-stuck", "no-effect"];
     let scenarios = ["find-ball", "dribble-static", "match"];
     let session_kinds = ["agent", "agent", "synthetic", "human"];
-    let mut tx = store.pool().begin().await.expect("begin");
+    let mut tx = pool.begin().await.expect("begin");
     let mut state: u64 = 0x2545_F491_4F6C_DD1D;
     let mut next = move || {
         state ^= state << 13;
@@ -151,7 +155,7 @@ async fn generate(store: &Store) {
         state
     };
     let mut flaw_id: i64 = 0;
-    for id in 1..=i64::from(SESSIONS) {
+    for id in 1..=i64::from(sessions) {
         let kind = session_kinds[(next() % 4) as usize];
         let version = (kind == "agent").then(|| 1 + (next() % 20) as i64);
         let trials = 1 + (next() % 3) as i64;
@@ -219,10 +223,59 @@ async fn generate(store: &Store) {
         }
     }
     tx.commit().await.expect("commit");
-    sqlx::query("ANALYZE")
-        .execute(store.pool())
+    sqlx::query("ANALYZE").execute(pool).await.expect("analyze");
+}
+
+/// Generating `WRITE_SESSIONS` sessions into a catalogue migrated up to 0004 only (no stats
+/// triggers) and into a full store: (without, with).
+fn write_cost() -> (Duration, Duration) {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime");
+    runtime.block_on(async {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../migrations");
+        let first_four = tempfile::tempdir().expect("temp dir");
+        for entry in std::fs::read_dir(&root).expect("migrations") {
+            let path = entry.expect("entry").path();
+            let name = path
+                .file_name()
+                .expect("name")
+                .to_string_lossy()
+                .to_string();
+            if name.as_str() < "0005" {
+                std::fs::copy(&path, first_four.path().join(&name)).expect("copy");
+            }
+        }
+        let without_dir = tempfile::tempdir().expect("temp dir");
+        let pool = sqlx::SqlitePool::connect_with(
+            sqlx::sqlite::SqliteConnectOptions::new()
+                .filename(without_dir.path().join(touchline_store::CATALOGUE_FILE))
+                .create_if_missing(true)
+                .journal_mode(sqlx::sqlite::SqliteJournalMode::Wal)
+                .synchronous(sqlx::sqlite::SqliteSynchronous::Normal)
+                .foreign_keys(true),
+        )
         .await
-        .expect("analyze");
+        .expect("pool");
+        sqlx::migrate::Migrator::new(first_four.path())
+            .await
+            .expect("migrator")
+            .run(&pool)
+            .await
+            .expect("migrate to 0004");
+        let start = Instant::now();
+        generate(&pool, WRITE_SESSIONS).await;
+        let without = start.elapsed();
+        pool.close().await;
+        let with_dir = tempfile::tempdir().expect("temp dir");
+        let store = Store::open(with_dir.path()).await.expect("store");
+        let start = Instant::now();
+        generate(store.pool(), WRITE_SESSIONS).await;
+        let with = start.elapsed();
+        store.close().await;
+        (without, with)
+    })
 }
 
 fn stats(by: FlawGroupBy) -> usize {
@@ -296,14 +349,23 @@ fn report() {
             divan::black_box(stats(by));
         });
         println!(
-            "stats --by {}: {:.1} ms over {SESSIONS} sessions (baseline scan of sessions {:.1} ms, \
-             ratio {:.1}x)",
+            "stats --by {}: {:.2} ms over {SESSIONS} sessions (baseline scan of sessions {:.1} ms, \
+             ratio {:.4}x, i.e. the scan takes {:.0}x as long)",
             by.as_str(),
             t.as_secs_f64() * 1e3,
             scan.as_secs_f64() * 1e3,
-            t.as_secs_f64() / scan.as_secs_f64()
+            t.as_secs_f64() / scan.as_secs_f64(),
+            scan.as_secs_f64() / t.as_secs_f64()
         );
     }
+    let (without, with) = write_cost();
+    println!(
+        "writes: {WRITE_SESSIONS} sessions with their episodes, flaws and rule counts in {:.0} ms \
+         with the stats triggers against {:.0} ms at migration 0004 (baseline): ratio {:.2}x",
+        with.as_secs_f64() * 1e3,
+        without.as_secs_f64() * 1e3,
+        with.as_secs_f64() / without.as_secs_f64()
+    );
 }
 
 fn main() {

@@ -1,6 +1,9 @@
 //! Flaw persistence and statistics: storing detected flaws with the rules that fired inside
 //! them, replacing a session's flaws in one transaction (rescans), reading a session's cycles
-//! back for a rescan, and the stats queries over the views of `migrations/0003_flaw_stats.sql`.
+//! back for a rescan, and the stats queries over the `flaw_stats_by_*` views (0003's semantics;
+//! since `migrations/0005_flaw_stat_totals.sql` they read running totals that triggers keep
+//! up to date on every session, episode, flaw and flaw-rule change, so a query costs a few
+//! rows per group, not a pass over every session).
 //!
 //! The detectors themselves live in the pure `touchline-flaws` crate; this module knows only
 //! the stored shape, so kinds travel as their stored names (checked against [`FLAW_KINDS`]).
@@ -528,7 +531,7 @@ impl Store {
     }
 
     /// Flaws per 1,000 cycles and trials with a flaw, grouped as `query` says, from the
-    /// `flaw_stats_by_*` views; ordered by key.
+    /// `flaw_stats_by_*` views (over the totals of migration 0005); ordered by key.
     pub async fn flaw_stats(&self, query: &FlawStatsQuery) -> Result<Vec<FlawStatRow>, StoreError> {
         let (view, key_columns, group) = match query.by {
             FlawGroupBy::Version => (
