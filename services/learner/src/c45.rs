@@ -391,8 +391,8 @@ pub(crate) struct DenseAttrs {
     pub index: Vec<Option<usize>>,
     /// Number of dense attributes.
     pub count: usize,
-    /// Row-major ranks: `ranks[row * count + k]` is the rank of row's value of dense
-    /// attribute k.
+    /// Row-major cells: `ranks[row * count + k]` is the rank of row's value of dense
+    /// attribute k times the number of classes.
     pub ranks: Vec<u16>,
     /// Start of dense attribute k's cells (`rank * nc + class`) in the histogram.
     pub offsets: Vec<usize>,
@@ -405,6 +405,8 @@ pub(crate) struct DenseAttrs {
 impl DenseAttrs {
     /// Most distinct values a numeric attribute may have to be counted by histogram.
     pub const MAX_VALUES: usize = 1024;
+    /// Most (distinct values × classes) of a histogram-counted attribute (`u16` cells).
+    pub const MAX_CELLS: usize = u16::MAX as usize;
 }
 
 /// The candidate split of one attribute, before choosing.
@@ -662,12 +664,11 @@ impl<'a> Selector<'a> {
         let d = &self.dense;
         hist.clear();
         hist.resize(d.cells, 0);
-        let nc = self.nc;
         for it in base {
             let row = &d.ranks[it.id() * d.count..(it.id() + 1) * d.count];
             let c = it.cls();
-            for (&rank, &off) in row.iter().zip(&d.offsets) {
-                hist[off + rank as usize * nc + c] += 1;
+            for (&cell, &off) in row.iter().zip(&d.offsets) {
+                hist[off + c + cell as usize] += 1;
             }
         }
     }

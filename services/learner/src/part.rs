@@ -12,6 +12,7 @@ use crate::jrandom::{randomize, JavaRandom};
 use crate::rules::{Condition, Rule, RuleSet, Test, ThresholdFormat};
 use crate::stats::add_errs;
 use std::borrow::Cow;
+use std::cell::RefCell;
 
 /// How partial trees are pruned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -182,6 +183,28 @@ struct Learner<'a> {
     sel: Selector<'a>,
     pruning: Pruning,
     min_obj: f64,
+    /// Route tables (one per row) of finished nodes, reused by later nodes.
+    route_pool: RefCell<Vec<Vec<u16>>>,
+}
+
+/// A route table on loan from the learner's pool; it goes back when dropped. Only the rows of
+/// the node's items are ever written or read, so a reused table needs no clearing.
+struct Route<'p> {
+    table: Vec<u16>,
+    pool: &'p RefCell<Vec<Vec<u16>>>,
+}
+
+impl std::ops::Deref for Route<'_> {
+    type Target = [u16];
+    fn deref(&self) -> &[u16] {
+        &self.table
+    }
+}
+
+impl Drop for Route<'_> {
+    fn drop(&mut self) {
+        self.pool.borrow_mut().push(std::mem::take(&mut self.table));
+    }
 }
 
 impl Learner<'_> {
@@ -210,16 +233,23 @@ impl Learner<'_> {
 
     /// The branch of every instance at this node (`MISSING` for a missing value), indexed by
     /// row, so that each list is partitioned with one table lookup per item.
-    fn routes<I: NodeItem>(&self, split: &Split, base: &[I], prune: Option<&[I]>) -> Vec<u16> {
+    fn routes<I: NodeItem>(&self, split: &Split, base: &[I], prune: Option<&[I]>) -> Route<'_> {
         let col = self.sel.columns[split.attr];
-        let mut route = vec![u16::MAX - 1; col.len()];
+        let mut route = self
+            .route_pool
+            .borrow_mut()
+            .pop()
+            .unwrap_or_else(|| vec![u16::MAX - 1; col.len()]);
         for it in base.iter().chain(prune.unwrap_or(&[])) {
             route[it.id()] = match split.branch_of(col[it.id()]) {
                 Some(b) => b as u16,
                 None => MISSING,
             };
         }
-        route
+        Route {
+            table: route,
+            pool: &self.route_pool,
+        }
     }
 
     /// `new Distribution(test, model)`: the pruning set routed through a split.
@@ -557,7 +587,7 @@ fn dense_layout(
             .into_iter()
             .enumerate()
         {
-            ranks[row * count + k] = r as u16;
+            ranks[row * count + k] = (r as usize * nc) as u16;
         }
     }
     DenseAttrs {
@@ -705,9 +735,10 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             .filter(|&a| a != class_idx)
             .all(|a| data.column(a).iter().all(|v| !v.is_nan()));
     let numeric: Vec<usize> = (0..attrs.len()).filter(|&i| kinds[i] == Some(0)).collect();
-    let (dense_attrs, sorted_attrs): (Vec<usize>, Vec<usize>) = numeric
-        .iter()
-        .partition(|&&a| unit && rank_values[a].len() <= DenseAttrs::MAX_VALUES);
+    let (dense_attrs, sorted_attrs): (Vec<usize>, Vec<usize>) = numeric.iter().partition(|&&a| {
+        let values = rank_values[a].len();
+        unit && values <= DenseAttrs::MAX_VALUES && values * nc <= DenseAttrs::MAX_CELLS
+    });
     let mut list_index = vec![0; attrs.len()];
     for (k, &a) in sorted_attrs.iter().enumerate() {
         list_index[a] = k;
@@ -736,6 +767,7 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
         },
         pruning: options.pruning,
         min_obj: f64::from(options.min_obj),
+        route_pool: RefCell::new(Vec::new()),
     };
 
     let (grow_ids, prune_ids): (Vec<usize>, Option<Vec<usize>>) = match options.pruning {
