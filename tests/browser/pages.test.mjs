@@ -167,6 +167,24 @@ test('/sessions: the human session is listed, with its actions and the viewer co
   assert.match(command, new RegExp(`^touchline view ${sessionId} --data-dir `));
   assert.match(command, new RegExp(`touchline export-rrd ${sessionId} .*-o session-0*${sessionId}\\.rrd`));
   assert.equal(await page.getAttribute('#download-mcap', 'href'), `/api/sessions/${sessionId}/mcap`);
+  assert.equal(await page.getAttribute('#download-rrd', 'href'), `/api/sessions/${sessionId}/rrd`);
+  const rrd = await fetch(`${BASE_URL}/api/sessions/${sessionId}/rrd`);
+  assert.equal(rrd.status, 200);
+  assert.equal(Buffer.from(await rrd.arrayBuffer()).subarray(0, 4).toString('latin1'), 'RRF2');
+
+  // "Open in viewer": the daemon streams the session to the rerun gRPC sink .ci/browser runs.
+  const { session } = await api(`/api/sessions/${sessionId}`);
+  const viewerUrl = process.env.TOUCHLINE_VIEWER_URL;
+  assert.ok(viewerUrl, 'TOUCHLINE_VIEWER_URL names a running rerun (see .ci/browser)');
+  await page.fill('#viewer-url', viewerUrl);
+  await page.click('#open-viewer button[type=submit]');
+  await waitFor(() => ['done', 'failed'].includes(document.getElementById('viewer-status').dataset.state));
+  const streamText = await page.textContent('#viewer-status');
+  assert.match(streamText, new RegExp(`: done, ${session.cycles} cycles in 1 part`), streamText);
+  const streams = (await api('/api/viewer/streams')).streams.filter((s) => s.session_id === sessionId);
+  assert.equal(streams.length, 1);
+  assert.equal(streams[0].url, viewerUrl);
+  assert.equal(streams[0].sent.cycles, session.cycles);
 
   // The filter is applied by the API: agent sessions do not include the human one.
   await page.selectOption('#f-kind', 'synthetic');

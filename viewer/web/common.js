@@ -15,6 +15,22 @@ const TL = (() => {
     return body;
   }
 
+  /** POST a JSON body; throws like `getJSON`. */
+  async function postJSON(path, body) {
+    const r = await fetch(path, {
+      method: 'POST',
+      headers: { Accept: 'application/json', 'Content-Type': 'application/json' },
+      body: JSON.stringify(body),
+    });
+    let answer = null;
+    try { answer = await r.json(); } catch (_) { answer = null; }
+    if (!r.ok) {
+      const msg = answer && answer.error ? answer.error.message : `${r.status} ${r.statusText}`;
+      throw new Error(`${path}: ${msg}`);
+    }
+    return answer;
+  }
+
   /** Builds an element: `el('td', {class: 'num'}, '12')`; children may be strings or nodes. */
   function el(tag, attrs, ...children) {
     const e = document.createElement(tag);
@@ -83,5 +99,5 @@ const TL = (() => {
   }
 
   document.addEventListener('DOMContentLoaded', markNav);
-  return { getJSON, el, fmtTime, fmtBytes, fmtNum, showError, clearError, params, percentile };
+  return { getJSON, postJSON, el, fmtTime, fmtBytes, fmtNum, showError, clearError, params, percentile };
 })();

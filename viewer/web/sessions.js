@@ -1,6 +1,8 @@
 // sessions.js: the /sessions page: lists `GET /api/sessions` with its filters (kept in the URL),
 // and for a chosen session shows its trials, its recorded action counts
-// (`/api/pages/sessions/{id}/actions`), the MCAP download and the viewer commands.
+// (`/api/pages/sessions/{id}/actions`), the MCAP and .rrd downloads, "open in viewer" (the
+// daemon streams the session to a running rerun viewer, following it while it records) and the
+// viewer commands.
 'use strict';
 
 (() => {
@@ -10,6 +12,34 @@
   const FIELDS = ['kind', 'scenario', 'status', 'tag', 'since', 'until'];
   let offset = 0;
   let dataDir = null;
+  const VIEWER_URL = 'rerun+http://127.0.0.1:9876/proxy';
+
+  /** Asks the daemon to stream session `id` to the viewer, then shows the stream's progress. */
+  async function openInViewer(id) {
+    const status = $('viewer-status');
+    const token = TL.params().token;
+    let stream;
+    try {
+      stream = await TL.postJSON(`/api/sessions/${id}/view${token ? `?token=${encodeURIComponent(token)}` : ''}`, { url: $('viewer-url').value.trim() });
+    } catch (e) {
+      status.textContent = e.message;
+      status.className = 'error';
+      return;
+    }
+    status.className = 'muted';
+    for (;;) {
+      status.dataset.state = stream.state;
+      status.textContent = `stream ${stream.stream_id}: ${stream.state}, ${stream.sent.cycles} cycles in ${stream.sent.parts} part(s)${stream.error ? ` — ${stream.error}` : ''}`;
+      if (stream.state !== 'streaming') return;
+      await new Promise((r) => setTimeout(r, 500));
+      try {
+        stream = await TL.getJSON(`/api/viewer/streams/${stream.stream_id}`);
+      } catch (e) {
+        status.textContent = e.message;
+        return;
+      }
+    }
+  }
 
   function filterFromUrl() {
     const p = TL.params();
@@ -103,8 +133,14 @@
       ),
       el('h2', {}, 'Open it'),
       s.purged ? el('p', { class: 'muted' }, 'the MCAP file was purged') :
-        el('p', {}, el('a', { href: `/api/sessions/${s.id}/mcap`, id: 'download-mcap' }, 'Download MCAP'), ' ',
-          el('span', { class: 'muted' }, '(.rrd: export it with the command below; the daemon does not link rerun)')),
+        el('div', {},
+          el('p', {}, el('a', { href: `/api/sessions/${s.id}/mcap`, id: 'download-mcap' }, 'Download MCAP'), ' · ',
+            el('a', { href: `/api/sessions/${s.id}/rrd`, id: 'download-rrd' }, 'Download .rrd'),
+            el('span', { class: 'muted' }, ' (open it with `rerun FILE.rrd`)')),
+          el('form', { id: 'open-viewer', onsubmit: (e) => { e.preventDefault(); openInViewer(s.id); } },
+            el('label', {}, 'rerun viewer ', el('input', { id: 'viewer-url', size: 40, value: VIEWER_URL })), ' ',
+            el('button', { type: 'submit' }, detail.live ? 'Follow live in viewer' : 'Open in viewer'), ' ',
+            el('span', { id: 'viewer-status', class: 'muted' }, 'start one with `rerun`; the daemon streams the session to it'))),
       el('pre', { id: 'viewer-command' }, `touchline view ${s.id}${dir}\ntouchline export-rrd ${s.id}${dir} -o session-${String(s.id).padStart(6, '0')}.rrd`),
       el('h2', {}, `Trials (${detail.episodes.length})`),
       el('table', {},
