@@ -43,6 +43,7 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     init_tracing();
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => cmd::sim::run(args),
@@ -60,11 +61,38 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) if is_broken_pipe(&err) => std::process::ExitCode::from(BROKEN_PIPE_EXIT),
         Err(err) => {
             eprintln!("error: {err:#}");
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// The exit status of a tool killed by SIGPIPE, as shells report it (128 + 13).
+const BROKEN_PIPE_EXIT: u8 = 141;
+
+/// A command that writes with `?` stops at the closed pipe with this error.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// `touchline sessions list | head` closes stdout early; Rust ignores SIGPIPE, so the next
+/// `println!` panics. End quietly, as a tool killed by SIGPIPE would, instead of printing a
+/// panic message for what is the reader's choice.
+fn quiet_on_broken_pipe() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let text = info.payload_as_str().unwrap_or("");
+        if text.starts_with("failed printing to stdout") && text.contains("Broken pipe") {
+            std::process::exit(i32::from(BROKEN_PIPE_EXIT));
+        }
+        default_hook(info);
+    }));
 }
 
 /// Logs go to stderr so that stdout stays scriptable; `RUST_LOG` selects the level.

@@ -52,6 +52,33 @@ fn check_sim_episode_is_seeded_and_repeatable() {
 }
 
 #[test]
+fn check_a_reader_closing_stdout_early_ends_it_quietly() {
+    use std::io::{BufRead, BufReader};
+    let dir = tempfile::tempdir().unwrap();
+    // 3,000 cycles of CSV (~600 KB): far more than a pipe holds, so the writer meets the
+    // closed pipe after the reader leaves.
+    let script = write(
+        dir.path(),
+        "long.script",
+        "place ball 10 10\nplace l 1 0 0 0\nrun 3000\n",
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(["sim", "script", &script])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("cycle,object,"), "{first}");
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(141), "stderr: {}", stderr(&out));
+    assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+}
+
+#[test]
 fn check_sim_script_prints_the_csv_and_rejects_a_bad_line() {
     let dir = tempfile::tempdir().unwrap();
     let good = write(
