@@ -27,6 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let instances = env_u64("NIGHTLY_INSTANCES", 25_000);
     let matches = env_u64("NIGHTLY_MATCHES", 100) as u32;
     let baseline_matches = env_u64("NIGHTLY_BASELINE_MATCHES", 4) as usize;
+    let scaling_matches = env_u64("NIGHTLY_SCALING_MATCHES", 4) as usize;
     let dir = tempfile::tempdir()?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -53,9 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "session_kind": "synthetic",
         "evaluation": { "matches": matches, "trials": 0, "threads": 2 },
     });
-    let t = Instant::now();
+    let (t, cpu0) = (Instant::now(), process_cpu_s());
     let result = rt.block_on(retrain_now(&registry, &RetrainConfig::default(), &request))?;
     let nightly_s = t.elapsed().as_secs_f64();
+    let nightly_cpu_s = process_cpu_s() - cpu0;
     println!(
         "nightly: {} instances, {} rules, CV accuracy {:.2}%, {} matches ({} cycles, {} flaws): train {:.1} s + evaluate {:.1} s = {:.1} s total",
         result.instances,
@@ -73,6 +75,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         result.goals_for,
         result.goals_against,
         if nightly_s < 120.0 { "met" } else { "MISSED" }
+    );
+    println!(
+        "nightly: process CPU {:.1} s over {:.1} s wall (CPU/wall {:.2})",
+        nightly_cpu_s,
+        nightly_s,
+        nightly_cpu_s / nightly_s.max(1e-9)
     );
 
     // Baseline: one thread, no recording, a few matches, scaled.
@@ -107,6 +115,105 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         serial_s / result.evaluate_secs.max(1e-9),
         (3600.0 / 6.0) / (result.evaluate_secs / f64::from(matches.max(1)))
     );
+    scaling(&store, &handle, &players, scaling_matches)?;
     rt.block_on(store.close());
+    Ok(())
+}
+
+/// Process CPU time (user + system) from `/proc/self/stat`, seconds.
+fn process_cpu_s() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
+        return f64::NAN;
+    };
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok());
+    match (ticks(11), ticks(12)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => f64::NAN,
+    }
+}
+
+/// Plays the same matches on one and on two threads, unrecorded and recorded, in this run:
+/// wall time, process CPU time and their ratio (≈ threads when the workers really run in
+/// parallel on an otherwise idle machine).
+fn scaling(
+    store: &touchline_store::Store,
+    handle: &tokio::runtime::Handle,
+    players: &[(
+        touchline_store::RuleSetVersion,
+        touchline_daemon::rules::PlayableRules,
+    )],
+    matches: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    if matches == 0 {
+        return Ok(());
+    }
+    // Calibration: what two busy threads get from this (shared) machine right now.
+    let (t, cpu0) = (Instant::now(), process_cpu_s());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                let start = Instant::now();
+                let mut x = 1u64;
+                while start.elapsed().as_secs_f64() < 1.0 {
+                    for _ in 0..10_000 {
+                        x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    }
+                }
+                std::hint::black_box(x);
+            });
+        }
+    });
+    println!(
+        "scaling: calibration, 2 spinning threads for 1 s: CPU/wall {:.2} (2.00 on an idle 2-core machine)",
+        (process_cpu_s() - cpu0) / t.elapsed().as_secs_f64()
+    );
+    let mut per_match = Vec::new();
+    for record in [false, true] {
+        for threads in [1usize, 2] {
+            let tasks: Vec<EpisodeTask> = (0..matches as u64)
+                .map(|k| EpisodeTask {
+                    player: 0,
+                    scenario: ScenarioKind::Match,
+                    seed: 1 + k,
+                })
+                .collect();
+            let config = PlayConfig {
+                threads,
+                record,
+                perception: PerceptionPath::Text,
+                flaws: FlawConfig::default(),
+            };
+            let stop = AtomicBool::new(false);
+            let (t, cpu0) = (Instant::now(), process_cpu_s());
+            play_parallel(store, handle, players, &tasks, &config, &stop, &|_| Ok(()))?;
+            let wall_s = t.elapsed().as_secs_f64();
+            let cpu_s = process_cpu_s() - cpu0;
+            per_match.push(wall_s / matches as f64);
+            println!(
+                "scaling: {} matches, {} thread(s), {}: wall {:.2} s, CPU {:.2} s, CPU/wall {:.2}, {:.3} s wall per match",
+                matches,
+                threads,
+                if record { "recorded" } else { "unrecorded" },
+                wall_s,
+                cpu_s,
+                cpu_s / wall_s.max(1e-9),
+                wall_s / matches as f64
+            );
+        }
+    }
+    if let [u1, u2, r1, r2] = per_match[..] {
+        println!(
+            "scaling: speed-up of 2 threads over 1: unrecorded {:.2}x, recorded {:.2}x; recorded / unrecorded speed: 1 thread {:.2}, 2 threads {:.2}",
+            u1 / u2,
+            r1 / r2,
+            u1 / r1,
+            u2 / r2
+        );
+    }
     Ok(())
 }
