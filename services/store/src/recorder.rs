@@ -4,6 +4,11 @@
 //! The writer holds an exclusive `flock` on its MCAP file for its whole life. The kernel drops
 //! that lock when the process dies however it dies (`kill -9` included), which is how
 //! [`crate::Store::open`] tells a live writer from a dead one.
+//!
+//! By default ([`RecorderConfig::writer_thread`]) compression and file I/O run on a writer
+//! thread per recorder: `record_cycle` checks and serialises the cycle into a batch, and full
+//! batches (64 KB) go over a bounded channel, so a session's simulation and its compression use
+//! two cores. Explicit flushes, episode ends and `finish` wait for the writer thread.
 
 use crate::catalogue::{SessionMeta, SessionRow, SessionTotals};
 use crate::schema::{Channel, CycleRecord, EpisodeEnd, Outcome, SessionMetadata, SCHEMA_VERSION};
@@ -34,6 +39,11 @@ pub struct RecorderConfig {
     /// zstd worker threads: 0 compresses on the recording thread (one core); 1 or more hands
     /// compression to zstd's own workers so the simulation thread only serialises.
     pub compression_threads: u32,
+    /// Compress and write on a dedicated writer thread: the recording thread only checks and
+    /// serialises each cycle into a buffer, handed over a bounded channel. Flushes requested
+    /// by [`Recorder::flush`], `end_episode` and `finish` wait for the writer; the once-a-second
+    /// flush of `record_cycle` does not.
+    pub writer_thread: bool,
 }
 
 impl Default for RecorderConfig {
@@ -44,6 +54,7 @@ impl Default for RecorderConfig {
             zstd_level: 1,
             chunk_size_bytes: 1024 * 1024,
             compression_threads: 0,
+            writer_thread: true,
         }
     }
 }
@@ -90,12 +101,12 @@ pub struct Recorder {
     store: Store,
     id: SessionId,
     path: PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
-    /// A second handle on the same open file: holds the flock and is used to fsync.
-    lock_file: File,
+    /// Where serialised messages go: `None` once finished.
+    sink: Option<Sink>,
     channel_ids: BTreeMap<Channel, u16>,
     config: RecorderConfig,
-    buf: Vec<u8>,
+    /// The messages serialised since the last hand-over to the sink.
+    batch: Batch,
     sequence: u32,
     last_cycle: Option<u32>,
     cycles: u64,
@@ -105,6 +116,158 @@ pub struct Recorder {
     goals_against: u32,
     last_flush: Instant,
     unflushed: bool,
+    /// A flush was handed to the writer thread without waiting for it.
+    unconfirmed: bool,
+}
+
+/// Serialised messages: their bytes back to back, and each one's header and byte range.
+struct Batch {
+    data: Vec<u8>,
+    messages: Vec<(MessageHeader, std::ops::Range<usize>)>,
+}
+
+impl Batch {
+    fn with_capacity() -> Batch {
+        Batch {
+            data: Vec::with_capacity(BATCH_BYTES + 16 * 1024),
+            messages: Vec::with_capacity(256),
+        }
+    }
+
+    fn clear(&mut self) {
+        self.data.clear();
+        self.messages.clear();
+    }
+}
+
+/// A batch is handed to the writer thread once it holds this many bytes.
+const BATCH_BYTES: usize = 64 * 1024;
+/// Batches in flight to the writer thread before `record_cycle` waits (back-pressure).
+const BATCHES_IN_FLIGHT: usize = 16;
+
+/// The MCAP writer with its file: compression, chunking, flushing and fsync.
+struct FileWriter {
+    path: PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    /// A second handle on the same open file: holds the flock and is used to fsync.
+    lock_file: File,
+}
+
+impl FileWriter {
+    fn mcap_err(&self) -> impl Fn(mcap::McapError) -> StoreError + '_ {
+        |source| StoreError::McapWrite {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn write_batch(&mut self, batch: &Batch) -> Result<(), StoreError> {
+        for (header, range) in &batch.messages {
+            let bytes = batch.data.get(range.clone()).unwrap_or_default();
+            self.writer
+                .write_to_known_channel(header, bytes)
+                .map_err(|source| StoreError::McapWrite {
+                    path: self.path.clone(),
+                    source,
+                })?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self, fsync: bool) -> Result<(), StoreError> {
+        self.writer.flush().map_err(self.mcap_err())?;
+        if fsync {
+            self.lock_file
+                .sync_data()
+                .map_err(StoreError::io(&self.path))?;
+        }
+        Ok(())
+    }
+
+    /// Writes the summary and index, fsyncs, and returns the file's size.
+    fn finish(mut self) -> Result<u64, StoreError> {
+        self.writer.finish().map_err(self.mcap_err())?;
+        let path = self.path.clone();
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| StoreError::io(&path)(e.into_error()))?;
+        file.sync_all().map_err(StoreError::io(&path))?;
+        Ok(file.metadata().map_err(StoreError::io(&path))?.len())
+    }
+}
+
+/// What the recording thread asks of the writer thread.
+enum Command {
+    Write(Batch),
+    Flush {
+        fsync: bool,
+        done: Option<std::sync::mpsc::SyncSender<Result<(), StoreError>>>,
+    },
+    Finish(std::sync::mpsc::SyncSender<Result<u64, StoreError>>),
+}
+
+/// Where the recorder's messages go.
+enum Sink {
+    /// Compressed and written on the recording thread.
+    Inline(Box<FileWriter>),
+    /// Handed to a writer thread.
+    Thread {
+        commands: std::sync::mpsc::SyncSender<Command>,
+        /// Emptied batches coming back for reuse.
+        spares: std::sync::mpsc::Receiver<Batch>,
+        /// The first error the writer thread met (it then drops everything after it).
+        failed: std::sync::Arc<std::sync::Mutex<Option<StoreError>>>,
+        thread: Option<std::thread::JoinHandle<()>>,
+    },
+}
+
+fn writer_thread_main(
+    mut file: FileWriter,
+    commands: std::sync::mpsc::Receiver<Command>,
+    spares: std::sync::mpsc::Sender<Batch>,
+    failed: std::sync::Arc<std::sync::Mutex<Option<StoreError>>>,
+) {
+    let mut broken = false;
+    let fail = |e: StoreError, broken: &mut bool| {
+        *broken = true;
+        if let Ok(mut slot) = failed.lock() {
+            slot.get_or_insert(e);
+        }
+    };
+    while let Ok(command) = commands.recv() {
+        match command {
+            Command::Write(mut batch) => {
+                if !broken {
+                    if let Err(e) = file.write_batch(&batch) {
+                        fail(e, &mut broken);
+                    }
+                }
+                batch.clear();
+                let _ = spares.send(batch);
+            }
+            Command::Flush { fsync, done } => {
+                // After an error, the recorder finds it in `failed` once the flush is answered.
+                let result = if broken { Ok(()) } else { file.flush(fsync) };
+                match done {
+                    Some(done) => {
+                        let _ = done.send(result);
+                    }
+                    None => {
+                        if let Err(e) = result {
+                            fail(e, &mut broken);
+                        }
+                    }
+                }
+            }
+            Command::Finish(done) => {
+                let _ = done.send(file.finish());
+                return;
+            }
+        }
+    }
+    // The recorder was dropped unfinished: dropping the MCAP writer ends the file as before.
 }
 
 impl Store {
@@ -173,15 +336,37 @@ impl Recorder {
                 .map_err(mcap_err)?;
             channel_ids.insert(channel, channel_id);
         }
+        let file_writer = FileWriter {
+            path: path.clone(),
+            writer,
+            lock_file,
+        };
+        let sink = if config.writer_thread {
+            let (commands, command_rx) = std::sync::mpsc::sync_channel(BATCHES_IN_FLIGHT);
+            let (spare_tx, spares) = std::sync::mpsc::channel();
+            let failed = std::sync::Arc::new(std::sync::Mutex::new(None));
+            let thread_failed = std::sync::Arc::clone(&failed);
+            let thread = std::thread::Builder::new()
+                .name(format!("mcap-writer-{id}"))
+                .spawn(move || writer_thread_main(file_writer, command_rx, spare_tx, thread_failed))
+                .map_err(StoreError::io(&path))?;
+            Sink::Thread {
+                commands,
+                spares,
+                failed,
+                thread: Some(thread),
+            }
+        } else {
+            Sink::Inline(Box::new(file_writer))
+        };
         let mut recorder = Recorder {
             store,
             id,
             path,
-            writer,
-            lock_file,
+            sink: Some(sink),
             channel_ids,
             config,
-            buf: Vec::with_capacity(16 * 1024),
+            batch: Batch::with_capacity(),
             sequence: 0,
             last_cycle: None,
             cycles: 0,
@@ -191,6 +376,7 @@ impl Recorder {
             goals_against: 0,
             last_flush: Instant::now(),
             unflushed: false,
+            unconfirmed: false,
         };
         let metadata = SessionMetadata {
             schema_version: SCHEMA_VERSION,
@@ -231,11 +417,14 @@ impl Recorder {
         log_time_ns: u64,
         message: &T,
     ) -> Result<(), StoreError> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, message).map_err(|e| StoreError::BadRecord {
-            id: self.id,
-            reason: format!("{} does not serialise: {e}", channel.topic()),
-        })?;
+        let start = self.batch.data.len();
+        if let Err(e) = serde_json::to_writer(&mut self.batch.data, message) {
+            self.batch.data.truncate(start);
+            return Err(StoreError::BadRecord {
+                id: self.id,
+                reason: format!("{} does not serialise: {e}", channel.topic()),
+            });
+        }
         let channel_id = self.channel_ids.get(&channel).copied().unwrap_or_default();
         let header = MessageHeader {
             channel_id,
@@ -244,14 +433,88 @@ impl Recorder {
             publish_time: log_time_ns,
         };
         self.sequence = self.sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|source| StoreError::McapWrite {
-                path: self.path.clone(),
-                source,
-            })?;
+        let end = self.batch.data.len();
+        self.batch.messages.push((header, start..end));
         self.unflushed = true;
         Ok(())
+    }
+
+    /// The writer thread's first error, if it met one.
+    fn writer_error(&mut self) -> Option<StoreError> {
+        match &self.sink {
+            Some(Sink::Thread { failed, .. }) => failed.lock().ok().and_then(|mut e| e.take()),
+            _ => None,
+        }
+    }
+
+    fn writer_gone(&self) -> StoreError {
+        StoreError::Io {
+            path: self.path.clone(),
+            source: std::io::Error::other("the MCAP writer thread has stopped"),
+        }
+    }
+
+    /// Hands the serialised messages to the sink (written out at once when inline).
+    fn hand_over(&mut self) -> Result<(), StoreError> {
+        if self.batch.messages.is_empty() {
+            return Ok(());
+        }
+        if let Some(e) = self.writer_error() {
+            return Err(e);
+        }
+        match self.sink.as_mut() {
+            None => Err(self.writer_gone()),
+            Some(Sink::Inline(file)) => {
+                let result = file.write_batch(&self.batch);
+                self.batch.clear();
+                result
+            }
+            Some(Sink::Thread {
+                commands, spares, ..
+            }) => {
+                let spare = spares.try_recv().unwrap_or_else(|_| Batch::with_capacity());
+                let full = std::mem::replace(&mut self.batch, spare);
+                if commands.send(Command::Write(full)).is_err() {
+                    return Err(self.writer_gone());
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Ends the current chunk and writes it out; `wait` makes the call return only once it is
+    /// written (and fsynced, when configured).
+    fn flush_sink(&mut self, wait: bool) -> Result<(), StoreError> {
+        self.hand_over()?;
+        let fsync = self.config.fsync_on_flush;
+        match self.sink.as_mut() {
+            None => return Err(self.writer_gone()),
+            Some(Sink::Inline(file)) => file.flush(fsync)?,
+            Some(Sink::Thread { commands, .. }) => {
+                if wait {
+                    let (done, answer) = std::sync::mpsc::sync_channel(1);
+                    if commands
+                        .send(Command::Flush {
+                            fsync,
+                            done: Some(done),
+                        })
+                        .is_err()
+                    {
+                        return Err(self.writer_gone());
+                    }
+                    match answer.recv() {
+                        Ok(result) => result?,
+                        Err(_) => return Err(self.writer_gone()),
+                    }
+                } else if commands.send(Command::Flush { fsync, done: None }).is_err() {
+                    return Err(self.writer_gone());
+                }
+            }
+        }
+        match self.writer_error() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 
     fn check(&self, record: &CycleRecord) -> Result<(), StoreError> {
@@ -317,7 +580,12 @@ impl Recorder {
         self.episode_first_cycle.get_or_insert(record.cycle);
         self.cycles += 1;
         if self.last_flush.elapsed() >= self.config.flush_interval {
-            self.flush()?;
+            self.last_flush = Instant::now();
+            self.unflushed = false;
+            self.unconfirmed = matches!(self.sink, Some(Sink::Thread { .. }));
+            self.flush_sink(false)?;
+        } else if self.batch.data.len() >= BATCH_BYTES {
+            self.hand_over()?;
         }
         Ok(())
     }
@@ -326,21 +594,12 @@ impl Recorder {
     /// reader sees everything recorded so far even if this process dies next.
     pub fn flush(&mut self) -> Result<(), StoreError> {
         self.last_flush = Instant::now();
-        if !self.unflushed {
+        if !self.unflushed && !self.unconfirmed {
             return Ok(());
         }
-        self.writer
-            .flush()
-            .map_err(|source| StoreError::McapWrite {
-                path: self.path.clone(),
-                source,
-            })?;
-        if self.config.fsync_on_flush {
-            self.lock_file
-                .sync_data()
-                .map_err(StoreError::io(&self.path))?;
-        }
+        self.flush_sink(true)?;
         self.unflushed = false;
+        self.unconfirmed = false;
         Ok(())
     }
 
@@ -379,18 +638,31 @@ impl Recorder {
     /// Goals are the sums over the ended episodes; `outcome` is `None` when none applies
     /// (imported data sets, synthetic sessions).
     pub async fn finish(mut self, outcome: Option<Outcome>) -> Result<SessionRow, StoreError> {
-        let mcap_err = |source| StoreError::McapWrite {
-            path: self.path.clone(),
-            source,
+        self.hand_over()?;
+        let size = match self.sink.take() {
+            None => return Err(self.writer_gone()),
+            Some(Sink::Inline(file)) => (*file).finish()?,
+            Some(Sink::Thread {
+                commands,
+                failed,
+                mut thread,
+                ..
+            }) => {
+                let (done, answer) = std::sync::mpsc::sync_channel(1);
+                let sent = commands.send(Command::Finish(done)).is_ok();
+                let result = if sent { answer.recv().ok() } else { None };
+                if let Some(t) = thread.take() {
+                    let _ = t.join();
+                }
+                if let Some(e) = failed.lock().ok().and_then(|mut e| e.take()) {
+                    return Err(e);
+                }
+                match result {
+                    Some(r) => r?,
+                    None => return Err(self.writer_gone()),
+                }
+            }
         };
-        self.writer.finish().map_err(mcap_err)?;
-        let file = self
-            .writer
-            .into_inner()
-            .into_inner()
-            .map_err(|e| StoreError::io(&self.path)(e.into_error()))?;
-        file.sync_all().map_err(StoreError::io(&self.path))?;
-        let size = file.metadata().map_err(StoreError::io(&self.path))?.len();
         let totals = SessionTotals {
             ended_at_ms: time::now_ms(),
             cycles: self.cycles,
@@ -401,5 +673,24 @@ impl Recorder {
         };
         self.store.complete_session(self.id, &totals).await?;
         self.store.session(self.id).await
+    }
+}
+
+impl Drop for Recorder {
+    /// Unfinished: what was handed over is written and the writer thread ends (its MCAP
+    /// writer closes the file); the session stays `recording` until found `interrupted`.
+    fn drop(&mut self) {
+        let _ = self.hand_over();
+        if let Some(Sink::Thread {
+            commands,
+            mut thread,
+            ..
+        }) = self.sink.take()
+        {
+            drop(commands);
+            if let Some(t) = thread.take() {
+                let _ = t.join();
+            }
+        }
     }
 }
