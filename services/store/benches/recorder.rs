@@ -222,8 +222,8 @@ fn main() {
     }
     let pb_only = best(pb_rates);
 
-    // The real recorder (JSON, zstd chunks, flush once a second with fdatasync), compressing
-    // on the recording thread (one core) and with one zstd worker thread.
+    // The real recorder (JSON, zstd chunks, flush once a second with fdatasync), with its
+    // writer thread (the default) and compressing on the recording thread.
     let dir = tempfile::tempdir().expect("temp dir");
     let store = touchline_store::blocking::Store::open(dir.path()).expect("store");
     let record_all = |config: RecorderConfig, seed: u64| -> ((f64, f64), u64) {
@@ -241,20 +241,20 @@ fn main() {
         (t.rates(CYCLES), row.mcap_size_bytes)
     };
     let mut rec_rates = Vec::new();
-    let mut mt_rates = Vec::new();
+    let mut inline_rates = Vec::new();
     let mut rec_size = 0;
     for pass in 0..PASSES {
         let (r, size) = record_all(RecorderConfig::default(), pass as u64);
         rec_rates.push(r);
         rec_size = size;
         let threaded = RecorderConfig {
-            compression_threads: 1,
+            writer_thread: false,
             ..RecorderConfig::default()
         };
-        mt_rates.push(record_all(threaded, 100 + pass as u64).0);
+        inline_rates.push(record_all(threaded, 100 + pass as u64).0);
     }
     let recorded = best(rec_rates);
-    let recorded_mt = best(mt_rates);
+    let recorded_inline = best(inline_rates);
 
     // Protobuf through the same MCAP writer settings.
     let mut pbrec_rates = Vec::new();
@@ -359,13 +359,13 @@ fn main() {
         format!("{:.0}", per(pb_bytes as u64)),
     );
     row(
-        "recorder: JSON, MCAP zstd-1, flush+fsync each second",
+        "recorder: JSON, MCAP zstd-1, writer thread, fsync 1/s",
         recorded,
         format!("{:.0}", per(rec_size)),
     );
     row(
-        "recorder, compression on 1 zstd worker thread",
-        recorded_mt,
+        "recorder, compressing on the recording thread",
+        recorded_inline,
         "same".to_string(),
     );
     row(
@@ -385,6 +385,11 @@ fn main() {
         recorded.1 / json_only.1,
         pb_recorded.1 / recorded.1,
         gen_rec.1 / gen_only.1
+    );
+    println!(
+        "ratios (wall): writer thread / inline {:.2}; generator+recorder / generator {:.2}",
+        recorded.0 / recorded_inline.0,
+        gen_rec.0 / gen_only.0
     );
     println!(
         "target 1,000,000 cycles per cpu-second written: {}",
