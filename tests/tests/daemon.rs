@@ -1045,7 +1045,11 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
             continue;
         }
         let cycle = v["cycle"].as_u64().unwrap();
-        let action = if cycle % 3 == 0 { "dash60" } else { "turn10" };
+        let action = if cycle.is_multiple_of(3) {
+            "dash60"
+        } else {
+            "turn10"
+        };
         ws.send(Message::Text(
             json!({ "action": action }).to_string().into(),
         ))
