@@ -6,6 +6,7 @@ use crate::schema::{Action, Channel, EpisodeEnd, Percept};
 use crate::{SessionId, SessionStatus, Store, StoreError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// How much damage a read accepts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,8 +32,9 @@ impl ReadMode {
 pub struct ReadMessage {
     /// Its channel's topic.
     pub topic: String,
-    /// Its channel's schema name, encoding and text (the file's own copy).
-    pub schema: Option<(String, String, Vec<u8>)>,
+    /// Its channel's schema name, encoding and text (the file's own copy), shared by every
+    /// message of the channel: copying a schema per message was most of a read's time.
+    pub schema: Option<Arc<(String, String, Vec<u8>)>>,
     /// The channel's message encoding.
     pub message_encoding: String,
     /// Sequence number as written.
@@ -95,6 +97,8 @@ pub fn for_each_message(
         cycles: 0,
         stopped_early: None,
     };
+    type SchemaText = Option<Arc<(String, String, Vec<u8>)>>;
+    let mut schemas: BTreeMap<u16, SchemaText> = BTreeMap::new();
     for item in stream {
         let message = match item {
             Ok(m) => m,
@@ -116,13 +120,19 @@ pub fn for_each_message(
         if message.channel.topic == Channel::Percept.topic() {
             summary.cycles += 1;
         }
+        let schema = schemas
+            .entry(message.channel.id)
+            .or_insert_with(|| {
+                message
+                    .channel
+                    .schema
+                    .as_ref()
+                    .map(|s| Arc::new((s.name.clone(), s.encoding.clone(), s.data.to_vec())))
+            })
+            .clone();
         visit(ReadMessage {
             topic: message.channel.topic.clone(),
-            schema: message
-                .channel
-                .schema
-                .as_ref()
-                .map(|s| (s.name.clone(), s.encoding.clone(), s.data.to_vec())),
+            schema,
             message_encoding: message.channel.message_encoding.clone(),
             sequence: message.sequence,
             log_time_ns: message.log_time,
@@ -321,7 +331,7 @@ fn write_messages(path: &Path, messages: &[ReadMessage]) -> Result<u64, StoreErr
         let channel_id = match channel_ids.get(&message.topic) {
             Some(id) => *id,
             None => {
-                let schema_id = match &message.schema {
+                let schema_id = match message.schema.as_deref() {
                     Some((name, encoding, data)) => {
                         writer.add_schema(name, encoding, data).map_err(mcap_err)?
                     }
