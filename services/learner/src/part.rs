@@ -689,38 +689,26 @@ pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
             }
         })
         .collect();
-    let all_values: Vec<Vec<f64>> = (0..attrs.len())
+    // One sort per numeric column gives both lists: the values distinct by `==` (0.0 and -0.0
+    // are one) and the ranks, distinct by `total_cmp`.
+    let (all_values, rank_values): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (0..attrs.len())
         .map(|a| {
             if kinds[a] != Some(0) {
-                return Vec::new();
+                return (Vec::new(), Vec::new());
             }
-            let mut v: Vec<f64> = data
+            let mut ranks: Vec<f64> = data
                 .column(a)
                 .iter()
                 .copied()
                 .filter(|x| !x.is_nan())
                 .collect();
-            v.sort_by(f64::total_cmp);
-            v.dedup();
-            v
+            ranks.sort_by(f64::total_cmp);
+            ranks.dedup_by(|x, y| x.total_cmp(y).is_eq());
+            let mut values = ranks.clone();
+            values.dedup();
+            (values, ranks)
         })
-        .collect();
-    let rank_values: Vec<Vec<f64>> = (0..attrs.len())
-        .map(|a| {
-            if kinds[a] != Some(0) {
-                return Vec::new();
-            }
-            let mut v: Vec<f64> = data
-                .column(a)
-                .iter()
-                .copied()
-                .filter(|x| !x.is_nan())
-                .collect();
-            v.sort_by(f64::total_cmp);
-            v.dedup_by(|x, y| x.total_cmp(y).is_eq());
-            v
-        })
-        .collect();
+        .unzip();
     let separated: Vec<bool> = rank_values
         .iter()
         .map(|v| v.windows(2).all(|w| w[0] + 1e-5 < w[1]))
