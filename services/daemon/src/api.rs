@@ -422,14 +422,39 @@ async fn sessions_get(
     })))
 }
 
-async fn sessions_mcap(State(state): State<Shared>, Path(id): Path<String>) -> ApiResult<Response> {
-    let id = SessionId(parse_id(&id, "session id")?);
+/// The session whose file an endpoint serves: 404 when unknown or purged.
+async fn session_with_file(
+    state: &AppState,
+    id: SessionId,
+) -> ApiResult<touchline_store::SessionRow> {
     let session = state.registry.store().session(id).await?;
     if session.purged {
         return Err(ApiError::NotFound(format!(
             "session {id}'s MCAP file (it was purged)"
         )));
     }
+    Ok(session)
+}
+
+/// A file download: `name` as the attachment's file name, plus one header of our own.
+fn attachment(name: &str, extra: (&'static str, String), bytes: Vec<u8>) -> Response {
+    (
+        [
+            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+            (header::HeaderName::from_static(extra.0), extra.1),
+        ],
+        Body::from(bytes),
+    )
+        .into_response()
+}
+
+async fn sessions_mcap(State(state): State<Shared>, Path(id): Path<String>) -> ApiResult<Response> {
+    let id = SessionId(parse_id(&id, "session id")?);
+    let session = session_with_file(&state, id).await?;
     let bytes = match tokio::fs::read(&session.mcap_path).await {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -440,22 +465,14 @@ async fn sessions_mcap(State(state): State<Shared>, Path(id): Path<String>) -> A
             return Err(ApiError::Internal);
         }
     };
-    let name = format!("session-{:06}.mcap", id.0);
-    Ok((
-        [
-            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
-            (
-                header::CONTENT_DISPOSITION,
-                format!("attachment; filename=\"{name}\""),
-            ),
-            (
-                header::HeaderName::from_static("x-touchline-session-status"),
-                session.status.as_str().to_string(),
-            ),
-        ],
-        Body::from(bytes),
-    )
-        .into_response())
+    Ok(attachment(
+        &format!("session-{:06}.mcap", id.0),
+        (
+            "x-touchline-session-status",
+            session.status.as_str().to_string(),
+        ),
+        bytes,
+    ))
 }
 
 // ---- rerun viewer ----------------------------------------------------------------------------
@@ -479,12 +496,7 @@ fn finished_fn(state: &Shared, id: SessionId) -> impl Fn() -> bool + Sync + Send
 async fn sessions_rrd(State(state): State<Shared>, Path(id): Path<String>) -> ApiResult<Response> {
     let id = SessionId(parse_id(&id, "session id")?);
     let viewer = session_viewer(&state)?;
-    let session = state.registry.store().session(id).await?;
-    if session.purged {
-        return Err(ApiError::NotFound(format!(
-            "session {id}'s MCAP file (it was purged)"
-        )));
-    }
+    session_with_file(&state, id).await?;
     let dir = state.config.data_dir.join("tmp");
     let out = dir.join(format!(
         "session-{:06}-{}.rrd",
@@ -525,22 +537,11 @@ async fn sessions_rrd(State(state): State<Shared>, Path(id): Path<String>) -> Ap
         ApiError::Internal
     })?;
     let (sent, bytes) = written?;
-    let name = format!("session-{:06}.rrd", id.0);
-    Ok((
-        [
-            (header::CONTENT_TYPE, "application/octet-stream".to_string()),
-            (
-                header::CONTENT_DISPOSITION,
-                format!("attachment; filename=\"{name}\""),
-            ),
-            (
-                header::HeaderName::from_static("x-touchline-cycles"),
-                sent.cycles.to_string(),
-            ),
-        ],
-        Body::from(bytes),
-    )
-        .into_response())
+    Ok(attachment(
+        &format!("session-{:06}.rrd", id.0),
+        ("x-touchline-cycles", sent.cycles.to_string()),
+        bytes,
+    ))
 }
 
 /// `POST /api/sessions/{id}/view`.
@@ -560,12 +561,7 @@ async fn sessions_view(
     let viewer = session_viewer(&state)?;
     let url = req.url.unwrap_or_else(|| DEFAULT_VIEWER_URL.to_string());
     check_viewer_url(&url)?;
-    let session = state.registry.store().session(id).await?;
-    if session.purged {
-        return Err(ApiError::NotFound(format!(
-            "session {id}'s MCAP file (it was purged)"
-        )));
-    }
+    session_with_file(&state, id).await?;
     if state.stopping.load(Ordering::Relaxed) {
         return Err(ApiError::Unavailable("the daemon is stopping".into()));
     }
