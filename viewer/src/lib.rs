@@ -194,7 +194,8 @@ pub fn follow(
             after_cycle: last_sent,
             episodes_sent,
             flaws: snapshot.finished,
-            statics: summary.parts == 0 && last_sent.is_none(),
+            // Nothing with cycles was sent yet: this is the stream's first part.
+            statics: last_sent.is_none(),
         };
         if last != last_sent || snapshot.finished {
             let sent = recording::send_part(&rec, &snapshot.view, options, part)?;
