@@ -426,12 +426,7 @@ async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, 
     let mut sent = Vec::new();
     let mut applied_seen = Vec::new();
     loop {
-        let msg = ws.next().await.unwrap().unwrap();
-        let Message::Text(t) = msg else { continue };
-        let v: Value = serde_json::from_str(t.as_str()).unwrap();
-        if v["type"] != "percept" {
-            continue;
-        }
+        let v = next_percept(&mut ws).await;
         let cycle = v["cycle"].as_u64().unwrap();
         applied_seen.push((cycle, v["applied"].as_str().unwrap_or("").to_string()));
         if (5..=15).contains(&cycle) {
@@ -440,11 +435,7 @@ async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, 
             } else {
                 "turn10"
             };
-            ws.send(Message::Text(
-                json!({ "action": action }).to_string().into(),
-            ))
-            .await
-            .unwrap();
+            send_action(&mut ws, action).await;
             sent.push((cycle, action));
         }
         if cycle >= 20 {
@@ -486,11 +477,33 @@ async fn human_session(client: &reqwest::Client, addr: &SocketAddr, base: &str, 
     }
 }
 
-async fn expect_close(
-    ws: &mut tokio_tungstenite::WebSocketStream<
-        tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>,
-    >,
-) -> (CloseCode, String) {
+/// A live session's WebSocket, client side.
+type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// The next `percept` message of a human session (hello and other messages skipped).
+async fn next_percept(ws: &mut Ws) -> Value {
+    loop {
+        let Message::Text(t) = ws.next().await.unwrap().unwrap() else {
+            continue;
+        };
+        let v: Value = serde_json::from_str(t.as_str()).unwrap();
+        if v["type"] == "percept" {
+            return v;
+        }
+    }
+}
+
+/// Sends one discrete action.
+async fn send_action(ws: &mut Ws, action: &str) {
+    ws.send(Message::Text(
+        json!({ "action": action }).to_string().into(),
+    ))
+    .await
+    .unwrap();
+}
+
+async fn expect_close(ws: &mut Ws) -> (CloseCode, String) {
     let start = Instant::now();
     loop {
         assert!(start.elapsed() < DEADLINE, "the socket was never closed");
@@ -625,11 +638,7 @@ async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base:
         // Kicks sent during cycles 5..=15 are applied at 6..=16; the player never moves, and
         // find-ball puts the ball metres away.
         if (5..=15).contains(&cycle) {
-            ws.send(Message::Text(
-                json!({ "action": "kick99" }).to_string().into(),
-            ))
-            .await
-            .unwrap();
+            send_action(&mut ws, "kick99").await;
         }
         if cycle >= 25 {
             break;
@@ -1037,24 +1046,13 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
     // Play 150 cycles of 20 ms (3 s: the recorder flushes every second, so the stream sends
     // several parts while the session records).
     loop {
-        let Message::Text(t) = ws.next().await.unwrap().unwrap() else {
-            continue;
-        };
-        let v: Value = serde_json::from_str(t.as_str()).unwrap();
-        if v["type"] != "percept" {
-            continue;
-        }
-        let cycle = v["cycle"].as_u64().unwrap();
+        let cycle = next_percept(&mut ws).await["cycle"].as_u64().unwrap();
         let action = if cycle.is_multiple_of(3) {
             "dash60"
         } else {
             "turn10"
         };
-        ws.send(Message::Text(
-            json!({ "action": action }).to_string().into(),
-        ))
-        .await
-        .unwrap();
+        send_action(&mut ws, action).await;
         if cycle >= 150 {
             break;
         }
