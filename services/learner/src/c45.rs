@@ -215,6 +215,8 @@ pub(crate) fn max_index_fuzzy(v: &[f64]) -> usize {
 /// come from a precomputed table of the same expression.
 pub(crate) struct LogTable {
     pub table: Vec<f64>,
+    /// `dl[k] = table[k + 1] - table[k]`.
+    pub dl: Vec<f64>,
     ln2: f64,
 }
 
@@ -230,8 +232,9 @@ impl LogTable {
                     x * x.ln() / ln2
                 }
             })
-            .collect();
-        Self { table, ln2 }
+            .collect::<Vec<f64>>();
+        let dl = table.windows(2).map(|w| w[1] - w[0]).collect();
+        Self { table, dl, ln2 }
     }
 
     #[inline]
@@ -609,7 +612,7 @@ impl<'a> Selector<'a> {
         };
         let (best_gain, split_index, n_cand, unit_left) =
             if unit && (known_total as usize) < self.logs.table.len() {
-                let (g, i, n, left) = sweep.unit(known_list, &known, &self.logs.table);
+                let (g, i, n, left) = sweep.unit(known_list, &known, &self.logs);
                 (g, i, n, Some(left))
             } else {
                 let (g, i, n) = sweep.weighted(known_list, &known, &self.logs);
@@ -718,14 +721,16 @@ impl<'a> Selector<'a> {
             factor,
             known_total,
         };
-        let total: Vec<usize> = node_dist.per_class.iter().map(|&x| x as usize).collect();
-        let mut left = vec![0usize; nc];
-        let mut best_left = vec![0usize; nc];
+        let totals: Vec<u32> = present
+            .iter()
+            .map(|&c| node_dist.per_class[c] as u32)
+            .collect();
+        let mut scan = UnitScan::new(&sweep, table, n, totals.clone());
+        let mut left = vec![0u32; totals.len()];
         let mut n_left = 0usize;
+        let mut r_run = scan.exact_r(&left, 0);
+        let mut threshold = scan.threshold();
         let mut prev: Option<u32> = None;
-        let mut best_gain = 0.0;
-        let mut best_cut: Option<(u32, u32, usize)> = None;
-        let mut n_cand = 0usize;
         for (rank, row) in cells.chunks_exact(nc).enumerate() {
             let count: u32 = row.iter().sum();
             if count == 0 {
@@ -737,22 +742,32 @@ impl<'a> Selector<'a> {
                     && gr_or_eq(n_left as f64, min_split)
                     && gr_or_eq((n - n_left) as f64, min_split)
                 {
-                    n_cand += 1;
-                    let r = sweep.r_unit(&left, &total, n_left, n, table);
-                    let gain = sweep.gain_of(r);
-                    if gr(gain, best_gain) {
-                        best_gain = gain;
-                        best_cut = Some((pr, rank, n_left));
-                        best_left.copy_from_slice(&left);
+                    scan.n_cand += 1;
+                    if r_run > threshold {
+                        scan.evaluate(&left, n_left, (pr, rank, n_left));
+                        threshold = scan.threshold();
                     }
                 }
             }
-            for (l, &x) in left.iter_mut().zip(row) {
-                *l += x as usize;
+            // The change of every moved term, then of the two bag terms.
+            let mut d = 0.0;
+            for ((l, &total), &c) in left.iter_mut().zip(&totals).zip(present) {
+                let x = row[c] as usize;
+                if x != 0 {
+                    let lo = *l as usize;
+                    let ro = total as usize - lo;
+                    d += (table[lo + x] - table[lo]) + (table[ro - x] - table[ro]);
+                    *l += x as u32;
+                }
             }
-            n_left += count as usize;
+            let m = count as usize;
+            r_run += d
+                - ((table[n_left + m] - table[n_left])
+                    + (table[n - n_left - m] - table[n - n_left]));
+            n_left += m;
             prev = Some(rank);
         }
+        let (best_gain, best_cut, n_cand, best_left) = scan.finish();
         if n_cand == 0 {
             return None;
         }
@@ -768,10 +783,11 @@ impl<'a> Selector<'a> {
             threshold = lo;
         }
         let mut dist = Dist::new(2, nc);
-        for (c, &l) in best_left.iter().enumerate() {
-            let l = l as f64;
-            dist.pcpb[c] = l;
-            dist.pcpb[nc + c] = node_dist.per_class[c] - l;
+        for (&c, &l) in present.iter().zip(&best_left) {
+            dist.pcpb[c] = f64::from(l);
+        }
+        for c in 0..nc {
+            dist.pcpb[nc + c] = node_dist.per_class[c] - dist.pcpb[c];
             dist.per_class[c] = node_dist.per_class[c];
         }
         dist.per_bag = vec![n_lo as f64, (n - n_lo) as f64];
@@ -894,22 +910,6 @@ impl Sweep<'_> {
         }
     }
 
-    /// Minus newEnt of the cut with `left` (`p` items) against `total - left` (`n - p`), in
-    /// Weka's summation order over the present classes.
-    #[inline]
-    fn r_unit(&self, left: &[usize], total: &[usize], p: usize, n: usize, table: &[f64]) -> f64 {
-        let mut r = 0.0;
-        for &c in self.present {
-            r += table[left[c]];
-        }
-        r -= table[p];
-        for &c in self.present {
-            r += table[total[c] - left[c]];
-        }
-        r -= table[n - p];
-        r
-    }
-
     /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
     #[inline]
     fn gain_of(&self, new_neg: f64) -> f64 {
@@ -969,63 +969,162 @@ impl Sweep<'_> {
     }
 
     /// The same sweep over unit weights with integer counts; `table[k]` is `l(k)`. Also
-    /// returns the left bag's class counts at the best cut.
-    ///
-    /// Cuts that provably cannot beat the best gain so far are counted but not evaluated:
-    /// moving one item across changes `r` (minus newEnt) by at most `bound` = 2·(log2 n + 1.5)
-    /// (each of `l(left_c)` and `l(n_right)` moves by at most the slope of `x·log2 x`, and the
-    /// other two terms only decrease), so after evaluating `r` at one cut, the next `d` items
-    /// cannot raise it by more than `d·bound`. A cut is skipped only while that ceiling stays
-    /// below the current best (EPS slack dropped, plus a margin far above rounding), where
-    /// `gr(gain, best)` would be false anyway: the chosen cut, its gain and `n_cand` are the
-    /// ones of the full sweep.
+    /// returns the left bag's class counts at the best cut. Cuts are evaluated as [`UnitScan`]
+    /// says.
     fn unit<I: NodeItem>(
         &self,
         list: &[I],
         known: &Dist,
-        table: &[f64],
+        logs: &LogTable,
     ) -> (f64, Option<usize>, usize, Vec<usize>) {
         let nc = known.nc;
         let n = list.len();
-        let mut left = vec![0usize; nc];
-        let mut best_left = vec![0usize; nc];
-        let total: Vec<usize> = known.pcpb[nc..].iter().map(|&x| x as usize).collect();
-        let mut best_gain = 0.0;
-        let mut split_index = None;
-        let mut n_cand = 0usize;
-        // In unit data factor is 1 and the gain is (default_ent + r) / known_total.
-        let exact_bound = self.factor == 1.0;
-        let bound = 2.0 * ((n as f64).log2() + 1.5);
-        let scale = self.default_ent.abs() + table[n.min(table.len() - 1)] * 2.0 + 1.0;
-        let margin = 1e-9 * scale + 1e-6;
-        let mut skip_until = 0usize;
+        let (table, dl) = (&logs.table[..], &logs.dl[..]);
+        let slot = class_slots(nc, self.present);
+        let totals: Vec<u32> = self
+            .present
+            .iter()
+            .map(|&c| known.pcpb[nc + c] as u32)
+            .collect();
+        let mut scan = UnitScan::new(self, table, n, totals.clone());
+        let mut left = vec![0u32; totals.len()];
+        let mut r_run = scan.exact_r(&left, 0);
+        let mut threshold = scan.threshold();
         for p in 1..n {
             let it = list[p - 1];
-            left[it.cls()] += 1;
+            let i = slot[it.cls()];
+            let l = left[i] as usize;
+            let r = totals[i] as usize - l;
+            r_run += (dl[l] - dl[r - 1]) - (dl[p - 1] - dl[n - p]);
+            left[i] += 1;
             if self.cut(it.rank(), list[p].rank())
                 && gr_or_eq(p as f64, self.min_split)
                 && gr_or_eq((n - p) as f64, self.min_split)
             {
-                n_cand += 1;
-                if p <= skip_until {
-                    continue;
-                }
-                let r = self.r_unit(&left, &total, p, n, table);
-                let gain = self.gain_of(r);
-                if gr(gain, best_gain) {
-                    best_gain = gain;
-                    split_index = Some(p - 1);
-                    best_left.copy_from_slice(&left);
-                } else if exact_bound {
-                    // The r below which a cut's gain is at most the best gain.
-                    let ceiling = best_gain * self.known_total - self.default_ent - margin;
-                    let room = (ceiling - r) / bound;
-                    if room >= 1.0 {
-                        skip_until = p + room as usize;
-                    }
+                scan.n_cand += 1;
+                if r_run > threshold {
+                    scan.evaluate(&left, p, p - 1);
+                    threshold = scan.threshold();
                 }
             }
         }
-        (best_gain, split_index, n_cand, best_left)
+        let (best_gain, split_index, n_cand, best_left) = scan.finish();
+        let mut left = vec![0usize; nc];
+        for (&c, &l) in self.present.iter().zip(&best_left) {
+            left[c] = l as usize;
+        }
+        (best_gain, split_index, n_cand, left)
+    }
+}
+
+/// For each class, its index among the node's present classes (0 for absent ones, which no
+/// item of the node has).
+fn class_slots(nc: usize, present: &[usize]) -> Vec<usize> {
+    let mut slot = vec![0usize; nc];
+    for (i, &c) in present.iter().enumerate() {
+        slot[c] = i;
+    }
+    slot
+}
+
+/// What a unit-weight sweep (item by item or rank by rank) keeps besides its position: the
+/// best cut so far and the bound that spares the exact sum at cuts that cannot win.
+///
+/// `r` (minus newEnt) of a cut is a fixed-order sum of `l(count)` terms, and Weka's choice
+/// depends on its exact rounding, so every cut that might become the new best is evaluated
+/// exactly, in that order ([`UnitScan::evaluate`]). Between cuts, the sweep keeps a running
+/// `r_run` that follows `r` by adding the change of each moved term (`l(L+1) - l(L)` and so
+/// on), whose rounding errors add up to at most `err` over a whole sweep. When `r_run <=
+/// ceiling - err`, the exact `r` is at most `ceiling`: the cut's gain is below the best by
+/// more than rounding (EPS slack dropped, less a margin), `gr(gain, best)` would be false,
+/// and the exact sum is not needed. The chosen cut, its gain and the number of candidate cuts
+/// are those of evaluating every cut.
+struct UnitScan<'s, 'a, T: Copy> {
+    sweep: &'s Sweep<'a>,
+    table: &'s [f64],
+    /// Items at the node.
+    n: usize,
+    /// Class counts at the node, per present class.
+    totals: Vec<u32>,
+    /// Bound on `|r_run - r|` over the sweep.
+    err: f64,
+    /// Whether the bound applies (factor 1: the gain is `(default_ent + r) / known_total`).
+    filter: bool,
+    margin: f64,
+    /// The r below which a cut's gain is at most the best gain.
+    ceiling: f64,
+    best_gain: f64,
+    best: Option<T>,
+    best_left: Vec<u32>,
+    n_cand: usize,
+}
+
+impl<'s, 'a, T: Copy> UnitScan<'s, 'a, T> {
+    fn new(sweep: &'s Sweep<'a>, table: &'s [f64], n: usize, totals: Vec<u32>) -> Self {
+        let np = totals.len();
+        let top = table[n.min(table.len() - 1)];
+        let scale = sweep.default_ent.abs() + top * 2.0 + 1.0;
+        let margin = 1e-9 * scale + 1e-6;
+        Self {
+            sweep,
+            table,
+            n,
+            totals,
+            // One step changes at most 2·np + 2 terms; each change is rounded (at most `top`
+            // in size, as are their partial sums and, doubled, `r_run`), so a step errs by
+            // less than EPS·(4·np + 12)·top, and a sweep has at most n steps.
+            err: f64::EPSILON * (4.0 * np as f64 + 16.0) * top * n as f64 + 1e-9,
+            filter: sweep.factor == 1.0,
+            margin,
+            ceiling: -sweep.default_ent - margin,
+            best_gain: 0.0,
+            best: None,
+            best_left: vec![0; np],
+            n_cand: 0,
+        }
+    }
+
+    /// `r` of the cut with `left` (per present class, `p` items) on its left, in Weka's order:
+    /// left counts, minus the left total, right counts, minus the right total.
+    fn exact_r(&self, left: &[u32], p: usize) -> f64 {
+        let t = self.table;
+        let mut r = 0.0;
+        for &l in left {
+            r += t[l as usize];
+        }
+        r -= t[p];
+        for (&l, &total) in left.iter().zip(&self.totals) {
+            r += t[(total - l) as usize];
+        }
+        r -= t[self.n - p];
+        r
+    }
+
+    /// The `r_run` at or below which a cut cannot be the new best.
+    #[inline]
+    fn threshold(&self) -> f64 {
+        if self.filter {
+            self.ceiling - self.err
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// Evaluates a cut exactly and keeps it if it is the new best.
+    #[inline(never)]
+    fn evaluate(&mut self, left: &[u32], p: usize, tag: T) {
+        let r = self.exact_r(left, p);
+        let gain = self.sweep.gain_of(r);
+        if gr(gain, self.best_gain) {
+            self.best_gain = gain;
+            self.best = Some(tag);
+            self.best_left.copy_from_slice(left);
+            self.ceiling = gain * self.sweep.known_total - self.sweep.default_ent - self.margin;
+        }
+    }
+
+    /// The best gain, its cut's tag, the number of candidate cuts and the left counts there.
+    fn finish(self) -> (f64, Option<T>, usize, Vec<u32>) {
+        (self.best_gain, self.best, self.n_cand, self.best_left)
     }
 }
