@@ -4,12 +4,15 @@
 # and CV times side by side, with the speed-up ratios, and whether the rule lists are identical.
 #
 # Usage: scripts/compare-weka.sh [--no-cv] [--sizes "5370 16124 24594"] [PART options, e.g. -M 10]
-# train_cpu columns are the building thread's CPU time on each side (less sensitive to a loaded
-# machine than wall time); --no-cv times training only.
+# train_cpu columns are the CPU time of the build on each side (less sensitive to a loaded
+# machine than wall time): Weka's building thread, Touchline's whole process (its build splits
+# large nodes over a pool of all cores; TL_THREADS=1 runs it on one). --no-cv times training
+# only.
 # Needs `apt-get install -y weka` (WEKA_JAR overrides /usr/share/java/weka.jar) and a JDK >= 11
 # (single-file source launch). Times are wall clock inside one process each: Weka's build and
 # crossValidateModel in one JVM (the CV runs warm), Touchline's `learn` and `cross_validate`
-# (its CV folds on all cores, `--threads`) with ARFF parsing excluded on both sides.
+# (build and CV folds on a pool of all cores, or TL_THREADS) with ARFF parsing excluded on both
+# sides.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -48,7 +51,7 @@ for n in $sizes; do
   f="$DATA/robosoccer_$n.arff"
   java -Xmx2g "${java_opts[@]}" -cp "$WEKA_JAR" scripts/weka/WekaPartTiming.java "$f" "$@" \
     >"$tmp/weka.txt"
-  "$TL" "$f" "${tl_opts[@]}" "$@" >"$tmp/tl.txt"
+  "$TL" "$f" "${tl_opts[@]}" ${TL_THREADS:+--threads "$TL_THREADS"} "$@" >"$tmp/tl.txt"
   same=differ
   cmp -s <(model "$tmp/weka.txt") <(model "$tmp/tl.txt") && same=identical
   wt=$(field train_seconds "$tmp/weka.txt"); tt=$(field train_seconds "$tmp/tl.txt")

@@ -14,14 +14,13 @@ use crate::registry::{EvaluationId, JobId, NewMatch, NewRuleSet, Registry, CHAMP
 use crate::rules::PlayableRules;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 use tokio::runtime::Handle;
 use touchline_agent::runner::PerceptionPath;
 use touchline_agent::scenario::ScenarioKind;
 use touchline_flaws::FlawConfig;
 use touchline_learner::{
-    learn, parse_arff, CvConfig, CvPlan, Dataset, FoldResult, PartOptions, Pruning, RuleSet,
+    cross_validate, learn, parse_arff, CvConfig, Dataset, PartOptions, Pruning, RuleSet,
 };
 use touchline_store::dataset::DatasetOptions;
 use touchline_store::{RuleSetVersion, SessionFilter};
@@ -178,10 +177,10 @@ pub fn train(
     })
 }
 
-/// Learns the final rule set and cross-validates it, the final model and the `folds` folds
-/// spread over `threads` threads (each takes the next piece of work from a shared counter, the
-/// final model first since it is the largest). The folds are drawn up front as Weka draws them
-/// and summed in fold order, so the result does not depend on the number of threads.
+/// Learns the final rule set and cross-validates it on a pool of `threads` threads: the final
+/// model and the `folds` folds are tasks of the pool, and each build splits its large nodes on
+/// it too. The folds are drawn up front as Weka draws them and summed in fold order, so the
+/// result does not depend on the number of threads.
 pub fn learn_with_cv(
     data: &Dataset,
     options: &PartOptions,
@@ -189,59 +188,22 @@ pub fn learn_with_cv(
     seed: i64,
     threads: usize,
 ) -> Result<(RuleSet, Option<f64>), DaemonError> {
-    let plan = if folds >= 2 {
-        match CvPlan::new(data, CvConfig { folds, seed }) {
-            Ok(plan) => Some(plan),
-            Err(e) => {
-                tracing::warn!(error = %e, "cross-validation skipped");
-                None
-            }
-        }
-    } else {
-        None
-    };
-    let fold_count = plan.as_ref().map_or(0, CvPlan::num_folds);
-    // Work item 0 is the final model, item k + 1 is fold k.
-    let next = AtomicUsize::new(0);
-    let final_rules: Mutex<Option<RuleSet>> = Mutex::new(None);
-    let fold_results: Mutex<Vec<Option<FoldResult>>> = Mutex::new(vec![None; fold_count]);
-    let workers = threads.clamp(1, fold_count + 1);
-    std::thread::scope(|s| {
-        for _ in 0..workers {
-            s.spawn(|| loop {
-                let item = next.fetch_add(1, Ordering::Relaxed);
-                if item == 0 {
-                    let rules = learn(data, options);
-                    if let Ok(mut slot) = final_rules.lock() {
-                        *slot = Some(rules);
-                    }
-                } else if let (Some(plan), true) = (&plan, item <= fold_count) {
-                    let result = plan.run_fold(data, options, item - 1);
-                    if let Ok(mut slots) = fold_results.lock() {
-                        slots[item - 1] = Some(result);
-                    }
-                } else {
-                    return;
-                }
-            });
-        }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| DaemonError::Internal(format!("starting the training threads: {e}")))?;
+    let (rules, report) = pool.install(|| {
+        rayon::join(
+            || learn(data, options),
+            || (folds >= 2).then(|| cross_validate(data, options, CvConfig { folds, seed })),
+        )
     });
-    let rules = final_rules
-        .into_inner()
-        .ok()
-        .flatten()
-        .ok_or_else(|| DaemonError::Internal("training panicked".into()))?;
-    let cv_accuracy = match plan {
+    let cv_accuracy = match report {
         None => None,
-        Some(plan) => {
-            let results: Option<Vec<FoldResult>> = fold_results
-                .into_inner()
-                .map_err(|_| DaemonError::Internal("cross-validation panicked".into()))?
-                .into_iter()
-                .collect();
-            let results =
-                results.ok_or_else(|| DaemonError::Internal("cross-validation panicked".into()))?;
-            Some(plan.report(data, &results).accuracy_pct() / 100.0)
+        Some(Ok(report)) => Some(report.accuracy_pct() / 100.0),
+        Some(Err(e)) => {
+            tracing::warn!(error = %e, "cross-validation skipped");
+            None
         }
     };
     Ok((rules, cv_accuracy))

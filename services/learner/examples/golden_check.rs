@@ -1,16 +1,16 @@
 //! Checks every case of `tests/data/golden/manifest.txt` in a release build: the printed rule
 //! list against Weka's byte for byte and, with `--cv`, the 10-fold CV accuracy (seed 1, folds
 //! on `--threads` threads) against Weka's, including the 16,124/24,594-instance sets that the
-//! debug-build test skips. Prints one line per case with the training thread's CPU seconds and
-//! exits non-zero on any difference.
+//! debug-build test skips. Prints one line per case with the process's CPU seconds over the
+//! build (every thread of the `--threads` pool) and exits non-zero on any difference.
 //! Usage: `golden_check [--cv] [--threads N] [--only SUBSTRING]`.
 
 use std::path::PathBuf;
-use touchline_learner::{learn, parse_arff, CvConfig, CvPlan, FoldResult, PartFlags, PartOptions};
+use touchline_learner::{cross_validate, learn, parse_arff, CvConfig, PartFlags, PartOptions};
 
-/// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`.
-fn thread_cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+/// CPU time (user + system) of the process in seconds, from `/proc/self/stat`.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
     let rest = &stat[stat.rfind(')')? + 2..];
     let fields: Vec<&str> = rest.split_whitespace().collect();
     let utime: f64 = fields.get(11)?.parse().ok()?;
@@ -62,6 +62,10 @@ fn main() -> Result<(), String> {
             other => return Err(format!("unknown option {other}")),
         }
     }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| e.to_string())?;
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let read =
         |p: PathBuf| std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()));
@@ -81,9 +85,11 @@ fn main() -> Result<(), String> {
             PartOptions::from_flags(&flags_of(&parts[2..])?).map_err(|e| e.to_string())?;
         let data = parse_arff(&read(dir.join("arff").join(arff))?).map_err(|e| e.to_string())?;
         let expected = read(dir.join("golden").join(format!("{name}.rules.txt")))?;
-        let before = thread_cpu_seconds();
-        let got = learn(&data, &options).to_weka_text();
-        let cpu = thread_cpu_seconds().zip(before).map_or(0.0, |(a, b)| a - b);
+        let before = process_cpu_seconds();
+        let got = pool.install(|| learn(&data, &options)).to_weka_text();
+        let cpu = process_cpu_seconds()
+            .zip(before)
+            .map_or(0.0, |(a, b)| a - b);
         total_cpu += cpu;
         let mut status = if got == expected {
             "rules=same"
@@ -97,35 +103,10 @@ fn main() -> Result<(), String> {
         if cv {
             let summary = read(dir.join("golden").join(format!("{name}.summary.txt")))?;
             if let Some(weka) = summary_field(&summary, "cv_accuracy") {
-                let plan = CvPlan::new(&data, CvConfig::default()).map_err(|e| e.to_string())?;
-                let folds = plan.num_folds();
-                let t = threads.clamp(1, folds);
-                let mut results: Vec<Option<FoldResult>> = vec![None; folds];
-                std::thread::scope(|s| {
-                    let hs: Vec<_> = (0..t)
-                        .map(|k| {
-                            let (plan, data, options) = (&plan, &data, &options);
-                            s.spawn(move || {
-                                (k..folds)
-                                    .step_by(t)
-                                    .map(|f| (f, plan.run_fold(data, options, f)))
-                                    .collect::<Vec<_>>()
-                            })
-                        })
-                        .collect();
-                    for h in hs {
-                        if let Ok(done) = h.join() {
-                            for (f, r) in done {
-                                results[f] = Some(r);
-                            }
-                        }
-                    }
-                });
-                let results: Vec<FoldResult> = results
-                    .into_iter()
-                    .collect::<Option<_>>()
-                    .ok_or("a fold thread panicked")?;
-                let acc = format!("{:.4}", plan.report(&data, &results).accuracy_pct());
+                let report = pool
+                    .install(|| cross_validate(&data, &options, CvConfig::default()))
+                    .map_err(|e| e.to_string())?;
+                let acc = format!("{:.4}", report.accuracy_pct());
                 if acc == weka {
                     status.push_str(&format!(" cv={acc}=weka"));
                 } else {

@@ -1,61 +1,25 @@
 //! Times PART training and 10-fold CV on an ARFF file, printing the same `key=value` lines as
 //! `touchline train --timings` (used by `scripts/compare-weka.sh` when the binary is unavailable).
 //! Usage: `part_timing FILE [-C c] [-M m] [-R] [-N n] [-Q seed] [-U] [-B] [--threads N]`.
-//! The CV folds run on `--threads` threads (default: the available cores); the fold plan is
-//! fixed before any fold runs, so the result does not depend on the thread count. `--no-cv`
-//! skips the CV. `train_cpu_seconds` is the training thread's CPU time (Linux
-//! `/proc/thread-self/stat`), which machine load inflates far less than wall time.
+//! Training and the CV folds run on a pool of `--threads` threads (default: the available
+//! cores; `--threads 1` is one core); the rules and the CV result do not depend on the thread
+//! count. `--no-cv` skips the CV. `train_cpu_seconds` is the process's CPU time over the build,
+//! every thread included (Linux `/proc/self/stat`), which machine load inflates far less than
+//! wall time.
 
 use std::time::Instant;
-use touchline_learner::{
-    learn, parse_arff, CvConfig, CvPlan, CvReport, Dataset, FoldResult, PartFlags, PartOptions,
-};
+use touchline_learner::{cross_validate, learn, parse_arff, CvConfig, PartFlags, PartOptions};
 
-/// CPU time (user + system) of the calling thread in seconds, from `/proc/thread-self/stat`
-/// (clock ticks of 10 ms); None where that file does not exist.
-fn thread_cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+/// CPU time (user + system) of the process in seconds, every thread included, from
+/// `/proc/self/stat` (clock ticks of 10 ms); None where that file does not exist.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
     // Fields after the `(comm)`: state is field 3, utime 14 and stime 15 (1-based).
     let rest = &stat[stat.rfind(')')? + 2..];
     let fields: Vec<&str> = rest.split_whitespace().collect();
     let utime: f64 = fields.get(11)?.parse().ok()?;
     let stime: f64 = fields.get(12)?.parse().ok()?;
     Some((utime + stime) / 100.0)
-}
-
-/// 10-fold CV (seed 1) with the folds spread over `threads` scoped threads.
-fn cross_validate_threaded(
-    data: &Dataset,
-    options: &PartOptions,
-    threads: usize,
-) -> Result<CvReport, String> {
-    let plan = CvPlan::new(data, CvConfig::default()).map_err(|e| e.to_string())?;
-    let folds = plan.num_folds();
-    let threads = threads.clamp(1, folds);
-    let mut results: Vec<Option<FoldResult>> = vec![None; folds];
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let plan = &plan;
-                scope.spawn(move || {
-                    (t..folds)
-                        .step_by(threads)
-                        .map(|fold| (fold, plan.run_fold(data, options, fold)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        for h in handles {
-            if let Ok(done) = h.join() {
-                for (fold, r) in done {
-                    results[fold] = Some(r);
-                }
-            }
-        }
-    });
-    let results: Option<Vec<FoldResult>> = results.into_iter().collect();
-    let results = results.ok_or("a cross-validation thread panicked")?;
-    Ok(plan.report(data, &results))
 }
 
 fn main() -> Result<(), String> {
@@ -87,11 +51,15 @@ fn main() -> Result<(), String> {
     let options = PartOptions::from_flags(&flags).map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(path).map_err(|e| format!("reading {path}: {e}"))?;
     let data = parse_arff(&text).map_err(|e| e.to_string())?;
-    let cpu_before = thread_cpu_seconds();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let cpu_before = process_cpu_seconds();
     let started = Instant::now();
-    let rules = learn(&data, &options);
+    let rules = pool.install(|| learn(&data, &options));
     let train_s = started.elapsed().as_secs_f64();
-    let train_cpu_s = thread_cpu_seconds().zip(cpu_before).map(|(b, a)| b - a);
+    let train_cpu_s = process_cpu_seconds().zip(cpu_before).map(|(b, a)| b - a);
     println!("rules={}", rules.rules.len());
     println!("train_seconds={train_s:.4}");
     if let Some(cpu) = train_cpu_s {
@@ -99,7 +67,9 @@ fn main() -> Result<(), String> {
     }
     if !no_cv {
         let started = Instant::now();
-        let report = cross_validate_threaded(&data, &options, threads)?;
+        let report = pool
+            .install(|| cross_validate(&data, &options, CvConfig::default()))
+            .map_err(|e| e.to_string())?;
         let cv_s = started.elapsed().as_secs_f64();
         println!("cv_accuracy={:.4}", report.accuracy_pct());
         println!("cv_seconds={cv_s:.4}");

@@ -3,6 +3,7 @@
 //! MDL-corrected numeric gain, and split points relocated to actual training values.
 
 use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
+use rayon::prelude::*;
 
 /// The rank of a missing value: sorted after every known value.
 pub(crate) const MISSING_RANK: u32 = u32::MAX;
@@ -10,7 +11,7 @@ pub(crate) const MISSING_RANK: u32 = u32::MAX;
 /// One instance at a node: a row of the training set, its class, its weight here and, in a
 /// list sorted on a numeric attribute, the rank of its value among that attribute's distinct
 /// values (`MISSING_RANK` when missing; unused in unsorted lists).
-pub(crate) trait NodeItem: Copy {
+pub(crate) trait NodeItem: Copy + Send + Sync {
     /// Whether every item of this type weighs exactly 1 (so no weight is stored).
     const UNIT: bool;
     fn id(&self) -> usize;
@@ -394,15 +395,15 @@ pub(crate) struct DenseAttrs {
     pub index: Vec<Option<usize>>,
     /// Number of dense attributes.
     pub count: usize,
-    /// Row-major cells: `ranks[row * count + k]` is the rank of row's value of dense
+    /// One column per dense attribute: `columns[k][row]` is the rank of row's value of dense
     /// attribute k times the number of classes.
-    pub ranks: Vec<u16>,
-    /// Start of dense attribute k's cells (`rank * nc + class`) in the histogram.
-    pub offsets: Vec<usize>,
-    /// Total number of histogram cells.
+    pub columns: Vec<Vec<u16>>,
+    /// Total number of histogram cells: each dense attribute's `values * nc` cells
+    /// (`rank * nc + class`), in attribute order.
     pub cells: usize,
-    /// The histogram, reused from node to node (zeroed before each count).
-    pub scratch: std::cell::RefCell<Vec<u32>>,
+    /// The histogram, reused from node to node (each region zeroed before its count). Nodes
+    /// are selected one at a time, so the lock is never contended.
+    pub scratch: std::sync::Mutex<Vec<u32>>,
 }
 
 impl DenseAttrs {
@@ -410,6 +411,14 @@ impl DenseAttrs {
     pub const MAX_VALUES: usize = 1024;
     /// Most (distinct values × classes) of a histogram-counted attribute (`u16` cells).
     pub const MAX_CELLS: usize = u16::MAX as usize;
+}
+
+/// What every attribute's candidate of one node reads.
+struct NodeInputs<'n, I> {
+    lists: &'n [Vec<I>],
+    node_dist: &'n Dist,
+    node_unit: bool,
+    present: &'n [usize],
 }
 
 /// The candidate split of one attribute, before choosing.
@@ -426,7 +435,6 @@ impl<'a> Selector<'a> {
     /// instance list sorted on numeric attribute `attr`; `lists[0]` doubles as the base list.
     pub fn select<I: NodeItem>(&self, lists: &[Vec<I>], node_dist: &Dist) -> Option<Split> {
         let base = &lists[0];
-        let total = node_dist.total;
         if self.cannot_split(node_dist) {
             return None;
         }
@@ -434,30 +442,56 @@ impl<'a> Selector<'a> {
             .filter(|&c| node_dist.per_class[c] != 0.0)
             .collect();
         let node_unit = I::UNIT || base.iter().all(|it| it.w() == 1.0);
-        let mut hist = self.dense.scratch.borrow_mut();
+        let nodes = NodeInputs {
+            lists,
+            node_dist,
+            node_unit,
+            present: &present,
+        };
+        // Every attribute's candidate is independent of the others' (a histogram-counted one
+        // counts into its own region of the histogram), so a large node evaluates them on the
+        // pool; the choice below reads them in attribute order either way.
+        let mut hist = self
+            .dense
+            .scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut tasks: Vec<(usize, &mut [u32])> = Vec::with_capacity(self.kinds.len());
+        let mut rest: &mut [u32] = &mut [];
         if I::UNIT && self.dense.count > 0 {
-            self.count_dense(base, &mut hist);
+            hist.resize(self.dense.cells, 0);
+            rest = &mut hist[..];
         }
-        let mut candidates: Vec<Option<Candidate>> = Vec::with_capacity(self.kinds.len());
+        for attr in 0..self.kinds.len() {
+            let region = match self.dense.index[attr] {
+                Some(k) if I::UNIT => {
+                    let len = self.rank_values[attr].len() * self.nc;
+                    debug_assert!(k < self.dense.count);
+                    let (region, tail) = std::mem::take(&mut rest).split_at_mut(len);
+                    rest = tail;
+                    region
+                }
+                _ => &mut [],
+            };
+            tasks.push((attr, region));
+        }
+        let mut candidates: Vec<Option<Candidate>> =
+            if base.len() >= Self::PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1 {
+                tasks
+                    .into_par_iter()
+                    .map(|(attr, region)| self.candidate(attr, &nodes, region))
+                    .collect()
+            } else {
+                tasks
+                    .into_iter()
+                    .map(|(attr, region)| self.candidate(attr, &nodes, region))
+                    .collect()
+            };
+        drop(hist);
         let mut avg = 0.0;
         let mut valid = 0usize;
-        for (attr, kind) in self.kinds.iter().enumerate() {
-            let cand = match kind {
-                None => None,
-                Some(0) if I::UNIT && self.dense.index[attr].is_some() => {
-                    self.numeric_dense(attr, &hist, node_dist, &present)
-                }
-                Some(0) => self.numeric(
-                    attr,
-                    &lists[self.list_index[attr]],
-                    node_dist,
-                    node_unit,
-                    &present,
-                ),
-                Some(nv) if self.binary => self.binary_nominal(attr, *nv, base, total),
-                Some(nv) => self.multiway(attr, *nv, base, total),
-            };
-            if let Some(c) = &cand {
+        for (c, kind) in candidates.iter().zip(&self.kinds) {
+            if let Some(c) = c {
                 let counts = match kind {
                     Some(0) => true,
                     Some(nv) => self.multi_val || sm(*nv as f64, 0.3 * self.all_count as f64),
@@ -468,9 +502,7 @@ impl<'a> Selector<'a> {
                     valid += 1;
                 }
             }
-            candidates.push(cand);
         }
-        drop(hist);
         if valid == 0 {
             return None;
         }
@@ -499,6 +531,38 @@ impl<'a> Selector<'a> {
             *threshold = self.relocate(best.attr, *threshold);
         }
         Some(split)
+    }
+
+    /// Nodes with fewer items are selected on the calling thread alone.
+    const PARALLEL_MIN_ITEMS: usize = 4096;
+
+    /// The candidate split of one attribute; `region` is the attribute's part of the
+    /// histogram when it is histogram-counted (empty otherwise).
+    fn candidate<I: NodeItem>(
+        &self,
+        attr: usize,
+        node: &NodeInputs<'_, I>,
+        region: &mut [u32],
+    ) -> Option<Candidate> {
+        let base = &node.lists[0];
+        let total = node.node_dist.total;
+        match self.kinds[attr] {
+            None => None,
+            Some(0) if I::UNIT && self.dense.index[attr].is_some() => {
+                let k = self.dense.index[attr]?;
+                Self::count_column(&self.dense.columns[k], base, region);
+                self.numeric_dense(attr, region, node.node_dist, node.present)
+            }
+            Some(0) => self.numeric(
+                attr,
+                &node.lists[self.list_index[attr]],
+                node.node_dist,
+                node.node_unit,
+                node.present,
+            ),
+            Some(nv) if self.binary => self.binary_nominal(attr, nv, base, total),
+            Some(nv) => self.multiway(attr, nv, base, total),
+        }
     }
 
     /// The stop conditions of `selectModel`: too little weight, or a pure node.
@@ -662,17 +726,12 @@ impl<'a> Selector<'a> {
         })
     }
 
-    /// Counts a unit node's items into the histogram of every dense attribute.
-    fn count_dense<I: NodeItem>(&self, base: &[I], hist: &mut Vec<u32>) {
-        let d = &self.dense;
-        hist.clear();
-        hist.resize(d.cells, 0);
+    /// Counts a unit node's items into one dense attribute's histogram region (`rank * nc +
+    /// class`).
+    fn count_column<I: NodeItem>(column: &[u16], base: &[I], region: &mut [u32]) {
+        region.fill(0);
         for it in base {
-            let row = &d.ranks[it.id() * d.count..(it.id() + 1) * d.count];
-            let c = it.cls();
-            for (&cell, &off) in row.iter().zip(&d.offsets) {
-                hist[off + c + cell as usize] += 1;
-            }
+            region[column[it.id()] as usize + it.cls()] += 1;
         }
     }
 
@@ -688,8 +747,7 @@ impl<'a> Selector<'a> {
     ) -> Option<Candidate> {
         let nc = self.nc;
         let vals = &self.rank_values[attr];
-        let k = self.dense.index[attr]?;
-        let cells = &hist[self.dense.offsets[k]..self.dense.offsets[k] + vals.len() * nc];
+        let cells = hist;
         let sum_of_weights = node_dist.total;
         let known_total = node_dist.total;
         let n = known_total as usize;
@@ -910,6 +968,20 @@ impl Sweep<'_> {
         }
     }
 
+    /// The first and last numbers of items `p` left of a cut (of `n`) for which both bags
+    /// hold at least `min_split` (`gr_or_eq`, monotone in p); `p_hi < p_lo` when none does.
+    fn cut_range(&self, n: usize) -> (usize, usize) {
+        let mut p_lo = 1;
+        while p_lo < n && !gr_or_eq(p_lo as f64, self.min_split) {
+            p_lo += 1;
+        }
+        let mut p_hi = n.saturating_sub(1);
+        while p_hi >= p_lo && !gr_or_eq((n - p_hi) as f64, self.min_split) {
+            p_hi -= 1;
+        }
+        (p_lo, p_hi)
+    }
+
     /// `InfoGainSplitCrit.splitCritValue` from the running sums (newEnt in Weka's order).
     #[inline]
     fn gain_of(&self, new_neg: f64) -> f64 {
@@ -990,17 +1062,26 @@ impl Sweep<'_> {
         let mut left = vec![0u32; totals.len()];
         let mut r_run = scan.exact_r(&left, 0);
         let mut threshold = scan.threshold();
-        for p in 1..n {
+        // The positions where both bags hold at least `min_split`; no cut lies beyond `p_hi`.
+        let (p_lo, p_hi) = self.cut_range(n);
+        let (separated, vals) = (self.separated, self.vals);
+        for p in 1..=p_hi {
             let it = list[p - 1];
             let i = slot[it.cls()];
             let l = left[i] as usize;
             let r = totals[i] as usize - l;
             r_run += (dl[l] - dl[r - 1]) - (dl[p - 1] - dl[n - p]);
             left[i] += 1;
-            if self.cut(it.rank(), list[p].rank())
-                && gr_or_eq(p as f64, self.min_split)
-                && gr_or_eq((n - p) as f64, self.min_split)
-            {
+            if p < p_lo {
+                continue;
+            }
+            let (a, b) = (it.rank(), list[p].rank());
+            let cut = if separated {
+                a != b
+            } else {
+                vals[a as usize] + 1e-5 < vals[b as usize]
+            };
+            if cut {
                 scan.n_cand += 1;
                 if r_run > threshold {
                     scan.evaluate(&left, p, p - 1);

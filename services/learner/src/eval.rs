@@ -5,6 +5,7 @@ use crate::dataset::Dataset;
 use crate::javafmt::weka_double_to_string;
 use crate::jrandom::{randomize, JavaRandom};
 use crate::part::{learn, PartOptions};
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::ops::Range;
 
@@ -358,7 +359,12 @@ impl CvPlan {
 }
 
 /// Stratified k-fold cross-validation of PART with `options`, shuffled and stratified exactly
-/// as Weka's `crossValidateModel(PART, data, folds, new Random(seed))`; folds run in order.
+/// as Weka's `crossValidateModel(PART, data, folds, new Random(seed))`.
+///
+/// The folds are learned as tasks on the rayon pool the call runs in (the global pool, or
+/// one installed by the caller to choose the thread count), and each build splits its large
+/// nodes on the same pool, so an idle thread helps whichever fold is still running. Fold
+/// results are summed in fold order: the report does not depend on the pool.
 pub fn cross_validate(
     data: &Dataset,
     options: &PartOptions,
@@ -366,6 +372,7 @@ pub fn cross_validate(
 ) -> Result<CvReport, CvError> {
     let plan = CvPlan::new(data, config)?;
     let results: Vec<FoldResult> = (0..plan.num_folds())
+        .into_par_iter()
         .map(|fold| plan.run_fold(data, options, fold))
         .collect();
     Ok(plan.report(data, &results))

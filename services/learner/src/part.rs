@@ -11,6 +11,7 @@ use crate::fuzzy::{eq, gr, gr_or_eq, sm, sm_or_eq};
 use crate::jrandom::{randomize, JavaRandom};
 use crate::rules::{Condition, Rule, RuleSet, Test, ThresholdFormat};
 use crate::stats::add_errs;
+use rayon::prelude::*;
 use std::borrow::Cow;
 use std::cell::RefCell;
 
@@ -179,6 +180,66 @@ fn collapse(d: &Dist) -> Dist {
 /// Route marker of an instance whose split value is missing.
 const MISSING: u16 = u16::MAX;
 
+/// `split(data)` restricted to branch `j`: known values go with full weight, missing ones
+/// with the branch's fraction when it is positive.
+fn partition<I: NodeItem>(list: &[I], split: &Split, route: &[u16], j: usize) -> Vec<I> {
+    let j16 = j as u16;
+    let mut out = Vec::with_capacity(split.dist.per_bag[j] as usize + 1);
+    if I::UNIT {
+        // Unit data has no missing values.
+        out.extend(list.iter().filter(|it| route[it.id()] == j16));
+        return out;
+    }
+    let p = split.missing_fraction(j);
+    let keep_missing = gr(p, 0.0);
+    for it in list {
+        let r = route[it.id()];
+        if r == j16 {
+            out.push(*it);
+        } else if r == MISSING && keep_missing {
+            out.push(it.scaled(p));
+        }
+    }
+    out
+}
+
+/// Each of `lists` restricted to branch `j`, on the pool when the lists are long.
+fn partition_all<I: NodeItem>(
+    lists: &[Vec<I>],
+    split: &Split,
+    route: &[u16],
+    j: usize,
+) -> Vec<Vec<I>> {
+    if lists.first().map_or(0, Vec::len) >= PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1 {
+        lists
+            .par_iter()
+            .map(|l| partition(l, split, route, j))
+            .collect()
+    } else {
+        lists
+            .iter()
+            .map(|l| partition(l, split, route, j))
+            .collect()
+    }
+}
+
+/// Lists at least this long are partitioned and filtered on the pool.
+const PARALLEL_MIN_ITEMS: usize = 4096;
+
+/// The class distribution of branch `j` of a split of unit items: the split's own counts of
+/// that bag, which are exact integers, so equal to summing the branch's items one by one.
+fn bag_dist(split: &Split, j: usize) -> Dist {
+    let d = &split.dist;
+    let per_class: Vec<f64> = (0..d.nc).map(|c| d.at(j, c)).collect();
+    Dist {
+        nc: d.nc,
+        pcpb: per_class.clone(),
+        per_bag: vec![d.per_bag[j]],
+        per_class,
+        total: d.per_bag[j],
+    }
+}
+
 struct Learner<'a> {
     sel: Selector<'a>,
     pruning: Pruning,
@@ -208,29 +269,6 @@ impl Drop for Route<'_> {
 }
 
 impl Learner<'_> {
-    /// `split(data)` restricted to branch `j`: known values go with full weight, missing ones
-    /// with the branch's fraction when it is positive.
-    fn partition<I: NodeItem>(&self, list: &[I], split: &Split, route: &[u16], j: usize) -> Vec<I> {
-        let j16 = j as u16;
-        let mut out = Vec::with_capacity(split.dist.per_bag[j] as usize + 1);
-        if I::UNIT {
-            // Unit data has no missing values.
-            out.extend(list.iter().filter(|it| route[it.id()] == j16));
-            return out;
-        }
-        let p = split.missing_fraction(j);
-        let keep_missing = gr(p, 0.0);
-        for it in list {
-            let r = route[it.id()];
-            if r == j16 {
-                out.push(*it);
-            } else if r == MISSING && keep_missing {
-                out.push(it.scaled(p));
-            }
-        }
-        out
-    }
-
     /// The branch of every instance at this node (`MISSING` for a missing value), indexed by
     /// row, so that each list is partitioned with one table lookup per item.
     fn routes<I: NodeItem>(&self, split: &Split, base: &[I], prune: Option<&[I]>) -> Route<'_> {
@@ -376,20 +414,29 @@ impl Learner<'_> {
         j: usize,
     ) -> Node {
         let nc = self.sel.nc;
-        let child_prune = prune.map(|p| self.partition(p, split, route, j));
-        let child_base = self.partition(&lists[0], split, route, j);
-        let local = class_dist(&child_base, nc);
+        let child_prune = prune.map(|p| partition(p, split, route, j));
+        // Unit items: the split's counts are the child's, so a leaf child is never partitioned.
+        let (local, child_base) = if I::UNIT {
+            (bag_dist(split, j), None)
+        } else {
+            let base = partition(&lists[0], split, route, j);
+            (class_dist(&base, nc), Some(base))
+        };
         if self.sel.cannot_split(&local) {
             return Node::Leaf {
                 dist: local,
                 test: child_prune.as_deref().map(|p| class_dist(p, nc)),
             };
         }
-        let mut child_lists = Vec::with_capacity(lists.len());
-        child_lists.push(child_base);
-        for l in &lists[1..] {
-            child_lists.push(self.partition(l, split, route, j));
-        }
+        let child_lists = match child_base {
+            Some(base) => {
+                let mut l = Vec::with_capacity(lists.len());
+                l.push(base);
+                l.extend(partition_all(&lists[1..], split, route, j));
+                l
+            }
+            None => partition_all(lists, split, route, j),
+        };
         self.expand(&child_lists, local, child_prune.as_deref())
     }
 
@@ -418,7 +465,10 @@ impl Learner<'_> {
         };
         let k = split.num_subsets();
         let node_test = prune.map(|p| self.route(p, &split));
-        let route = self.routes(&split, base, prune);
+        // Built on first use: a node whose children all end as leaves of unit items never
+        // routes its items.
+        let route_table = std::cell::OnceCell::new();
+        let route = || &route_table.get_or_init(|| self.routes(&split, base, prune))[..];
         let mut sons: Vec<Option<Node>> = (0..k).map(|_| None).collect();
         let mut round = 0;
         loop {
@@ -427,13 +477,14 @@ impl Learner<'_> {
                 None => {
                     for (j, son) in sons.iter_mut().enumerate() {
                         if son.is_none() {
-                            let part = self.partition(base, &split, &route, j);
-                            let test = prune
-                                .map(|p| class_dist(&self.partition(p, &split, &route, j), nc));
-                            *son = Some(Node::Leaf {
-                                dist: class_dist(&part, nc),
-                                test,
-                            });
+                            let dist = if I::UNIT {
+                                bag_dist(&split, j)
+                            } else {
+                                class_dist(&partition(base, &split, route(), j), nc)
+                            };
+                            let test =
+                                prune.map(|p| class_dist(&partition(p, &split, route(), j), nc));
+                            *son = Some(Node::Leaf { dist, test });
                         }
                     }
                     if round < 2 {
@@ -445,7 +496,7 @@ impl Learner<'_> {
                     break;
                 }
                 Some(ind) => {
-                    let son = self.build_child(lists, prune, &split, &route, ind);
+                    let son = self.build_child(lists, prune, &split, route(), ind);
                     let leaf = son.is_leaf();
                     sons[ind] = Some(son);
                     if !(round < k && leaf) {
@@ -573,30 +624,27 @@ fn dense_layout(
     nc: usize,
 ) -> DenseAttrs {
     let mut index = vec![None; data.attributes().len()];
-    let mut offsets = Vec::with_capacity(dense.len());
     let mut cells = 0;
     for (k, &a) in dense.iter().enumerate() {
         index[a] = Some(k);
-        offsets.push(cells);
         cells += rank_values[a].len() * nc;
     }
     let count = dense.len();
-    let mut ranks = vec![0u16; data.len() * count];
-    for (k, &a) in dense.iter().enumerate() {
-        for (row, r) in ranks_of(data.column(a), &rank_values[a])
-            .into_iter()
-            .enumerate()
-        {
-            ranks[row * count + k] = (r as usize * nc) as u16;
-        }
-    }
+    let columns = dense
+        .iter()
+        .map(|&a| {
+            ranks_of(data.column(a), &rank_values[a])
+                .into_iter()
+                .map(|r| (r as usize * nc) as u16)
+                .collect()
+        })
+        .collect();
     DenseAttrs {
         index,
         count,
-        ranks,
-        offsets,
+        columns,
         cells,
-        scratch: std::cell::RefCell::new(Vec::new()),
+        scratch: std::sync::Mutex::new(Vec::new()),
     }
 }
 
@@ -629,21 +677,35 @@ fn make_dec_list<I: NodeItem>(
     while !lists[0].is_empty() {
         let node = learner.build(&lists, prune.as_deref(), false);
         let path = path_of(&node);
-        for it in &lists[0] {
-            cov[it.id()] = path.coverage(columns, it.id());
+        let parallel = lists[0].len() >= PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1;
+        if parallel {
+            let covered: Vec<f64> = lists[0]
+                .par_iter()
+                .map(|it| path.coverage(columns, it.id()))
+                .collect();
+            for (it, c) in lists[0].iter().zip(covered) {
+                cov[it.id()] = c;
+            }
+        } else {
+            for it in &lists[0] {
+                cov[it.id()] = path.coverage(columns, it.id());
+            }
         }
-        for l in lists.iter_mut() {
-            l.retain_mut(|it| {
-                let c = cov[it.id()];
-                if sm(c, 1.0) {
-                    if !I::UNIT {
-                        *it = it.scaled(1.0 - c);
-                    }
-                    true
-                } else {
-                    false
+        let keep = |it: &mut I| {
+            let c = cov[it.id()];
+            if sm(c, 1.0) {
+                if !I::UNIT {
+                    *it = it.scaled(1.0 - c);
                 }
-            });
+                true
+            } else {
+                false
+            }
+        };
+        if parallel {
+            lists.par_iter_mut().for_each(|l| l.retain_mut(keep));
+        } else {
+            lists.iter_mut().for_each(|l| l.retain_mut(keep));
         }
         if let Some(p) = prune.as_mut() {
             p.retain_mut(|it| {
@@ -665,7 +727,16 @@ fn make_dec_list<I: NodeItem>(
 
 /// Learns a PART decision list from `data` (its class attribute must be nominal). Instances
 /// with a missing class are dropped first, as Weka does.
+///
+/// The split selection of a large node evaluates its attributes on rayon's global pool (two
+/// halves joined), so the build runs on a pool thread. The rules do not depend on the pool's
+/// size or scheduling: every attribute's candidate is computed alone, and the choice among
+/// them is made afterwards in attribute order.
 pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
+    rayon::scope(|_| learn_here(data, options))
+}
+
+fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
     let data: Cow<'_, Dataset> = if (0..data.len()).all(|r| data.class_of(r).is_some()) {
         Cow::Borrowed(data)
     } else {

@@ -6,9 +6,7 @@ use clap::Args;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
-use touchline_learner::{
-    learn, parse_arff, CvConfig, CvPlan, CvReport, Dataset, PartFlags, PartOptions,
-};
+use touchline_learner::{cross_validate, learn, parse_arff, CvConfig, PartFlags, PartOptions};
 
 /// Arguments of `touchline train`, named as Weka's PART options.
 #[derive(Debug, Args)]
@@ -53,47 +51,10 @@ pub struct TrainArgs {
     /// Print `train_seconds=` and `cv_seconds=` (wall time, parsing excluded) to stderr.
     #[arg(long)]
     timings: bool,
-    /// Threads for the cross-validation folds (default: available cores); the result does not
-    /// depend on it.
+    /// Threads for training and the cross-validation folds (default: available cores); the
+    /// rules and the report do not depend on it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-}
-
-/// Runs the folds on `threads` scoped threads; fold results are merged in fold order, so the
-/// report equals the sequential one.
-fn cross_validate_threaded(
-    data: &Dataset,
-    options: &PartOptions,
-    config: CvConfig,
-    threads: usize,
-) -> anyhow::Result<CvReport> {
-    let plan = CvPlan::new(data, config)?;
-    let folds = plan.num_folds();
-    let threads = threads.clamp(1, folds);
-    let mut results: Vec<Option<touchline_learner::FoldResult>> = vec![None; folds];
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let plan = &plan;
-                scope.spawn(move || {
-                    (t..folds)
-                        .step_by(threads)
-                        .map(|fold| (fold, plan.run_fold(data, options, fold)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        for h in handles {
-            if let Ok(done) = h.join() {
-                for (fold, r) in done {
-                    results[fold] = Some(r);
-                }
-            }
-        }
-    });
-    let results: Option<Vec<_>> = results.into_iter().collect();
-    let results = results.ok_or_else(|| anyhow::anyhow!("a cross-validation thread panicked"))?;
-    Ok(plan.report(data, &results))
 }
 
 /// Runs `touchline train`.
@@ -112,8 +73,15 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         .with_context(|| format!("reading {}", args.arff.display()))?;
     let data = parse_arff(&text).with_context(|| format!("parsing {}", args.arff.display()))?;
 
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .context("starting the training threads")?;
     let started = Instant::now();
-    let rules = learn(&data, &options);
+    let rules = pool.install(|| learn(&data, &options));
     let train_seconds = started.elapsed().as_secs_f64();
 
     let mut stdout = std::io::stdout().lock();
@@ -124,10 +92,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             folds: args.cv_folds,
             seed: args.cv_seed,
         };
-        let threads = args
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-        let report = cross_validate_threaded(&data, &options, config, threads)
+        let report = pool
+            .install(|| cross_validate(&data, &options, config))
             .context("cross-validating")?;
         let cv_seconds = started.elapsed().as_secs_f64();
         writeln!(stdout)?;
