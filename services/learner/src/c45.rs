@@ -401,9 +401,42 @@ pub(crate) struct DenseAttrs {
     /// Total number of histogram cells: each dense attribute's `values * nc` cells
     /// (`rank * nc + class`), in attribute order.
     pub cells: usize,
-    /// The histogram, reused from node to node (each region zeroed before its count). Nodes
-    /// are selected one at a time, so the lock is never contended.
-    pub scratch: std::sync::Mutex<Vec<u32>>,
+    /// The dense attributes, in order (dense index k → attribute).
+    pub attrs: Vec<usize>,
+    /// Histogram buffers of finished nodes, reused by later ones. Nodes are built one at a
+    /// time, so the lock is never contended.
+    pub pool: std::sync::Mutex<Vec<Vec<u32>>>,
+}
+
+/// A node's histogram of the dense attributes (unit data only): counted by its `select`, or
+/// derived from its parent's before it; kept while the node's children are built.
+pub(crate) struct Hist {
+    buf: Vec<u32>,
+    counted: bool,
+}
+
+impl DenseAttrs {
+    /// An uncounted histogram.
+    pub fn take(&self) -> Hist {
+        let buf = self
+            .pool
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .pop()
+            .unwrap_or_default();
+        Hist {
+            buf,
+            counted: false,
+        }
+    }
+
+    /// Hands a histogram's buffer back for reuse.
+    pub fn put(&self, hist: Hist) {
+        self.pool
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(hist.buf);
+    }
 }
 
 impl DenseAttrs {
@@ -433,7 +466,15 @@ struct Candidate {
 impl<'a> Selector<'a> {
     /// `C45ModelSelection.selectModel` on a node. `lists[list_index[attr]]` is the node's
     /// instance list sorted on numeric attribute `attr`; `lists[0]` doubles as the base list.
-    pub fn select<I: NodeItem>(&self, lists: &[Vec<I>], node_dist: &Dist) -> Option<Split> {
+    ///
+    /// `hist` is the node's histogram: already counted (derived from the parent's) or counted
+    /// here; the caller keeps it for the node's children.
+    pub fn select<I: NodeItem>(
+        &self,
+        lists: &[Vec<I>],
+        node_dist: &Dist,
+        hist: &mut Hist,
+    ) -> Option<Split> {
         let base = &lists[0];
         if self.cannot_split(node_dist) {
             return None;
@@ -451,16 +492,13 @@ impl<'a> Selector<'a> {
         // Every attribute's candidate is independent of the others' (a histogram-counted one
         // counts into its own region of the histogram), so a large node evaluates them on the
         // pool; the choice below reads them in attribute order either way.
-        let mut hist = self
-            .dense
-            .scratch
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let counted = hist.counted;
         let mut tasks: Vec<(usize, &mut [u32])> = Vec::with_capacity(self.kinds.len());
         let mut rest: &mut [u32] = &mut [];
         if I::UNIT && self.dense.count > 0 {
-            hist.resize(self.dense.cells, 0);
-            rest = &mut hist[..];
+            hist.buf.resize(self.dense.cells, 0);
+            hist.counted = true;
+            rest = &mut hist.buf[..];
         }
         for attr in 0..self.kinds.len() {
             let region = match self.dense.index[attr] {
@@ -479,15 +517,14 @@ impl<'a> Selector<'a> {
             if base.len() >= Self::PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1 {
                 tasks
                     .into_par_iter()
-                    .map(|(attr, region)| self.candidate(attr, &nodes, region))
+                    .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
                     .collect()
             } else {
                 tasks
                     .into_iter()
-                    .map(|(attr, region)| self.candidate(attr, &nodes, region))
+                    .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
                     .collect()
             };
-        drop(hist);
         let mut avg = 0.0;
         let mut valid = 0usize;
         for (c, kind) in candidates.iter().zip(&self.kinds) {
@@ -537,20 +574,24 @@ impl<'a> Selector<'a> {
     const PARALLEL_MIN_ITEMS: usize = 4096;
 
     /// The candidate split of one attribute; `region` is the attribute's part of the
-    /// histogram when it is histogram-counted (empty otherwise).
+    /// histogram when it is histogram-counted (empty otherwise), to be counted first unless
+    /// `counted`.
     fn candidate<I: NodeItem>(
         &self,
         attr: usize,
         node: &NodeInputs<'_, I>,
         region: &mut [u32],
+        counted: bool,
     ) -> Option<Candidate> {
         let base = &node.lists[0];
         let total = node.node_dist.total;
         match self.kinds[attr] {
             None => None,
             Some(0) if I::UNIT && self.dense.index[attr].is_some() => {
-                let k = self.dense.index[attr]?;
-                Self::count_column(&self.dense.columns[k], base, region);
+                if !counted {
+                    let k = self.dense.index[attr]?;
+                    Self::count_column(&self.dense.columns[k], base, region);
+                }
                 self.numeric_dense(attr, region, node.node_dist, node.present)
             }
             Some(0) => self.numeric(
@@ -724,6 +765,47 @@ impl<'a> Selector<'a> {
             dist,
             test: SplitTest::Numeric { threshold },
         })
+    }
+
+    /// Whether child `j` (of `n_child` items) of a node of `n_parent` unit items should derive
+    /// its histogram from the parent's (copy it and take the other children's items out)
+    /// rather than count its own items.
+    pub fn derive_pays(&self, n_parent: usize, n_child: usize) -> bool {
+        let k = self.dense.count;
+        let n_other = n_parent.saturating_sub(n_child);
+        k > 0 && n_other * k + n_parent < n_child * k
+    }
+
+    /// The histogram of child `j` of a node whose items are `base` and whose histogram is
+    /// `parent`: the parent's counts less those of the items routed elsewhere, which equal the
+    /// child's own counts exactly (integers).
+    pub fn derive_hist<I: NodeItem>(
+        &self,
+        parent: &Hist,
+        base: &[I],
+        route: &[u16],
+        j: usize,
+    ) -> Hist {
+        let mut hist = self.dense.take();
+        hist.buf.clear();
+        hist.buf.extend_from_slice(&parent.buf);
+        let j16 = j as u16;
+        let others: Vec<I> = base
+            .iter()
+            .filter(|it| route[it.id()] != j16)
+            .copied()
+            .collect();
+        let mut rest = &mut hist.buf[..];
+        for (col, &attr) in self.dense.columns.iter().zip(&self.dense.attrs) {
+            let len = self.rank_values[attr].len() * self.nc;
+            let (region, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            rest = tail;
+            for it in &others {
+                region[col[it.id()] as usize + it.cls()] -= 1;
+            }
+        }
+        hist.counted = parent.counted;
+        hist
     }
 
     /// Counts a unit node's items into one dense attribute's histogram region (`rank * nc +

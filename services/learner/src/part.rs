@@ -2,7 +2,7 @@
 //! `ClassifierDecList`, `C45PruneableDecList` and `PruneableDecList` do it (part.md §2, §3, §6, §9).
 
 use crate::c45::{
-    DenseAttrs, Dist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem,
+    DenseAttrs, Dist, Hist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem,
     MISSING_RANK,
 };
 use crate::dataset::{AttributeKind, Dataset};
@@ -412,6 +412,7 @@ impl Learner<'_> {
         split: &Split,
         route: &[u16],
         j: usize,
+        hist: &Hist,
     ) -> Node {
         let nc = self.sel.nc;
         let child_prune = prune.map(|p| partition(p, split, route, j));
@@ -437,7 +438,12 @@ impl Learner<'_> {
             }
             None => partition_all(lists, split, route, j),
         };
-        self.expand(&child_lists, local, child_prune.as_deref())
+        let child_hist = if I::UNIT && self.sel.derive_pays(lists[0].len(), child_lists[0].len()) {
+            self.sel.derive_hist(hist, &lists[0], route, j)
+        } else {
+            self.sel.dense.take()
+        };
+        self.expand(&child_lists, local, child_prune.as_deref(), child_hist)
     }
 
     /// `buildDecList`: expand one node of a partial tree.
@@ -450,14 +456,34 @@ impl Learner<'_> {
                 test: prune.map(|p| class_dist(p, nc)),
             };
         }
-        self.expand(lists, local, prune)
+        self.expand(lists, local, prune, self.sel.dense.take())
     }
 
     /// Chooses a split for a node with class distribution `local` and builds its children.
-    fn expand<I: NodeItem>(&self, lists: &[Vec<I>], local: Dist, prune: Option<&[I]>) -> Node {
+    fn expand<I: NodeItem>(
+        &self,
+        lists: &[Vec<I>],
+        local: Dist,
+        prune: Option<&[I]>,
+        mut hist: Hist,
+    ) -> Node {
+        let node = self.expand_with(lists, local, prune, &mut hist);
+        self.sel.dense.put(hist);
+        node
+    }
+
+    /// `expand` with the node's histogram, which it counts (or finds derived) and lends to
+    /// the children it builds.
+    fn expand_with<I: NodeItem>(
+        &self,
+        lists: &[Vec<I>],
+        local: Dist,
+        prune: Option<&[I]>,
+        hist: &mut Hist,
+    ) -> Node {
         let nc = self.sel.nc;
         let base = &lists[0];
-        let Some(split) = self.sel.select(lists, &local) else {
+        let Some(split) = self.sel.select(lists, &local, hist) else {
             return Node::Leaf {
                 dist: local,
                 test: prune.map(|p| class_dist(p, nc)),
@@ -496,7 +522,7 @@ impl Learner<'_> {
                     break;
                 }
                 Some(ind) => {
-                    let son = self.build_child(lists, prune, &split, route(), ind);
+                    let son = self.build_child(lists, prune, &split, route(), ind, hist);
                     let leaf = son.is_leaf();
                     sons[ind] = Some(son);
                     if !(round < k && leaf) {
@@ -644,7 +670,8 @@ fn dense_layout(
         count,
         columns,
         cells,
-        scratch: std::sync::Mutex::new(Vec::new()),
+        attrs: dense.to_vec(),
+        pool: std::sync::Mutex::new(Vec::new()),
     }
 }
 
