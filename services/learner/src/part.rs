@@ -829,6 +829,44 @@ fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
     for (k, &a) in sorted_attrs.iter().enumerate() {
         list_index[a] = k;
     }
+    let (grow_ids, prune_ids): (Vec<usize>, Option<Vec<usize>>) = match options.pruning {
+        Pruning::ReducedError { folds, seed } => {
+            let mut rnd = JavaRandom::new(seed);
+            let mut order: Vec<usize> = (0..n).collect();
+            randomize(&mut order, &mut rnd);
+            stratify(&mut order, folds as usize, |r| data.class_of(r));
+            let k = folds as usize;
+            let grow = train_fold(&order, k, k - 1, &mut rnd);
+            let prune = order[test_fold_range(order.len(), k, k - 1)].to_vec();
+            (grow, Some(prune))
+        }
+        _ => ((0..n).collect(), None),
+    };
+    // Unit data is renumbered so that row ids follow the first sorted list: the node base
+    // lists (subsets of it, in order) then read every row-indexed table in increasing order.
+    // With unit weights every sum is an exact integer, so the order of ties cannot change any
+    // result; weighted data keeps its rows as they are.
+    let renumbered: Option<Dataset>;
+    let (data, grow_ids, prune_ids) = match sorted_attrs.first() {
+        Some(&first) if unit => {
+            let key = ranks_of(data.column(first), &rank_values[first]);
+            let mut grow = grow_ids;
+            grow.sort_by_key(|&r| key[r]);
+            let mut order = grow;
+            let grow_len = order.len();
+            if let Some(p) = &prune_ids {
+                order.extend(p);
+            }
+            let n_prune = order.len() - grow_len;
+            renumbered = Some(data.subset(&order));
+            (
+                renumbered.as_ref().unwrap_or(data),
+                (0..grow_len).collect::<Vec<usize>>(),
+                prune_ids.map(|_| (grow_len..grow_len + n_prune).collect::<Vec<usize>>()),
+            )
+        }
+        _ => (data, grow_ids, prune_ids),
+    };
     let dense = dense_layout(data, &dense_attrs, &rank_values, nc);
     let multi_val = (0..attrs.len())
         .filter(|&i| i != class_idx)
@@ -856,19 +894,6 @@ fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
         route_pool: RefCell::new(Vec::new()),
     };
 
-    let (grow_ids, prune_ids): (Vec<usize>, Option<Vec<usize>>) = match options.pruning {
-        Pruning::ReducedError { folds, seed } => {
-            let mut rnd = JavaRandom::new(seed);
-            let mut order: Vec<usize> = (0..n).collect();
-            randomize(&mut order, &mut rnd);
-            stratify(&mut order, folds as usize, |r| data.class_of(r));
-            let k = folds as usize;
-            let grow = train_fold(&order, k, k - 1, &mut rnd);
-            let prune = order[test_fold_range(order.len(), k, k - 1)].to_vec();
-            (grow, Some(prune))
-        }
-        _ => ((0..n).collect(), None),
-    };
     let ranks: Vec<Vec<u32>> = sorted_attrs
         .iter()
         .map(|&a| ranks_of(data.column(a), &learner.sel.rank_values[a]))
