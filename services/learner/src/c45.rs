@@ -386,6 +386,9 @@ pub(crate) struct Selector<'a> {
     /// list but are counted into a per-node histogram of (rank, class).
     pub dense: DenseAttrs,
     pub logs: LogTable,
+    /// Evaluate every cut of the unit sweeps exactly instead of filtering them (tests only:
+    /// the rules must not change).
+    pub every_cut: bool,
 }
 
 /// The histogram-counted numeric attributes of a unit-weight run.
@@ -714,6 +717,7 @@ impl<'a> Selector<'a> {
             default_ent,
             factor,
             known_total,
+            every_cut: self.every_cut,
         };
         let (best_gain, split_index, n_cand, unit_left) =
             if unit && (known_total as usize) < self.logs.table.len() {
@@ -767,9 +771,9 @@ impl<'a> Selector<'a> {
         })
     }
 
-    /// Whether child `j` (of `n_child` items) of a node of `n_parent` unit items should derive
-    /// its histogram from the parent's (copy it and take the other children's items out)
-    /// rather than count its own items.
+    /// Whether a child of `n_child` items of a node of `n_parent` unit items should derive its
+    /// histogram from the parent's (copy it and take the other children's items out) rather
+    /// than count its own items.
     pub fn derive_pays(&self, n_parent: usize, n_child: usize) -> bool {
         let k = self.dense.count;
         let n_other = n_parent.saturating_sub(n_child);
@@ -860,6 +864,7 @@ impl<'a> Selector<'a> {
             default_ent,
             factor,
             known_total,
+            every_cut: self.every_cut,
         };
         let totals: Vec<u32> = present
             .iter()
@@ -1036,6 +1041,8 @@ struct Sweep<'a> {
     default_ent: f64,
     factor: f64,
     known_total: f64,
+    /// Evaluate every cut exactly (no running-sum filter), for tests that check the filter.
+    every_cut: bool,
 }
 
 impl Sweep<'_> {
@@ -1237,7 +1244,7 @@ impl<'s, 'a, T: Copy> UnitScan<'s, 'a, T> {
             // in size, as are their partial sums and, doubled, `r_run`), so a step errs by
             // less than EPS·(4·np + 12)·top, and a sweep has at most n steps.
             err: f64::EPSILON * (4.0 * np as f64 + 16.0) * top * n as f64 + 1e-9,
-            filter: sweep.factor == 1.0,
+            filter: sweep.factor == 1.0 && !sweep.every_cut,
             margin,
             ceiling: -sweep.default_ent - margin,
             best_gain: 0.0,

@@ -760,10 +760,12 @@ fn make_dec_list<I: NodeItem>(
 /// size or scheduling: every attribute's candidate is computed alone, and the choice among
 /// them is made afterwards in attribute order.
 pub fn learn(data: &Dataset, options: &PartOptions) -> RuleSet {
-    rayon::scope(|_| learn_here(data, options))
+    rayon::scope(|_| learn_here(data, options, false))
 }
 
-fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
+/// `learn`; `every_cut` turns off the sweeps' running-sum filter (for the test that checks it
+/// changes nothing).
+fn learn_here(data: &Dataset, options: &PartOptions, every_cut: bool) -> RuleSet {
     let data: Cow<'_, Dataset> = if (0..data.len()).all(|r| data.class_of(r).is_some()) {
         Cow::Borrowed(data)
     } else {
@@ -888,6 +890,7 @@ fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
             list_index,
             dense,
             logs: LogTable::new(total_weight.clamp(0.0, 1e7) as usize + 1),
+            every_cut,
         },
         pruning: options.pruning,
         min_obj: f64::from(options.min_obj),
@@ -925,5 +928,66 @@ fn learn_here(data: &Dataset, options: &PartOptions) -> RuleSet {
         } else {
             ThresholdFormat::Weka6
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::Attribute;
+    use proptest::prelude::*;
+
+    /// Unit data (no weights, no missing values) over 4,100–4,600 rows (so the root's
+    /// attributes are pool tasks): `fine` has up to 4,000 distinct values, so it is swept from
+    /// a sorted list; `coarse` has 40 and goes to the histogram; `colour` is nominal. The class
+    /// depends on them, with noise.
+    fn unit_dataset() -> impl Strategy<Value = Dataset> {
+        let row = (0u16..4000, 0u8..40, 0u8..3, 0u8..8, 0u8..4);
+        proptest::collection::vec(row, 4100..4600).prop_map(|rows| {
+            let attrs = vec![
+                Attribute::numeric("fine"),
+                Attribute::numeric("coarse"),
+                Attribute::nominal("colour", &["red", "green", "blue"]),
+                Attribute::nominal("class", &["a", "b", "c", "d"]),
+            ];
+            let mut d = Dataset::new("unit", attrs).expect("valid header");
+            for (fine, coarse, colour, noise, flip) in rows {
+                let (f, c) = (f64::from(fine) * 0.01, f64::from(coarse) * 0.5);
+                let mut class = if f > 20.0 {
+                    0.0
+                } else if c > 9.5 {
+                    1.0
+                } else {
+                    2.0
+                };
+                if colour == 2 && f < 5.0 {
+                    class = 3.0;
+                }
+                if noise == 0 {
+                    class = f64::from(flip);
+                }
+                d.push(&[f, c, f64::from(colour), class], 1.0)
+                    .expect("row fits the header");
+            }
+            d
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(6))]
+
+        /// The running-sum filter and the pool change nothing: evaluating every cut exactly,
+        /// and building on one thread or two, give the same rules.
+        #[test]
+        fn prop_filter_and_pool_leave_the_rules_unchanged(d in unit_dataset(), m in 2u32..6) {
+            let options = PartOptions { min_obj: m, ..PartOptions::default() };
+            let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("pool");
+            let filtered = pool(1).install(|| learn_here(&d, &options, false));
+            let every_cut = pool(1).install(|| learn_here(&d, &options, true));
+            let two = pool(2).install(|| learn(&d, &options));
+            prop_assert!(filtered.rules.len() > 1);
+            prop_assert_eq!(filtered.to_weka_text(), every_cut.to_weka_text());
+            prop_assert_eq!(filtered.to_weka_text(), two.to_weka_text());
+        }
     }
 }
