@@ -396,8 +396,6 @@ pub(crate) struct Selector<'a> {
 pub(crate) struct DenseAttrs {
     /// For each attribute, its index among the dense attributes.
     pub index: Vec<Option<usize>>,
-    /// Number of dense attributes.
-    pub count: usize,
     /// One column per dense attribute: `columns[k][row]` is the rank of row's value of dense
     /// attribute k times the number of classes.
     pub columns: Vec<Vec<u16>>,
@@ -449,6 +447,13 @@ impl DenseAttrs {
     pub const MAX_CELLS: usize = u16::MAX as usize;
 }
 
+/// Whether work over `items` items is split into tasks on the rayon pool: only when the pool
+/// has another thread and the work is large enough to outweigh handing it over (a node's
+/// attributes, a list's partitions and filters).
+pub(crate) fn on_pool(items: usize) -> bool {
+    items >= 4096 && rayon::current_num_threads() > 1
+}
+
 /// What every attribute's candidate of one node reads.
 struct NodeInputs<'n, I> {
     lists: &'n [Vec<I>],
@@ -498,16 +503,15 @@ impl<'a> Selector<'a> {
         let counted = hist.counted;
         let mut tasks: Vec<(usize, &mut [u32])> = Vec::with_capacity(self.kinds.len());
         let mut rest: &mut [u32] = &mut [];
-        if I::UNIT && self.dense.count > 0 {
+        if I::UNIT && !self.dense.attrs.is_empty() {
             hist.buf.resize(self.dense.cells, 0);
             hist.counted = true;
             rest = &mut hist.buf[..];
         }
         for attr in 0..self.kinds.len() {
             let region = match self.dense.index[attr] {
-                Some(k) if I::UNIT => {
+                Some(_) if I::UNIT => {
                     let len = self.rank_values[attr].len() * self.nc;
-                    debug_assert!(k < self.dense.count);
                     let (region, tail) = std::mem::take(&mut rest).split_at_mut(len);
                     rest = tail;
                     region
@@ -516,18 +520,17 @@ impl<'a> Selector<'a> {
             };
             tasks.push((attr, region));
         }
-        let mut candidates: Vec<Option<Candidate>> =
-            if base.len() >= Self::PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1 {
-                tasks
-                    .into_par_iter()
-                    .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
-                    .collect()
-            } else {
-                tasks
-                    .into_iter()
-                    .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
-                    .collect()
-            };
+        let mut candidates: Vec<Option<Candidate>> = if on_pool(base.len()) {
+            tasks
+                .into_par_iter()
+                .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
+                .collect()
+        } else {
+            tasks
+                .into_iter()
+                .map(|(attr, region)| self.candidate(attr, &nodes, region, counted))
+                .collect()
+        };
         let mut avg = 0.0;
         let mut valid = 0usize;
         for (c, kind) in candidates.iter().zip(&self.kinds) {
@@ -572,9 +575,6 @@ impl<'a> Selector<'a> {
         }
         Some(split)
     }
-
-    /// Nodes with fewer items are selected on the calling thread alone.
-    const PARALLEL_MIN_ITEMS: usize = 4096;
 
     /// The candidate split of one attribute; `region` is the attribute's part of the
     /// histogram when it is histogram-counted (empty otherwise), to be counted first unless
@@ -694,20 +694,11 @@ impl<'a> Selector<'a> {
             }
         }
         let known_total = known.total;
-        let mut min_split = 0.1 * known_total / nc as f64;
-        if sm_or_eq(min_split, self.min_obj) {
-            min_split = self.min_obj;
-        } else if gr(min_split, 25.0) {
-            min_split = 25.0;
-        }
+        let min_split = self.min_split(known_total);
         if sm(first_miss as f64, 2.0 * min_split) {
             return None;
         }
-        let mut old = 0.0;
-        for &c in present {
-            old += self.logs.l(known.per_class[c]);
-        }
-        let default_ent = self.logs.l(known.total) - old;
+        let default_ent = self.default_ent(&known.per_class, known.total, present);
         let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
         let sweep = Sweep {
             vals: &self.rank_values[attr],
@@ -727,40 +718,25 @@ impl<'a> Selector<'a> {
                 let (g, i, n) = sweep.weighted(known_list, &known, &self.logs);
                 (g, i, n, None)
             };
-        if n_cand == 0 {
-            return None;
-        }
-        let info_gain = best_gain - (n_cand as f64).ln() / 2f64.ln() / sum_of_weights;
-        if sm_or_eq(info_gain, 0.0) {
-            return None;
-        }
+        let info_gain = mdl_info_gain(best_gain, n_cand, sum_of_weights)?;
         let si = split_index?;
         let vals = &self.rank_values[attr];
         let lo = vals[list[si].rank() as usize];
         let hi = vals[list[si + 1].rank() as usize];
-        let mut threshold = (hi + lo) / 2.0;
-        if threshold == hi {
-            threshold = lo;
-        }
-        let mut dist = Dist::new(2, nc);
-        if let Some(left) = unit_left {
-            // Integer counts: the sums of 1.0 in any order are these exact values.
-            for (c, &l) in left.iter().enumerate() {
-                let l = l as f64;
-                dist.pcpb[c] = l;
-                dist.pcpb[nc + c] = known.per_class[c] - l;
-                dist.per_class[c] = known.per_class[c];
+        let threshold = midpoint(lo, hi);
+        let dist = match unit_left {
+            Some(left) => unit_cut_dist(&known.per_class, &left, si + 1, first_miss),
+            None => {
+                let mut dist = Dist::new(2, nc);
+                for it in &list[..=si] {
+                    dist.add(0, it.cls(), it.w());
+                }
+                for it in &list[si + 1..first_miss] {
+                    dist.add(1, it.cls(), it.w());
+                }
+                dist
             }
-            dist.per_bag = vec![(si + 1) as f64, (first_miss - si - 1) as f64];
-            dist.total = first_miss as f64;
-        } else {
-            for it in &list[..=si] {
-                dist.add(0, it.cls(), it.w());
-            }
-            for it in &list[si + 1..first_miss] {
-                dist.add(1, it.cls(), it.w());
-            }
-        }
+        };
         let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
         Some(Candidate {
             attr,
@@ -771,11 +747,33 @@ impl<'a> Selector<'a> {
         })
     }
 
+    /// `C45Split`'s minimum bag weight for a numeric split of `known_total` known weight:
+    /// 10 % of the average weight per class, at least `-M`, at most 25.
+    fn min_split(&self, known_total: f64) -> f64 {
+        let min_split = 0.1 * known_total / self.nc as f64;
+        if sm_or_eq(min_split, self.min_obj) {
+            self.min_obj
+        } else if gr(min_split, 25.0) {
+            25.0
+        } else {
+            min_split
+        }
+    }
+
+    /// `oldEnt` of the known values (classes absent from the node only add `0.0`).
+    fn default_ent(&self, per_class: &[f64], total: f64, present: &[usize]) -> f64 {
+        let mut old = 0.0;
+        for &c in present {
+            old += self.logs.l(per_class[c]);
+        }
+        self.logs.l(total) - old
+    }
+
     /// Whether a child of `n_child` items of a node of `n_parent` unit items should derive its
     /// histogram from the parent's (copy it and take the other children's items out) rather
     /// than count its own items.
     pub fn derive_pays(&self, n_parent: usize, n_child: usize) -> bool {
-        let k = self.dense.count;
+        let k = self.dense.attrs.len();
         let n_other = n_parent.saturating_sub(n_child);
         k > 0 && n_other * k + n_parent < n_child * k
     }
@@ -833,16 +831,10 @@ impl<'a> Selector<'a> {
     ) -> Option<Candidate> {
         let nc = self.nc;
         let vals = &self.rank_values[attr];
-        let cells = hist;
         let sum_of_weights = node_dist.total;
         let known_total = node_dist.total;
         let n = known_total as usize;
-        let mut min_split = 0.1 * known_total / nc as f64;
-        if sm_or_eq(min_split, self.min_obj) {
-            min_split = self.min_obj;
-        } else if gr(min_split, 25.0) {
-            min_split = 25.0;
-        }
+        let min_split = self.min_split(known_total);
         if sm(n as f64, 2.0 * min_split) {
             return None;
         }
@@ -850,11 +842,7 @@ impl<'a> Selector<'a> {
         if n >= table.len() {
             return None;
         }
-        let mut old = 0.0;
-        for &c in present {
-            old += self.logs.l(node_dist.per_class[c]);
-        }
-        let default_ent = self.logs.l(known_total) - old;
+        let default_ent = self.default_ent(&node_dist.per_class, known_total, present);
         let factor = 1.0 - (sum_of_weights - known_total) / sum_of_weights;
         let sweep = Sweep {
             vals,
@@ -876,7 +864,7 @@ impl<'a> Selector<'a> {
         let mut r_run = scan.exact_r(&left, 0);
         let mut threshold = scan.threshold();
         let mut prev: Option<u32> = None;
-        for (rank, row) in cells.chunks_exact(nc).enumerate() {
+        for (rank, row) in hist.chunks_exact(nc).enumerate() {
             let count: u32 = row.iter().sum();
             if count == 0 {
                 continue;
@@ -913,30 +901,16 @@ impl<'a> Selector<'a> {
             prev = Some(rank);
         }
         let (best_gain, best_cut, n_cand, best_left) = scan.finish();
-        if n_cand == 0 {
-            return None;
-        }
-        let info_gain = best_gain - (n_cand as f64).ln() / 2f64.ln() / sum_of_weights;
-        if sm_or_eq(info_gain, 0.0) {
-            return None;
-        }
+        let info_gain = mdl_info_gain(best_gain, n_cand, sum_of_weights)?;
         let (lo_rank, hi_rank, n_lo) = best_cut?;
         let lo = vals[lo_rank as usize];
         let hi = vals[hi_rank as usize];
-        let mut threshold = (hi + lo) / 2.0;
-        if threshold == hi {
-            threshold = lo;
-        }
-        let mut dist = Dist::new(2, nc);
+        let threshold = midpoint(lo, hi);
+        let mut left = vec![0usize; nc];
         for (&c, &l) in present.iter().zip(&best_left) {
-            dist.pcpb[c] = f64::from(l);
+            left[c] = l as usize;
         }
-        for c in 0..nc {
-            dist.pcpb[nc + c] = node_dist.per_class[c] - dist.pcpb[c];
-            dist.per_class[c] = node_dist.per_class[c];
-        }
-        dist.per_bag = vec![n_lo as f64, (n - n_lo) as f64];
-        dist.total = n as f64;
+        let dist = unit_cut_dist(&node_dist.per_class, &left, n_lo, n);
         let gain_ratio = self.logs.gain_ratio(&dist, sum_of_weights, info_gain);
         Some(Candidate {
             attr,
@@ -1195,6 +1169,43 @@ fn class_slots(nc: usize, present: &[usize]) -> Vec<usize> {
         slot[c] = i;
     }
     slot
+}
+
+/// The best cut's gain less the MDL correction for choosing among `n_cand` cuts; None when
+/// there was no cut or nothing is gained.
+fn mdl_info_gain(best_gain: f64, n_cand: usize, sum_of_weights: f64) -> Option<f64> {
+    if n_cand == 0 {
+        return None;
+    }
+    let info_gain = best_gain - (n_cand as f64).ln() / 2f64.ln() / sum_of_weights;
+    (!sm_or_eq(info_gain, 0.0)).then_some(info_gain)
+}
+
+/// The split point between two consecutive values, `lo` where the midpoint rounds to `hi`.
+fn midpoint(lo: f64, hi: f64) -> f64 {
+    let threshold = (hi + lo) / 2.0;
+    if threshold == hi {
+        lo
+    } else {
+        threshold
+    }
+}
+
+/// The two-bag distribution of a cut of unit items: `left[c]` of class c's `per_class[c]`
+/// items on the left (`n_left` of `n`). Integer counts: sums of 1.0 in any order are these
+/// exact values.
+fn unit_cut_dist(per_class: &[f64], left: &[usize], n_left: usize, n: usize) -> Dist {
+    let nc = per_class.len();
+    let mut dist = Dist::new(2, nc);
+    for (c, &l) in left.iter().enumerate() {
+        let l = l as f64;
+        dist.pcpb[c] = l;
+        dist.pcpb[nc + c] = per_class[c] - l;
+        dist.per_class[c] = per_class[c];
+    }
+    dist.per_bag = vec![n_left as f64, (n - n_left) as f64];
+    dist.total = n as f64;
+    dist
 }
 
 /// What a unit-weight sweep (item by item or rank by rank) keeps besides its position: the

@@ -2,8 +2,8 @@
 //! `ClassifierDecList`, `C45PruneableDecList` and `PruneableDecList` do it (part.md §2, §3, §6, §9).
 
 use crate::c45::{
-    DenseAttrs, Dist, Hist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem, WeightedItem,
-    MISSING_RANK,
+    on_pool, DenseAttrs, Dist, Hist, LogTable, NodeItem, Selector, Split, SplitTest, UnitItem,
+    WeightedItem, MISSING_RANK,
 };
 use crate::dataset::{AttributeKind, Dataset};
 use crate::eval::{stratify, test_fold_range, train_fold};
@@ -210,7 +210,7 @@ fn partition_all<I: NodeItem>(
     route: &[u16],
     j: usize,
 ) -> Vec<Vec<I>> {
-    if lists.first().map_or(0, Vec::len) >= PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1 {
+    if on_pool(lists.first().map_or(0, Vec::len)) {
         lists
             .par_iter()
             .map(|l| partition(l, split, route, j))
@@ -222,9 +222,6 @@ fn partition_all<I: NodeItem>(
             .collect()
     }
 }
-
-/// Lists at least this long are partitioned and filtered on the pool.
-const PARALLEL_MIN_ITEMS: usize = 4096;
 
 /// The class distribution of branch `j` of a split of unit items: the split's own counts of
 /// that bag, which are exact integers, so equal to summing the branch's items one by one.
@@ -655,7 +652,6 @@ fn dense_layout(
         index[a] = Some(k);
         cells += rank_values[a].len() * nc;
     }
-    let count = dense.len();
     let columns = dense
         .iter()
         .map(|&a| {
@@ -667,7 +663,6 @@ fn dense_layout(
         .collect();
     DenseAttrs {
         index,
-        count,
         columns,
         cells,
         attrs: dense.to_vec(),
@@ -704,7 +699,7 @@ fn make_dec_list<I: NodeItem>(
     while !lists[0].is_empty() {
         let node = learner.build(&lists, prune.as_deref(), false);
         let path = path_of(&node);
-        let parallel = lists[0].len() >= PARALLEL_MIN_ITEMS && rayon::current_num_threads() > 1;
+        let parallel = on_pool(lists[0].len());
         if parallel {
             let covered: Vec<f64> = lists[0]
                 .par_iter()
