@@ -16,6 +16,17 @@ use touchline_daemon::registry::Registry;
 use touchline_daemon::retrain::load_rules;
 use touchline_flaws::FlawConfig;
 
+/// Matches of player 0 on seeds 1..=n.
+fn match_tasks(n: u64) -> Vec<EpisodeTask> {
+    (0..n)
+        .map(|k| EpisodeTask {
+            player: 0,
+            scenario: ScenarioKind::Match,
+            seed: 1 + k,
+        })
+        .collect()
+}
+
 fn env_u64(name: &str, default: u64) -> u64 {
     std::env::var(name)
         .ok()
@@ -86,13 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Baseline: one thread, no recording, a few matches, scaled.
     let rules = load_rules(&registry, &handle, result.version)?;
     let players = vec![(result.version, rules)];
-    let tasks: Vec<EpisodeTask> = (0..baseline_matches as u64)
-        .map(|k| EpisodeTask {
-            player: 0,
-            scenario: ScenarioKind::Match,
-            seed: 1 + k,
-        })
-        .collect();
+    let tasks = match_tasks(baseline_matches as u64);
     let config = PlayConfig {
         threads: 1,
         record: false,
@@ -175,13 +180,7 @@ fn scaling(
     let mut per_match = Vec::new();
     for record in [false, true] {
         for threads in [1usize, 2] {
-            let tasks: Vec<EpisodeTask> = (0..matches as u64)
-                .map(|k| EpisodeTask {
-                    player: 0,
-                    scenario: ScenarioKind::Match,
-                    seed: 1 + k,
-                })
-                .collect();
+            let tasks = match_tasks(matches as u64);
             let config = PlayConfig {
                 threads,
                 record,
