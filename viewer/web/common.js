@@ -3,9 +3,8 @@
 'use strict';
 
 const TL = (() => {
-  /** GET a JSON endpoint; throws an Error carrying the API's `error.message` on 4xx/5xx. */
-  async function getJSON(path) {
-    const r = await fetch(path, { headers: { Accept: 'application/json' } });
+  /** The JSON body of a response; throws an Error carrying the API's `error.message` on 4xx/5xx. */
+  async function answerOf(path, r) {
     let body = null;
     try { body = await r.json(); } catch (_) { body = null; }
     if (!r.ok) {
@@ -15,6 +14,11 @@ const TL = (() => {
     return body;
   }
 
+  /** GET a JSON endpoint; throws an Error carrying the API's `error.message` on 4xx/5xx. */
+  async function getJSON(path) {
+    return answerOf(path, await fetch(path, { headers: { Accept: 'application/json' } }));
+  }
+
   /** POST a JSON body; throws like `getJSON`. */
   async function postJSON(path, body) {
     const r = await fetch(path, {
@@ -22,13 +26,7 @@ const TL = (() => {
       headers: { Accept: 'application/json', 'Content-Type': 'application/json' },
       body: JSON.stringify(body),
     });
-    let answer = null;
-    try { answer = await r.json(); } catch (_) { answer = null; }
-    if (!r.ok) {
-      const msg = answer && answer.error ? answer.error.message : `${r.status} ${r.statusText}`;
-      throw new Error(`${path}: ${msg}`);
-    }
-    return answer;
+    return answerOf(path, r);
   }
 
   /** Builds an element: `el('td', {class: 'num'}, '12')`; children may be strings or nodes. */
