@@ -6,7 +6,6 @@
 //! finish) are driven through a runtime [`Handle`].
 
 use crate::error::DaemonError;
-use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use tokio::runtime::Handle;
@@ -130,92 +129,135 @@ pub fn to_store_record(
     rule_set_version: Option<RuleSetVersion>,
     events: Vec<PlayEvent>,
 ) -> Option<CycleRecord> {
-    let agent = rec.agent?;
-    let truth = rec.truth;
-    let world = WorldState {
-        cycle,
-        play_mode: rec.play_mode.name(),
-        score_left: rec.goals_for,
-        score_right: rec.goals_against,
-        ball: BallState {
-            pos_m: Vec2 {
-                x: truth.ball_pos.x,
-                y: truth.ball_pos.y,
-            },
-            vel_m_per_cycle: Vec2 {
-                x: truth.ball_vel.x,
-                y: truth.ball_vel.y,
-            },
+    let mut out = empty_record();
+    fill_store_record(&mut out, cycle, rec, rule_set_version).then(|| {
+        out.events = events;
+        out
+    })
+}
+
+/// A record to fill with [`fill_store_record`].
+pub fn empty_record() -> CycleRecord {
+    CycleRecord {
+        cycle: 0,
+        world: None,
+        percept: Percept::default(),
+        action: Action {
+            cycle: 0,
+            label: ActionLabel::None,
+            command: String::new(),
         },
-        players: truth
-            .players
-            .iter()
-            .map(|p| PlayerState {
-                side: store_side(p.side),
-                unum: p.unum,
-                goalie: p.goalie,
-                pos_m: Vec2 {
-                    x: p.pos.x,
-                    y: p.pos.y,
-                },
-                vel_m_per_cycle: Vec2 {
-                    x: p.vel.x,
-                    y: p.vel.y,
-                },
-                body_dir_deg: p.body_deg,
-                neck_dir_deg: 0.0,
-                stamina: 0.0,
-            })
-            .collect(),
+        rule: None,
+        events: Vec::new(),
+    }
+}
+
+fn store_vec(v: touchline_agent::geometry::Vec2) -> Vec2 {
+    Vec2 { x: v.x, y: v.y }
+}
+
+/// Overwrites `out` with one runner cycle (`cycle` in the session's numbering), reusing its
+/// strings, lists and maps: a session records thousands of cycles of the same shape, and
+/// allocating them afresh every cycle cost more than writing them. `out.events` is left for
+/// the caller. False (and `out` unspecified) when the cycle has no agent.
+pub fn fill_store_record(
+    out: &mut CycleRecord,
+    cycle: u32,
+    rec: &RunnerCycle<'_>,
+    rule_set_version: Option<RuleSetVersion>,
+) -> bool {
+    let Some(agent) = rec.agent else {
+        return false;
     };
-    let mut attributes = BTreeMap::new();
-    let mut memory = BTreeMap::new();
+    let truth = rec.truth;
+    out.cycle = cycle;
+    let world = out.world.get_or_insert_with(|| WorldState {
+        cycle,
+        play_mode: String::new(),
+        score_left: 0,
+        score_right: 0,
+        ball: BallState {
+            pos_m: Vec2 { x: 0.0, y: 0.0 },
+            vel_m_per_cycle: Vec2 { x: 0.0, y: 0.0 },
+        },
+        players: Vec::new(),
+    });
+    world.cycle = cycle;
+    world.play_mode.clear();
+    world.play_mode.push_str(&rec.play_mode.name());
+    world.score_left = rec.goals_for;
+    world.score_right = rec.goals_against;
+    world.ball = BallState {
+        pos_m: store_vec(truth.ball_pos),
+        vel_m_per_cycle: store_vec(truth.ball_vel),
+    };
+    world.players.clear();
+    world
+        .players
+        .extend(truth.players.iter().map(|p| PlayerState {
+            side: store_side(p.side),
+            unum: p.unum,
+            goalie: p.goalie,
+            pos_m: store_vec(p.pos),
+            vel_m_per_cycle: store_vec(p.vel),
+            body_dir_deg: p.body_deg,
+            neck_dir_deg: 0.0,
+            stamina: 0.0,
+        }));
+    let percept = &mut out.percept;
+    percept.cycle = cycle;
+    let texts = agent.sense_body_text.iter().chain(agent.see_text.iter());
+    percept.messages.truncate(texts.clone().count());
+    for (i, text) in texts.enumerate() {
+        match percept.messages.get_mut(i) {
+            Some(m) => m.clone_from(text),
+            None => percept.messages.push(text.clone()),
+        }
+    }
     for (i, (name, value)) in NAMES
         .iter()
         .zip(agent.percept.attributes.values())
         .enumerate()
     {
-        if !value.is_finite() {
-            continue;
-        }
-        if i < TABLE2_COUNT {
-            attributes.insert((*name).to_string(), value);
+        let map = if i < TABLE2_COUNT {
+            &mut percept.attributes
         } else {
-            memory.insert((*name).to_string(), value);
+            &mut percept.memory
+        };
+        if !value.is_finite() {
+            map.remove(*name);
+        } else if let Some(v) = map.get_mut(*name) {
+            *v = value;
+        } else {
+            map.insert((*name).to_string(), value);
         }
     }
-    let messages = agent
-        .sense_body_text
-        .iter()
-        .chain(agent.see_text.iter())
-        .cloned()
-        .collect();
-    let rule = match (rule_set_version, &agent.decision.explanation) {
-        (Some(v), Some(e)) => e.rule_index.map(|i| RuleFired {
-            cycle,
-            rule_set_version: v,
-            rule_index: u32::try_from(i).unwrap_or(u32::MAX),
-            rule_text: e.text.clone(),
-        }),
+    out.action.cycle = cycle;
+    out.action.label = action_label(agent.decision.action);
+    out.action.command.clear();
+    if let Some(c) = agent.command {
+        out.action.command.push_str(&c.to_text());
+    }
+    let fired = match (rule_set_version, &agent.decision.explanation) {
+        (Some(v), Some(e)) => e.rule_index.map(|i| (v, i, &e.text)),
         _ => None,
     };
-    Some(CycleRecord {
-        cycle,
-        world: Some(world),
-        percept: Percept {
-            cycle,
-            messages,
-            attributes,
-            memory,
-        },
-        action: Action {
-            cycle,
-            label: action_label(agent.decision.action),
-            command: agent.command.map(|c| c.to_text()).unwrap_or_default(),
-        },
-        rule,
-        events,
-    })
+    match fired {
+        Some((v, i, text)) => {
+            let rule = out.rule.get_or_insert_with(|| RuleFired {
+                cycle,
+                rule_set_version: v,
+                rule_index: 0,
+                rule_text: String::new(),
+            });
+            rule.cycle = cycle;
+            rule.rule_set_version = v;
+            rule.rule_index = u32::try_from(i).unwrap_or(u32::MAX);
+            rule.rule_text.clone_from(text);
+        }
+        None => out.rule = None,
+    }
+    true
 }
 
 /// The runner observer that records, judges and paces one session.
@@ -234,6 +276,8 @@ struct SessionObserver<'a> {
     stop: &'a AtomicBool,
     stopped: bool,
     cycles: u64,
+    /// The store record, refilled every cycle.
+    scratch: CycleRecord,
 }
 
 impl CycleObserver for SessionObserver<'_> {
@@ -259,17 +303,18 @@ impl CycleObserver for SessionObserver<'_> {
         self.flaws.cycle(&renumbered);
         if let Some(recorder) = self.recorder.as_mut() {
             let mode = record.play_mode.name();
-            let mut events = Vec::new();
+            let out = &mut self.scratch;
+            out.events.clear();
             if self.last_mode.as_deref() != Some(mode.as_str()) {
-                events.push(PlayEvent {
+                out.events.push(PlayEvent {
                     cycle,
                     kind: PlayEventKind::PlayMode,
                     text: mode.clone(),
                 });
                 self.last_mode = Some(mode);
             }
-            if let Some(r) = to_store_record(cycle, record, self.rule_set_version, events) {
-                if let Err(e) = recorder.record_cycle(&r) {
+            if fill_store_record(out, cycle, record, self.rule_set_version) {
+                if let Err(e) = recorder.record_cycle(out) {
                     tracing::error!(session = %recorder.id(), error = %e, "recording failed: the rest of the session is not recorded");
                     self.failed = Some(e);
                     self.recorder = None;
@@ -366,6 +411,7 @@ pub fn play_session<'a>(
         stop,
         stopped: false,
         cycles: 0,
+        scratch: empty_record(),
     };
     let mut outcomes = Vec::new();
     let mut run_error = None;

@@ -11,6 +11,7 @@ pub mod dataset;
 mod error;
 pub mod flaws;
 mod ids;
+mod json;
 mod reader;
 mod recorder;
 pub mod schema;

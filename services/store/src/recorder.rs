@@ -12,7 +12,7 @@
 
 use crate::catalogue::{SessionMeta, SessionRow, SessionTotals};
 use crate::schema::{Channel, CycleRecord, EpisodeEnd, Outcome, SessionMetadata, SCHEMA_VERSION};
-use crate::{time, SessionId, Store, StoreError};
+use crate::{json, time, SessionId, Store, StoreError};
 use mcap::records::MessageHeader;
 use rustix::fs::FlockOperation;
 use serde::Serialize;
@@ -425,6 +425,25 @@ impl Recorder {
                 reason: format!("{} does not serialise: {e}", channel.topic()),
             });
         }
+        self.push_header(channel, log_time_ns, start);
+        Ok(())
+    }
+
+    /// Appends a message written by one of [`crate::json`]'s infallible writers.
+    fn write_json<T>(
+        &mut self,
+        channel: Channel,
+        log_time_ns: u64,
+        message: &T,
+        write: fn(&mut Vec<u8>, &T),
+    ) {
+        let start = self.batch.data.len();
+        write(&mut self.batch.data, message);
+        self.push_header(channel, log_time_ns, start);
+    }
+
+    /// Indexes the message serialised from `start` to the end of the batch.
+    fn push_header(&mut self, channel: Channel, log_time_ns: u64, start: usize) {
         let channel_id = self.channel_ids.get(&channel).copied().unwrap_or_default();
         let header = MessageHeader {
             channel_id,
@@ -436,7 +455,6 @@ impl Recorder {
         let end = self.batch.data.len();
         self.batch.messages.push((header, start..end));
         self.unflushed = true;
-        Ok(())
     }
 
     /// The writer thread's first error, if it met one.
@@ -566,12 +584,17 @@ impl Recorder {
         self.check(record)?;
         let log_time_ns = u64::from(record.cycle) * CYCLE_NS;
         if let Some(world) = &record.world {
-            self.write_message(Channel::World, log_time_ns, world)?;
+            self.write_json(Channel::World, log_time_ns, world, json::world);
         }
-        self.write_message(Channel::Percept, log_time_ns, &record.percept)?;
-        self.write_message(Channel::Action, log_time_ns, &record.action)?;
+        self.write_json(
+            Channel::Percept,
+            log_time_ns,
+            &record.percept,
+            json::percept,
+        );
+        self.write_json(Channel::Action, log_time_ns, &record.action, json::action);
         if let Some(rule) = &record.rule {
-            self.write_message(Channel::Rule, log_time_ns, rule)?;
+            self.write_json(Channel::Rule, log_time_ns, rule, json::rule);
         }
         for event in &record.events {
             self.write_message(Channel::Events, log_time_ns, event)?;
