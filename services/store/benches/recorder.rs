@@ -256,11 +256,14 @@ fn main() {
     let recorded = best(rec_rates);
     let recorded_inline = best(inline_rates);
 
-    // Protobuf through the same MCAP writer settings.
-    let mut pbrec_rates = Vec::new();
-    let mut pbrec_size = 0;
-    for pass in 0..PASSES {
-        let path = dir.path().join(format!("pb-{pass}.mcap"));
+    // The same cycles through the `mcap` crate's writer (zstd-1, 1 MB chunks, written on this
+    // thread): JSON (what the recorder wrote before its own chunk writer) and protobuf.
+    let through_mcap_writer = |pass: usize,
+                               encoding: &str,
+                               encode: &dyn Fn(&CycleRecord, &mut [Vec<u8>; 4])|
+     -> ((f64, f64), u64) {
+        let mut bufs: [Vec<u8>; 4] = Default::default();
+        let path = dir.path().join(format!("{encoding}-{pass}.mcap"));
         let file = std::fs::File::create(&path).expect("create");
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -273,18 +276,16 @@ fn main() {
             .iter()
             .enumerate()
         {
-            let schema = w
-                .add_schema(topic, "protobuf", b"descriptor")
-                .expect("schema");
+            let schema = w.add_schema(topic, encoding, b"schema").expect("schema");
             ids[i] = w
-                .add_channel(schema, topic, "protobuf", &BTreeMap::new())
+                .add_channel(schema, topic, encoding, &BTreeMap::new())
                 .expect("channel");
         }
         let t = Clock::start();
         let mut seq = 0;
         for r in &records {
-            pb_encode(r, &mut pb_bufs);
-            for (i, b) in pb_bufs.iter().enumerate() {
+            encode(r, &mut bufs);
+            for (i, b) in bufs.iter().enumerate() {
                 if b.is_empty() {
                     continue;
                 }
@@ -305,9 +306,34 @@ fn main() {
         w.finish().expect("finish");
         let file = w.into_inner().into_inner().expect("flush");
         file.sync_all().expect("sync");
-        pbrec_rates.push(t.rates(CYCLES));
-        pbrec_size = file.metadata().expect("meta").len();
+        (t.rates(CYCLES), file.metadata().expect("meta").len())
+    };
+    let json_four = |r: &CycleRecord, out: &mut [Vec<u8>; 4]| {
+        for b in out.iter_mut() {
+            b.clear();
+        }
+        if let Some(w) = &r.world {
+            let _ = serde_json::to_writer(&mut out[0], w);
+        }
+        let _ = serde_json::to_writer(&mut out[1], &r.percept);
+        let _ = serde_json::to_writer(&mut out[2], &r.action);
+        if let Some(rule) = &r.rule {
+            let _ = serde_json::to_writer(&mut out[3], rule);
+        }
+    };
+    let mut crate_rates = Vec::new();
+    let mut crate_size = 0;
+    let mut pbrec_rates = Vec::new();
+    let mut pbrec_size = 0;
+    for pass in 0..PASSES {
+        let (r, size) = through_mcap_writer(pass, "json", &json_four);
+        crate_rates.push(r);
+        crate_size = size;
+        let (r, size) = through_mcap_writer(pass, "protobuf", &pb_encode);
+        pbrec_rates.push(r);
+        pbrec_size = size;
     }
+    let crate_recorded = best(crate_rates);
     let pb_recorded = best(pbrec_rates);
 
     // Generator alone versus generator + recorder: what recording costs a running session.
@@ -349,7 +375,7 @@ fn main() {
         "", "cycles/s", "cycles/cpu-s", "bytes/cycle"
     );
     row(
-        "baseline: JSON serialise only (no write)",
+        "baseline: JSON (serde) serialise only (no write)",
         json_only,
         format!("{:.0}", per(json_bytes as u64)),
     );
@@ -369,7 +395,12 @@ fn main() {
         "same".to_string(),
     );
     row(
-        "protobuf, same MCAP writer settings",
+        "JSON (serde) through the mcap crate's writer, inline",
+        crate_recorded,
+        format!("{:.0}", per(crate_size)),
+    );
+    row(
+        "protobuf through the mcap crate's writer, inline",
         pb_recorded,
         format!("{:.0}", per(pbrec_size)),
     );
@@ -380,10 +411,12 @@ fn main() {
     );
     row("synthetic generator + recorder", gen_rec, "-".to_string());
     println!(
-        "ratios (cpu): recorder / JSON serialise-only {:.2}; protobuf recorded / JSON recorded \
-         {:.2}; generator+recorder / generator {:.2}",
+        "ratios (cpu): recorder / JSON serialise-only {:.2}; recorder inline / JSON through the \
+         mcap crate's writer {:.2}; protobuf / JSON, both through the mcap crate's writer {:.2}; \
+         generator+recorder / generator {:.2}",
         recorded.1 / json_only.1,
-        pb_recorded.1 / recorded.1,
+        recorded_inline.1 / crate_recorded.1,
+        pb_recorded.1 / crate_recorded.1,
         gen_rec.1 / gen_only.1
     );
     println!(

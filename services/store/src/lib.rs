@@ -7,6 +7,7 @@
 
 pub mod blocking;
 mod catalogue;
+mod chunked;
 pub mod dataset;
 mod error;
 pub mod flaws;

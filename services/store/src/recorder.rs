@@ -8,9 +8,11 @@
 //! By default ([`RecorderConfig::writer_thread`]) compression and file I/O run on a writer
 //! thread per recorder: `record_cycle` checks and serialises the cycle into a batch, and full
 //! batches (64 KB) go over a bounded channel, so a session's simulation and its compression use
-//! two cores. Explicit flushes, episode ends and `finish` wait for the writer thread.
+//! two cores. The file is written by [`crate::chunked::ChunkedWriter`], which compresses each
+//! chunk in one zstd call. Explicit flushes, episode ends and `finish` wait for the writer thread.
 
 use crate::catalogue::{SessionMeta, SessionRow, SessionTotals};
+use crate::chunked::ChunkedWriter;
 use crate::schema::{Channel, CycleRecord, EpisodeEnd, Outcome, SessionMetadata, SCHEMA_VERSION};
 use crate::{json, time, SessionId, Store, StoreError};
 use mcap::records::MessageHeader;
@@ -32,13 +34,10 @@ pub struct RecorderConfig {
     pub flush_interval: Duration,
     /// Also `fdatasync` the file at every flush, not only hand it to the kernel.
     pub fsync_on_flush: bool,
-    /// zstd level of chunk compression (1 is fastest).
+    /// zstd level of chunk compression (1 is the fastest positive level).
     pub zstd_level: u32,
     /// Target uncompressed chunk size, bytes.
     pub chunk_size_bytes: u64,
-    /// zstd worker threads: 0 compresses on the recording thread (one core); 1 or more hands
-    /// compression to zstd's own workers so the simulation thread only serialises.
-    pub compression_threads: u32,
     /// Compress and write on a dedicated writer thread: the recording thread only checks and
     /// serialises each cycle into a buffer, handed over a bounded channel. Flushes requested
     /// by [`Recorder::flush`], `end_episode` and `finish` wait for the writer; the once-a-second
@@ -53,20 +52,23 @@ impl Default for RecorderConfig {
             fsync_on_flush: true,
             zstd_level: 1,
             chunk_size_bytes: 1024 * 1024,
-            compression_threads: 0,
             writer_thread: true,
         }
     }
 }
 
-/// MCAP writer options shared by the recorder and repair.
+/// The MCAP header's profile and library of every file the store writes.
+const PROFILE: &str = "touchline";
+const LIBRARY: &str = concat!("touchline-store ", env!("CARGO_PKG_VERSION"));
+
+/// MCAP writer options of repair (`mcap::Writer`), matching the recorder's own writer.
 pub(crate) fn write_options(config: &RecorderConfig) -> mcap::WriteOptions {
     mcap::WriteOptions::new()
-        .profile("touchline")
-        .library(concat!("touchline-store ", env!("CARGO_PKG_VERSION")))
+        .profile(PROFILE)
+        .library(LIBRARY)
         .compression(Some(mcap::Compression::Zstd))
         .compression_level(config.zstd_level)
-        .compression_threads(config.compression_threads)
+        .compression_threads(0)
         .chunk_size(Some(config.chunk_size_bytes))
 }
 
@@ -148,34 +150,30 @@ const BATCHES_IN_FLIGHT: usize = 16;
 /// The MCAP writer with its file: compression, chunking, flushing and fsync.
 struct FileWriter {
     path: PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
+    writer: ChunkedWriter<BufWriter<File>>,
     /// A second handle on the same open file: holds the flock and is used to fsync.
     lock_file: File,
 }
 
 impl FileWriter {
-    fn mcap_err(&self) -> impl Fn(mcap::McapError) -> StoreError + '_ {
-        |source| StoreError::McapWrite {
-            path: self.path.clone(),
-            source,
-        }
-    }
-
     fn write_batch(&mut self, batch: &Batch) -> Result<(), StoreError> {
         for (header, range) in &batch.messages {
             let bytes = batch.data.get(range.clone()).unwrap_or_default();
             self.writer
-                .write_to_known_channel(header, bytes)
-                .map_err(|source| StoreError::McapWrite {
-                    path: self.path.clone(),
-                    source,
-                })?;
+                .write_message(
+                    header.channel_id,
+                    header.sequence,
+                    header.log_time,
+                    header.publish_time,
+                    bytes,
+                )
+                .map_err(StoreError::io(&self.path))?;
         }
         Ok(())
     }
 
     fn flush(&mut self, fsync: bool) -> Result<(), StoreError> {
-        self.writer.flush().map_err(self.mcap_err())?;
+        self.writer.flush().map_err(StoreError::io(&self.path))?;
         if fsync {
             self.lock_file
                 .sync_data()
@@ -185,12 +183,12 @@ impl FileWriter {
     }
 
     /// Writes the summary and index, fsyncs, and returns the file's size.
-    fn finish(mut self) -> Result<u64, StoreError> {
-        self.writer.finish().map_err(self.mcap_err())?;
-        let path = self.path.clone();
+    fn finish(self) -> Result<u64, StoreError> {
+        let path = self.path;
         let file = self
             .writer
-            .into_inner()
+            .finish()
+            .map_err(StoreError::io(&path))?
             .into_inner()
             .map_err(|e| StoreError::io(&path)(e.into_error()))?;
         file.sync_all().map_err(StoreError::io(&path))?;
@@ -315,13 +313,14 @@ impl Recorder {
         let lock_file = file.try_clone().map_err(StoreError::io(&path))?;
         rustix::fs::flock(&lock_file, FlockOperation::NonBlockingLockExclusive)
             .map_err(|e| StoreError::io(&path)(e.into()))?;
-        let mcap_err = |source| StoreError::McapWrite {
-            path: path.clone(),
-            source,
-        };
-        let mut writer = write_options(&config)
-            .create(BufWriter::with_capacity(256 * 1024, file))
-            .map_err(mcap_err)?;
+        let mut writer = ChunkedWriter::new(
+            BufWriter::with_capacity(256 * 1024, file),
+            PROFILE,
+            LIBRARY,
+            i32::try_from(config.zstd_level).unwrap_or(1),
+            usize::try_from(config.chunk_size_bytes).unwrap_or(usize::MAX),
+        )
+        .map_err(StoreError::io(&path))?;
         let mut channel_ids = BTreeMap::new();
         for channel in Channel::ALL {
             let schema_id = writer
@@ -330,10 +329,10 @@ impl Recorder {
                     "jsonschema",
                     channel.schema_text().as_bytes(),
                 )
-                .map_err(mcap_err)?;
+                .map_err(StoreError::io(&path))?;
             let channel_id = writer
-                .add_channel(schema_id, channel.topic(), "json", &BTreeMap::new())
-                .map_err(mcap_err)?;
+                .add_channel(schema_id, channel.topic(), "json")
+                .map_err(StoreError::io(&path))?;
             channel_ids.insert(channel, channel_id);
         }
         let file_writer = FileWriter {
