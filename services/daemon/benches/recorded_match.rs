@@ -5,8 +5,9 @@
 //! (the recorder's writer thread included, so "one core" means all the work) and wall time.
 //!
 //! Run: `cargo bench -p touchline-daemon --bench recorded_match` (`RECORDED_MATCHES`, default
-//! 4 matches per round; `RECORDED_ROUNDS`, default 3). Under `taskset -c 0` the wall figures
-//! are one core's too.
+//! 4 matches per round; `RECORDED_ROUNDS`, default 3; `RECORDED_MODES=unrecorded` or
+//! `recorded` plays only that one, e.g. to count instructions of each under valgrind). Under
+//! `taskset -c 0` the wall figures are one core's too.
 
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -44,6 +45,7 @@ fn process_cpu_s() -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let matches = env_u64("RECORDED_MATCHES", 4);
     let rounds = env_u64("RECORDED_ROUNDS", 3);
+    let modes = std::env::var("RECORDED_MODES").unwrap_or_else(|_| "both".into());
     let arff = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../learner/tests/data/arff/robosoccer_5370.arff"
@@ -72,6 +74,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cycles = 0u64;
     for round in 0..rounds {
         for (mode, record) in [false, true].into_iter().enumerate() {
+            if modes != "both" && modes != ["unrecorded", "recorded"][mode] {
+                continue;
+            }
             let config = PlayConfig {
                 threads: 1,
                 record,

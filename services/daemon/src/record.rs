@@ -6,8 +6,9 @@
 //! finish) are driven through a runtime [`Handle`].
 
 use crate::error::DaemonError;
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use tokio::runtime::Handle;
 use touchline_agent::action::Action as AgentAction;
 use touchline_agent::attributes::{NAMES, TABLE2_COUNT};
@@ -156,6 +157,57 @@ fn store_vec(v: touchline_agent::geometry::Vec2) -> Vec2 {
     Vec2 { x: v.x, y: v.y }
 }
 
+/// Indices into [`NAMES`] of the Table 2 attributes and of the others, each in the order of
+/// their names: the order of the store's attribute maps.
+fn names_in_key_order() -> &'static [Vec<usize>; 2] {
+    static ORDER: OnceLock<[Vec<usize>; 2]> = OnceLock::new();
+    ORDER.get_or_init(|| {
+        let split = TABLE2_COUNT.min(NAMES.len());
+        let mut table2: Vec<usize> = (0..split).collect();
+        let mut memory: Vec<usize> = (split..NAMES.len()).collect();
+        table2.sort_by_key(|&i| NAMES[i]);
+        memory.sort_by_key(|&i| NAMES[i]);
+        [table2, memory]
+    })
+}
+
+/// Sets `map` to the finite values among `values` at `order` (indices into [`NAMES`], in key
+/// order), keyed by name. When the map already holds exactly those names (every cycle but the
+/// first, unless a value turned non-finite) the values are overwritten in one ordered pass.
+fn refill(map: &mut BTreeMap<String, f64>, order: &[usize], values: &[f64]) {
+    let finite = |i: usize| values.get(i).copied().filter(|v| v.is_finite());
+    let same_keys = map.len() == order.len()
+        && order.iter().all(|&i| finite(i).is_some())
+        && map
+            .keys()
+            .zip(order)
+            .all(|(k, &i)| NAMES.get(i).is_some_and(|n| k == n));
+    if same_keys {
+        for (v, &i) in map.values_mut().zip(order) {
+            *v = finite(i).unwrap_or(*v);
+        }
+        return;
+    }
+    map.retain(|k, _| order.iter().any(|&i| NAMES.get(i) == Some(&k.as_str())));
+    for &i in order {
+        let Some(name) = NAMES.get(i) else {
+            continue;
+        };
+        match finite(i) {
+            None => {
+                map.remove(*name);
+            }
+            Some(value) => {
+                if let Some(v) = map.get_mut(*name) {
+                    *v = value;
+                } else {
+                    map.insert((*name).to_string(), value);
+                }
+            }
+        }
+    }
+}
+
 /// Overwrites `out` with one runner cycle (`cycle` in the session's numbering), reusing its
 /// strings, lists and maps: a session records thousands of cycles of the same shape, and
 /// allocating them afresh every cycle cost more than writing them. `out.events` is left for
@@ -214,24 +266,10 @@ pub fn fill_store_record(
             None => percept.messages.push(text.clone()),
         }
     }
-    for (i, (name, value)) in NAMES
-        .iter()
-        .zip(agent.percept.attributes.values())
-        .enumerate()
-    {
-        let map = if i < TABLE2_COUNT {
-            &mut percept.attributes
-        } else {
-            &mut percept.memory
-        };
-        if !value.is_finite() {
-            map.remove(*name);
-        } else if let Some(v) = map.get_mut(*name) {
-            *v = value;
-        } else {
-            map.insert((*name).to_string(), value);
-        }
-    }
+    let values = agent.percept.attributes.values();
+    let [table2, memory] = names_in_key_order();
+    refill(&mut percept.attributes, table2, &values);
+    refill(&mut percept.memory, memory, &values);
     out.action.cycle = cycle;
     out.action.label = action_label(agent.decision.action);
     out.action.command.clear();
@@ -503,3 +541,71 @@ pub fn play_session<'a>(
 
 /// A stop flag shared between the daemon and a playing thread.
 pub type StopFlag = Arc<AtomicBool>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+    use touchline_agent::team::StaticTeam;
+
+    /// Refills one record every cycle and checks it against a fresh conversion and against
+    /// the attribute values by name.
+    struct Compare {
+        reused: CycleRecord,
+        checked: u32,
+    }
+
+    impl CycleObserver for Compare {
+        fn cycle(&mut self, rec: &RunnerCycle<'_>) {
+            let version = Some(RuleSetVersion(7));
+            if rec.time % 50 == 7 {
+                // A map whose keys are not this cycle's: the refill must not trust it.
+                let percept = &mut self.reused.percept;
+                percept.attributes.insert("stale".into(), 1.0);
+                percept.memory.pop_first();
+            }
+            let fresh = to_store_record(rec.time, rec, version, Vec::new());
+            let filled = fill_store_record(&mut self.reused, rec.time, rec, version);
+            assert_eq!(filled, fresh.is_some());
+            let (Some(fresh), Some(agent)) = (fresh, rec.agent) else {
+                return;
+            };
+            assert_eq!(self.reused, fresh, "cycle {}", rec.time);
+            let values = agent.percept.attributes.values();
+            let by_name = |range: std::ops::Range<usize>| -> BTreeMap<String, f64> {
+                range
+                    .filter(|&i| values[i].is_finite())
+                    .map(|i| (NAMES[i].to_string(), values[i]))
+                    .collect()
+            };
+            assert_eq!(self.reused.percept.attributes, by_name(0..TABLE2_COUNT));
+            assert_eq!(
+                self.reused.percept.memory,
+                by_name(TABLE2_COUNT..NAMES.len())
+            );
+            self.checked += 1;
+        }
+    }
+
+    #[test]
+    fn a_refilled_record_equals_a_fresh_one_every_cycle() {
+        let mut demo = Demonstrator::new(DemonstratorConfig::default());
+        let mut opponents = StaticTeam::new(AgentSide::Right);
+        let spec = EpisodeSpec {
+            max_cycles: Some(300),
+            ..EpisodeSpec::new(ScenarioKind::DribbleStatic, 3)
+        };
+        let mut compare = Compare {
+            reused: empty_record(),
+            checked: 0,
+        };
+        let outcome = run_episode(
+            &spec,
+            Controller::Agent(&mut demo),
+            Some(&mut opponents),
+            &mut compare,
+        );
+        assert!(outcome.is_ok());
+        assert!(compare.checked >= 100, "{} cycles checked", compare.checked);
+    }
+}

@@ -39,20 +39,44 @@ fn escape_of(byte: u8) -> Option<u8> {
     }
 }
 
+/// A mask whose lowest set bit is the high bit of the first byte of `word` (little-endian)
+/// that needs an escape (below 0x20, `"` or `\\`); zero when none does. The classic SWAR
+/// tests: a borrow only runs upwards from a byte that matched, so the lowest bit is exact.
+fn escape_mask(word: u64) -> u64 {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGHS: u64 = 0x8080_8080_8080_8080;
+    let zero_byte = |x: u64| x.wrapping_sub(ONES) & !x & HIGHS;
+    let below_space = word.wrapping_sub(ONES * 0x20) & !word & HIGHS;
+    below_space
+        | zero_byte(word ^ (ONES * u64::from(b'"')))
+        | zero_byte(word ^ (ONES * u64::from(b'\\')))
+}
+
 fn string(out: &mut Vec<u8>, value: &str) {
     const HEX: &[u8; 16] = b"0123456789abcdef";
     out.push(b'"');
     let bytes = value.as_bytes();
     let mut run = 0;
-    for (i, &byte) in bytes.iter().enumerate() {
-        if byte >= 0x20 && byte != b'"' && byte != b'\\' {
-            continue;
+    let mut i = 0;
+    while i < bytes.len() {
+        // Long raw server messages are scanned a word at a time, up to the next escape.
+        if let Some(word) = bytes.get(i..i + 8) {
+            let mut eight = [0u8; 8];
+            eight.copy_from_slice(word);
+            let mask = escape_mask(u64::from_le_bytes(eight));
+            if mask == 0 {
+                i += 8;
+                continue;
+            }
+            i += (mask.trailing_zeros() / 8) as usize;
         }
+        let byte = bytes[i];
+        i += 1;
         let Some(escape) = escape_of(byte) else {
             continue;
         };
-        out.extend_from_slice(bytes.get(run..i).unwrap_or_default());
-        run = i + 1;
+        out.extend_from_slice(bytes.get(run..i - 1).unwrap_or_default());
+        run = i;
         if escape == b'u' {
             out.extend_from_slice(&[
                 b'\\',
