@@ -16,6 +16,9 @@ use touchline_daemon::registry::Registry;
 use touchline_daemon::retrain::load_rules;
 use touchline_flaws::FlawConfig;
 
+mod common;
+use common::{env_u64, process_cpu_s};
+
 /// Matches of player 0 on seeds 1..=n.
 fn match_tasks(n: u64) -> Vec<EpisodeTask> {
     (0..n)
@@ -25,13 +28,6 @@ fn match_tasks(n: u64) -> Vec<EpisodeTask> {
             seed: 1 + k,
         })
         .collect()
-}
-
-fn env_u64(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -123,23 +119,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     scaling(&store, &handle, &players, scaling_matches)?;
     rt.block_on(store.close());
     Ok(())
-}
-
-/// Process CPU time (user + system) from `/proc/self/stat`, seconds.
-fn process_cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return f64::NAN;
-    };
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
-        return f64::NAN;
-    };
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok());
-    match (ticks(11), ticks(12)) {
-        (Some(u), Some(s)) => (u + s) / 100.0,
-        _ => f64::NAN,
-    }
 }
 
 /// Plays the same matches on one and on two threads, unrecorded and recorded, in this run:

@@ -19,28 +19,8 @@ use touchline_flaws::FlawConfig;
 use touchline_learner::{learn, parse_arff, PartOptions};
 use touchline_store::RuleSetVersion;
 
-fn env_u64(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
-/// Process CPU time (user + system) from `/proc/self/stat`, seconds.
-fn process_cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return f64::NAN;
-    };
-    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
-        return f64::NAN;
-    };
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok());
-    match (ticks(11), ticks(12)) {
-        (Some(u), Some(s)) => (u + s) / 100.0,
-        _ => f64::NAN,
-    }
-}
+mod common;
+use common::{env_u64, process_cpu_s};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let matches = env_u64("RECORDED_MATCHES", 4);
