@@ -94,7 +94,8 @@ struct ChunkIndex {
 
 /// Writes one MCAP file through `out` (which should buffer; it is written in whole records).
 pub(crate) struct ChunkedWriter<W: Write> {
-    out: W,
+    /// The file; taken by [`ChunkedWriter::finish`].
+    out: Option<W>,
     /// Bytes written to `out` so far: the file offset of the next byte.
     pos: u64,
     /// CRC of everything written before the data end record.
@@ -129,7 +130,7 @@ impl<W: Write> ChunkedWriter<W> {
         chunk_size_bytes: usize,
     ) -> io::Result<Self> {
         let mut writer = ChunkedWriter {
-            out,
+            out: Some(out),
             pos: 0,
             data_crc: crc32fast::Hasher::new(),
             schemas: Vec::new(),
@@ -157,8 +158,14 @@ impl<W: Write> ChunkedWriter<W> {
         Ok(writer)
     }
 
+    fn out(&mut self) -> io::Result<&mut W> {
+        self.out
+            .as_mut()
+            .ok_or_else(|| io::Error::other("the MCAP file is already finished"))
+    }
+
     fn emit(&mut self, bytes: &[u8]) -> io::Result<()> {
-        self.out.write_all(bytes)?;
+        self.out()?.write_all(bytes)?;
         self.data_crc.update(bytes);
         self.pos += bytes.len() as u64;
         Ok(())
@@ -306,7 +313,7 @@ impl<W: Write> ChunkedWriter<W> {
     /// Ends the open chunk and hands everything written so far to `out` (and flushes it).
     pub(crate) fn flush(&mut self) -> io::Result<()> {
         self.end_chunk()?;
-        self.out.flush()
+        self.out()?.flush()
     }
 
     /// Writes the data end record, the summary (schemas, channels, statistics, chunk
@@ -382,10 +389,25 @@ impl<W: Write> ChunkedWriter<W> {
         summary.u64(summary_start + offsets_start as u64);
         summary.u32(crc32fast::hash(&summary));
         summary.extend_from_slice(MAGIC);
-        self.out.write_all(&summary)?;
+        let mut out = self
+            .out
+            .take()
+            .ok_or_else(|| io::Error::other("already finished"))?;
+        out.write_all(&summary)?;
         self.pos += summary.len() as u64;
-        self.out.flush()?;
-        Ok(self.out)
+        out.flush()?;
+        Ok(out)
+    }
+}
+
+impl<W: Write> Drop for ChunkedWriter<W> {
+    /// Unfinished (the recorder was dropped, or its writer thread ended): the open chunk is
+    /// still written out, so that nothing handed over is lost; the file then reads like one
+    /// whose writer died after a flush (no summary; `repair` indexes it).
+    fn drop(&mut self) {
+        if self.out.is_some() {
+            let _ = self.flush();
+        }
     }
 }
 
@@ -497,6 +519,30 @@ mod tests {
     fn chunked_files_read_back_with_the_mcap_crate() {
         check_reads_back(1 << 20, 40);
         check_reads_back(64, 300);
+    }
+
+    #[test]
+    fn dropped_unfinished_the_open_chunk_is_still_written() {
+        let mut bytes = Vec::new();
+        {
+            let mut w = ChunkedWriter::new(&mut bytes, "touchline", "test", 1, 1 << 20)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let s = w.add_schema("a.S", "jsonschema", b"{}").unwrap_or_default();
+            let c = w.add_channel(s, "/a", "json").unwrap_or_default();
+            for i in 0..30u32 {
+                w.write_message(c, i, u64::from(i), u64::from(i), b"{}")
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
+        let options = mcap::read::Options::IgnoreEndMagic.into();
+        let read = mcap::MessageStream::new_with_options(&bytes, options)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .map(|m| m.map(|m| m.sequence).unwrap_or_else(|e| panic!("{e}")))
+            .collect::<Vec<_>>();
+        assert_eq!(read, (0..30).collect::<Vec<_>>());
+        assert!(
+            mcap::Summary::read(&bytes).is_err() || matches!(mcap::Summary::read(&bytes), Ok(None))
+        );
     }
 
     #[test]

@@ -265,7 +265,7 @@ fn writer_thread_main(
             }
         }
     }
-    // The recorder was dropped unfinished: dropping the MCAP writer ends the file as before.
+    // The recorder was dropped unfinished: dropping the MCAP writer writes out its open chunk.
 }
 
 impl Store {
@@ -700,7 +700,8 @@ impl Recorder {
 
 impl Drop for Recorder {
     /// Unfinished: what was handed over is written and the writer thread ends (its MCAP
-    /// writer closes the file); the session stays `recording` until found `interrupted`.
+    /// writer writes out the open chunk, without a summary); the session stays `recording`
+    /// until found `interrupted`.
     fn drop(&mut self) {
         let _ = self.hand_over();
         if let Some(Sink::Thread {
