@@ -279,6 +279,8 @@ fn fill_truth(world: &sim::World, t: &mut FieldTruth) {
             pos: ov(p.pos),
             vel: ov(p.vel),
             body_deg: p.body_dir_deg,
+            neck_deg: p.neck_dir_deg,
+            stamina: p.stamina,
         }));
 }
 

@@ -23,6 +23,10 @@ pub struct PlayerTruth {
     pub vel: Vec2,
     /// Global body direction, degrees.
     pub body_deg: f64,
+    /// Neck angle relative to the body, degrees.
+    pub neck_deg: f64,
+    /// Stamina.
+    pub stamina: f64,
 }
 
 /// Ground truth of the field after a step, server frame.
@@ -550,6 +554,8 @@ mod tests {
             pos: Vec2::new(x, y),
             vel: Vec2::default(),
             body_deg,
+            neck_deg: 0.0,
+            stamina: 8000.0,
         }
     }
 

@@ -253,8 +253,8 @@ pub fn fill_store_record(
             pos_m: store_vec(p.pos),
             vel_m_per_cycle: store_vec(p.vel),
             body_dir_deg: p.body_deg,
-            neck_dir_deg: 0.0,
-            stamina: 0.0,
+            neck_dir_deg: p.neck_deg,
+            stamina: p.stamina,
         }));
     let percept = &mut out.percept;
     percept.cycle = cycle;
@@ -553,6 +553,7 @@ mod tests {
     struct Compare {
         reused: CycleRecord,
         checked: u32,
+        min_stamina: f64,
     }
 
     impl CycleObserver for Compare {
@@ -583,6 +584,14 @@ mod tests {
                 self.reused.percept.memory,
                 by_name(TABLE2_COUNT..NAMES.len())
             );
+            // The ground truth is the simulator's, stamina and neck included.
+            let world = self.reused.world.as_ref().map(|w| w.players.as_slice());
+            for (p, t) in world.unwrap_or_default().iter().zip(&rec.truth.players) {
+                assert_eq!((p.stamina, p.neck_dir_deg), (t.stamina, t.neck_deg));
+                assert!(p.stamina > 0.0, "player {} stamina {}", p.unum, p.stamina);
+            }
+            let me = world.and_then(|w| w.first()).map_or(0.0, |p| p.stamina);
+            self.min_stamina = self.min_stamina.min(me);
             self.checked += 1;
         }
     }
@@ -598,6 +607,7 @@ mod tests {
         let mut compare = Compare {
             reused: empty_record(),
             checked: 0,
+            min_stamina: f64::INFINITY,
         };
         let outcome = run_episode(
             &spec,
@@ -607,5 +617,7 @@ mod tests {
         );
         assert!(outcome.is_ok());
         assert!(compare.checked >= 100, "{} cycles checked", compare.checked);
+        // The demonstrator dashes: its stamina falls below the 8000 it starts with.
+        assert!(compare.min_stamina < 8000.0, "{}", compare.min_stamina);
     }
 }
