@@ -114,32 +114,18 @@ fn pb_encode(r: &CycleRecord, out: &mut [Vec<u8>; 4]) {
     }
 }
 
-fn json_encode(r: &CycleRecord, buf: &mut Vec<u8>) -> usize {
-    let mut total = 0;
-    let mut one = |v: &dyn erased::Ser| {
-        buf.clear();
-        v.write(buf);
-        total += buf.len();
-    };
+/// Encodes one cycle's messages as serde JSON, one buffer per channel (as `pb_encode`).
+fn json_encode(r: &CycleRecord, out: &mut [Vec<u8>; 4]) {
+    for b in out.iter_mut() {
+        b.clear();
+    }
     if let Some(w) = &r.world {
-        one(w);
+        let _ = serde_json::to_writer(&mut out[0], w);
     }
-    one(&r.percept);
-    one(&r.action);
+    let _ = serde_json::to_writer(&mut out[1], &r.percept);
+    let _ = serde_json::to_writer(&mut out[2], &r.action);
     if let Some(rule) = &r.rule {
-        one(rule);
-    }
-    total
-}
-
-mod erased {
-    pub trait Ser {
-        fn write(&self, buf: &mut Vec<u8>);
-    }
-    impl<T: serde::Serialize> Ser for T {
-        fn write(&self, buf: &mut Vec<u8>) {
-            let _ = serde_json::to_writer(buf, self);
-        }
+        let _ = serde_json::to_writer(&mut out[3], rule);
     }
 }
 
@@ -194,14 +180,15 @@ fn main() {
     );
 
     // Baseline 1: JSON serialisation only.
-    let mut buf = Vec::with_capacity(16 * 1024);
+    let mut json_bufs: [Vec<u8>; 4] = Default::default();
     let mut json_bytes = 0;
     let mut json_rates = Vec::new();
     for _ in 0..PASSES {
         json_bytes = 0;
         let t = Clock::start();
         for r in &records {
-            json_bytes += json_encode(r, &mut buf);
+            json_encode(r, &mut json_bufs);
+            json_bytes += json_bufs.iter().map(Vec::len).sum::<usize>();
         }
         json_rates.push(t.rates(CYCLES));
     }
@@ -308,25 +295,12 @@ fn main() {
         file.sync_all().expect("sync");
         (t.rates(CYCLES), file.metadata().expect("meta").len())
     };
-    let json_four = |r: &CycleRecord, out: &mut [Vec<u8>; 4]| {
-        for b in out.iter_mut() {
-            b.clear();
-        }
-        if let Some(w) = &r.world {
-            let _ = serde_json::to_writer(&mut out[0], w);
-        }
-        let _ = serde_json::to_writer(&mut out[1], &r.percept);
-        let _ = serde_json::to_writer(&mut out[2], &r.action);
-        if let Some(rule) = &r.rule {
-            let _ = serde_json::to_writer(&mut out[3], rule);
-        }
-    };
     let mut crate_rates = Vec::new();
     let mut crate_size = 0;
     let mut pbrec_rates = Vec::new();
     let mut pbrec_size = 0;
     for pass in 0..PASSES {
-        let (r, size) = through_mcap_writer(pass, "json", &json_four);
+        let (r, size) = through_mcap_writer(pass, "json", &json_encode);
         crate_rates.push(r);
         crate_size = size;
         let (r, size) = through_mcap_writer(pass, "protobuf", &pb_encode);

@@ -9,6 +9,7 @@
 //! summary offsets and CRCs), read back by the `mcap` crate and the Python `mcap` package in
 //! the tests. Repair keeps using `mcap::Writer`: it is rare and not on the recording path.
 
+use mcap::records::MessageHeader;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
@@ -215,21 +216,15 @@ impl<W: Write> ChunkedWriter<W> {
     }
 
     /// Appends a message to the open chunk, ending the chunk once it is full.
-    pub(crate) fn write_message(
-        &mut self,
-        channel_id: u16,
-        sequence: u32,
-        log_time_ns: u64,
-        publish_time_ns: u64,
-        data: &[u8],
-    ) -> io::Result<()> {
+    pub(crate) fn write_message(&mut self, header: &MessageHeader, data: &[u8]) -> io::Result<()> {
+        let (channel_id, log_time_ns) = (header.channel_id, header.log_time);
         let offset = self.chunk.len() as u64;
         self.chunk.push(op::MESSAGE);
         self.chunk.u64(22 + data.len() as u64);
         self.chunk.u16(channel_id);
-        self.chunk.u32(sequence);
+        self.chunk.u32(header.sequence);
         self.chunk.u64(log_time_ns);
-        self.chunk.u64(publish_time_ns);
+        self.chunk.u64(header.publish_time);
         self.chunk.extend_from_slice(data);
         self.message_index
             .entry(channel_id)
@@ -416,6 +411,15 @@ mod tests {
     use super::*;
     use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+    fn header(channel_id: u16, sequence: u32, log_time: u64) -> MessageHeader {
+        MessageHeader {
+            channel_id,
+            sequence,
+            log_time,
+            publish_time: log_time,
+        }
+    }
+
     /// Reads `bytes` with every CRC checked (chunks, data section, summary); the opcodes of the
     /// records read, or the first error.
     fn validated_opcodes(bytes: &[u8]) -> Result<Vec<u8>, String> {
@@ -450,7 +454,7 @@ mod tests {
         for i in 0..messages {
             let ch = if i.is_multiple_of(3) { c1 } else { c0 };
             let data = format!("{{\"i\":{i}}}");
-            w.write_message(ch, i, u64::from(i) * 10, u64::from(i) * 10, data.as_bytes())
+            w.write_message(&header(ch, i, u64::from(i) * 10), data.as_bytes())
                 .unwrap_or_else(|e| panic!("{e}"));
             if i == 7 {
                 w.flush().unwrap_or_else(|e| panic!("{e}"));
@@ -530,7 +534,7 @@ mod tests {
             let s = w.add_schema("a.S", "jsonschema", b"{}").unwrap_or_default();
             let c = w.add_channel(s, "/a", "json").unwrap_or_default();
             for i in 0..30u32 {
-                w.write_message(c, i, u64::from(i), u64::from(i), b"{}")
+                w.write_message(&header(c, i, u64::from(i)), b"{}")
                     .unwrap_or_else(|e| panic!("{e}"));
             }
         }
@@ -552,7 +556,7 @@ mod tests {
         let s = w.add_schema("a.S", "jsonschema", b"{}").unwrap_or_default();
         let c = w.add_channel(s, "/a", "json").unwrap_or_default();
         for i in 0..50u32 {
-            w.write_message(c, i, 0, 0, b"0123456789abcdef0123456789abcdef")
+            w.write_message(&header(c, i, 0), b"0123456789abcdef0123456789abcdef")
                 .unwrap_or_else(|e| panic!("{e}"));
         }
         let mut bytes = w.finish().unwrap_or_else(|e| panic!("{e}"));

@@ -160,13 +160,7 @@ impl FileWriter {
         for (header, range) in &batch.messages {
             let bytes = batch.data.get(range.clone()).unwrap_or_default();
             self.writer
-                .write_message(
-                    header.channel_id,
-                    header.sequence,
-                    header.log_time,
-                    header.publish_time,
-                    bytes,
-                )
+                .write_message(header, bytes)
                 .map_err(StoreError::io(&self.path))?;
         }
         Ok(())
