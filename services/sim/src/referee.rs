@@ -100,15 +100,18 @@ impl World {
             return;
         }
         if matches!(self.mode, PlayMode::KickOff(_)) {
-            self.keep_in_own_half();
+            // rcssserver's offside referee, with `forbid_kick_off_offside` on (the default),
+            // does this every cycle of a kick-off.
+            self.place_players_in_their_field();
         }
         match self.mode {
             PlayMode::PlayOn => self.judge_ball(ball_before),
             PlayMode::AfterGoal(scorer) if self.referee.mode_cycles > AFTER_GOAL_CYCLES => {
                 self.reset_for_kick_off();
                 self.announce_mode(PlayMode::KickOff(scorer.opponent()));
+                self.place_players_in_their_field();
             }
-            PlayMode::BeforeKickOff => self.keep_in_own_half(),
+            PlayMode::BeforeKickOff => self.place_players_in_their_field(),
             m if m.is_set_play() || matches!(m, PlayMode::GoalKick(_)) => self.set_play(m),
             PlayMode::Offside(s)
             | PlayMode::CatchFault(s)
@@ -165,6 +168,7 @@ impl World {
             self.events.push(RefereeEvent::HalfTime);
             self.reset_for_kick_off();
             self.announce_mode(PlayMode::BeforeKickOff);
+            self.place_players_in_their_field();
         }
     }
 
@@ -331,32 +335,71 @@ impl World {
         }
     }
 
-    /// Before kick-off the referee sends players standing in the opponents' half to a random
-    /// spot of their own half.
-    fn keep_in_own_half(&mut self) {
-        for p in &mut self.players {
-            let s = p.id.side.sign();
-            if p.pos.x * s > 0.0 {
-                let x = self.rng.referee.uniform(0.0, PITCH_LENGTH / 2.0);
-                let y = self
-                    .rng
-                    .referee
-                    .uniform(-PITCH_WIDTH / 2.0, PITCH_WIDTH / 2.0);
-                p.pos = Vec2::new(-s * x, y);
+    /// The side that kicks off: the kick-off's own, or in before_kick_off the side the next
+    /// `(start)` gives it to (left in even halves, right in odd ones).
+    fn kick_off_side(&self) -> Side {
+        match self.mode {
+            PlayMode::KickOff(s) => s,
+            _ => {
+                let half = self.params.half_time_cycles().max(1);
+                if (self.time / half).is_multiple_of(2) {
+                    Side::Left
+                } else {
+                    Side::Right
+                }
             }
         }
     }
 
-    /// Ball to the centre spot at rest; players in the opponents' half are mirrored back into
-    /// their own half.
+    /// rcssserver's `Referee::placePlayersInTheirField` (`src/referee.cpp`, 19.0.0): a player
+    /// standing in the opponents' half is moved back. In a kick-off mode, with
+    /// `forbid_kick_off_offside` (on by default), it goes straight back over the halfway line
+    /// to x = -player_size (left) or +player_size (right), keeping its y and velocity, so a
+    /// kicker that ran past the ball is still next to it; otherwise (before_kick_off) to a
+    /// random spot of its own half. A player of the side that does not kick off is then moved
+    /// out of the centre circle to `KICK_OFF_CLEAR_DISTANCE + player_size` (9.45 m).
+    fn place_players_in_their_field(&mut self) {
+        let kick_off_mode = matches!(self.mode, PlayMode::KickOff(_));
+        let kicker = self.kick_off_side();
+        let size = self.player_type().player_size;
+        for i in 0..self.players.len() {
+            let side = self.players[i].id.side;
+            let s = side.sign();
+            let pos = self.players[i].pos;
+            if pos.x * s > 0.0 {
+                self.players[i].pos = if kick_off_mode {
+                    Vec2::new(-s * size, pos.y)
+                } else {
+                    let x = self.rng.referee.uniform(0.0, PITCH_LENGTH / 2.0);
+                    let y = self
+                        .rng
+                        .referee
+                        .uniform(-PITCH_WIDTH / 2.0, PITCH_WIDTH / 2.0);
+                    Vec2::new(-s * x, y)
+                };
+            }
+            if side != kicker {
+                let clear = CENTER_CIRCLE_R + size;
+                let p = self.players[i].pos;
+                if p.length() < clear {
+                    // The nearest point of the circle's edge (rcssserver's CArea::nearestEdge);
+                    // a player exactly on the spot goes back towards its own goal.
+                    let dir = if p.length() > 0.0 {
+                        p.with_length(1.0)
+                    } else {
+                        Vec2::new(-s, 0.0)
+                    };
+                    self.players[i].pos = dir * clear;
+                }
+            }
+        }
+    }
+
+    /// Ball to the centre spot at rest, every player at rest (after a goal or at half time).
     fn reset_for_kick_off(&mut self) {
         self.place_ball_for_set_play(Vec2::ZERO);
         self.referee.last_touch = None;
         for p in &mut self.players {
-            let s = p.id.side.sign();
-            if p.pos.x * s > 0.0 {
-                p.pos.x = -p.pos.x;
-            }
             p.vel = Vec2::ZERO;
         }
     }

@@ -315,10 +315,11 @@ fn kick_off_keeps_defenders_out_and_ends_with_the_kick() {
     assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Left));
     w.step();
     assert_eq!(w.time(), 1);
+    // Out of the circle plus its own radius (rcssserver's placePlayersInTheirField).
     check_close(
         "pushed out of the circle",
         w.player(r1).unwrap().pos.x,
-        9.15,
+        9.45,
         1e-12,
     );
     w.apply_command(
@@ -407,4 +408,95 @@ fn catch_outside_the_penalty_area_is_a_catch_fault() {
         w.step();
     }
     assert_eq!(w.play_mode(), PlayMode::FreeKick(Side::Right));
+}
+
+/// rcssserver 19.0.0 `src/referee.cpp`: `OffsideRef::analyse` calls
+/// `Referee::placePlayersInTheirField` every cycle of a kick-off when
+/// `server::forbid_kick_off_offside` is on (its default, `src/serverparam.cpp`); with the play
+/// mode `kick_off_*` a left player with x > 0 is moved to `(-player_size, y)`, keeping its y,
+/// and a player of the other side inside `KICK_OFF_CLEAR_DISTANCE + player_size` (9.15 + 0.3)
+/// of the centre is moved to that circle's nearest edge.
+#[test]
+fn kick_off_offside_puts_the_kicker_back_beside_the_ball() {
+    let mut w = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        ..WorldConfig::noiseless()
+    });
+    let r2 = id(Side::Right, 2);
+    w.add_player(l1(), Role::FieldPlayer).unwrap();
+    w.add_player(r2, Role::FieldPlayer).unwrap();
+    w.trainer_move_player(l1(), Vec2::new(-3.0, 0.4), Some(0.0), None)
+        .unwrap();
+    w.trainer_move_player(r2, Vec2::new(20.0, 0.0), Some(180.0), None)
+        .unwrap();
+    assert!(w.trainer_start());
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Left));
+    // The kicker runs at the ball and past it; the defender runs into the circle.
+    let mut crossed = false;
+    for _ in 0..12 {
+        w.apply_command(
+            l1(),
+            &Command::Dash {
+                power: 100.0,
+                dir_deg: 0.0,
+            },
+        )
+        .unwrap();
+        w.apply_command(
+            r2,
+            &Command::Dash {
+                power: 100.0,
+                dir_deg: 0.0,
+            },
+        )
+        .unwrap();
+        w.step();
+        let p = w.player(l1()).unwrap().pos;
+        assert!(p.x <= 0.0, "the kicker stays in its own half: {p:?}");
+        if p.x == -0.3 {
+            crossed = true;
+            check_close("its y is kept", p.y, 0.4, 0.05);
+        }
+        let d = w.player(r2).unwrap().pos;
+        assert!(d.length() >= 9.15 - 1e-9, "the defender stays out: {d:?}");
+    }
+    assert!(crossed, "the kicker was put back at x = -player_size");
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Left));
+    // Still beside the ball: the kick-off is taken.
+    assert!(w.player(l1()).unwrap().pos.dist(w.ball().pos) < 1.085);
+    w.apply_command(
+        l1(),
+        &Command::Kick {
+            power: 50.0,
+            dir_deg: 0.0,
+        },
+    )
+    .unwrap();
+    assert_eq!(w.play_mode(), PlayMode::PlayOn);
+}
+
+/// After a goal (`TouchRef::analyseImpl`, rcssserver 19.0.0): the ball goes to the centre, the
+/// mode to the conceding side's kick-off, then `placePlayersInTheirField` in that kick-off
+/// mode: the scorer, deep in the opponents' half, comes back to x = -player_size at its y and
+/// then out of the centre circle (9.45 m), not to a random spot.
+#[test]
+fn after_a_goal_the_scorer_is_put_back_on_the_halfway_line() {
+    let mut w = refereed(
+        &[
+            (Side::Left, 1, Vec2::new(48.0, 20.0)),
+            (Side::Right, 1, Vec2::new(20.0, 5.0)),
+        ],
+        Vec2::new(50.0, 1.0),
+        Vec2::new(2.0, 0.0),
+    );
+    for _ in 0..60 {
+        w.step();
+        if w.play_mode() == PlayMode::KickOff(Side::Right) {
+            break;
+        }
+    }
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
+    check_vec("scorer", w.player(l1()).unwrap().pos, Vec2::new(-0.3, 20.0), 1e-9);
+    let r1 = w.player(id(Side::Right, 1)).unwrap().pos;
+    check_vec("the kicking side stays", r1, Vec2::new(20.0, 5.0), 1e-9);
 }
