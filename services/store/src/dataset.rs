@@ -1,8 +1,8 @@
 //! Data sets of (attributes, action) instances from stored sessions, written as ARFF (the
 //! reference files' exact header) or CSV, and ARFF files imported back as sessions.
 
-use crate::reader::{read_percept_actions, ReadMode};
-use crate::schema::{Action, ActionLabel, CycleRecord, Percept};
+use crate::reader::{read_cycles, ReadMode, RecordedCycle};
+use crate::schema::{Action, ActionLabel, CycleRecord, Percept, Side};
 use crate::synthetic::TABLE2_ATTRIBUTES;
 use crate::{SessionFilter, SessionId, SessionMeta, SessionRow, SessionStatus, Store, StoreError};
 use sha2::{Digest, Sha256};
@@ -10,13 +10,84 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// What a data set holds beyond the 14 Table 2 attributes.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// Which instances a data set holds and what they hold beyond the 14 Table 2 attributes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DatasetOptions {
     /// Add every memory attribute present in the selected percepts (sorted by name), after
     /// the Table 2 attributes and before the class.
     pub with_memory: bool,
+    /// Pair each action with the percept this many cycles before it, in the same session and
+    /// episode (a person reacts to what they saw a moment ago); an action whose lagged percept
+    /// falls before its episode's first recorded cycle, or in a cycle that was not recorded,
+    /// is left out. 0 pairs each action with its own cycle's percept.
+    pub lag_cycles: u32,
+    /// Leave out the actions decided in a play mode where the player's commands cannot act
+    /// (see [`player_can_act`]); cycles whose file records no play mode are kept.
+    pub play_on_only: bool,
 }
+
+impl Default for DatasetOptions {
+    /// Table 2 attributes only, no lag, play-on cycles only.
+    fn default() -> Self {
+        DatasetOptions {
+            with_memory: false,
+            lag_cycles: 0,
+            play_on_only: true,
+        }
+    }
+}
+
+/// The `Mem_Ball_Age` of a ball never seen (the agent's `MEM_AGE_NEVER`).
+pub const MEM_AGE_NEVER_CYCLES: f64 = 999.0;
+
+/// Whether the controlled player's commands act in `play_mode` (a server name), for a player
+/// of side `side`. They act in `play_on` and `drop_ball`, and in the set plays its own side
+/// takes (`kick_off`, `kick_in`, `free_kick`, `indirect_free_kick`, `corner_kick`,
+/// `goal_kick`, `penalty_kick`, `penalty_ready` of its side: it may go to the ball and kick
+/// it). They do not act (as rcssserver 19 and the embedded simulator run a step) in
+/// `before_kick_off` (dashes are zeroed, and the kick-off places the players anyway),
+/// `time_over` and `first_half_over` (nothing moves), the stopped modes after a goal
+/// (`goal_l`, `goal_r`), an offside or a foul (kicks fail and the referee places the players
+/// for the restart), `pause` / `human_judge`, and the other side's set plays (the referee
+/// keeps the player 9.15 m from the ball until the other side puts it in play).
+pub fn player_can_act(play_mode: &str, side: Side) -> bool {
+    const OWN_SET_PLAYS: [&str; 8] = [
+        "kick_off",
+        "kick_in",
+        "free_kick",
+        "indirect_free_kick",
+        "corner_kick",
+        "goal_kick",
+        "penalty_kick",
+        "penalty_ready",
+    ];
+    match play_mode {
+        "play_on" | "drop_ball" => true,
+        _ => play_mode
+            .strip_suffix(side.as_str())
+            .and_then(|base| base.strip_suffix('_'))
+            .is_some_and(|base| OWN_SET_PLAYS.contains(&base)),
+    }
+}
+
+/// A percept's value by name, from its attributes or its memory attributes.
+fn percept_value(percept: &Percept, name: &str) -> Option<f64> {
+    percept
+        .attributes
+        .get(name)
+        .or_else(|| percept.memory.get(name))
+        .copied()
+}
+
+/// Whether the percept's ball was never seen: `Valid_Ball = 0` and `Mem_Ball_Age = 999`.
+/// Its `Distance_Ball` and `Angle_Ball` (recorded as 0) are then missing in data sets.
+pub fn ball_never_seen(percept: &Percept) -> bool {
+    percept_value(percept, "Valid_Ball") == Some(0.0)
+        && percept_value(percept, "Mem_Ball_Age").is_some_and(|age| age >= MEM_AGE_NEVER_CYCLES)
+}
+
+/// The attributes a never-seen ball leaves missing.
+const NEVER_SEEN_BALL_ATTRIBUTES: [&str; 2] = ["Angle_Ball", "Distance_Ball"];
 
 /// One (attributes, action) instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -159,7 +230,10 @@ impl Dataset {
 
 impl Store {
     /// Builds the (attributes, action) instances of every complete or interrupted session the
-    /// filter selects, in session then cycle order; cycles whose action is `none` are left out.
+    /// filter selects, in session then cycle order; cycles whose action is `none` are left out,
+    /// and so are, as `options` says, actions in play modes where the player cannot act and
+    /// actions without a percept `lag_cycles` earlier in their episode. A never-seen ball's
+    /// `Distance_Ball` and `Angle_Ball` are missing ([`ball_never_seen`]).
     /// A complete session's file must be whole; an interrupted one reads to its last chunk.
     pub async fn build_dataset(
         &self,
@@ -177,18 +251,17 @@ impl Store {
                 )
             })
             .collect();
-        let mut pairs = Vec::new();
+        let mut recorded = Vec::new();
         for session in &sessions {
-            let read =
-                read_percept_actions(&session.mcap_path, ReadMode::for_status(session.status))?;
-            pairs.push(read);
+            let read = read_cycles(&session.mcap_path, ReadMode::for_status(session.status))?;
+            recorded.push(read);
         }
         let mut attributes: Vec<String> = TABLE2_ATTRIBUTES.iter().map(|s| s.to_string()).collect();
         let memory: Vec<String> = if options.with_memory {
-            let names: BTreeSet<&String> = pairs
+            let names: BTreeSet<&String> = recorded
                 .iter()
                 .flatten()
-                .flat_map(|pa| pa.percept.memory.keys())
+                .flat_map(|c| c.percept.memory.keys())
                 .collect();
             names.into_iter().cloned().collect()
         } else {
@@ -196,23 +269,25 @@ impl Store {
         };
         attributes.extend(memory.iter().cloned());
         let mut instances = Vec::new();
-        for pa in pairs.iter().flatten() {
-            if pa.action.label == ActionLabel::None {
-                continue;
-            }
-            let mut values: Vec<Option<f64>> = TABLE2_ATTRIBUTES
-                .iter()
-                .map(|name| pa.percept.attributes.get(*name).copied())
-                .collect();
-            values.extend(
-                memory
+        for (session, cycles) in sessions.iter().zip(&recorded) {
+            for (percept, action) in paired(cycles, session.controlled.side, options) {
+                let never_seen = ball_never_seen(percept);
+                let mut values: Vec<Option<f64>> = TABLE2_ATTRIBUTES
                     .iter()
-                    .map(|name| pa.percept.memory.get(name).copied()),
-            );
-            instances.push(Instance {
-                values,
-                label: pa.action.label,
-            });
+                    .map(|name| {
+                        if never_seen && NEVER_SEEN_BALL_ATTRIBUTES.contains(name) {
+                            None
+                        } else {
+                            percept.attributes.get(*name).copied()
+                        }
+                    })
+                    .collect();
+                values.extend(memory.iter().map(|name| percept.memory.get(name).copied()));
+                instances.push(Instance {
+                    values,
+                    label: action.label,
+                });
+            }
         }
         Ok(Dataset {
             attributes,
@@ -270,6 +345,39 @@ impl Store {
         }
         recorder.finish(None).await
     }
+}
+
+/// The (percept, action) pairs of one session's recorded cycles (in cycle order) that a data
+/// set keeps: actions other than `none`, decided where the player can act when
+/// `play_on_only`, each with the percept `lag_cycles` before it in the same episode.
+pub fn paired<'a>(
+    cycles: &'a [RecordedCycle],
+    side: Side,
+    options: &DatasetOptions,
+) -> impl Iterator<Item = (&'a Percept, &'a Action)> + 'a {
+    let lag = options.lag_cycles;
+    let play_on_only = options.play_on_only;
+    cycles.iter().filter_map(move |c| {
+        if c.action.label == ActionLabel::None {
+            return None;
+        }
+        if play_on_only
+            && c.play_mode
+                .as_deref()
+                .is_some_and(|m| !player_can_act(m, side))
+        {
+            return None;
+        }
+        if lag == 0 {
+            return Some((&c.percept, &c.action));
+        }
+        let want = c.action.cycle.checked_sub(lag)?;
+        let at = cycles
+            .binary_search_by_key(&want, |p| p.percept.cycle)
+            .ok()?;
+        let earlier = cycles.get(at)?;
+        (earlier.episode == c.episode).then_some((&earlier.percept, &c.action))
+    })
 }
 
 /// One data row of an ARFF file.
@@ -458,4 +566,69 @@ pub fn parse_arff(path: &Path, text: &str) -> Result<ArffData, StoreError> {
         attributes: attributes.into_iter().map(|(n, _)| n).collect(),
         rows,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reader::referee_play_mode;
+
+    #[test]
+    fn the_player_acts_in_play_on_and_its_own_sides_set_plays_only() {
+        let acting = [
+            "play_on",
+            "drop_ball",
+            "kick_off_l",
+            "kick_in_l",
+            "free_kick_l",
+            "corner_kick_l",
+            "goal_kick_l",
+            "indirect_free_kick_l",
+        ];
+        let not_acting = [
+            "before_kick_off",
+            "time_over",
+            "first_half_over",
+            "goal_l",
+            "goal_r",
+            "kick_off_r",
+            "free_kick_r",
+            "corner_kick_r",
+            "goal_kick_r",
+            "offside_l",
+            "foul_charge_l",
+            "back_pass_l",
+            "free_kick_fault_l",
+            "pause",
+            "",
+            "kick_off",
+        ];
+        for m in acting {
+            assert!(player_can_act(m, Side::Left), "{m}");
+        }
+        for m in not_acting {
+            assert!(!player_can_act(m, Side::Left), "{m}");
+        }
+        assert!(player_can_act("kick_off_r", Side::Right));
+        assert!(!player_can_act("kick_off_l", Side::Right));
+    }
+
+    #[test]
+    fn referee_messages_name_their_play_modes() {
+        let cases = [
+            ("play_on", Some("play_on")),
+            ("kick_off_r", Some("kick_off_r")),
+            ("goal_l_3", Some("goal_l")),
+            ("goal_r_12", Some("goal_r")),
+            ("goal_kick_l", Some("goal_kick_l")),
+            ("time_up", Some("time_over")),
+            ("half_time", Some("first_half_over")),
+            ("yellow_card_l_5", None),
+            ("goal_l_", None),
+            ("time_extended", None),
+        ];
+        for (text, mode) in cases {
+            assert_eq!(referee_play_mode(text).as_deref(), mode, "{text}");
+        }
+    }
 }

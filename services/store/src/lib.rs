@@ -26,8 +26,8 @@ pub use catalogue::{
 pub use error::StoreError;
 pub use ids::{RuleSetVersion, SessionId};
 pub use reader::{
-    for_each_message, read_percept_actions, PerceptAction, ReadMessage, ReadMode, ReadSummary,
-    RepairReport,
+    for_each_message, read_cycles, read_percept_actions, referee_play_mode, PerceptAction,
+    ReadMessage, ReadMode, ReadSummary, RecordedCycle, RepairReport,
 };
 pub use recorder::{EpisodeSummary, Recorder, RecorderConfig, CYCLE_NS};
 pub use schema::CycleRecord;

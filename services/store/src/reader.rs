@@ -2,7 +2,7 @@
 //! (an interrupted session's file reads up to its last complete chunk), and repair.
 
 use crate::recorder::{write_options, RecorderConfig};
-use crate::schema::{Action, Channel, EpisodeEnd, Percept};
+use crate::schema::{Action, Channel, EpisodeEnd, Percept, PlayEvent, PlayEventKind};
 use crate::{SessionId, SessionStatus, Store, StoreError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -215,6 +215,176 @@ pub fn read_percept_actions(path: &Path, mode: ReadMode) -> Result<Vec<PerceptAc
                 .map(|action| PerceptAction { percept, action })
         })
         .collect())
+}
+
+/// One recorded cycle as data sets use it: the percept, the action chosen from it, the play
+/// mode the action was executed in, and the episode it belongs to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedCycle {
+    /// The percept.
+    pub percept: Percept,
+    /// The action chosen from it.
+    pub action: Action,
+    /// The play mode when the action was decided (and executed in the step that followed):
+    /// `/world`'s `play_mode` of the cycle when the file has ground truth, else the latest
+    /// `/events` play-mode change, else the latest referee message that names a play mode
+    /// (`goal_l_2` counts as `goal_l`). `None` when the file records none (imported data
+    /// sets, external sessions before the first referee message).
+    pub play_mode: Option<String>,
+    /// 0-based episode within the session, from the `/episode` messages' cycle ranges; the
+    /// cycles after the last `/episode` (an interrupted session's cut episode) make one more.
+    pub episode: u32,
+}
+
+/// Only what data sets need of a `/world` message.
+#[derive(serde::Deserialize)]
+struct WorldMode {
+    cycle: u32,
+    play_mode: String,
+}
+
+/// The play mode a referee message announces, if it announces one: a play-mode name as the
+/// server sends it (`play_on`, `kick_off_l`, ...), `goal_l_N` / `goal_r_N` (the after-goal
+/// mode `goal_l` / `goal_r`), `time_up` (`time_over`) and `half_time` (`first_half_over`).
+/// Other messages (cards, `time_extended`, ...) change nothing.
+pub fn referee_play_mode(text: &str) -> Option<String> {
+    const UNSIDED: [&str; 7] = [
+        "before_kick_off",
+        "time_over",
+        "play_on",
+        "drop_ball",
+        "first_half_over",
+        "pause",
+        "human_judge",
+    ];
+    const SIDED: [&str; 22] = [
+        "kick_off",
+        "kick_in",
+        "free_kick",
+        "corner_kick",
+        "goal_kick",
+        "goal",
+        "offside",
+        "penalty_kick",
+        "foul_charge",
+        "foul_push",
+        "foul_multiple_attack",
+        "foul_ballout",
+        "back_pass",
+        "free_kick_fault",
+        "catch_fault",
+        "indirect_free_kick",
+        "penalty_setup",
+        "penalty_ready",
+        "penalty_taken",
+        "penalty_miss",
+        "penalty_score",
+        "illegal_defense",
+    ];
+    let text = text.trim();
+    if UNSIDED.contains(&text) {
+        return Some(text.to_string());
+    }
+    match text {
+        "time_up" | "time_up_without_a_team" => return Some("time_over".into()),
+        "half_time" => return Some("first_half_over".into()),
+        _ => {}
+    }
+    for side in ["l", "r"] {
+        if let Some(n) = text
+            .strip_prefix("goal_")
+            .and_then(|rest| rest.strip_prefix(side))
+            .and_then(|rest| rest.strip_prefix('_'))
+        {
+            if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) {
+                return Some(format!("goal_{side}"));
+            }
+        }
+        if let Some(base) = text.strip_suffix(side).and_then(|b| b.strip_suffix('_')) {
+            if SIDED.contains(&base) {
+                return Some(text.to_string());
+            }
+        }
+    }
+    None
+}
+
+/// Reads the recorded cycles of a file (cycles with both a percept and an action), in cycle
+/// order, each with its play mode and episode (see [`RecordedCycle`]).
+pub fn read_cycles(path: &Path, mode: ReadMode) -> Result<Vec<RecordedCycle>, StoreError> {
+    let mut percepts: BTreeMap<u32, Percept> = BTreeMap::new();
+    let mut actions: BTreeMap<u32, Action> = BTreeMap::new();
+    let mut world_modes: BTreeMap<u32, String> = BTreeMap::new();
+    // Per cycle: the latest play-mode event and the latest referee message naming a mode.
+    let mut event_modes: BTreeMap<u32, String> = BTreeMap::new();
+    let mut referee_modes: BTreeMap<u32, String> = BTreeMap::new();
+    let mut episode_ends: Vec<u32> = Vec::new();
+    for_each_message(path, mode, |message| {
+        match Channel::from_topic(&message.topic) {
+            Some(Channel::Percept) => {
+                let p: Percept = decode(path, &message)?;
+                percepts.insert(p.cycle, p);
+            }
+            Some(Channel::Action) => {
+                let a: Action = decode(path, &message)?;
+                actions.insert(a.cycle, a);
+            }
+            Some(Channel::World) => {
+                let w: WorldMode = decode(path, &message)?;
+                world_modes.insert(w.cycle, w.play_mode);
+            }
+            Some(Channel::Events) => {
+                let e: PlayEvent = decode(path, &message)?;
+                match e.kind {
+                    PlayEventKind::PlayMode => {
+                        event_modes.insert(e.cycle, e.text);
+                    }
+                    PlayEventKind::Referee => {
+                        if let Some(m) = referee_play_mode(&e.text) {
+                            referee_modes.insert(e.cycle, m);
+                        }
+                    }
+                }
+            }
+            Some(Channel::Episode) => {
+                let e: EpisodeEnd = decode(path, &message)?;
+                episode_ends.push(e.last_cycle);
+            }
+            _ => {}
+        }
+        Ok(())
+    })?;
+    episode_ends.sort_unstable();
+    let mut out = Vec::with_capacity(percepts.len());
+    let mut event_mode: Option<&String> = None;
+    let mut referee_mode: Option<&String> = None;
+    let mut events = event_modes.iter().peekable();
+    let mut referee = referee_modes.iter().peekable();
+    for (cycle, percept) in percepts {
+        while let Some((_, m)) = events.next_if(|(c, _)| **c <= cycle) {
+            event_mode = Some(m);
+        }
+        while let Some((_, m)) = referee.next_if(|(c, _)| **c <= cycle) {
+            referee_mode = Some(m);
+        }
+        let Some(action) = actions.remove(&cycle) else {
+            continue;
+        };
+        let play_mode = world_modes
+            .get(&cycle)
+            .or(event_mode)
+            .or(referee_mode)
+            .cloned();
+        // Episode k holds the cycles after the end of episode k - 1 up to its own end.
+        let episode = episode_ends.partition_point(|&end| end < cycle);
+        out.push(RecordedCycle {
+            percept,
+            action,
+            play_mode,
+            episode: u32::try_from(episode).unwrap_or(u32::MAX),
+        });
+    }
+    Ok(out)
 }
 
 /// What a repair did.

@@ -548,7 +548,13 @@ fn synthetic_dataset_has_the_reference_header_and_memory_on_request() {
     assert_eq!(parsed.rows.len(), 300);
 
     let memory = store
-        .build_dataset(&filter, &DatasetOptions { with_memory: true })
+        .build_dataset(
+            &filter,
+            &DatasetOptions {
+                with_memory: true,
+                ..DatasetOptions::default()
+            },
+        )
         .unwrap();
     assert_eq!(
         memory.attributes[14..],
@@ -562,6 +568,262 @@ fn synthetic_dataset_has_the_reference_header_and_memory_on_request() {
         .contains("@attribute Valid_Opponent_Goal numeric\n@attribute Cycles_Since_Ball_Seen numeric\n@attribute Last_Action_Kick numeric\n@attribute action {"));
     assert_eq!(memory.instances[0].values.len(), 16);
     assert_ne!(memory.fingerprint(), plain.fingerprint());
+}
+
+/// Records one session whose cycle `c` has `X = c` (so an instance names its percept's
+/// cycle), action `dash60` (`none` on every 7th cycle), and the play mode `mode(c)`, either in
+/// `/world` (ground truth) or, with `world = false`, as `/events` (play-mode changes or
+/// referee messages). Episodes end after the cycles in `episode_ends`.
+fn mode_session(
+    store: &Store,
+    cycles: u32,
+    episode_ends: &[u32],
+    world: bool,
+    mode: impl Fn(u32) -> (PlayEventKind, &'static str),
+) -> touchline_store::SessionRow {
+    use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept, WorldState};
+    let mut recorder = store
+        .begin_session(SessionMeta::new(SessionKind::Human, "match", 1))
+        .unwrap();
+    let mut last: Option<&str> = None;
+    for cycle in 0..cycles {
+        let (kind, text) = mode(cycle);
+        let mut attributes = BTreeMap::new();
+        attributes.insert("X".to_string(), f64::from(cycle));
+        let events = if !world && last != Some(text) {
+            last = Some(text);
+            vec![PlayEvent {
+                cycle,
+                kind,
+                text: text.into(),
+            }]
+        } else {
+            Vec::new()
+        };
+        recorder
+            .record_cycle(&CycleRecord {
+                cycle,
+                world: world.then(|| WorldState {
+                    cycle,
+                    play_mode: text.into(),
+                    score_left: 0,
+                    score_right: 0,
+                    ball: Default::default(),
+                    players: Vec::new(),
+                }),
+                percept: Percept {
+                    cycle,
+                    messages: Vec::new(),
+                    attributes,
+                    memory: BTreeMap::new(),
+                },
+                action: Action {
+                    cycle,
+                    label: if cycle % 7 == 6 {
+                        ActionLabel::None
+                    } else {
+                        ActionLabel::Dash60
+                    },
+                    command: String::new(),
+                },
+                rule: None,
+                events,
+            })
+            .unwrap();
+        if episode_ends.contains(&cycle) {
+            recorder
+                .end_episode(touchline_store::EpisodeSummary {
+                    outcome: Outcome::Timeout,
+                    goals_for: 0,
+                    goals_against: 0,
+                })
+                .unwrap();
+        }
+    }
+    recorder.finish(None).unwrap()
+}
+
+/// The `X` (the percept's cycle) of every instance.
+fn percept_cycles(store: &Store, options: DatasetOptions) -> Vec<u32> {
+    let dataset = store
+        .build_dataset(&SessionFilter::default(), &options)
+        .unwrap();
+    dataset
+        .instances
+        .iter()
+        .map(|i| i.values[0].unwrap() as u32)
+        .collect()
+}
+
+#[test]
+fn lag_pairs_each_action_with_the_percept_k_cycles_before_within_its_episode() {
+    let (_dir, store) = open_temp();
+    // Episodes: cycles 0..=9, 10..=19, and 20..=24 (the last one never ended: a cut episode).
+    mode_session(&store, 25, &[9, 19], true, |_| {
+        (PlayEventKind::PlayMode, "play_on")
+    });
+    let acting: Vec<u32> = (0..25).filter(|c| c % 7 != 6).collect();
+    let all_modes = |lag_cycles| DatasetOptions {
+        lag_cycles,
+        play_on_only: false,
+        ..DatasetOptions::default()
+    };
+    assert_eq!(percept_cycles(&store, all_modes(0)), acting);
+    // Lag 2: the action of cycle c gets the percept of c - 2; the first two cycles of each
+    // episode have none and are dropped, whatever their own action.
+    let expected: Vec<u32> = acting
+        .iter()
+        .filter(|&&c| ![0, 1, 10, 11, 20, 21].contains(&c))
+        .map(|&c| c - 2)
+        .collect();
+    assert_eq!(percept_cycles(&store, all_modes(2)), expected);
+    // The percept of a `none` cycle still pairs with a later action: cycle 8's action reads
+    // cycle 6's percept (cycle 6's own action is `none`).
+    assert!(expected.contains(&6));
+    // A lag longer than every episode leaves nothing.
+    assert!(percept_cycles(&store, all_modes(11)).is_empty());
+}
+
+#[test]
+fn play_on_only_keeps_play_on_and_the_players_own_set_plays() {
+    let (_dir, store) = open_temp();
+    let mode = |c: u32| -> &'static str {
+        match c {
+            0..=3 => "before_kick_off",
+            4..=7 => "kick_off_l",
+            8..=15 => "play_on",
+            16..=19 => "goal_l",
+            20..=23 => "kick_off_r",
+            24..=27 => "free_kick_l",
+            28..=31 => "foul_charge_r",
+            _ => "time_over",
+        }
+    };
+    // Ground truth in /world.
+    mode_session(&store, 36, &[35], true, |c| {
+        (PlayEventKind::PlayMode, mode(c))
+    });
+    let kept: Vec<u32> = (0..36)
+        .filter(|&c| c % 7 != 6 && matches!(mode(c), "kick_off_l" | "play_on" | "free_kick_l"))
+        .collect();
+    assert_eq!(kept, [4, 5, 7, 8, 9, 10, 11, 12, 14, 15, 24, 25, 26]);
+    assert_eq!(percept_cycles(&store, DatasetOptions::default()), kept);
+    let everything: Vec<u32> = (0..36).filter(|c| c % 7 != 6).collect();
+    let off = DatasetOptions {
+        play_on_only: false,
+        ..DatasetOptions::default()
+    };
+    assert_eq!(percept_cycles(&store, off), everything);
+
+    // The same modes recorded as play-mode events only (no ground truth), and as the referee
+    // messages an external server sends (`goal_l_1` announces `goal_l`).
+    for kind in [PlayEventKind::PlayMode, PlayEventKind::Referee] {
+        let (_dir, store) = open_temp();
+        mode_session(&store, 36, &[35], false, |c| {
+            let text = match (kind, mode(c)) {
+                (PlayEventKind::Referee, "goal_l") => "goal_l_1",
+                (_, m) => m,
+            };
+            (kind, text)
+        });
+        assert_eq!(
+            percept_cycles(&store, DatasetOptions::default()),
+            kept,
+            "{kind:?}"
+        );
+    }
+
+    // Lag and play-on-only together: the play mode is the action's cycle's.
+    let lagged = DatasetOptions {
+        lag_cycles: 1,
+        ..DatasetOptions::default()
+    };
+    let expected: Vec<u32> = kept.iter().map(|c| c - 1).collect();
+    assert_eq!(percept_cycles(&store, lagged), expected);
+}
+
+#[test]
+fn a_never_seen_ball_is_missing_not_at_distance_zero() {
+    use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
+    let (dir, store) = open_temp();
+    let mut recorder = store
+        .begin_session(SessionMeta::new(SessionKind::Human, "find-ball", 1))
+        .unwrap();
+    // (Valid_Ball, Mem_Ball_Age, Distance_Ball): never seen, remembered, seen.
+    let cycles = [(0.0, 999.0, 0.0), (0.0, 12.0, 7.5), (1.0, 0.0, 3.25)];
+    for (cycle, (valid, age, distance)) in (0u32..).zip(cycles) {
+        let attributes: BTreeMap<String, f64> = [
+            ("Distance_Ball", distance),
+            ("Angle_Ball", 0.0),
+            ("Distance_Opposite1", 0.0),
+            ("Valid_Opposite1", 0.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        let memory: BTreeMap<String, f64> = [("Valid_Ball", valid), ("Mem_Ball_Age", age)]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        recorder
+            .record_cycle(&CycleRecord {
+                cycle,
+                world: None,
+                percept: Percept {
+                    cycle,
+                    messages: Vec::new(),
+                    attributes,
+                    memory,
+                },
+                action: Action {
+                    cycle,
+                    label: ActionLabel::Turn10,
+                    command: String::new(),
+                },
+                rule: None,
+                events: Vec::new(),
+            })
+            .unwrap();
+    }
+    recorder.finish(None).unwrap();
+    let dataset = store
+        .build_dataset(&SessionFilter::default(), &DatasetOptions::default())
+        .unwrap();
+    let column = |name: &str| dataset.attributes.iter().position(|a| a == name).unwrap();
+    let (angle, distance, opp) = (
+        column("Angle_Ball"),
+        column("Distance_Ball"),
+        column("Distance_Opposite1"),
+    );
+    let rows: Vec<(Option<f64>, Option<f64>, Option<f64>)> = dataset
+        .instances
+        .iter()
+        .map(|i| (i.values[angle], i.values[distance], i.values[opp]))
+        .collect();
+    // An opponent not seen keeps the reference data sets' 0 (with Valid_Opposite1 = 0).
+    assert_eq!(
+        rows,
+        [
+            (None, None, Some(0.0)),
+            (Some(0.0), Some(7.5), Some(0.0)),
+            (Some(0.0), Some(3.25), Some(0.0)),
+        ]
+    );
+    // ARFF writes `?`, CSV an empty field, and the ARFF reads back as missing.
+    let arff = dataset.to_arff();
+    let first_row = arff
+        .split("@data\n")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap();
+    assert!(first_row.starts_with("?,?,?,?,?,0,?,0,"), "{first_row}");
+    let csv = dataset.to_csv();
+    assert!(csv.lines().nth(1).unwrap().starts_with(",,,,,0,,0,"));
+    let parsed = parse_arff(&dir.path().join("x.arff"), &arff).unwrap();
+    assert_eq!(parsed.rows[0].values[distance], None);
+    assert_eq!(parsed.rows[1].values[distance], Some(7.5));
 }
 
 // ---- bad input ---------------------------------------------------------------------------
