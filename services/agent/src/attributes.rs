@@ -39,6 +39,11 @@ pub const NAMES: [&str; 24] = [
 /// The `Mem_*_Age` value of an object never seen (and then its `Mem_*_X/Y` are 0).
 pub const MEM_AGE_NEVER: f64 = 999.0;
 
+/// Index of `Angle_Ball` in [`NAMES`].
+const ANGLE_BALL: usize = 3;
+/// Index of `Distance_Ball` in [`NAMES`].
+const DISTANCE_BALL: usize = 4;
+
 /// One cycle's attribute vector.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Attributes {
@@ -125,6 +130,27 @@ impl Attributes {
         ]
     }
 
+    /// Whether the ball was never seen: `Valid_Ball = 0` and `Mem_Ball_Age` is
+    /// [`MEM_AGE_NEVER`]. `Distance_Ball` and `Angle_Ball` are then 0 in [`Attributes::values`]
+    /// (the percept has nothing to put there) and missing in [`Attributes::learner_values`].
+    pub fn ball_never_seen(&self) -> bool {
+        self.valid_ball == 0.0 && self.mem_ball_age_cycles >= MEM_AGE_NEVER
+    }
+
+    /// The values as data sets hold them and learned rules read them, in [`NAMES`] order:
+    /// [`Attributes::values`] with NaN (missing, ARFF's `?`) for `Distance_Ball` and
+    /// `Angle_Ball` when the ball was never seen. The store's data sets apply the same rule to
+    /// recorded percepts (`touchline_store::dataset::ball_never_seen`), so training and play
+    /// see the same missing values.
+    pub fn learner_values(&self) -> [f64; 24] {
+        let mut v = self.values();
+        if self.ball_never_seen() {
+            v[DISTANCE_BALL] = f64::NAN;
+            v[ANGLE_BALL] = f64::NAN;
+        }
+        v
+    }
+
     /// The Table 2 values only, in the ARFF order.
     pub fn table2(&self) -> [f64; TABLE2_COUNT] {
         let v = self.values();
@@ -144,5 +170,44 @@ impl Attributes {
     /// `(name, value)` pairs in [`NAMES`] order.
     pub fn named(&self) -> impl Iterator<Item = (&'static str, f64)> {
         NAMES.into_iter().zip(self.values())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_never_seen_ball_is_missing_for_the_learner_only() {
+        let never = Attributes {
+            x_m: -3.0,
+            mem_ball_age_cycles: MEM_AGE_NEVER,
+            ..Attributes::default()
+        };
+        assert!(never.ball_never_seen());
+        assert_eq!(NAMES[ANGLE_BALL], "Angle_Ball");
+        assert_eq!(NAMES[DISTANCE_BALL], "Distance_Ball");
+        let v = never.learner_values();
+        assert!(v[ANGLE_BALL].is_nan() && v[DISTANCE_BALL].is_nan());
+        assert_eq!(v[0], -3.0);
+        assert_eq!(never.values()[DISTANCE_BALL], 0.0);
+        let nan_count = v.iter().filter(|x| x.is_nan()).count();
+        assert_eq!(nan_count, 2);
+        // Remembered (age < 999) or seen: the values as they are.
+        for a in [
+            Attributes {
+                mem_ball_age_cycles: 12.0,
+                distance_ball_m: 7.5,
+                ..never
+            },
+            Attributes {
+                valid_ball: 1.0,
+                distance_ball_m: 3.0,
+                ..never
+            },
+        ] {
+            assert!(!a.ball_never_seen());
+            assert_eq!(a.learner_values()[DISTANCE_BALL], a.distance_ball_m);
+        }
     }
 }

@@ -102,7 +102,8 @@ impl LearnedRules {
 
 impl RuleList for LearnedRules {
     fn first_match(&self, attrs: &Attributes) -> Option<FiredRule> {
-        let v = attrs.values();
+        // The values as the data sets hold them: a never-seen ball is missing, not at 0 m.
+        let v = attrs.learner_values();
         let values: Vec<f64> = self
             .index
             .iter()
@@ -148,5 +149,28 @@ mod tests {
         assert_eq!((fired.index, fired.label.as_str()), (2, "turn10"));
         let again = LearnedRules::from_text(&rules.rule_set().to_json()).unwrap();
         assert_eq!(again.first_match(&a), Some(fired));
+    }
+
+    /// A never-seen ball (Valid_Ball 0, Mem_Ball_Age 999, recorded at 0 m) is missing for the
+    /// rules, as in the data sets: a test on Distance_Ball fails instead of reading 0 m.
+    #[test]
+    fn a_never_seen_ball_is_missing_for_the_rules() {
+        let text = "PART decision list\n------------------\n\nDistance_Ball <= 1: kick99 (10.0)\n\n: turn10 (3.0)\n\nNumber of Rules  : \t2\n";
+        let rules = LearnedRules::from_text(text).unwrap();
+        let never = Attributes {
+            mem_ball_age_cycles: crate::attributes::MEM_AGE_NEVER,
+            ..Attributes::default()
+        };
+        assert_eq!(never.distance_ball_m, 0.0);
+        let fired = rules.first_match(&never).unwrap();
+        assert_eq!((fired.index, fired.label.as_str()), (1, "turn10"));
+        let near = Attributes {
+            valid_ball: 1.0,
+            distance_ball_m: 0.5,
+            mem_ball_age_cycles: 0.0,
+            ..never
+        };
+        let fired = rules.first_match(&near).unwrap();
+        assert_eq!((fired.index, fired.label.as_str()), (0, "kick99"));
     }
 }

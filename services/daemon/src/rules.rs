@@ -58,7 +58,8 @@ impl PlayableRules {
 
 impl RuleList for PlayableRules {
     fn first_match(&self, attrs: &Attributes) -> Option<FiredRule> {
-        let all = attrs.values();
+        // The values as the data sets hold them: a never-seen ball is missing, not at 0 m.
+        let all = attrs.learner_values();
         let values: Vec<f64> = self
             .source
             .iter()
