@@ -1,6 +1,7 @@
 //! `touchline agent`: plays one policy as a player on any rcssserver-protocol server over UDP
 //! (the real rcssserver or `touchline sim serve`), optionally with a trainer that places each
-//! episode, and optionally records the session in the store (kind `agent`, external server).
+//! episode, and optionally records the session in the store (kind `agent` for rule sets,
+//! `synthetic` for scripted play; external server).
 
 use crate::cmd::sessions::DataDirArg;
 use anyhow::Context;
@@ -23,7 +24,7 @@ use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{
     Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
-    ServerInfo, ServerMode, SessionKind, Side,
+    ServerInfo, ServerMode, Side,
 };
 use touchline_store::{EpisodeSummary, SessionMeta, SessionRow};
 
@@ -65,7 +66,8 @@ pub struct AgentArgs {
     /// Give up when the server says nothing for this many seconds.
     #[arg(long, default_value_t = 5.0)]
     timeout_s: f64,
-    /// Record the session in the store (kind `agent`, server external).
+    /// Record the session in the store (server external; kind `agent` for rules:PATH,
+    /// `synthetic` for the demonstrator and idle).
     #[arg(long)]
     record: bool,
     #[command(flatten)]
@@ -149,7 +151,11 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
             protocol_version: version,
         },
         tags: vec!["udp".to_string()],
-        ..SessionMeta::new(SessionKind::Agent, args.scenario.name(), args.seed)
+        ..SessionMeta::new(
+            crate::cmd::run::stored_kind(&policy.name()),
+            args.scenario.name(),
+            args.seed,
+        )
     };
     let (summary, recorded) = play_and_record(&cfg, policy.as_mut(), store.as_ref(), meta)
         .with_context(|| format!("playing on {server}"))?;
@@ -336,6 +342,7 @@ impl ClientObserver for StoreObserver<'_> {
 mod tests {
     use super::*;
     use crate::cmd::test_support::synch_server;
+    use touchline_store::schema::SessionKind;
 
     /// A session played over UDP against the embedded server is stored as an agent session on
     /// an external server, with every decided cycle and the trainer's episodes.

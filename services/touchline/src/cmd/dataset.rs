@@ -3,7 +3,7 @@
 
 use super::sessions::{DataDirArg, KindArg, SelectArgs};
 use anyhow::Context as _;
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{ArgAction, Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use touchline_store::dataset::{DatasetFormat, DatasetOptions};
 use touchline_store::schema::SessionKind;
@@ -36,6 +36,23 @@ enum DatasetCommand {
         /// Add the memory attributes present in the percepts.
         #[arg(long)]
         with_memory: bool,
+        /// Pair each action with the percept this many cycles before it in the same episode
+        /// (a person reacts to what they saw a moment ago); actions with no percept that far
+        /// back in their episode are left out.
+        #[arg(long = "lag", value_name = "CYCLES", default_value_t = 0)]
+        lag_cycles: u32,
+        /// Leave out the cycles where the player's commands cannot act: every play mode but
+        /// play_on, drop_ball and its own side's set plays (on by default;
+        /// `--play-on-only=false` keeps every cycle).
+        #[arg(
+            long,
+            action = ArgAction::Set,
+            value_name = "BOOL",
+            num_args = 0..=1,
+            default_value_t = true,
+            default_missing_value = "true"
+        )]
+        play_on_only: bool,
         /// Output file (written whole or not at all).
         #[arg(long)]
         out: PathBuf,
@@ -66,11 +83,18 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
         DatasetCommand::Build {
             select,
             with_memory,
+            lag_cycles,
+            play_on_only,
             out,
             format,
         } => {
             let filter = select.filter()?;
-            let dataset = store.build_dataset(&filter, &DatasetOptions { with_memory })?;
+            let options = DatasetOptions {
+                with_memory,
+                lag_cycles,
+                play_on_only,
+            };
+            let dataset = store.build_dataset(&filter, &options)?;
             let format = match format {
                 FormatArg::Arff => DatasetFormat::Arff,
                 FormatArg::Csv => DatasetFormat::Csv,
@@ -80,11 +104,13 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
             std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
             std::fs::rename(&tmp, &out).with_context(|| format!("writing {}", out.display()))?;
             println!(
-                "wrote {} instances ({} attributes + action) from {} sessions to {} (fingerprint {})",
+                "wrote {} instances ({} attributes + action) from {} sessions to {} (lag {} cycles, play-on only {}; fingerprint {})",
                 dataset.instances.len(),
                 dataset.attributes.len(),
                 dataset.sessions.len(),
                 out.display(),
+                lag_cycles,
+                play_on_only,
                 dataset.fingerprint()
             );
         }
@@ -108,4 +134,44 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
     }
     store.close();
     Ok(())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        dataset: DatasetArgs,
+    }
+
+    /// `(lag_cycles, play_on_only)` of a `dataset build` command line.
+    fn build_flags(extra: &[&str]) -> (u32, bool) {
+        let mut argv = vec!["dataset", "build", "--out", "x.arff"];
+        argv.extend_from_slice(extra);
+        match Cli::try_parse_from(argv).unwrap().dataset.command {
+            DatasetCommand::Build {
+                lag_cycles,
+                play_on_only,
+                ..
+            } => (lag_cycles, play_on_only),
+            DatasetCommand::Import { .. } => panic!("parsed as import"),
+        }
+    }
+
+    #[test]
+    fn lag_and_play_on_only_flags() {
+        assert_eq!(build_flags(&[]), (0, true));
+        assert_eq!(build_flags(&["--lag", "2"]), (2, true));
+        assert_eq!(build_flags(&["--play-on-only"]), (0, true));
+        assert_eq!(build_flags(&["--play-on-only=false"]), (0, false));
+        assert_eq!(
+            build_flags(&["--play-on-only", "false", "--lag=1"]),
+            (1, false)
+        );
+        assert!(Cli::try_parse_from(["dataset", "build", "--out", "x", "--lag", "-1"]).is_err());
+    }
 }

@@ -67,7 +67,8 @@ pub struct RunArgs {
     /// Demonstrator: probability of a random slip per cycle.
     #[arg(long, default_value_t = DemonstratorConfig::default().error_rate)]
     error_rate: f64,
-    /// Store each episode as a session (kind `agent`, embedded server), with its flaws.
+    /// Store each episode as a session (embedded server), with its flaws: kind `agent` for
+    /// rules:PATH, `synthetic` for the demonstrator and idle.
     #[arg(long, conflicts_with = "server")]
     record: bool,
     /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
@@ -359,6 +360,17 @@ fn episode_line(i: u32, seed: u64, out: &EpisodeOutcome) -> String {
     )
 }
 
+/// The store's kind of a session played by `policy_name`: `agent` for rule sets, `synthetic`
+/// for scripted play (the demonstrator, idle), as `runner::session_kind` files it.
+pub(crate) fn stored_kind(policy_name: &str) -> touchline_store::schema::SessionKind {
+    match touchline_agent::runner::session_kind(policy_name) {
+        touchline_agent::runner::SessionKind::Agent => touchline_store::schema::SessionKind::Agent,
+        touchline_agent::runner::SessionKind::Synthetic => {
+            touchline_store::schema::SessionKind::Synthetic
+        }
+    }
+}
+
 /// Plays one episode through the daemon's recording path (the same one live sessions use):
 /// every cycle into the session's MCAP file, flaws detected on the way and stored.
 fn record_episode(
@@ -373,11 +385,8 @@ fn record_episode(
     let Own::Agent(mut policy) = own_for(args, plan, seed) else {
         anyhow::bail!("--record needs a player policy");
     };
-    let mut meta = touchline_store::SessionMeta::new(
-        touchline_store::schema::SessionKind::Agent,
-        args.scenario.name(),
-        seed,
-    );
+    let mut meta =
+        touchline_store::SessionMeta::new(stored_kind(&policy.name()), args.scenario.name(), seed);
     meta.policy = Some(policy.name());
     let recorder = runtime.block_on(begin(
         store,
@@ -422,6 +431,64 @@ mod tests {
     struct Cli {
         #[command(flatten)]
         run: RunArgs,
+    }
+
+    /// `run --record` files the demonstrator's (and idle's) sessions as `synthetic`, so
+    /// `dataset build --kind synthetic` finds them, and a rule set's as `agent`.
+    #[test]
+    fn check_record_files_scripted_play_as_synthetic_and_rule_sets_as_agent() {
+        use touchline_store::schema::SessionKind;
+        let dir = tempfile::tempdir().unwrap();
+        let data_dir = dir.path().join("data");
+        let rules = dir.path().join("rules.txt");
+        std::fs::write(
+            &rules,
+            "PART decision list\n------------------\n\n: turn10 (3.0)\n\nNumber of Rules  : \t1\n",
+        )
+        .unwrap();
+        let rules_policy = format!("rules:{}", rules.display());
+        for policy in ["demonstrator", "idle", rules_policy.as_str()] {
+            let cli = Cli::try_parse_from([
+                "run",
+                "find-ball",
+                "--policy",
+                policy,
+                "--seed",
+                "5",
+                "--perception",
+                "structured",
+                "--record",
+                "--data-dir",
+                data_dir.to_str().unwrap(),
+            ])
+            .unwrap();
+            run(cli.run).unwrap();
+        }
+        let store = touchline_store::blocking::Store::open(&data_dir).unwrap();
+        let rows = store
+            .sessions(&touchline_store::SessionFilter::default())
+            .unwrap();
+        let mut kinds: Vec<(String, SessionKind)> = rows
+            .iter()
+            .map(|r| (r.policy.clone().unwrap_or_default(), r.kind))
+            .collect();
+        kinds.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(
+            kinds,
+            [
+                ("demonstrator".to_string(), SessionKind::Synthetic),
+                ("idle".to_string(), SessionKind::Synthetic),
+                (rules_policy.clone(), SessionKind::Agent),
+            ]
+        );
+        let synthetic = store
+            .sessions(&touchline_store::SessionFilter {
+                kind: Some(SessionKind::Synthetic),
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(synthetic.len(), 2);
+        store.close();
     }
 
     /// `--server` plays the asked number of trainer-placed episodes over real UDP (the embedded
