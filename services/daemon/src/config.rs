@@ -226,10 +226,30 @@ pub struct RetrainConfig {
     pub session_kind: SessionKindName,
     /// Only sessions of this scenario, when given.
     pub scenario: Option<String>,
+    /// Pair each action with the percept this many cycles before it in its episode (the
+    /// store's `DatasetOptions::lag_cycles`, `dataset build --lag`).
+    pub lag_cycles: u32,
+    /// Leave out the cycles where the player's commands cannot act (the store's
+    /// `DatasetOptions::play_on_only`, `dataset build --play-on-only`).
+    pub play_on_only: bool,
     /// The learner.
     pub learner: LearnerConfig,
     /// The evaluation.
     pub evaluation: EvaluationConfig,
+}
+
+/// The largest `lag_cycles` a retrain accepts (10 s of play).
+pub const MAX_LAG_CYCLES: u32 = 100;
+
+impl RetrainConfig {
+    /// The data-set options of this retrain.
+    pub fn dataset_options(&self) -> touchline_store::dataset::DatasetOptions {
+        touchline_store::dataset::DatasetOptions {
+            with_memory: false,
+            lag_cycles: self.lag_cycles,
+            play_on_only: self.play_on_only,
+        }
+    }
 }
 
 impl Default for RetrainConfig {
@@ -237,6 +257,8 @@ impl Default for RetrainConfig {
         RetrainConfig {
             session_kind: SessionKindName::Human,
             scenario: None,
+            lag_cycles: 0,
+            play_on_only: true,
             learner: LearnerConfig::default(),
             evaluation: EvaluationConfig::default(),
         }
@@ -473,6 +495,12 @@ impl RetrainConfig {
                     "expected 0 (no cross-validation) or 2..=100, got {}",
                     l.cv_folds
                 ),
+            });
+        }
+        if self.lag_cycles > MAX_LAG_CYCLES {
+            return Err(ConfigError::Invalid {
+                field: "retrain.lag_cycles",
+                reason: format!("expected 0..={MAX_LAG_CYCLES}, got {}", self.lag_cycles),
             });
         }
         let e = &self.evaluation;

@@ -153,19 +153,23 @@ pub fn demo_request(matches: u32, trials: u32) -> serde_json::Value {
     })
 }
 
-/// A table like the paper's Table 3 for one retrain.
+/// A table like the paper's Table 3 for one retrain, with the paper's figures: goals scored
+/// and against in the evaluation matches only, and flawed trials as the share of the
+/// `dribble-static` trials in which the flaw detectors found at least one flaw.
 pub fn table3(r: &RetrainResult) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:>9}  {:>7}  {:>5}  {:>8}  {:>8}  {:>12}  {:>13}  {:>10}",
+        "{:>9}  {:>7}  {:>5}  {:>8}  {:>7}  {:>12}  {:>13}  {:>7}  {:>13}  {:>10}",
         "Instances",
         "Version",
         "Rules",
         "Accuracy",
-        "Episodes",
+        "Matches",
         "Goals scored",
         "Goals against",
+        "Trials",
+        "Flawed trials",
         "Flaws/1000"
     );
     let acc = r
@@ -176,17 +180,39 @@ pub fn table3(r: &RetrainResult) -> String {
     } else {
         0.0
     };
+    let flawed = if r.trials > 0 {
+        format!(
+            "{:.0}%",
+            100.0 * r.trials_with_flaw as f64 / r.trials as f64
+        )
+    } else {
+        "-".to_string()
+    };
     let _ = writeln!(
         s,
-        "{:>9}  {:>7}  {:>5}  {:>8}  {:>8}  {:>12}  {:>13}  {:>10.2}",
+        "{:>9}  {:>7}  {:>5}  {:>8}  {:>7}  {:>12}  {:>13}  {:>7}  {:>13}  {:>10.2}",
         r.instances,
         format!("v{}", r.version),
         r.rule_count,
         acc,
-        r.comparison.candidate_goal_diff.n,
-        format!("+{}", r.goals_for),
-        format!("-{}", r.goals_against),
+        r.matches,
+        format!("+{}", r.match_goals_for),
+        format!("-{}", r.match_goals_against),
+        r.trials,
+        flawed,
         rate
+    );
+    let _ = writeln!(
+        s,
+        "data set: lag {} cycles, {}; flawed trials: {} of {} trials with at least one flaw",
+        r.lag_cycles,
+        if r.play_on_only {
+            "play-on cycles only"
+        } else {
+            "every play mode"
+        },
+        r.trials_with_flaw,
+        r.trials
     );
     let _ = writeln!(
         s,
@@ -213,4 +239,56 @@ pub async fn store_is_empty(store: &Store) -> Result<bool, DaemonError> {
 /// The config a demo or CLI retrain runs with: the defaults for `data_dir`.
 pub fn default_config(data_dir: impl Into<std::path::PathBuf>) -> Config {
     Config::for_data_dir(data_dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::{compare, EpisodeFigures};
+    use crate::registry::EvaluationId;
+    use touchline_store::RuleSetVersion;
+
+    #[test]
+    fn table3_prints_match_goals_and_the_share_of_flawed_trials() {
+        let r = RetrainResult {
+            version: RuleSetVersion(2),
+            reused_version: false,
+            instances: 16124,
+            rule_count: 69,
+            cv_accuracy: Some(0.9234),
+            evaluation: EvaluationId(1),
+            comparison: compare(&[EpisodeFigures::of(1, 0, 0, 100)], None),
+            promoted: true,
+            champion: RuleSetVersion(2),
+            goals_for: 31,
+            goals_against: 22,
+            match_goals_for: 19,
+            match_goals_against: 21,
+            matches: 6,
+            trials: 20,
+            trials_with_flaw: 3,
+            lag_cycles: 2,
+            play_on_only: true,
+            flaws: 5,
+            cycles: 40_000,
+            train_secs: 1.0,
+            evaluate_secs: 1.0,
+            episodes_played: 26,
+        };
+        let table = table3(&r);
+        let row: Vec<&str> = table
+            .lines()
+            .nth(1)
+            .map(|l| l.split_whitespace().collect())
+            .unwrap_or_default();
+        assert_eq!(
+            row,
+            ["16124", "v2", "69", "92.34%", "6", "+19", "-21", "20", "15%", "0.12"]
+        );
+        assert!(
+            table.contains("lag 2 cycles, play-on cycles only"),
+            "{table}"
+        );
+        assert!(table.contains("3 of 20 trials"), "{table}");
+    }
 }

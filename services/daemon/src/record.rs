@@ -596,6 +596,110 @@ mod tests {
         }
     }
 
+    /// Keeps the attributes the agent decided on in every cycle whose action is not `none`.
+    struct Capture(Vec<touchline_agent::attributes::Attributes>);
+
+    impl Pacer for Capture {
+        fn after_cycle(&mut self, _cycle: u32, _episode: u32, record: &RunnerCycle<'_>) -> Pace {
+            if let Some(a) = record.agent {
+                if a.decision.action != AgentAction::None {
+                    self.0.push(a.percept.attributes);
+                }
+            }
+            Pace::Continue
+        }
+    }
+
+    /// A never-seen ball, recorded by the agent at 0 m, reaches the learner as ARFF's `?`
+    /// (NaN) and the rule-set policy as NaN too: the data set's rows are the agent's
+    /// `learner_values`, and a rule on `Distance_Ball` classifies both the same way.
+    #[test]
+    fn a_never_seen_ball_is_missing_in_the_data_set_and_for_the_rules_alike() {
+        use crate::rules::PlayableRules;
+        use touchline_agent::policy::RuleList;
+        use touchline_store::dataset::DatasetOptions;
+        let dir = tempfile::tempdir().unwrap();
+        let rt = tokio::runtime::Runtime::new().unwrap();
+        let store = rt.block_on(Store::open(dir.path())).unwrap();
+        let mut capture = Capture(Vec::new());
+        let stop = AtomicBool::new(false);
+        for seed in 1..=3 {
+            let meta = SessionMeta::new(
+                touchline_store::schema::SessionKind::Synthetic,
+                "find-ball",
+                seed,
+            );
+            let recorder = rt
+                .block_on(begin(&store, meta, RecorderConfig::default()))
+                .unwrap();
+            let plan = SessionPlan {
+                scenario: ScenarioKind::FindBall,
+                first_seed: seed,
+                episodes: 1,
+                perception: PerceptionPath::Text,
+            };
+            let mut demo = Demonstrator::new(DemonstratorConfig::default());
+            play_session(
+                rt.handle(),
+                Some(recorder),
+                None,
+                &plan,
+                &mut demo,
+                Some(&mut capture),
+                &stop,
+                &FlawConfig::default(),
+            )
+            .unwrap();
+        }
+        let options = DatasetOptions {
+            play_on_only: false,
+            ..DatasetOptions::default()
+        };
+        let dataset = rt
+            .block_on(store.build_dataset(&Default::default(), &options))
+            .unwrap();
+        let data = touchline_learner::parse_arff(&dataset.to_arff()).unwrap();
+        let attrs = &capture.0;
+        assert_eq!(data.len(), attrs.len());
+        let never: Vec<usize> = (0..attrs.len())
+            .filter(|&i| attrs[i].ball_never_seen())
+            .collect();
+        assert!(!never.is_empty(), "no cycle with a never-seen ball");
+        // Equal to a few ulps (the JSON and ARFF readers may round the last digit differently).
+        let same = |a: f64, b: f64| {
+            (a - b).abs() <= 1e-12 * a.abs().max(1.0) || (a.is_nan() && b.is_nan())
+        };
+        for (i, a) in attrs.iter().enumerate() {
+            let row = data.row(i);
+            let want = a.learner_values();
+            for (k, name) in NAMES[..TABLE2_COUNT].iter().enumerate() {
+                assert!(
+                    same(row[k], want[k]),
+                    "row {i} {name}: {} vs {}",
+                    row[k],
+                    want[k]
+                );
+            }
+        }
+        // A rule on Distance_Ball, learned against the data set's header, fires the same for
+        // a never-seen ball whether read from the ARFF row or played from the attributes.
+        let text = "PART decision list\n------------------\n\nDistance_Ball <= 1: kick99 (10.0)\n\n: turn10 (3.0)\n\nNumber of Rules  : \t2\n";
+        let set = touchline_learner::RuleSet::parse_weka(
+            text,
+            "touchline",
+            data.attributes(),
+            data.class_index(),
+        )
+        .unwrap();
+        let playable = PlayableRules::new(set.clone());
+        for &i in &never {
+            let from_arff = set.classify_values(&data.row(i));
+            let played = playable.first_match(&attrs[i]).unwrap();
+            assert_eq!(from_arff.map(|(_, rule)| rule), Some(played.index));
+            assert_eq!(played.label, "turn10", "row {i}");
+        }
+    }
+
     #[test]
     fn a_refilled_record_equals_a_fresh_one_every_cycle() {
         let mut demo = Demonstrator::new(DemonstratorConfig::default());

@@ -22,7 +22,6 @@ use touchline_flaws::FlawConfig;
 use touchline_learner::{
     cross_validate, learn, parse_arff, CvConfig, Dataset, PartOptions, Pruning, RuleSet,
 };
-use touchline_store::dataset::DatasetOptions;
 use touchline_store::{RuleSetVersion, SessionFilter};
 
 /// How far a retrain job got (stored as the job's checkpoint).
@@ -61,10 +60,33 @@ pub struct RetrainResult {
     pub promoted: bool,
     /// The champion after the job.
     pub champion: RuleSetVersion,
-    /// Goals for over the candidate's evaluation episodes.
+    /// Goals for over all the candidate's evaluation episodes, matches and trials (a
+    /// dribble trial's goal counts 1); Table 3's figure is [`RetrainResult::match_goals_for`].
     pub goals_for: u64,
-    /// Goals against.
+    /// Goals against over all the candidate's evaluation episodes.
     pub goals_against: u64,
+    /// Goals for in the candidate's evaluation matches only (Table 3's "Goals scored").
+    #[serde(default)]
+    pub match_goals_for: u64,
+    /// Goals against in its evaluation matches only (Table 3's "Goals against").
+    #[serde(default)]
+    pub match_goals_against: u64,
+    /// Evaluation matches.
+    #[serde(default)]
+    pub matches: u64,
+    /// Evaluation trials (`dribble-static`).
+    #[serde(default)]
+    pub trials: u64,
+    /// Trials in which the flaw detectors found at least one flaw (Table 3's "Flawed trials"
+    /// is `trials_with_flaw / trials`).
+    #[serde(default)]
+    pub trials_with_flaw: u64,
+    /// The data set's lag (see `RetrainConfig::lag_cycles`).
+    #[serde(default)]
+    pub lag_cycles: u32,
+    /// Whether the data set left out the cycles where the player cannot act.
+    #[serde(default)]
+    pub play_on_only: bool,
     /// Flaws over the candidate's episodes.
     pub flaws: u64,
     /// Cycles over the candidate's episodes.
@@ -75,6 +97,45 @@ pub struct RetrainResult {
     pub evaluate_secs: f64,
     /// Evaluation episodes played in this run (not reused).
     pub episodes_played: u64,
+}
+
+/// Table 3's figures over a rule set's evaluation episodes: goals from matches only, and the
+/// trials with at least one flaw.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EvaluationTally {
+    /// Goals for in matches.
+    pub match_goals_for: u64,
+    /// Goals against in matches.
+    pub match_goals_against: u64,
+    /// Matches.
+    pub matches: u64,
+    /// Trials.
+    pub trials: u64,
+    /// Trials with at least one flaw.
+    pub trials_with_flaw: u64,
+}
+
+impl EvaluationTally {
+    /// Adds one episode of `scenario`.
+    pub fn add(&mut self, scenario: ScenarioKind, goals_for: u32, goals_against: u32, flaws: u32) {
+        if scenario.is_trial() {
+            self.trials += 1;
+            self.trials_with_flaw += u64::from(flaws > 0);
+        } else {
+            self.matches += 1;
+            self.match_goals_for += u64::from(goals_for);
+            self.match_goals_against += u64::from(goals_against);
+        }
+    }
+
+    /// Flawed trials as a share of trials (0 with no trials).
+    pub fn flawed_trial_share(&self) -> f64 {
+        if self.trials == 0 {
+            0.0
+        } else {
+            self.trials_with_flaw as f64 / self.trials as f64
+        }
+    }
 }
 
 /// What the job needs from the daemon.
@@ -150,7 +211,7 @@ pub fn train(
     let dataset = handle.block_on(
         registry
             .store()
-            .build_dataset(&filter, &DatasetOptions::default()),
+            .build_dataset(&filter, &config.dataset_options()),
     )?;
     if dataset.instances.len() < 10 {
         return Err(DaemonError::Unprocessable(format!(
@@ -365,6 +426,7 @@ pub fn run_retrain(
     let mut cand = Vec::new();
     let mut champ = Vec::new();
     let (mut goals_for, mut goals_against, mut flaws, mut cycles) = (0u64, 0u64, 0u64, 0u64);
+    let mut tally = EvaluationTally::default();
     for (scenario, seed) in &episodes {
         let m = handle
             .block_on(registry.match_for(version, scenario.name(), *seed))?
@@ -375,6 +437,7 @@ pub fn run_retrain(
             })?;
         goals_for += u64::from(m.goals_for);
         goals_against += u64::from(m.goals_against);
+        tally.add(*scenario, m.goals_for, m.goals_against, m.flaws);
         flaws += u64::from(m.flaws);
         cycles += u64::from(m.cycles);
         cand.push(EpisodeFigures::of(
@@ -430,10 +493,62 @@ pub fn run_retrain(
         },
         goals_for,
         goals_against,
+        match_goals_for: tally.match_goals_for,
+        match_goals_against: tally.match_goals_against,
+        matches: tally.matches,
+        trials: tally.trials,
+        trials_with_flaw: tally.trials_with_flaw,
+        lag_cycles: config.lag_cycles,
+        play_on_only: config.play_on_only,
         flaws,
         cycles,
         train_secs: checkpoint.train_secs.unwrap_or(0.0),
         evaluate_secs,
         episodes_played: done.load(Ordering::Relaxed) as u64,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goals_come_from_matches_and_flawed_trials_are_a_share_of_trials() {
+        let mut t = EvaluationTally::default();
+        t.add(ScenarioKind::Match, 3, 5, 7);
+        t.add(ScenarioKind::Match, 2, 0, 0);
+        // Trials: a goal (not a match goal), flaws in two of four.
+        t.add(ScenarioKind::DribbleStatic, 1, 0, 0);
+        t.add(ScenarioKind::DribbleStatic, 1, 0, 4);
+        t.add(ScenarioKind::DribbleStatic, 0, 0, 1);
+        t.add(ScenarioKind::DribbleStatic, 0, 1, 0);
+        assert_eq!(
+            t,
+            EvaluationTally {
+                match_goals_for: 5,
+                match_goals_against: 5,
+                matches: 2,
+                trials: 4,
+                trials_with_flaw: 2,
+            }
+        );
+        assert_eq!(t.flawed_trial_share(), 0.5);
+        assert_eq!(EvaluationTally::default().flawed_trial_share(), 0.0);
+    }
+
+    #[test]
+    fn old_job_results_without_the_table3_fields_still_read() {
+        let old = serde_json::json!({
+            "version": 3, "reused_version": false, "instances": 100, "rule_count": 4,
+            "cv_accuracy": 0.9, "evaluation": 2,
+            "comparison": serde_json::to_value(compare(&[], None)).unwrap_or_default(),
+            "promoted": true, "champion": 3, "goals_for": 9, "goals_against": 1, "flaws": 0,
+            "cycles": 10, "train_secs": 1.0, "evaluate_secs": 2.0, "episodes_played": 2,
+        });
+        let r: RetrainResult = match serde_json::from_value(old) {
+            Ok(r) => r,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!((r.goals_for, r.match_goals_for, r.trials), (9, 0, 0));
+    }
 }
