@@ -496,7 +496,12 @@ fn after_a_goal_the_scorer_is_put_back_on_the_halfway_line() {
         }
     }
     assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
-    check_vec("scorer", w.player(l1()).unwrap().pos, Vec2::new(-0.3, 20.0), 1e-9);
+    check_vec(
+        "scorer",
+        w.player(l1()).unwrap().pos,
+        Vec2::new(-0.3, 20.0),
+        1e-9,
+    );
     let r1 = w.player(id(Side::Right, 1)).unwrap().pos;
     check_vec("the kicking side stays", r1, Vec2::new(20.0, 5.0), 1e-9);
 }
