@@ -9,7 +9,7 @@
 pub const TABLE2_COUNT: usize = 14;
 
 /// Every attribute name, Table 2 first (in the ARFF order), then Touchline's extras.
-pub const NAMES: [&str; 24] = [
+pub const NAMES: [&str; 25] = [
     "X",
     "Y",
     "Angle",
@@ -34,6 +34,7 @@ pub const NAMES: [&str; 24] = [
     "Mem_Opposite2_X",
     "Mem_Opposite2_Y",
     "Mem_Opposite2_Age",
+    "Stamina",
 ];
 
 /// The `Mem_*_Age` value of an object never seen (and then its `Mem_*_X/Y` are 0).
@@ -97,11 +98,14 @@ pub struct Attributes {
     pub mem_opposite2_y_m: f64,
     /// `Mem_Opposite2_Age` (extra): cycles.
     pub mem_opposite2_age_cycles: f64,
+    /// `Stamina` (extra): the player's stamina from the latest `sense_body` (0 before the
+    /// first one; 8,000 at most for type 0). A person sees it; Table 2 does not have it.
+    pub stamina: f64,
 }
 
 impl Attributes {
     /// All values in [`NAMES`] order.
-    pub fn values(&self) -> [f64; 24] {
+    pub fn values(&self) -> [f64; 25] {
         [
             self.x_m,
             self.y_m,
@@ -127,6 +131,7 @@ impl Attributes {
             self.mem_opposite2_x_m,
             self.mem_opposite2_y_m,
             self.mem_opposite2_age_cycles,
+            self.stamina,
         ]
     }
 
@@ -142,7 +147,7 @@ impl Attributes {
     /// `Angle_Ball` when the ball was never seen. The store's data sets apply the same rule to
     /// recorded percepts (`touchline_store::dataset::ball_never_seen`), so training and play
     /// see the same missing values.
-    pub fn learner_values(&self) -> [f64; 24] {
+    pub fn learner_values(&self) -> [f64; 25] {
         let mut v = self.values();
         if self.ball_never_seen() {
             v[DISTANCE_BALL] = f64::NAN;

@@ -98,6 +98,7 @@ pub struct WorldModel {
     body_server_deg: f64,
     neck_deg: f64,
     speed_per_cycle: f64,
+    stamina: f64,
     /// Own velocity after decay (server frame), from the latest sense_body.
     vel_server: Vec2,
     localised: bool,
@@ -120,6 +121,7 @@ impl WorldModel {
             body_server_deg: 0.0,
             neck_deg: 0.0,
             speed_per_cycle: 0.0,
+            stamina: 0.0,
             vel_server: Vec2::default(),
             localised: false,
             pending_turn_deg: 0.0,
@@ -190,6 +192,7 @@ impl WorldModel {
         self.cycle = body.time;
         self.neck_deg = body.head_angle_deg;
         self.speed_per_cycle = body.speed_per_cycle;
+        self.stamina = body.stamina;
         if let Some(sight) = sight {
             self.take_sight(sight);
         }
@@ -396,6 +399,7 @@ impl WorldModel {
             (a.mem_opposite2_x_m, a.mem_opposite2_y_m) = (p.x, p.y);
             a.mem_opposite2_age_cycles = age(self.cycle, m.seen_cycle);
         }
+        a.stamina = self.stamina;
         let goal = self.cfg.side.attacked_goal_server();
         let goal_dir_from_body_deg = match saw_goal_dir {
             Some(dir) => norm_deg(dir + self.neck_deg),

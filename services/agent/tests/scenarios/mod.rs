@@ -79,7 +79,7 @@ fn placement_is_reproducible_from_the_seed() {
 /// Records every action and attribute vector of the controlled player.
 #[derive(Default)]
 struct Trace {
-    rows: Vec<(u32, String, [f64; 24])>,
+    rows: Vec<(u32, String, [f64; 25])>,
 }
 
 impl CycleObserver for Trace {
