@@ -43,6 +43,13 @@ pub const SHOOT_DIST_M: f64 = 30.0;
 pub const MEMORY_TRUST_CYCLES: f64 = 10.0;
 /// It dribbles (`kick60` along the view line) when the goal is within this angle of the view line.
 pub const DRIBBLE_CONE_DEG: f64 = 15.0;
+/// Beyond this distance an uncontested ball is run to at `dash60`, which costs little more
+/// stamina than a cycle recovers (a person paces a 6,000-cycle match).
+pub const SPRINT_DIST_M: f64 = 6.0;
+/// It does not run below this stamina: under 2,400 (0.3 of 8,000, rcssserver's
+/// `recover_dec_thr` and `effort_dec_thr`) the server lowers recovery and effort for the rest
+/// of the half, and a person watching the stamina bar keeps above it.
+pub const STAMINA_FLOOR: f64 = 2500.0;
 
 /// The scripted demonstrator.
 #[derive(Debug, Clone)]
@@ -82,12 +89,25 @@ impl Demonstrator {
         if a.valid_ball == 0.0 && a.mem_ball_age_cycles > MEMORY_TRUST_CYCLES {
             return (Action::Turn10, "ball lost: scan");
         }
+        // Where the nearest seen opponent is, relative to the ball: a person sees whether
+        // someone else will get there first.
+        let ball_rel = Vec2::polar(d, ang);
+        let contested = a.valid_opposite1 > 0.0 && {
+            let opp = Vec2::polar(a.distance_opposite1_m, a.angle_opposite1_deg);
+            opp.dist(ball_rel) < d + 1.0
+        };
         if d <= KICK_DIST_M {
             let me = Vec2::new(a.x_m, a.y_m);
             let to_goal = Vec2::new(52.5, 0.0) - me;
             let goal_rel = norm_deg(to_goal.angle_deg() - a.angle_deg);
             if to_goal.norm() <= SHOOT_DIST_M {
                 return (Action::Kick99, "at the ball near the goal: shoot");
+            }
+            if contested {
+                return (
+                    Action::Kick99,
+                    "at the ball, an opponent close: kick it goalwards",
+                );
             }
             if goal_rel.abs() <= DRIBBLE_CONE_DEG {
                 return (Action::Kick60, "at the ball facing the goal: dribble");
@@ -107,10 +127,14 @@ impl Demonstrator {
             (Action::Turn10, "ball to the left")
         } else if ang < -cone {
             (Action::TurnMinus10, "ball to the right")
-        } else if d > 3.0 {
-            (Action::Dash99, "ball ahead: run")
+        } else if a.stamina - 99.0 > STAMINA_FLOOR
+            && ((contested && d <= 15.0) || (d > 3.0 && d <= SPRINT_DIST_M))
+        {
+            (Action::Dash99, "ball ahead: sprint")
+        } else if a.stamina - 60.0 > STAMINA_FLOOR {
+            (Action::Dash60, "ball ahead: run, saving stamina")
         } else {
-            (Action::Dash60, "ball close ahead: approach")
+            (Action::None, "out of breath: wait")
         }
     }
 }

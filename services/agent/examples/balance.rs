@@ -1,0 +1,200 @@
+//! Plays seeded matches and trials of the demonstrator (or an idle striker) against the
+//! scenario opponents and prints the figures that say whether the match is the paper's: score,
+//! share of cycles in play_on, kick-offs taken, the striker's stamina.
+//!
+//! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle] [MATCHES] [FIRST_SEED] [DELAY]`
+//!
+//! `DRIB=M_PER_CYCLE` and `RUN=POWER` override the zone team's dribble speed and run power;
+//! `TRACE=STEP` prints every other cycle of the 400 from that step.
+
+use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::geometry::Side;
+use touchline_agent::policy::{IdlePolicy, Policy};
+use touchline_agent::runner::{run_episode, Controller, CycleObserver, CycleRecord, EpisodeSpec};
+use touchline_agent::scenario::ScenarioKind;
+use touchline_agent::team::{four_zone_formation, StaticTeam, ZoneConfig, ZoneTeam};
+use touchline_sim::PlayMode;
+
+#[derive(Default)]
+struct Tally {
+    cycles: u64,
+    play_on: u64,
+    kick_off_own: u64,
+    low_stamina: u64,
+    kick_offs: u64,
+    kick_offs_taken: u64,
+    last_mode: Option<PlayMode>,
+    actions: std::collections::BTreeMap<String, u64>,
+    first_low: Option<u32>,
+    trace: Option<u32>,
+}
+
+impl CycleObserver for Tally {
+    fn cycle(&mut self, r: &CycleRecord<'_>) {
+        self.cycles += 1;
+        if r.play_mode == PlayMode::PlayOn {
+            self.play_on += 1;
+        }
+        if matches!(r.play_mode, PlayMode::KickOff(touchline_sim::Side::Left)) {
+            self.kick_off_own += 1;
+        }
+        if let Some(p) = r.truth.player(Side::Left, 1) {
+            if p.stamina < 2500.0 {
+                self.low_stamina += 1;
+                self.first_low.get_or_insert(r.time);
+            }
+        }
+        if self
+            .trace
+            .is_some_and(|t| r.step.is_multiple_of(2) && r.step >= t && r.step < t + 400)
+        {
+            let b = r.truth.ball_pos;
+            let me = r
+                .truth
+                .player(Side::Left, 1)
+                .map(|p| (p.pos.x, p.pos.y, p.stamina))
+                .unwrap_or_default();
+            let act = r
+                .agent
+                .map(|a| {
+                    format!(
+                        "{:?} {}",
+                        a.decision.action,
+                        a.decision
+                            .explanation
+                            .as_ref()
+                            .map_or("", |e| e.text.as_str())
+                    )
+                })
+                .unwrap_or_default();
+            let opp: Vec<String> = r
+                .truth
+                .players
+                .iter()
+                .filter(|p| p.side == Side::Right)
+                .map(|p| format!("{}:({:.0},{:.0})", p.unum, p.pos.x, p.pos.y))
+                .collect();
+            println!(
+                "t{} {:?} {}-{} ball ({:.1},{:.1}) me ({:.1},{:.1}) st {:.0} {} | {}",
+                r.time,
+                r.play_mode,
+                r.goals_for,
+                r.goals_against,
+                b.x,
+                b.y,
+                me.0,
+                me.1,
+                me.2,
+                act,
+                opp.join(" ")
+            );
+        }
+        if let Some(a) = r.agent {
+            *self
+                .actions
+                .entry(format!("{:?}", a.decision.action))
+                .or_default() += 1;
+        }
+        if Some(r.play_mode) != self.last_mode {
+            if let Some(PlayMode::KickOff(_)) = self.last_mode {
+                if r.play_mode == PlayMode::PlayOn {
+                    self.kick_offs_taken += 1;
+                }
+            }
+            if let PlayMode::KickOff(_) = r.play_mode {
+                self.kick_offs += 1;
+            }
+            self.last_mode = Some(r.play_mode);
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let policy_name = args.get(1).map_or("demonstrator", String::as_str);
+    let matches: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(6);
+    let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let delay: u32 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(2);
+    let make = |seed: u64| -> Box<dyn Policy> {
+        match policy_name {
+            "idle" => Box::new(IdlePolicy),
+            _ => Box::new(Demonstrator::new(DemonstratorConfig {
+                seed,
+                reaction_delay_cycles: delay,
+                ..DemonstratorConfig::default()
+            })),
+        }
+    };
+    let (mut gf, mut ga) = (0, 0);
+    for seed in first..first + matches {
+        let mut policy = make(seed);
+        let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+        let mut zc = ZoneConfig::default();
+        if let Some(v) = env("DRIB") {
+            zc.dribble_speed = v;
+        }
+        if let Some(v) = env("RUN") {
+            zc.run_power = v;
+        }
+        let mut zone = ZoneTeam::new(Side::Right, four_zone_formation(), zc);
+        let mut tally = Tally {
+            trace: std::env::var("TRACE").ok().and_then(|v| v.parse().ok()),
+            ..Tally::default()
+        };
+        let spec = EpisodeSpec::new(ScenarioKind::Match, seed);
+        let o = run_episode(
+            &spec,
+            Controller::Agent(policy.as_mut()),
+            Some(&mut zone),
+            &mut tally,
+        )
+        .expect("match");
+        gf += o.goals_for;
+        ga += o.goals_against;
+        println!(
+            "match seed {seed}: {}-{}  cycles {} play_on {:.0}% own-kick-off {:.0}% kick-offs {}/{} taken, stamina<2500 {:.0}%",
+            o.goals_for,
+            o.goals_against,
+            tally.cycles,
+            100.0 * tally.play_on as f64 / tally.cycles as f64,
+            100.0 * tally.kick_off_own as f64 / tally.cycles as f64,
+            tally.kick_offs_taken,
+            tally.kick_offs,
+            100.0 * tally.low_stamina as f64 / tally.cycles as f64,
+        );
+        println!(
+            "   first low stamina at {:?}; actions {:?}",
+            tally.first_low, tally.actions
+        );
+    }
+    println!("matches: {gf}-{ga}");
+    for scenario in [ScenarioKind::FindBall, ScenarioKind::DribbleStatic] {
+        let mut goals = 0;
+        let n = 50;
+        for seed in first..first + n {
+            let mut policy = make(seed);
+            let spec = EpisodeSpec::new(scenario, seed);
+            let o = if scenario == ScenarioKind::DribbleStatic {
+                let mut t = StaticTeam::new(Side::Right);
+                run_episode(
+                    &spec,
+                    Controller::Agent(policy.as_mut()),
+                    Some(&mut t),
+                    &mut Tally::default(),
+                )
+            } else {
+                run_episode(
+                    &spec,
+                    Controller::Agent(policy.as_mut()),
+                    None,
+                    &mut Tally::default(),
+                )
+            }
+            .expect("trial");
+            if o.result.name() == "goal" {
+                goals += 1;
+            }
+        }
+        println!("{scenario}: {goals}/{n} goals");
+    }
+}
