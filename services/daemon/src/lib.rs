@@ -18,6 +18,7 @@ pub mod jobs;
 pub mod live;
 pub mod lock;
 pub mod pages;
+pub mod paper;
 pub mod record;
 pub mod registry;
 pub mod retrain;

@@ -32,6 +32,8 @@ enum Command {
     Retrain(cmd::retrain::RetrainArgs),
     /// The whole loop on synthetic demonstrations, ending with a table like the paper's Table 3.
     Demo(cmd::demo::DemoArgs),
+    /// The paper's experiments, end to end: `paper table3` reproduces its Table 3.
+    Paper(cmd::paper::PaperArgs),
     /// Play a policy as one player on an rcssserver-protocol server over UDP (a real
     /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
     Agent(cmd::agent::AgentArgs),
@@ -55,6 +57,7 @@ fn main() -> std::process::ExitCode {
         Command::Serve(args) => cmd::serve::run(args),
         Command::Retrain(args) => cmd::retrain::run(args),
         Command::Demo(args) => cmd::demo::run(args),
+        Command::Paper(args) => cmd::paper::run(args),
         Command::Agent(args) => cmd::agent::run(args),
         Command::View(args) => cmd::view::run(args),
         Command::ExportRrd(args) => cmd::view::run_export(args),

@@ -4,6 +4,7 @@ pub mod agent;
 pub mod dataset;
 pub mod demo;
 pub mod flaws;
+pub mod paper;
 pub mod retrain;
 pub mod run;
 pub mod serve;

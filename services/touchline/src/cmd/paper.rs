@@ -1,0 +1,110 @@
+//! `touchline paper table3`: the paper's protocol end to end on an empty or existing store,
+//! printed as its Table 3 with the paper's figures beside Touchline's.
+
+use crate::cmd::serve::{config_from, runtime};
+use clap::{Args, Subcommand, ValueEnum};
+use std::io::{IsTerminal as _, Write as _};
+use std::path::PathBuf;
+use touchline_daemon::paper::{render, run_table3, Demonstrations, PaperOptions};
+
+/// Arguments of `touchline paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    #[command(subcommand)]
+    command: PaperCommand,
+}
+
+/// Output formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// The table, with the paper's rows beside ours.
+    Table,
+    /// `{"rows": [...], ...}`.
+    Json,
+}
+
+/// Where the demonstrations come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DemonstrationsArg {
+    /// The scripted demonstrator's sessions (recorded when the store has too few).
+    Synthetic,
+    /// People's sessions from `/play`.
+    Human,
+}
+
+#[derive(Debug, Subcommand)]
+enum PaperCommand {
+    /// Demonstrations -> data sets of 16,124 and 24,594 instances -> the paper's three rule
+    /// sets and Touchline's beyond rows -> six matches and 20 judged trials each -> Table 3.
+    Table3 {
+        /// Matches are played on seeds S..S+5, trials on S..S+19.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The data directory; default $TOUCHLINE_DATA_DIR or ./touchline-data.
+        #[arg(long, value_name = "DIR")]
+        data_dir: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+        /// Where the demonstrations come from.
+        #[arg(long, value_enum, default_value_t = DemonstrationsArg::Synthetic)]
+        demonstrations: DemonstrationsArg,
+    },
+}
+
+/// Runs `touchline paper`.
+pub fn run(args: PaperArgs) -> anyhow::Result<()> {
+    let PaperCommand::Table3 {
+        seed,
+        data_dir,
+        format,
+        demonstrations,
+    } = args.command;
+    let config = config_from(None, data_dir, None, None)?;
+    let opts = PaperOptions {
+        seed,
+        demonstrations: match demonstrations {
+            DemonstrationsArg::Synthetic => Demonstrations::Synthetic,
+            DemonstrationsArg::Human => Demonstrations::Human,
+        },
+        ..PaperOptions::default()
+    };
+    let rt = runtime()?;
+    let table = rt.block_on(async {
+        let (_lock, registry) = touchline_daemon::open_data_dir(&config).await?;
+        let store = registry.store().clone();
+        let handle = tokio::runtime::Handle::current();
+        let s = store.clone();
+        let table = tokio::task::spawn_blocking(move || {
+            let terminal = std::io::stderr().is_terminal();
+            let progress = move |fraction: f64, what: &str| {
+                let mut err = std::io::stderr();
+                if terminal {
+                    let filled = (fraction.clamp(0.0, 1.0) * 30.0).round() as usize;
+                    let _ = write!(
+                        err,
+                        "\r[{}{}] {:>3.0}% {:<70.70}",
+                        "#".repeat(filled),
+                        ".".repeat(30 - filled),
+                        100.0 * fraction,
+                        what
+                    );
+                    if fraction >= 1.0 {
+                        let _ = writeln!(err);
+                    }
+                } else {
+                    let _ = writeln!(err, "{:>3.0}% {what}", 100.0 * fraction);
+                }
+            };
+            run_table3(&s, &handle, &opts, &progress)
+        })
+        .await??;
+        store.close().await;
+        anyhow::Ok(table)
+    })?;
+    match format {
+        Format::Table => print!("{}", render(&table)),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&table)?),
+    }
+    Ok(())
+}
