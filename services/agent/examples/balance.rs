@@ -5,7 +5,7 @@
 //! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle] [MATCHES] [FIRST_SEED] [DELAY]`
 //!
 //! `DRIB=M_PER_CYCLE` and `RUN=POWER` override the zone team's dribble speed and run power;
-//! `TRACE=STEP` prints every other cycle of the 400 from that step.
+//! `TRACE=STEP` prints the 100 cycles from that step.
 
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::Side;
@@ -27,11 +27,44 @@ struct Tally {
     actions: std::collections::BTreeMap<String, u64>,
     first_low: Option<u32>,
     trace: Option<u32>,
+    goal_trace: bool,
+    ring: std::collections::VecDeque<String>,
+    /// Who touched the ball last (within kickable distance), and where possession began.
+    owner: Option<Side>,
+    zone_poss: Option<(u32, f64, f64)>,
+    prev_against: u32,
+    /// Per zone goal: (ball x where the zone side won it, striker's distance to the ball then,
+    /// cycles from then to the goal).
+    zone_goals: Vec<(f64, f64, u32)>,
 }
 
 impl CycleObserver for Tally {
     fn cycle(&mut self, r: &CycleRecord<'_>) {
         self.cycles += 1;
+        let ball = r.truth.ball_pos;
+        let me = r.truth.player(Side::Left, 1).map(|p| p.pos);
+        if let Some(p) = r.truth.players.iter().find(|p| p.pos.dist(ball) < 1.085) {
+            if self.owner != Some(p.side) {
+                self.owner = Some(p.side);
+                if p.side == Side::Right {
+                    let d = me.map_or(0.0, |m| m.dist(ball));
+                    self.zone_poss = Some((r.step, ball.x, d));
+                }
+            }
+        }
+        if r.goals_against > self.prev_against {
+            self.prev_against = r.goals_against;
+            if self.goal_trace {
+                println!("---- zone goal");
+                for l in self.ring.iter().step_by(2) {
+                    println!("{l}");
+                }
+            }
+            if let Some((t, x, d)) = self.zone_poss {
+                self.zone_goals.push((x, d, r.step - t));
+            }
+            self.owner = None;
+        }
         if r.play_mode == PlayMode::PlayOn {
             self.play_on += 1;
         }
@@ -44,10 +77,10 @@ impl CycleObserver for Tally {
                 self.first_low.get_or_insert(r.time);
             }
         }
-        if self
+        let in_window = self
             .trace
-            .is_some_and(|t| r.step.is_multiple_of(2) && r.step >= t && r.step < t + 400)
-        {
+            .is_some_and(|t| r.step.is_multiple_of(2) && r.step >= t && r.step < t + 400);
+        if in_window || self.goal_trace {
             let b = r.truth.ball_pos;
             let me = r
                 .truth
@@ -74,8 +107,21 @@ impl CycleObserver for Tally {
                 .filter(|p| p.side == Side::Right)
                 .map(|p| format!("{}:({:.0},{:.0})", p.unum, p.pos.x, p.pos.y))
                 .collect();
-            println!(
-                "t{} {:?} {}-{} ball ({:.1},{:.1}) me ({:.1},{:.1}) st {:.0} {} | {}",
+            let pa = r.agent.map(|a| {
+                let x = &a.percept.attributes;
+                format!(
+                    "[v{} d{:.1} a{:.0} ang{:.0} age{} see{}]",
+                    x.valid_ball,
+                    x.distance_ball_m,
+                    x.angle_ball_deg,
+                    x.angle_deg,
+                    x.mem_ball_age_cycles,
+                    u8::from(a.see_text.is_some())
+                )
+            });
+            let line = format!(
+                "{} t{} {:?} {}-{} ball ({:.1},{:.1}) me ({:.1},{:.1}) st {:.0} {} | {}",
+                pa.unwrap_or_default(),
                 r.time,
                 r.play_mode,
                 r.goals_for,
@@ -88,6 +134,13 @@ impl CycleObserver for Tally {
                 act,
                 opp.join(" ")
             );
+            if in_window {
+                println!("{line}");
+            }
+            self.ring.push_back(line);
+            if self.ring.len() > 120 {
+                self.ring.pop_front();
+            }
         }
         if let Some(a) = r.agent {
             *self
@@ -139,6 +192,7 @@ fn main() {
         let mut zone = ZoneTeam::new(Side::Right, four_zone_formation(), zc);
         let mut tally = Tally {
             trace: std::env::var("TRACE").ok().and_then(|v| v.parse().ok()),
+            goal_trace: std::env::var_os("GOALTRACE").is_some(),
             ..Tally::default()
         };
         let spec = EpisodeSpec::new(ScenarioKind::Match, seed);
@@ -162,6 +216,15 @@ fn main() {
             tally.kick_offs,
             100.0 * tally.low_stamina as f64 / tally.cycles as f64,
         );
+        let mut hist = [0u32; 5];
+        for (x, _, _) in &tally.zone_goals {
+            hist[(((x + 52.5) / 21.0).floor().clamp(0.0, 4.0)) as usize] += 1;
+        }
+        let mean_d = tally.zone_goals.iter().map(|g| g.1).sum::<f64>()
+            / tally.zone_goals.len().max(1) as f64;
+        let mean_t = tally.zone_goals.iter().map(|g| f64::from(g.2)).sum::<f64>()
+            / tally.zone_goals.len().max(1) as f64;
+        println!("   zone goals won at x (own goal -> theirs, 21 m bands) {hist:?}; striker {mean_d:.0} m from the ball then; {mean_t:.0} cycles to the goal");
         println!(
             "   first low stamina at {:?}; actions {:?}",
             tally.first_low, tally.actions

@@ -43,6 +43,16 @@ pub const SHOOT_DIST_M: f64 = 30.0;
 pub const MEMORY_TRUST_CYCLES: f64 = 10.0;
 /// It dribbles (`kick60` along the view line) when the goal is within this angle of the view line.
 pub const DRIBBLE_CONE_DEG: f64 = 15.0;
+/// A contested ball at the feet is kicked away (`kick99`) when the goal is within this angle
+/// of the body; beyond it the kick would go towards the own goal.
+pub const CLEAR_CONE_DEG: f64 = 100.0;
+/// An opponent this close to the ball carries it.
+pub const CARRY_DIST_M: f64 = 2.0;
+/// The player counts as goal-side once the ball is this far in front of it (towards the
+/// opponent goal): far enough to turn round (18 `turn10`) before the dribbler arrives.
+pub const GOAL_SIDE_M: f64 = 8.0;
+/// How far in front of a carried ball, towards the own goal, the player runs to cut it off.
+pub const CUT_OFF_M: f64 = 15.0;
 /// Beyond this distance an uncontested ball is run to at `dash60`, which costs little more
 /// stamina than a cycle recovers (a person paces a 6,000-cycle match).
 pub const SPRINT_DIST_M: f64 = 6.0;
@@ -91,19 +101,23 @@ impl Demonstrator {
         }
         // Where the nearest seen opponent is, relative to the ball: a person sees whether
         // someone else will get there first.
-        let ball_rel = Vec2::polar(d, ang);
-        let contested = a.valid_opposite1 > 0.0 && {
-            let opp = Vec2::polar(a.distance_opposite1_m, a.angle_opposite1_deg);
-            opp.dist(ball_rel) < d + 1.0
-        };
+        let me = Vec2::new(a.x_m, a.y_m);
+        let ball = me + Vec2::polar(d, norm_deg(a.angle_deg + ang));
+        let opponent = (a.valid_opposite1 > 0.0).then(|| {
+            me + Vec2::polar(
+                a.distance_opposite1_m,
+                norm_deg(a.angle_deg + a.angle_opposite1_deg),
+            )
+        });
+        let contested = opponent.is_some_and(|o| o.dist(ball) < d + 1.0);
+        let to_goal = Vec2::new(52.5, 0.0) - me;
+        let goal_rel = norm_deg(to_goal.angle_deg() - a.angle_deg);
         if d <= KICK_DIST_M {
-            let me = Vec2::new(a.x_m, a.y_m);
-            let to_goal = Vec2::new(52.5, 0.0) - me;
-            let goal_rel = norm_deg(to_goal.angle_deg() - a.angle_deg);
-            if to_goal.norm() <= SHOOT_DIST_M {
+            if to_goal.norm() <= SHOOT_DIST_M && goal_rel.abs() <= 90.0 {
                 return (Action::Kick99, "at the ball near the goal: shoot");
             }
-            if contested {
+            // Never kick towards the own goal: kick99 goes where the body faces.
+            if contested && goal_rel.abs() <= CLEAR_CONE_DEG {
                 return (
                     Action::Kick99,
                     "at the ball, an opponent close: kick it goalwards",
@@ -119,6 +133,33 @@ impl Demonstrator {
                     Action::TurnMinus10,
                     "at the ball: turn right towards the goal",
                 )
+            };
+        }
+        // An opponent carries the ball towards the own goal and the player is behind it:
+        // chasing from behind never wins the ball back, so a person runs to get goal-side,
+        // in the dribbler's path, and meets the ball face on.
+        let own_goal = Vec2::new(-52.5, 0.0);
+        let carried = opponent.is_some_and(|o| o.dist(ball) <= CARRY_DIST_M);
+        if carried && ball.x - me.x < GOAL_SIDE_M && ball.dist(own_goal) < me.dist(own_goal) + 5.0 {
+            let towards = own_goal - ball;
+            let target = ball + Vec2::polar(CUT_OFF_M.min(towards.norm()), towards.angle_deg());
+            let rel = norm_deg((target - me).angle_deg() - a.angle_deg);
+            return if rel > 20.0 {
+                (
+                    Action::Turn10,
+                    "opponent on the ball: turn to get goal-side",
+                )
+            } else if rel < -20.0 {
+                (
+                    Action::TurnMinus10,
+                    "opponent on the ball: turn to get goal-side",
+                )
+            } else if a.stamina - 99.0 > STAMINA_FLOOR {
+                (Action::Dash99, "opponent on the ball: run goal-side")
+            } else if a.stamina - 60.0 > STAMINA_FLOOR {
+                (Action::Dash60, "opponent on the ball: run goal-side")
+            } else {
+                (Action::None, "out of breath: wait")
             };
         }
         // Turn until the ball is within the player's width of the path.
@@ -190,5 +231,102 @@ impl Policy for Demonstrator {
     fn reset(&mut self) {
         self.history.clear();
         self.turns_since.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A percept at `me` (attack frame) facing `facing_deg`, the ball at `ball`, the nearest
+    /// opponent at `opp`, full stamina.
+    fn seen(me: Vec2, facing_deg: f64, ball: Vec2, opp: Vec2) -> Attributes {
+        let rel = |p: Vec2| {
+            let d = p - me;
+            (d.norm(), norm_deg(d.angle_deg() - facing_deg))
+        };
+        let (db, ab) = rel(ball);
+        let (d_o, a_o) = rel(opp);
+        Attributes {
+            x_m: me.x,
+            y_m: me.y,
+            angle_deg: facing_deg,
+            valid_ball: 1.0,
+            distance_ball_m: db,
+            angle_ball_deg: ab,
+            valid_opposite1: 1.0,
+            distance_opposite1_m: d_o,
+            angle_opposite1_deg: a_o,
+            mem_ball_age_cycles: 0.0,
+            stamina: 8000.0,
+            ..Attributes::default()
+        }
+    }
+
+    fn check(a: &Attributes, action: Action, why: &str) {
+        let (got, reason) = Demonstrator::intent(a);
+        assert_eq!((got, reason), (action, why));
+    }
+
+    #[test]
+    fn behind_a_dribbler_it_runs_goal_side_instead_of_chasing() {
+        // The opponent carries the ball at x = -10 towards the own goal; the player is 5 m
+        // behind it (x = -5), facing its own goal: it runs to get in front.
+        let a = seen(
+            Vec2::new(-5.0, 0.5),
+            180.0,
+            Vec2::new(-10.0, 0.0),
+            Vec2::new(-9.5, 0.0),
+        );
+        check(&a, Action::Dash99, "opponent on the ball: run goal-side");
+        // Facing the other way, it first turns towards the cut-off point.
+        let b = seen(
+            Vec2::new(-5.0, 0.5),
+            0.0,
+            Vec2::new(-10.0, 0.0),
+            Vec2::new(-9.5, 0.0),
+        );
+        let (act, why) = Demonstrator::intent(&b);
+        assert!(
+            matches!(act, Action::Turn10 | Action::TurnMinus10),
+            "{act:?}"
+        );
+        assert_eq!(why, "opponent on the ball: turn to get goal-side");
+        // Goal-side (the ball 10 m in front, towards the opponent goal), it goes for the ball.
+        let c = seen(
+            Vec2::new(-20.0, 0.0),
+            0.0,
+            Vec2::new(-10.0, 0.0),
+            Vec2::new(-9.5, 0.0),
+        );
+        check(&c, Action::Dash99, "ball ahead: sprint");
+    }
+
+    #[test]
+    fn it_never_kicks_a_contested_ball_towards_its_own_goal() {
+        // At the ball, an opponent next to it, facing the own goal: turn, not kick99.
+        let a = seen(
+            Vec2::new(-10.0, 0.0),
+            180.0,
+            Vec2::new(-10.8, 0.0),
+            Vec2::new(-11.5, 0.3),
+        );
+        let (act, _) = Demonstrator::intent(&a);
+        assert!(
+            matches!(act, Action::Turn10 | Action::TurnMinus10),
+            "{act:?}"
+        );
+        // Facing the opponent goal: it kicks it away goalwards.
+        let b = seen(
+            Vec2::new(-10.0, 0.0),
+            0.0,
+            Vec2::new(-9.2, 0.0),
+            Vec2::new(-8.5, 0.3),
+        );
+        check(
+            &b,
+            Action::Kick99,
+            "at the ball, an opponent close: kick it goalwards",
+        );
     }
 }

@@ -115,6 +115,21 @@ fn kick_towards(
     })
 }
 
+/// A kick that leaves the ball moving at `speed` along global `dir_deg`: the kick's
+/// acceleration adds to the velocity the ball already has (rcssserver reference §5.4), so a
+/// dribble touch that ignored it would speed the ball up touch after touch.
+fn kick_to_velocity(
+    me: &PlayerTruth,
+    ball: Vec2,
+    ball_vel: Vec2,
+    phys: &Physics,
+    dir_deg: f64,
+    speed: f64,
+) -> Option<Command> {
+    let accel = Vec2::polar(speed, dir_deg) - ball_vel;
+    kick_towards(me, ball, phys, accel.angle_deg(), accel.norm())
+}
+
 /// Turn towards `target`, or dash at it once facing it; `None` when within `tol_m`.
 fn go_to(
     me: &PlayerTruth,
@@ -278,7 +293,9 @@ pub struct ZoneConfig {
     pub goalie_reach_m: f64,
     /// The leader shoots from this distance to the attacked goal's centre.
     pub shoot_dist_m: f64,
-    /// Ball speed of a dribble touch, metres per cycle.
+    /// Ball speed after a dribble touch, metres per cycle (the touch allows for the speed
+    /// the ball still has). At 0.4 a striker running at its sustainable pace catches the
+    /// dribbler: the team is "challenging but beatable" (§4.2).
     pub dribble_speed: f64,
     /// A teammate is available for a pass when no opponent is within this distance of it or
     /// of the passing line.
@@ -290,6 +307,12 @@ pub struct ZoneConfig {
     /// Dribble in the clearest direction near the goal direction instead of straight at the
     /// goal (a much stronger team; off by default, which plays at the paper's level).
     pub dribble_around_opponents: bool,
+    /// A field player goes for a ball the other side plays only within this distance of its
+    /// zone (the field players' counterpart of the goalie's reach).
+    pub zone_reach_m: f64,
+    /// A ball that has lain still this many cycles is fetched wherever it is: a zone team
+    /// takes a ball nobody plays (an idle opponent concedes).
+    pub loose_ball_cycles: u32,
 }
 
 impl Default for ZoneConfig {
@@ -297,10 +320,12 @@ impl Default for ZoneConfig {
         Self {
             goalie_reach_m: 15.0,
             shoot_dist_m: 22.0,
-            dribble_speed: 0.45,
+            dribble_speed: 0.4,
             pass_free_m: 3.0,
             dribble_around_opponents: false,
             run_power: 70.0,
+            zone_reach_m: 5.0,
+            loose_ball_cycles: 20,
         }
     }
 }
@@ -317,6 +342,10 @@ pub struct ZoneTeam {
     slots: Vec<ZoneSlot>,
     cfg: ZoneConfig,
     phys: Physics,
+    /// Cycles the ball has lain still (below 0.05 m/cycle).
+    still_cycles: u32,
+    /// True when one of this team touched the ball last.
+    ours: bool,
 }
 
 impl ZoneTeam {
@@ -328,6 +357,8 @@ impl ZoneTeam {
             slots,
             cfg,
             phys: Physics::default(),
+            still_cycles: 0,
+            ours: false,
         }
     }
 
@@ -425,7 +456,14 @@ impl ZoneTeam {
         } else {
             (goal - ball).angle_deg()
         };
-        kick_towards(me, ball, &self.phys, dir, self.cfg.dribble_speed)
+        kick_to_velocity(
+            me,
+            ball,
+            truth.ball_vel,
+            &self.phys,
+            dir,
+            self.cfg.dribble_speed,
+        )
     }
 
     /// The free teammate furthest up the field, if any; only teammates level with the ball
@@ -465,7 +503,10 @@ impl ZoneTeam {
             return self.with_ball(me, slot, truth);
         }
         if slot.goalie {
-            if me.pos.dist(ball) <= self.cfg.goalie_reach_m {
+            // It stays within its zone (§3.4): it goes for a ball within reach that is in
+            // the zone, not after its own clearance up the field.
+            let in_zone = slot.zone.contains(self.frame.point_from_server(ball));
+            if in_zone && me.pos.dist(ball) <= self.cfg.goalie_reach_m {
                 return go_to(me, self.intercept_point(me, truth), 0.3, 100.0, &self.phys);
             }
             // Stay between the ball and the goal centre, inside the zone.
@@ -479,6 +520,23 @@ impl ZoneTeam {
         }
         if leader == Some(me.unum) {
             let p = self.cfg.run_power;
+            // A zone player defends its zone: out of it, it goes for the ball only while its
+            // team has the ball (it carries it on towards the goal, §3.4) or the ball lies
+            // still, played by nobody; else it waits at the zone's edge nearest the ball.
+            let m = self.cfg.zone_reach_m;
+            let z = slot.zone;
+            let reach = Rect::new(z.x_min - m, z.x_max + m, z.y_min - m, z.y_max + m);
+            let loose = self.still_cycles >= self.cfg.loose_ball_cycles;
+            if !self.ours
+                && !loose
+                && !reach.contains(self.frame.point_from_server(ball))
+                && !z.contains(self.frame.point_from_server(me.pos))
+            {
+                let edge = self
+                    .frame
+                    .point_to_server(z.clamp(self.frame.point_from_server(ball)));
+                return go_to(me, edge, 1.0, p, &self.phys).or_else(|| face(me, ball, &self.phys));
+            }
             return go_to(me, self.intercept_point(me, truth), 0.3, p, &self.phys);
         }
         let target = match leader.and_then(|u| truth.player(self.side, u).zip(self.slot(u))) {
@@ -529,6 +587,18 @@ impl TeamPolicy for ZoneTeam {
         self.side
     }
     fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)> {
+        if truth.ball_vel.norm() < 0.05 {
+            self.still_cycles += 1;
+        } else {
+            self.still_cycles = 0;
+        }
+        if let Some(p) = truth
+            .players
+            .iter()
+            .find(|p| p.pos.dist(truth.ball_pos) <= self.phys.kickable_m)
+        {
+            self.ours = p.side == self.side;
+        }
         let leader = self.leader(truth);
         truth
             .players
@@ -599,5 +669,96 @@ mod tests {
             ..FieldTruth::default()
         };
         assert_eq!(team.leader(&truth), Some(3));
+    }
+
+    fn zone_truth(ball: Vec2, ball_vel: Vec2, players: Vec<PlayerTruth>) -> FieldTruth {
+        FieldTruth {
+            ball_pos: ball,
+            ball_vel,
+            players,
+            ..FieldTruth::default()
+        }
+    }
+
+    fn command_of(cmds: &[(u8, Command)], unum: u8) -> Option<Command> {
+        cmds.iter().find(|(u, _)| *u == unum).map(|(_, c)| *c)
+    }
+
+    #[test]
+    fn the_goalie_does_not_follow_the_ball_out_of_its_zone() {
+        let mut team = ZoneTeam::new(Side::Right, four_zone_formation(), ZoneConfig::default());
+        // The right side's goalie zone is server x in [36, 52.5]; it faces the field (-x).
+        let mut g = player(Side::Right, 1, 45.0, 0.0, 180.0);
+        g.goalie = true;
+        let striker = player(Side::Left, 9, 10.0, 0.0, 0.0);
+        // A ball 5 m in front of it, in its zone: it runs at it.
+        let inside = zone_truth(Vec2::new(40.0, 0.0), Vec2::default(), vec![g, striker]);
+        match command_of(&team.decide(&inside), 1) {
+            Some(Command::Dash { power }) => assert_eq!(power, 100.0),
+            other => panic!("goalie should run at a ball in its zone, got {other:?}"),
+        }
+        // A ball 13.5 m in front of it (within its 15 m reach) but out of its zone: it goes
+        // back to guard its goal (a turn towards it), never a dash towards the ball.
+        let outside = zone_truth(Vec2::new(31.5, 0.0), Vec2::default(), vec![g, striker]);
+        let c = command_of(&team.decide(&outside), 1);
+        assert!(
+            matches!(c, Some(Command::Turn { .. })),
+            "goalie should turn back to its goal, got {c:?}"
+        );
+    }
+
+    #[test]
+    fn a_field_player_out_of_its_zone_holds_while_the_other_side_plays_the_ball() {
+        let cfg = ZoneConfig::default();
+        let mut team = ZoneTeam::new(Side::Right, four_zone_formation(), cfg);
+        // Player 3 (zone x in [5, 50] server for the right side) stands at x = 0, outside its
+        // zone; the ball is at x = -20 with the striker on it, moving.
+        let me = player(Side::Right, 3, 0.0, 0.0, 180.0);
+        let striker = player(Side::Left, 9, -20.5, 0.0, 0.0);
+        let moving = Vec2::new(0.5, 0.0);
+        let touch = zone_truth(Vec2::new(-20.0, 0.0), moving, vec![me, striker]);
+        // The striker is at the ball: the other side has it. Player 3 goes back to its zone's
+        // edge (server x = 5, behind it): it turns round rather than dash towards the ball.
+        let c = command_of(&team.decide(&touch), 3);
+        assert!(
+            matches!(c, Some(Command::Turn { .. })),
+            "expected a turn back to the zone, got {c:?}"
+        );
+        // The ball then lies still for loose_ball_cycles with nobody near: it fetches it.
+        let mut still = touch.clone();
+        still.ball_vel = Vec2::default();
+        still.players[1].pos = Vec2::new(-40.0, 20.0);
+        let mut last = None;
+        for _ in 0..=cfg.loose_ball_cycles {
+            last = command_of(&team.decide(&still), 3);
+        }
+        assert!(
+            matches!(last, Some(Command::Dash { .. })),
+            "expected a run at the loose ball, got {last:?}"
+        );
+    }
+
+    #[test]
+    fn a_dribble_touch_leaves_the_ball_at_the_dribble_speed_whatever_it_had() {
+        let cfg = ZoneConfig::default();
+        let phys = Physics::default();
+        let me = player(Side::Right, 3, 0.0, 0.0, 180.0);
+        let ball = Vec2::new(-0.6, 0.0);
+        for incoming in [Vec2::default(), Vec2::new(-0.3, 0.0), Vec2::new(0.2, 0.1)] {
+            let Some(Command::Kick { power, dir_deg }) =
+                kick_to_velocity(&me, ball, incoming, &phys, 180.0, cfg.dribble_speed)
+            else {
+                panic!("the ball is kickable");
+            };
+            let dist_ball = 0.6 - phys.touch_m;
+            let rate = phys.kick_power_rate * (1.0 - 0.25 * dist_ball / phys.kickable_margin_m);
+            let accel = Vec2::polar(power * rate, norm_deg(me.body_deg + dir_deg));
+            let after = incoming + accel;
+            assert!(
+                (after.norm() - cfg.dribble_speed).abs() < 1e-9,
+                "{incoming:?} -> {after:?}"
+            );
+            assert!((norm_deg(after.angle_deg() - 180.0)).abs() < 1e-6);
+        }
     }
 }

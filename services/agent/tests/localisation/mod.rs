@@ -9,9 +9,10 @@ use touchline_agent::runner::{run_episode, Controller, CycleObserver, CycleRecor
 use touchline_agent::scenario::ScenarioKind;
 use touchline_agent::team::StaticTeam;
 
-/// Largest position error in any cycle (measured 0.43 m, in a dead-reckoned cycle after a
-/// collision).
-pub const MAX_POS_ERR_M: f64 = 0.6;
+/// Largest position error in any cycle (measured 0.67 m, in a dead-reckoned cycle after a
+/// collision: the world model cannot see a collision's push until the next see; 0.43 m before
+/// the demonstrator ran goal-side of dribblers).
+pub const MAX_POS_ERR_M: f64 = 0.8;
 /// Largest position error in a cycle with a see (measured 0.21 m).
 pub const MAX_POS_ERR_ON_SEE_M: f64 = 0.35;
 /// Mean position error over all cycles (measured 0.057 m).
