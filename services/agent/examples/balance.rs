@@ -233,31 +233,37 @@ fn main() {
     println!("matches: {gf}-{ga}");
     for scenario in [ScenarioKind::FindBall, ScenarioKind::DribbleStatic] {
         let mut goals = 0;
+        let mut fails = Vec::new();
         let n = 50;
         for seed in first..first + n {
             let mut policy = make(seed);
             let spec = EpisodeSpec::new(scenario, seed);
+            let mut tt = Tally {
+                trace: (std::env::var("TRIALTRACE")
+                    .ok()
+                    .and_then(|v| v.parse::<u64>().ok())
+                    == Some(seed))
+                .then_some(0),
+                ..Tally::default()
+            };
             let o = if scenario == ScenarioKind::DribbleStatic {
                 let mut t = StaticTeam::new(Side::Right);
                 run_episode(
                     &spec,
                     Controller::Agent(policy.as_mut()),
                     Some(&mut t),
-                    &mut Tally::default(),
+                    &mut tt,
                 )
             } else {
-                run_episode(
-                    &spec,
-                    Controller::Agent(policy.as_mut()),
-                    None,
-                    &mut Tally::default(),
-                )
+                run_episode(&spec, Controller::Agent(policy.as_mut()), None, &mut tt)
             }
             .expect("trial");
             if o.result.name() == "goal" {
                 goals += 1;
+            } else {
+                fails.push(format!("{seed}:{}", o.result.name()));
             }
         }
-        println!("{scenario}: {goals}/{n} goals");
+        println!("{scenario}: {goals}/{n} goals; not: {}", fails.join(" "));
     }
 }

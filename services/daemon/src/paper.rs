@@ -751,7 +751,11 @@ mod tests {
         let text = render(&table());
         let lines: Vec<&str> = text.lines().collect();
         assert!(lines[0].contains("Instances") && lines[0].contains("Flawed trials"));
-        assert!(lines[1].starts_with("Touchline 24,594 pruned"), "{}", lines[1]);
+        assert!(
+            lines[1].starts_with("Touchline 24,594 pruned"),
+            "{}",
+            lines[1]
+        );
         assert!(lines[1].contains("91.23%") && lines[1].contains("+9"));
         assert!(lines[1].contains("-40") && lines[1].contains("3/20 15%"));
         assert!(lines[2].trim_start().starts_with("paper"), "{}", lines[2]);
