@@ -5,7 +5,9 @@
 use crate::diff::line_diff;
 use crate::error::DaemonError;
 use crate::flawstore::{flaw_stats, parse_group_by};
-use crate::live::{human_plan, human_session, start_agent, AgentSessionRequest, HumanQuery};
+use crate::live::{
+    human_plan, human_session, reserve_slot, start_agent, AgentSessionRequest, HumanQuery,
+};
 use crate::registry::{EvaluationId, JobId, JobKind, JobStatus, Page, RuleSetRef};
 use crate::viewing::{check_viewer_url, SessionViewer, StreamJob, ViewContext, DEFAULT_VIEWER_URL};
 use crate::AppState;
@@ -633,11 +635,14 @@ async fn live_human(
         ApiError::BadRequest(format!("this endpoint is a WebSocket: {}", r.body_text()))
     })?;
     let plan = human_plan(&state, &q)?;
+    // Reserved before the upgrade and held until the session is live: concurrent WebSockets
+    // cannot all pass the check.
+    let slot = reserve_slot(&state)?;
     let max = state.config.human.max_message_bytes;
     Ok(ws
         .max_message_size(max)
         .max_frame_size(max)
-        .on_upgrade(move |socket| human_session(socket, state, plan)))
+        .on_upgrade(move |socket| human_session(socket, state, plan, slot)))
 }
 
 // ---- flaws ---------------------------------------------------------------------------------

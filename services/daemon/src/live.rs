@@ -16,7 +16,7 @@ use crate::AppState;
 use axum::extract::ws::{CloseFrame, Message, WebSocket};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::sync::mpsc;
@@ -63,9 +63,54 @@ struct LiveEntry {
 #[derive(Default)]
 pub struct LiveSessions {
     inner: Mutex<BTreeMap<SessionId, LiveEntry>>,
+    /// Slots reserved by requests still preparing their session (loading rules, upgrading a
+    /// WebSocket, creating the recording). Changed only while `inner` is locked, except by a
+    /// dropped reservation, which only lowers it.
+    reserved: Arc<AtomicUsize>,
+}
+
+/// A slot among the daemon's live sessions, held from the capacity check until the session
+/// joins the live list (`LiveSessions::insert`); dropped unused, it frees the slot.
+#[derive(Debug)]
+pub struct LiveSlot {
+    reserved: Arc<AtomicUsize>,
+    held: bool,
+}
+
+impl LiveSlot {
+    fn release(&mut self) {
+        if std::mem::take(&mut self.held) {
+            self.reserved.fetch_sub(1, Ordering::SeqCst);
+        }
+    }
+}
+
+impl Drop for LiveSlot {
+    fn drop(&mut self) {
+        self.release();
+    }
 }
 
 impl LiveSessions {
+    /// Reserves one of `max` slots, atomically with every other request: the live sessions and
+    /// the reserved slots together never exceed `max`.
+    pub fn reserve(&self, max: usize) -> Result<LiveSlot, DaemonError> {
+        let m = self
+            .inner
+            .lock()
+            .map_err(|_| DaemonError::Internal("the live-session list is poisoned".into()))?;
+        if m.len() + self.reserved.load(Ordering::SeqCst) >= max {
+            return Err(DaemonError::Unavailable(format!(
+                "{max} live sessions are running already: try again when one ends"
+            )));
+        }
+        self.reserved.fetch_add(1, Ordering::SeqCst);
+        Ok(LiveSlot {
+            reserved: Arc::clone(&self.reserved),
+            held: true,
+        })
+    }
+
     /// The running sessions.
     pub fn list(&self) -> Vec<LiveInfo> {
         self.inner
@@ -92,8 +137,10 @@ impl LiveSessions {
         self.len() == 0
     }
 
-    fn insert(&self, info: LiveInfo, stop: Arc<AtomicBool>) {
+    fn insert(&self, info: LiveInfo, stop: Arc<AtomicBool>, mut slot: LiveSlot) {
         if let Ok(mut m) = self.inner.lock() {
+            // The slot turns into the entry under the same lock: no request sees both or neither.
+            slot.release();
             m.insert(
                 info.session_id,
                 LiveEntry {
@@ -178,19 +225,16 @@ fn parse_scenario(s: &str) -> Result<ScenarioKind, DaemonError> {
         .map_err(|e| DaemonError::BadInput(e.to_string()))
 }
 
-fn check_capacity(state: &AppState) -> Result<(), DaemonError> {
+/// Refuses while shutting down, else reserves a live-session slot.
+pub fn reserve_slot(state: &AppState) -> Result<LiveSlot, DaemonError> {
     if state.stopping.load(Ordering::Relaxed) {
         return Err(DaemonError::Unavailable(
             "the daemon is shutting down".into(),
         ));
     }
-    let max = state.config.limits.max_live_sessions as usize;
-    if state.live.len() >= max {
-        return Err(DaemonError::Unavailable(format!(
-            "{max} live sessions are running already: try again when one ends"
-        )));
-    }
-    Ok(())
+    state
+        .live
+        .reserve(state.config.limits.max_live_sessions as usize)
 }
 
 /// Starts an agent session; returns once it is recorded and running.
@@ -205,7 +249,7 @@ pub async fn start_agent(
             "episodes {episodes}: expected 1..=100"
         )));
     }
-    check_capacity(&state)?;
+    let slot = reserve_slot(&state)?;
     let reference: RuleSetRef = req.rule_set.as_deref().unwrap_or("champion").parse()?;
     let version = state.registry.resolve(&reference).await?;
     let registry = state.registry.clone();
@@ -231,7 +275,7 @@ pub async fn start_agent(
         started_at_ms: now_ms(),
     };
     let stop = Arc::new(AtomicBool::new(false));
-    state.live.insert(info.clone(), Arc::clone(&stop));
+    state.live.insert(info.clone(), Arc::clone(&stop), slot);
     let st = Arc::clone(&state);
     let handle = tokio::runtime::Handle::current();
     let task = tokio::task::spawn_blocking(move || {
@@ -315,7 +359,6 @@ pub fn human_plan(state: &AppState, q: &HumanQuery) -> Result<HumanPlan, DaemonE
             h.max_episodes
         )));
     }
-    check_capacity(state)?;
     Ok(HumanPlan {
         scenario,
         seed: q.seed.unwrap_or(1),
@@ -478,7 +521,12 @@ async fn close(socket: &mut WebSocket, reason: &CloseReason) {
 }
 
 /// Runs one human session on an upgraded socket.
-pub async fn human_session(mut socket: WebSocket, state: Arc<AppState>, plan: HumanPlan) {
+pub async fn human_session(
+    mut socket: WebSocket,
+    state: Arc<AppState>,
+    plan: HumanPlan,
+    slot: LiveSlot,
+) {
     let mut meta = SessionMeta::new(SessionKind::Human, plan.scenario.name(), plan.seed);
     meta.policy = Some("human".into());
     meta.tags = vec!["live".into()];
@@ -510,7 +558,7 @@ pub async fn human_session(mut socket: WebSocket, state: Arc<AppState>, plan: Hu
         started_at_ms: now_ms(),
     };
     let stop = Arc::new(AtomicBool::new(false));
-    state.live.insert(info, Arc::clone(&stop));
+    state.live.insert(info, Arc::clone(&stop), slot);
     let hello = serde_json::json!({
         "type": "hello",
         "session_id": id,
@@ -690,5 +738,53 @@ mod tests {
             "unknown action `jump`: expected one of turn10, turnminus10, dash60, dash99, kick60, kick99, none"
         );
         assert_eq!(close_text(&"x".repeat(200)).len(), 123);
+    }
+
+    fn info(id: i64) -> LiveInfo {
+        LiveInfo {
+            session_id: SessionId(id),
+            kind: SessionKind::Agent,
+            scenario: "match".into(),
+            seed: 1,
+            episodes: 1,
+            rule_set_version: None,
+            cycle_ms: None,
+            started_at_ms: 0,
+        }
+    }
+
+    #[test]
+    fn concurrent_requests_never_get_more_slots_than_the_limit() {
+        let live = Arc::new(LiveSessions::default());
+        let max = 16;
+        // 50 requests at once, each holding its slot while it "prepares".
+        let barrier = Arc::new(std::sync::Barrier::new(50));
+        let slots: Vec<Option<LiveSlot>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..50)
+                .map(|_| {
+                    let (live, barrier) = (Arc::clone(&live), Arc::clone(&barrier));
+                    s.spawn(move || {
+                        barrier.wait();
+                        live.reserve(max).ok()
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let mut granted: Vec<LiveSlot> = slots.into_iter().flatten().collect();
+        assert_eq!(granted.len(), max);
+        assert!(live.reserve(max).is_err());
+        // A slot turned into a live session still counts; a dropped one frees its place.
+        let first = granted.pop().unwrap();
+        live.insert(info(1), Arc::new(AtomicBool::new(false)), first);
+        assert_eq!(live.len(), 1);
+        assert!(live.reserve(max).is_err());
+        drop(granted.pop());
+        let again = live.reserve(max).expect("a freed slot");
+        drop(again);
+        drop(granted);
+        live.remove(SessionId(1));
+        assert_eq!(live.reserved.load(Ordering::SeqCst), 0);
+        assert!(live.is_empty());
     }
 }
