@@ -793,18 +793,21 @@ impl Registry {
         params: &serde_json::Value,
     ) -> Result<JobRow, DaemonError> {
         let now = now_ms();
-        let (id,): (i64,) = sqlx::query_as(
+        // The row as inserted, in the same statement: a worker may claim the job at once, and
+        // the answer describes the job created (queued), not whatever it has become since.
+        let sql = format!(
             "INSERT INTO jobs (kind, status, params, created_at_ms, updated_at_ms) \
-             VALUES (?, 'queued', ?, ?, ?) RETURNING id",
-        )
-        .bind(kind.as_str())
-        .bind(json(params))
-        .bind(now)
-        .bind(now)
-        .fetch_one(self.pool())
-        .await
-        .map_err(db)?;
-        self.job(JobId(id)).await
+             VALUES (?, 'queued', ?, ?, ?) RETURNING {JOB_COLUMNS}"
+        );
+        let raw: RawJob = sqlx::query_as(&sql)
+            .bind(kind.as_str())
+            .bind(json(params))
+            .bind(now)
+            .bind(now)
+            .fetch_one(self.pool())
+            .await
+            .map_err(db)?;
+        raw.into_row()
     }
 
     /// One job.
