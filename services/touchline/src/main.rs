@@ -8,6 +8,11 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "touchline", version, about)]
 struct Cli {
+    /// The data directory (SQLite catalogue and MCAP folder) for every command that opens the
+    /// store; the same flag after the subcommand wins [env: TOUCHLINE_DATA_DIR] [default:
+    /// ./touchline-data].
+    #[arg(long, value_name = "DIR")]
+    data_dir: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -47,6 +52,9 @@ fn main() -> std::process::ExitCode {
     init_tracing();
     quiet_on_broken_pipe();
     let cli = Cli::parse();
+    if let Some(dir) = cli.data_dir {
+        cmd::set_top_data_dir(dir);
+    }
     let result = match cli.command {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Train(args) => cmd::train::run(args),

@@ -155,6 +155,62 @@ fn check_sessions_of_an_empty_store_and_an_unknown_id() {
 }
 
 #[test]
+fn check_data_dir_is_taken_before_or_after_any_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    // Given before the subcommand, to a command that records.
+    let out = touchline(&[
+        "--data-dir",
+        &data,
+        "run",
+        "find-ball",
+        "--policy",
+        "demonstrator",
+        "--episodes",
+        "1",
+        "--seed",
+        "3",
+        "--record",
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let count = |args: &[&str]| -> usize {
+        let out = touchline(args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+        v.as_array().unwrap().len()
+    };
+    let json = ["--format", "json"];
+    let before = ["--data-dir", &data, "sessions", "list", json[0], json[1]];
+    let middle = ["sessions", "--data-dir", &data, "list", json[0], json[1]];
+    let after = ["sessions", "list", "--data-dir", &data, json[0], json[1]];
+    for args in [&before[..], &middle[..], &after[..]] {
+        assert_eq!(count(args), 1, "{args:?}");
+    }
+    // A data directory elsewhere is a different (empty) store: the flag is not ignored.
+    let other = dir.path().join("other");
+    let other = other.to_string_lossy();
+    assert_eq!(
+        count(&["sessions", "list", "--data-dir", &other, json[0], json[1]]),
+        0
+    );
+    // The flag after the subcommand wins over the one before it.
+    assert_eq!(
+        count(&[
+            "--data-dir",
+            &other,
+            "sessions",
+            "list",
+            "--data-dir",
+            &data,
+            json[0],
+            json[1]
+        ]),
+        1
+    );
+}
+
+#[test]
 fn check_run_prints_episodes_and_records_each_as_a_session() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
@@ -199,7 +255,8 @@ fn check_run_prints_episodes_and_records_each_as_a_session() {
     let sessions = sessions.as_array().unwrap();
     assert_eq!(sessions.len(), 2, "{sessions:?}");
     for s in sessions {
-        assert_eq!(s["kind"], "agent", "{s}");
+        // The demonstrator's sessions are synthetic demonstrations, never `agent` or `human`.
+        assert_eq!(s["kind"], "synthetic", "{s}");
         assert_eq!(s["status"], "complete", "{s}");
         assert_eq!(s["scenario"], "find-ball", "{s}");
     }

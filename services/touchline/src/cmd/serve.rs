@@ -34,7 +34,7 @@ pub fn config_from(
 ) -> anyhow::Result<Config> {
     let args = DaemonArgs {
         bind,
-        data_dir,
+        data_dir: crate::cmd::data_dir_flag(data_dir),
         token_file,
         config_file: config,
     };

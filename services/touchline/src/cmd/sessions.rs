@@ -15,16 +15,16 @@ use touchline_store::{
 #[derive(Debug, Clone, Args)]
 pub struct DataDirArg {
     /// Data directory holding the SQLite catalogue and the MCAP folder
-    /// [env: TOUCHLINE_DATA_DIR] [default: ./touchline-data].
-    #[arg(long, value_name = "DIR")]
+    /// [env: TOUCHLINE_DATA_DIR] [default: ./touchline-data]. Accepted before or after the
+    /// subcommands below this one.
+    #[arg(long, value_name = "DIR", global = true)]
     pub data_dir: Option<PathBuf>,
 }
 
 impl DataDirArg {
     /// `--data-dir`, else `$TOUCHLINE_DATA_DIR`, else `./touchline-data`.
     pub fn resolve(&self) -> PathBuf {
-        self.data_dir
-            .clone()
+        crate::cmd::data_dir_flag(self.data_dir.clone())
             .or_else(|| std::env::var_os("TOUCHLINE_DATA_DIR").map(PathBuf::from))
             .unwrap_or_else(|| PathBuf::from("./touchline-data"))
     }
