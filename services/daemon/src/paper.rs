@@ -57,6 +57,10 @@ pub struct PaperOptions {
     pub lags: Vec<u32>,
     /// Worker threads for the evaluation episodes and the cross-validation.
     pub threads: usize,
+    /// Where each row's rule set is written (`<slug>.rules.json`, Touchline's format, and
+    /// `<slug>.rules.txt`, Weka's text), so that it can be played again
+    /// (`touchline run match --policy rules:FILE`); None writes nothing.
+    pub rules_dir: Option<std::path::PathBuf>,
 }
 
 impl Default for PaperOptions {
@@ -66,6 +70,7 @@ impl Default for PaperOptions {
             demonstrations: Demonstrations::Synthetic,
             lags: vec![0, 1, 2, 3],
             threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            rules_dir: None,
         }
     }
 }
@@ -160,6 +165,8 @@ pub struct Row {
     pub beyond: bool,
     /// The paper's figures for this row; None for beyond rows.
     pub paper: Option<PaperFigures>,
+    /// The rule set's JSON file, when the run wrote them.
+    pub rules_file: Option<String>,
 }
 
 /// The whole run.
@@ -537,6 +544,13 @@ pub fn run_table3(
         });
     }
 
+    let mut files = Vec::new();
+    for c in &candidates {
+        files.push(match &opts.rules_dir {
+            Some(dir) => Some(write_rules(dir, c)?),
+            None => None,
+        });
+    }
     let mut rows = Vec::new();
     let n = candidates.len();
     for (k, c) in candidates.iter().enumerate() {
@@ -572,6 +586,7 @@ pub fn run_table3(
             trials_scored: played.trials_scored,
             beyond: c.paper.is_none(),
             paper: c.paper,
+            rules_file: files.get(k).cloned().flatten(),
         });
     }
     progress(1.0, "done");
@@ -583,6 +598,33 @@ pub fn run_table3(
         seed: opts.seed,
         paper_flawed_trials: PAPER_FLAWED_TRIALS,
     })
+}
+
+/// `24,594 pruned to ~69` -> `24594-pruned-to-69`.
+fn slug(label: &str) -> String {
+    let mut out = String::new();
+    for ch in label.chars() {
+        if ch.is_ascii_alphanumeric() {
+            out.push(ch.to_ascii_lowercase());
+        } else if (ch == ' ' || ch == '+' || ch == ':') && !out.ends_with('-') && !out.is_empty() {
+            out.push('-');
+        }
+    }
+    out.trim_end_matches('-').to_string()
+}
+
+/// Writes a candidate's rules as JSON and Weka text; returns the JSON file's path.
+fn write_rules(dir: &std::path::Path, c: &Candidate) -> Result<String, DaemonError> {
+    let io = |what: &str, e: std::io::Error| {
+        DaemonError::Internal(format!("writing {what} in {}: {e}", dir.display()))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| io("the rules directory", e))?;
+    let base = dir.join(slug(&c.label));
+    let json = base.with_extension("rules.json");
+    std::fs::write(&json, c.rules.to_json()).map_err(|e| io("a rule set", e))?;
+    std::fs::write(base.with_extension("rules.txt"), c.rules.to_weka_text())
+        .map_err(|e| io("a rule set", e))?;
+    Ok(json.display().to_string())
 }
 
 fn pct(x: Option<f64>) -> String {
@@ -646,7 +688,7 @@ pub fn render(t: &Table3) -> String {
     for r in &t.rows {
         let _ = writeln!(
             s,
-            "{}: options {}, lag {}, attributes {}{}; matches {}; trials scored {}/{}",
+            "{}: options {}, lag {}, attributes {}{}; matches {}; trials scored {}/{}{}",
             r.label,
             r.options,
             r.lag_cycles,
@@ -654,7 +696,10 @@ pub fn render(t: &Table3) -> String {
             if r.escape { ", escape mechanism" } else { "" },
             r.scores.join(", "),
             r.trials_scored,
-            r.trials
+            r.trials,
+            r.rules_file
+                .as_ref()
+                .map_or(String::new(), |f| format!("; rules {f}"))
         );
     }
     let lags: Vec<String> = t
@@ -705,6 +750,7 @@ mod tests {
             trials_scored: 17,
             beyond: paper.is_none(),
             paper,
+            rules_file: None,
         }
     }
 
@@ -790,6 +836,16 @@ mod tests {
         assert_eq!(rows[0]["paper"]["goals_for"], 19);
         assert_eq!(rows[1]["beyond"], true);
         assert!(rows[1]["paper"].is_null());
+    }
+
+    #[test]
+    fn rule_files_are_named_after_their_row() {
+        assert_eq!(slug("24,594 pruned to ~69"), "24594-pruned-to-69");
+        assert_eq!(
+            slug("beyond: memory + lag + escape"),
+            "beyond-memory-lag-escape"
+        );
+        assert_eq!(slug("16,124 unpruned"), "16124-unpruned");
     }
 
     #[test]

@@ -10,6 +10,9 @@ use touchline_daemon::paper::{render, run_table3, Demonstrations, PaperOptions};
 /// Arguments of `touchline paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
+    /// The data directory; default $TOUCHLINE_DATA_DIR or ./touchline-data.
+    #[arg(long, value_name = "DIR", global = true)]
+    data_dir: Option<PathBuf>,
     #[command(subcommand)]
     command: PaperCommand,
 }
@@ -40,9 +43,6 @@ enum PaperCommand {
         /// Matches are played on seeds S..S+5, trials on S..S+19.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// The data directory; default $TOUCHLINE_DATA_DIR or ./touchline-data.
-        #[arg(long, value_name = "DIR")]
-        data_dir: Option<PathBuf>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
@@ -56,17 +56,22 @@ enum PaperCommand {
 pub fn run(args: PaperArgs) -> anyhow::Result<()> {
     let PaperCommand::Table3 {
         seed,
-        data_dir,
         format,
         demonstrations,
     } = args.command;
-    let config = config_from(None, data_dir, None, None)?;
+    let config = config_from(None, args.data_dir, None, None)?;
     let opts = PaperOptions {
         seed,
         demonstrations: match demonstrations {
             DemonstrationsArg::Synthetic => Demonstrations::Synthetic,
             DemonstrationsArg::Human => Demonstrations::Human,
         },
+        rules_dir: Some(
+            config
+                .data_dir
+                .join("paper")
+                .join(format!("table3-seed-{seed}")),
+        ),
         ..PaperOptions::default()
     };
     let rt = runtime()?;
