@@ -713,7 +713,7 @@ async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base:
 async fn a_token_guards_write_endpoints_and_configs_are_validated() {
     let dir = tempfile::tempdir().unwrap();
     let token_file = dir.path().join("token");
-    std::fs::write(&token_file, "s3cret-token-0123456789\n").unwrap();
+    std::fs::write(&token_file, "s3cret/token+01=23456789\n").unwrap();
     let args = touchline_daemon::ServeArgs {
         bind: Some("0.0.0.0:0".into()),
         data_dir: Some(dir.path().join("data")),
@@ -766,13 +766,29 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
     assert_eq!(r.status().as_u16(), 401);
     let r = client
         .post(format!("{base}/api/jobs"))
-        .bearer_auth("s3cret-token-0123456789")
+        .bearer_auth("s3cret/token+01=23456789")
         .json(&json!({ "kind": "retrain", "params": { "session_kind": "human" } }))
         .send()
         .await
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
     let job: Value = r.json().await.unwrap();
+    // The human session's WebSocket takes the token in the query, as a browser escapes it
+    // (`/`, `+`, `=`): past the token check, a plain GET is told it is not a WebSocket (400);
+    // a wrong or unescaped-and-mangled token is 401.
+    for (query, want) in [
+        ("token=s3cret%2Ftoken%2B01%3D23456789", 400),
+        ("token=s3cret/token%2B01=23456789", 400),
+        ("token=s3cret/token+01=23456789", 401),
+        ("token=wrong", 401),
+    ] {
+        let r = client
+            .get(format!("{base}/api/live/human?{query}"))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status().as_u16(), want, "{query}");
+    }
     // No human sessions: the job fails with a clear reason.
     let job = wait_job(&client, &base, job["id"].as_i64().unwrap()).await;
     assert_eq!(job["status"], "failed");

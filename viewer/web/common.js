@@ -20,10 +20,13 @@ const TL = (() => {
   }
 
   /** POST a JSON body; throws like `getJSON`. */
-  async function postJSON(path, body) {
+  /** POSTs `body` as JSON; a token goes in the Authorization header, never the URL. */
+  async function postJSON(path, body, token) {
+    const headers = { Accept: 'application/json', 'Content-Type': 'application/json' };
+    if (token) headers.Authorization = `Bearer ${token}`;
     const r = await fetch(path, {
       method: 'POST',
-      headers: { Accept: 'application/json', 'Content-Type': 'application/json' },
+      headers,
       body: JSON.stringify(body),
     });
     return answerOf(path, r);

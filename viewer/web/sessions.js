@@ -20,7 +20,7 @@
     const token = TL.params().token;
     let stream;
     try {
-      stream = await TL.postJSON(`/api/sessions/${id}/view${token ? `?token=${encodeURIComponent(token)}` : ''}`, { url: $('viewer-url').value.trim() });
+      stream = await TL.postJSON(`/api/sessions/${id}/view`, { url: $('viewer-url').value.trim() }, token);
     } catch (e) {
       status.textContent = e.message;
       status.className = 'error';

@@ -228,14 +228,10 @@ async fn require_token(State(state): State<Shared>, req: Request, next: Next) ->
     if let Some(token) = &state.config.token {
         let from_header = bearer(req.headers()).is_some_and(|t| token.matches(t));
         // Browsers cannot set headers on a WebSocket: the human session also takes `?token=`.
+        // The value is form-decoded first: a browser sends `/`, `+` and `=` escaped.
         let from_query = req.uri().path() == "/api/live/human"
-            && req
-                .uri()
-                .query()
-                .unwrap_or("")
-                .split('&')
-                .filter_map(|kv| kv.strip_prefix("token="))
-                .any(|t| token.matches(t));
+            && axum::extract::Query::<Vec<(String, String)>>::try_from_uri(req.uri())
+                .is_ok_and(|q| q.0.iter().any(|(k, v)| k == "token" && token.matches(v)));
         if !(from_header || from_query) {
             return ApiError::Unauthorized.into_response();
         }
