@@ -634,9 +634,17 @@ fn pct(x: Option<f64>) -> String {
 /// The table as text: each paper row followed by the paper's own figures.
 pub fn render(t: &Table3) -> String {
     let mut s = String::new();
+    // The label column fits the longest row label.
+    let w = t
+        .rows
+        .iter()
+        .map(|r| "Touchline ".len() + r.label.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(32);
     let _ = writeln!(
         s,
-        "{:<32} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
+        "{:<w$} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
         "",
         "Instances",
         "Pruning",
@@ -659,7 +667,7 @@ pub fn render(t: &Table3) -> String {
         };
         let _ = writeln!(
             s,
-            "{:<32} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
+            "{:<w$} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
             format!("Touchline {}", r.label),
             r.instances,
             if r.pruned { "Yes" } else { "No" },
@@ -672,7 +680,7 @@ pub fn render(t: &Table3) -> String {
         if let Some(p) = &r.paper {
             let _ = writeln!(
                 s,
-                "{:<32} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
+                "{:<w$} {:>9} {:>7} {:>5} {:>8} {:>12} {:>13} {:>13}",
                 "  paper",
                 p.instances,
                 if p.pruned { "Yes" } else { "No" },
@@ -758,7 +766,7 @@ mod tests {
         Table3 {
             rows: vec![
                 row("24,594 pruned", Some(PAPER_ROWS[1])),
-                row("beyond: memory + lag", None),
+                row("beyond: memory + lag + escape", None),
             ],
             lag_cycles: 2,
             lag_cv: vec![(0, 0.81), (2, 0.86)],
@@ -807,8 +815,13 @@ mod tests {
         assert!(lines[2].trim_start().starts_with("paper"), "{}", lines[2]);
         assert!(lines[2].contains("332") && lines[2].contains("92.65%"));
         assert!(lines[2].contains("+19") && lines[2].contains("-25"));
-        assert!(lines[3].starts_with("Touchline beyond: memory + lag"));
+        assert!(lines[3].starts_with("Touchline beyond: memory + lag + escape"));
         assert!(text.contains("lag chosen by 10-fold CV: 2 cycles (0: 81.00%, 2: 86.00%)"));
+        // Every row's figures line up under the header, however long its label.
+        let col = lines[0].find("Instances").map(|i| i + "Instances".len());
+        for l in &lines[1..4] {
+            assert_eq!(l.find("24594").map(|i| i + 5), col, "{l}");
+        }
     }
 
     #[test]
