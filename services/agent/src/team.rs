@@ -346,6 +346,9 @@ pub struct ZoneTeam {
     still_cycles: u32,
     /// True when one of this team touched the ball last.
     ours: bool,
+    /// The cycle of the latest decision: time going back means a new episode, which starts
+    /// with no memory of the last one.
+    last_time: u32,
 }
 
 impl ZoneTeam {
@@ -359,6 +362,7 @@ impl ZoneTeam {
             phys: Physics::default(),
             still_cycles: 0,
             ours: false,
+            last_time: 0,
         }
     }
 
@@ -587,6 +591,11 @@ impl TeamPolicy for ZoneTeam {
         self.side
     }
     fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)> {
+        if truth.time < self.last_time {
+            self.still_cycles = 0;
+            self.ours = false;
+        }
+        self.last_time = truth.time;
         if truth.ball_vel.norm() < 0.05 {
             self.still_cycles += 1;
         } else {
@@ -729,12 +738,20 @@ mod tests {
         still.ball_vel = Vec2::default();
         still.players[1].pos = Vec2::new(-40.0, 20.0);
         let mut last = None;
-        for _ in 0..=cfg.loose_ball_cycles {
+        for t in 0..=cfg.loose_ball_cycles {
+            still.time = 100 + t;
             last = command_of(&team.decide(&still), 3);
         }
         assert!(
             matches!(last, Some(Command::Dash { .. })),
             "expected a run at the loose ball, got {last:?}"
+        );
+        // A new episode (time back to 0) starts with no memory of the still ball.
+        still.time = 0;
+        let c = command_of(&team.decide(&still), 3);
+        assert!(
+            matches!(c, Some(Command::Turn { .. })),
+            "a new episode should not remember the still ball, got {c:?}"
         );
     }
 
