@@ -2,7 +2,7 @@
 //! scenario opponents and prints the figures that say whether the match is the paper's: score,
 //! share of cycles in play_on, kick-offs taken, the striker's stamina.
 //!
-//! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle] [MATCHES] [FIRST_SEED] [DELAY]`
+//! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle|rules:FILE] [MATCHES] [FIRST_SEED] [DELAY]`
 //!
 //! `DRIB=M_PER_CYCLE` and `RUN=POWER` override the zone team's dribble speed and run power;
 //! `TRACE=STEP` prints the 100 cycles from that step.
@@ -168,7 +168,17 @@ fn main() {
     let matches: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(6);
     let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
     let delay: u32 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(2);
+    let rules = policy_name.strip_prefix("rules:").map(|path| {
+        let text = std::fs::read_to_string(path).expect("reading the rule file");
+        touchline_agent::rules::LearnedRules::from_text(&text).expect("loading the rule file")
+    });
     let make = |seed: u64| -> Box<dyn Policy> {
+        if let Some(r) = &rules {
+            return Box::new(touchline_agent::policy::RuleSetPolicy::new(
+                policy_name.to_string(),
+                r.clone(),
+            ));
+        }
         match policy_name {
             "idle" => Box::new(IdlePolicy),
             _ => Box::new(Demonstrator::new(DemonstratorConfig {
