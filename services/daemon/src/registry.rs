@@ -541,6 +541,33 @@ impl Registry {
         Ok(version(v))
     }
 
+    /// The version of a rule set given as a file (`--policy rules:FILE`): the registered one
+    /// with the same content hash, else a new version recording where it came from, so its
+    /// sessions record the rule that fired like any registered version's.
+    pub async fn register_rule_file(
+        &self,
+        rules: &touchline_learner::RuleSet,
+        source: &str,
+    ) -> Result<RuleSetVersion, DaemonError> {
+        let hash = rules.content_hash().0;
+        if let Some(v) = self.version_with_hash(&hash).await? {
+            return Ok(v);
+        }
+        self.insert_rule_set(&NewRuleSet {
+            content_hash: hash,
+            learner_options: serde_json::json!({ "source": "file", "path": source }),
+            dataset_fingerprint: String::new(),
+            dataset_sessions: Vec::new(),
+            instances: 0,
+            cv_accuracy: None,
+            rule_count: u32::try_from(rules.rules.len()).unwrap_or(u32::MAX),
+            rules_text: rules.to_weka_text(),
+            rules_json: rules.to_json(),
+            job_id: None,
+        })
+        .await
+    }
+
     /// The version whose rules have this content hash, if any (the newest).
     pub async fn version_with_hash(
         &self,

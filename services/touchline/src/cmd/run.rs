@@ -112,6 +112,8 @@ fn opponents_for(args: &RunArgs) -> Option<Box<dyn TeamPolicy>> {
 /// Validated, ready-to-run arguments.
 struct Plan {
     rules: Option<LearnedRules>,
+    /// The registry version of a recorded rule file (registered by content hash).
+    rule_set_version: Option<touchline_store::RuleSetVersion>,
 }
 
 fn own_for(args: &RunArgs, plan: &Plan, seed: u64) -> Own {
@@ -157,7 +159,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
-    let plan = Plan { rules };
+    let mut plan = Plan {
+        rules,
+        rule_set_version: None,
+    };
     let perception = match args.perception {
         PerceptionArg::Text => PerceptionPath::Text,
         PerceptionArg::Structured => PerceptionPath::Structured,
@@ -181,6 +186,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         let store = runtime
             .block_on(touchline_store::Store::open(&dir))
             .with_context(|| format!("opening the session store in {}", dir.display()))?;
+        // A rule file is registered by content hash on first use (the same rules again get
+        // the same version), so its sessions record the rule that fired every cycle.
+        if let (PolicySpec::Rules(path), Some(rules)) = (&args.policy, &plan.rules) {
+            let registry = touchline_daemon::registry::Registry::new(store.clone());
+            let v = runtime
+                .block_on(registry.register_rule_file(rules.rule_set(), path))
+                .with_context(|| format!("registering rule set {path}"))?;
+            plan.rule_set_version = Some(v);
+        }
         Some((runtime, store))
     } else {
         None
@@ -388,6 +402,7 @@ fn record_episode(
     let mut meta =
         touchline_store::SessionMeta::new(stored_kind(&policy.name()), args.scenario.name(), seed);
     meta.policy = Some(policy.name());
+    meta.rule_set_version = plan.rule_set_version;
     let recorder = runtime.block_on(begin(
         store,
         meta,
@@ -404,7 +419,7 @@ fn record_episode(
     let played = play_session(
         runtime.handle(),
         Some(recorder),
-        None,
+        plan.rule_set_version,
         &session_plan,
         policy.as_mut(),
         None,
@@ -488,6 +503,54 @@ mod tests {
             })
             .unwrap();
         assert_eq!(synthetic.len(), 2);
+        // The rule file was registered on first use; its session names the version and
+        // records the rule that fired in every cycle it acted.
+        let agent: Vec<_> = rows
+            .iter()
+            .filter(|r| r.kind == SessionKind::Agent)
+            .collect();
+        let version = agent[0].rule_set_version.expect("a registered version");
+        let mut rule_messages = 0;
+        touchline_store::for_each_message(
+            &agent[0].mcap_path,
+            touchline_store::ReadMode::Strict,
+            |m| {
+                rule_messages += u32::from(m.topic == "/rule");
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert!(
+            u64::from(rule_messages) + 1 >= agent[0].cycles && rule_messages > 0,
+            "{rule_messages} /rule messages in {} cycles",
+            agent[0].cycles
+        );
+        store.close();
+        // The same rules again: the same version, no new registry entry.
+        let cli = Cli::try_parse_from([
+            "run",
+            "find-ball",
+            "--policy",
+            rules_policy.as_str(),
+            "--seed",
+            "6",
+            "--record",
+            "--data-dir",
+            data_dir.to_str().unwrap(),
+        ])
+        .unwrap();
+        run(cli.run).unwrap();
+        let store = touchline_store::blocking::Store::open(&data_dir).unwrap();
+        let versions: Vec<_> = store
+            .sessions(&touchline_store::SessionFilter {
+                kind: Some(SessionKind::Agent),
+                ..Default::default()
+            })
+            .unwrap()
+            .iter()
+            .map(|r| r.rule_set_version)
+            .collect();
+        assert_eq!(versions, vec![Some(version), Some(version)]);
         store.close();
     }
 
@@ -515,7 +578,11 @@ mod tests {
             &trainer,
         ])
         .unwrap();
-        let outcomes = run_on_server(&cli.run, &Plan { rules: None }, &player).unwrap();
+        let plan = Plan {
+            rules: None,
+            rule_set_version: None,
+        };
+        let outcomes = run_on_server(&cli.run, &plan, &player).unwrap();
         assert_eq!(outcomes.len(), 2, "{outcomes:?}");
         for o in &outcomes {
             assert!(o.cycles > 0 && o.cycles <= 150, "{o:?}");
