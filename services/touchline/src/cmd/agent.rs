@@ -24,7 +24,7 @@ use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{
     Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
-    ServerInfo, ServerMode, Side,
+    RuleFired, ServerInfo, ServerMode, Side,
 };
 use touchline_store::{EpisodeSummary, SessionMeta, SessionRow};
 
@@ -88,6 +88,33 @@ pub(crate) fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
         .with_context(|| format!("{what} `{addr}` resolves to no address"))
 }
 
+/// Registers the rule file at `path` in the registry of the store in `data_dir` (the existing
+/// version when the same rules are registered already).
+fn register_rule_file(
+    data_dir: &std::path::Path,
+    path: &str,
+) -> anyhow::Result<touchline_store::RuleSetVersion> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading rule set {path}"))?;
+    let rules =
+        LearnedRules::from_text(&text).with_context(|| format!("loading rule set {path}"))?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    runtime.block_on(async {
+        let store = touchline_store::Store::open(data_dir)
+            .await
+            .with_context(|| format!("opening the session store in {}", data_dir.display()))?;
+        let registry = touchline_daemon::registry::Registry::new(store.clone());
+        let v = registry
+            .register_rule_file(rules.rule_set(), path)
+            .await
+            .with_context(|| format!("registering rule set {path}"));
+        store.close().await;
+        v
+    })
+}
+
 fn policy_for(args: &AgentArgs) -> anyhow::Result<Box<dyn Policy>> {
     Ok(match &args.policy {
         PolicySpec::Demonstrator => Box::new(Demonstrator::new(DemonstratorConfig {
@@ -137,6 +164,14 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         None => None,
     };
     let mut policy = policy_for(&args)?;
+    // A rule file is registered by content hash on first use, so the session names its
+    // version and records the rule that fired every cycle.
+    let rule_set_version = match (&args.policy, args.record) {
+        (PolicySpec::Rules(path), true) => {
+            Some(register_rule_file(&args.data_dir.resolve(), path)?)
+        }
+        _ => None,
+    };
 
     let store = if args.record {
         Some(args.data_dir.open()?)
@@ -151,6 +186,7 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
             protocol_version: version,
         },
         tags: vec!["udp".to_string()],
+        rule_set_version,
         ..SessionMeta::new(
             crate::cmd::run::stored_kind(&policy.name()),
             args.scenario.name(),
@@ -296,7 +332,15 @@ impl ClientObserver for StoreObserver<'_> {
                 label: label(c.decision.action),
                 command: c.command.map(|k| k.to_text()).unwrap_or_default(),
             },
-            rule: None,
+            rule: match (self.meta.rule_set_version, &c.decision.explanation) {
+                (Some(v), Some(e)) => e.rule_index.map(|i| RuleFired {
+                    cycle,
+                    rule_set_version: v,
+                    rule_index: u32::try_from(i).unwrap_or(u32::MAX),
+                    rule_text: e.text.clone(),
+                }),
+                _ => None,
+            },
             events: c
                 .referee
                 .iter()
@@ -385,6 +429,51 @@ mod tests {
         let outcomes: Vec<Outcome> = episodes.iter().map(|e| e.outcome).collect();
         assert_eq!(outcomes, vec![Outcome::Timeout, Outcome::Timeout]);
         assert_eq!((episodes[0].first_cycle, episodes[0].last_cycle), (1, 25));
+        server.shutdown().unwrap();
+    }
+
+    /// A rule-set agent over UDP records the rule that fired in every cycle it decided, under
+    /// the version its file was registered as (the same version when registered again).
+    #[test]
+    fn a_rule_set_agent_records_the_rule_that_fired() {
+        let server = synch_server();
+        let dir = tempfile::tempdir().unwrap();
+        let rules = dir.path().join("rules.txt");
+        std::fs::write(
+            &rules,
+            "PART decision list\n------------------\n\n: turn10 (3.0)\n\nNumber of Rules  : \t1\n",
+        )
+        .unwrap();
+        let path = rules.to_str().unwrap();
+        let data = dir.path().join("data");
+        let v = register_rule_file(&data, path).unwrap();
+        assert_eq!(register_rule_file(&data, path).unwrap(), v);
+        let store = Store::open(&data).unwrap();
+        let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
+        cfg.max_cycles = Some(30);
+        let text = std::fs::read_to_string(&rules).unwrap();
+        let mut policy = RuleSetPolicy::new(
+            format!("rules:{path}"),
+            LearnedRules::from_text(&text).unwrap(),
+        );
+        let meta = SessionMeta {
+            policy: Some(format!("rules:{path}")),
+            rule_set_version: Some(v),
+            ..SessionMeta::new(SessionKind::Agent, "find-ball", 1)
+        };
+        let (summary, row) = play_and_record(&cfg, &mut policy, Some(&store), meta).unwrap();
+        let row = row.unwrap();
+        assert_eq!(row.rule_set_version, Some(v));
+        let mut fired = Vec::new();
+        touchline_store::for_each_message(&row.mcap_path, touchline_store::ReadMode::Strict, |m| {
+            if m.topic == "/rule" {
+                fired.push(m.sequence);
+            }
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(fired.len() as u64, row.cycles, "{} cycles", summary.cycles);
+        store.close();
         server.shutdown().unwrap();
     }
 }
