@@ -187,6 +187,16 @@ fn check_data_dir_is_taken_before_or_after_any_subcommand() {
     for args in [&before[..], &middle[..], &after[..]] {
         assert_eq!(count(args), 1, "{args:?}");
     }
+    // The same for `flaws` (a flag between `flaws` and its subcommand too): session 1's flaws
+    // are listed from the data directory that holds it, whatever the flag's position.
+    for args in [
+        vec!["--data-dir", &*data, "flaws", "list", "--session", "1"],
+        vec!["flaws", "--data-dir", &*data, "list", "--session", "1"],
+        vec!["flaws", "list", "--session", "1", "--data-dir", &*data],
+    ] {
+        let out = touchline(&args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    }
     // A data directory elsewhere is a different (empty) store: the flag is not ignored.
     let other = dir.path().join("other");
     let other = other.to_string_lossy();

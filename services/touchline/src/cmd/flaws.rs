@@ -25,6 +25,8 @@ use touchline_store::{RuleSetVersion, SessionFilter, SessionId, Store};
 /// Arguments of `touchline flaws`.
 #[derive(Debug, Args)]
 pub struct FlawsArgs {
+    #[command(flatten)]
+    data_dir: DataDirArg,
     #[command(subcommand)]
     command: FlawsCommand,
 }
@@ -60,8 +62,6 @@ struct RescanArgs {
     /// ones keep their defaults).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    #[command(flatten)]
-    data_dir: DataDirArg,
 }
 
 /// Groupings of `stats`.
@@ -99,8 +99,6 @@ struct StatsArgs {
     /// Only sessions of this kind.
     #[arg(long, value_enum)]
     session_kind: Option<KindArg>,
-    #[command(flatten)]
-    data_dir: DataDirArg,
 }
 
 #[derive(Debug, Args)]
@@ -114,8 +112,6 @@ struct TopRulesArgs {
     /// Only sessions of this kind.
     #[arg(long, value_enum)]
     session_kind: Option<KindArg>,
-    #[command(flatten)]
-    data_dir: DataDirArg,
 }
 
 #[derive(Debug, Args)]
@@ -123,8 +119,6 @@ struct ListArgs {
     /// The session.
     #[arg(long, value_name = "ID")]
     session: String,
-    #[command(flatten)]
-    data_dir: DataDirArg,
 }
 
 #[derive(Debug, Args)]
@@ -155,10 +149,10 @@ struct EscapeEvalArgs {
 /// Runs `touchline flaws`.
 pub fn run(args: FlawsArgs) -> anyhow::Result<()> {
     match args.command {
-        FlawsCommand::Rescan(a) => with_store(&a.data_dir, |store| rescan(store, &a)),
-        FlawsCommand::Stats(a) => with_store(&a.data_dir, |store| stats(store, &a)),
-        FlawsCommand::TopRules(a) => with_store(&a.data_dir, |store| top_rules(store, &a)),
-        FlawsCommand::List(a) => with_store(&a.data_dir, |store| list(store, &a)),
+        FlawsCommand::Rescan(a) => with_store(&args.data_dir, |store| rescan(store, &a)),
+        FlawsCommand::Stats(a) => with_store(&args.data_dir, |store| stats(store, &a)),
+        FlawsCommand::TopRules(a) => with_store(&args.data_dir, |store| top_rules(store, &a)),
+        FlawsCommand::List(a) => with_store(&args.data_dir, |store| list(store, &a)),
         FlawsCommand::EscapeEval(a) => escape_eval(&a),
     }
 }
