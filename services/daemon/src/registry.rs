@@ -549,23 +549,30 @@ impl Registry {
         rules: &touchline_learner::RuleSet,
         source: &str,
     ) -> Result<RuleSetVersion, DaemonError> {
-        let hash = rules.content_hash().0;
-        if let Some(v) = self.version_with_hash(&hash).await? {
-            return Ok(v);
+        let (v, _reused) = self
+            .register(&NewRuleSet {
+                content_hash: rules.content_hash().0,
+                learner_options: serde_json::json!({ "source": "file", "path": source }),
+                dataset_fingerprint: String::new(),
+                dataset_sessions: Vec::new(),
+                instances: 0,
+                cv_accuracy: None,
+                rule_count: u32::try_from(rules.rules.len()).unwrap_or(u32::MAX),
+                rules_text: rules.to_weka_text(),
+                rules_json: rules.to_json(),
+                job_id: None,
+            })
+            .await?;
+        Ok(v)
+    }
+
+    /// The version of `new`'s rules: the registered one with the same content hash (and
+    /// true: reused), else a new version.
+    pub async fn register(&self, new: &NewRuleSet) -> Result<(RuleSetVersion, bool), DaemonError> {
+        match self.version_with_hash(&new.content_hash).await? {
+            Some(v) => Ok((v, true)),
+            None => Ok((self.insert_rule_set(new).await?, false)),
         }
-        self.insert_rule_set(&NewRuleSet {
-            content_hash: hash,
-            learner_options: serde_json::json!({ "source": "file", "path": source }),
-            dataset_fingerprint: String::new(),
-            dataset_sessions: Vec::new(),
-            instances: 0,
-            cv_accuracy: None,
-            rule_count: u32::try_from(rules.rules.len()).unwrap_or(u32::MAX),
-            rules_text: rules.to_weka_text(),
-            rules_json: rules.to_json(),
-            job_id: None,
-        })
-        .await
     }
 
     /// The version whose rules have this content hash, if any (the newest).

@@ -307,27 +307,20 @@ pub fn run_retrain(
             );
             let t0 = Instant::now();
             let trained = train(registry, handle, config)?;
-            let hash = trained.rules.content_hash().0;
-            let existing = handle.block_on(registry.version_with_hash(&hash))?;
-            let v = match existing {
-                Some(v) => {
-                    checkpoint.reused_version = true;
-                    v
-                }
-                None => handle.block_on(registry.insert_rule_set(&NewRuleSet {
-                    content_hash: hash,
-                    learner_options:
-                        serde_json::to_value(config.learner).unwrap_or(serde_json::Value::Null),
-                    dataset_fingerprint: trained.fingerprint.clone(),
-                    dataset_sessions: trained.sessions.clone(),
-                    instances: trained.instances,
-                    cv_accuracy: trained.cv_accuracy,
-                    rule_count: u32::try_from(trained.rules.rules.len()).unwrap_or(u32::MAX),
-                    rules_text: trained.rules.to_weka_text(),
-                    rules_json: trained.rules.to_json(),
-                    job_id: Some(ctx.job),
-                }))?,
-            };
+            let (v, reused) = handle.block_on(registry.register(&NewRuleSet {
+                content_hash: trained.rules.content_hash().0,
+                learner_options:
+                    serde_json::to_value(config.learner).unwrap_or(serde_json::Value::Null),
+                dataset_fingerprint: trained.fingerprint.clone(),
+                dataset_sessions: trained.sessions.clone(),
+                instances: trained.instances,
+                cv_accuracy: trained.cv_accuracy,
+                rule_count: u32::try_from(trained.rules.rules.len()).unwrap_or(u32::MAX),
+                rules_text: trained.rules.to_weka_text(),
+                rules_json: trained.rules.to_json(),
+                job_id: Some(ctx.job),
+            }))?;
+            checkpoint.reused_version = reused;
             checkpoint.version = Some(v);
             checkpoint.train_secs = Some(t0.elapsed().as_secs_f64());
             ctx.progress(0.2, &format!("trained version {v}"), Some(&checkpoint));
