@@ -93,10 +93,8 @@ pub(crate) fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
 fn register_rule_file(
     data_dir: &std::path::Path,
     path: &str,
+    rules: &touchline_learner::RuleSet,
 ) -> anyhow::Result<touchline_store::RuleSetVersion> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading rule set {path}"))?;
-    let rules =
-        LearnedRules::from_text(&text).with_context(|| format!("loading rule set {path}"))?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -107,7 +105,7 @@ fn register_rule_file(
             .with_context(|| format!("opening the session store in {}", data_dir.display()))?;
         let registry = touchline_daemon::registry::Registry::new(store.clone());
         let v = registry
-            .register_rule_file(rules.rule_set(), path)
+            .register_rule_file(rules, path)
             .await
             .with_context(|| format!("registering rule set {path}"));
         store.close().await;
@@ -115,7 +113,14 @@ fn register_rule_file(
     })
 }
 
-fn policy_for(args: &AgentArgs) -> anyhow::Result<Box<dyn Policy>> {
+/// Reads and loads the rule file at `path`.
+fn load_rules(path: &str) -> anyhow::Result<LearnedRules> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading rule set {path}"))?;
+    LearnedRules::from_text(&text).with_context(|| format!("loading rule set {path}"))
+}
+
+/// The policy `args` name; `rules` is `rules:PATH`'s file, already loaded.
+fn policy_for(args: &AgentArgs, rules: Option<LearnedRules>) -> anyhow::Result<Box<dyn Policy>> {
     Ok(match &args.policy {
         PolicySpec::Demonstrator => Box::new(Demonstrator::new(DemonstratorConfig {
             seed: args.seed,
@@ -123,10 +128,10 @@ fn policy_for(args: &AgentArgs) -> anyhow::Result<Box<dyn Policy>> {
         })),
         PolicySpec::Idle => Box::new(IdlePolicy),
         PolicySpec::Rules(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading rule set {path}"))?;
-            let rules = LearnedRules::from_text(&text)
-                .with_context(|| format!("loading rule set {path}"))?;
+            let rules = match rules {
+                Some(r) => r,
+                None => load_rules(path)?,
+            };
             Box::new(RuleSetPolicy::new(format!("rules:{path}"), rules))
         }
         PolicySpec::Static | PolicySpec::Zone => anyhow::bail!(
@@ -163,15 +168,21 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         }),
         None => None,
     };
-    let mut policy = policy_for(&args)?;
-    // A rule file is registered by content hash on first use, so the session names its
-    // version and records the rule that fired every cycle.
-    let rule_set_version = match (&args.policy, args.record) {
-        (PolicySpec::Rules(path), true) => {
-            Some(register_rule_file(&args.data_dir.resolve(), path)?)
-        }
+    let rules = match &args.policy {
+        PolicySpec::Rules(path) => Some(load_rules(path)?),
         _ => None,
     };
+    // A rule file is registered by content hash on first use, so the session names its
+    // version and records the rule that fired every cycle.
+    let rule_set_version = match (&args.policy, &rules, args.record) {
+        (PolicySpec::Rules(path), Some(r), true) => Some(register_rule_file(
+            &args.data_dir.resolve(),
+            path,
+            r.rule_set(),
+        )?),
+        _ => None,
+    };
+    let mut policy = policy_for(&args, rules)?;
 
     let store = if args.record {
         Some(args.data_dir.open()?)
@@ -446,16 +457,17 @@ mod tests {
         .unwrap();
         let path = rules.to_str().unwrap();
         let data = dir.path().join("data");
-        let v = register_rule_file(&data, path).unwrap();
-        assert_eq!(register_rule_file(&data, path).unwrap(), v);
+        let text = std::fs::read_to_string(&rules).unwrap();
+        let loaded = LearnedRules::from_text(&text).unwrap();
+        let v = register_rule_file(&data, path, loaded.rule_set()).unwrap();
+        assert_eq!(
+            register_rule_file(&data, path, loaded.rule_set()).unwrap(),
+            v
+        );
         let store = Store::open(&data).unwrap();
         let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
         cfg.max_cycles = Some(30);
-        let text = std::fs::read_to_string(&rules).unwrap();
-        let mut policy = RuleSetPolicy::new(
-            format!("rules:{path}"),
-            LearnedRules::from_text(&text).unwrap(),
-        );
+        let mut policy = RuleSetPolicy::new(format!("rules:{path}"), loaded);
         let meta = SessionMeta {
             policy: Some(format!("rules:{path}")),
             rule_set_version: Some(v),
