@@ -209,10 +209,14 @@ fn build(
     Ok(handle.block_on(store.build_dataset(&filter, options))?)
 }
 
+/// The first `n` instances of `ds` for the learner (through ARFF, as retrain does).
 fn to_learner(ds: &StoreDataset, n: usize) -> Result<Dataset, DaemonError> {
-    let mut ds = ds.clone();
-    ds.instances.truncate(n);
-    parse_arff(&ds.to_arff())
+    let first = StoreDataset {
+        attributes: ds.attributes.clone(),
+        instances: ds.instances[..n.min(ds.instances.len())].to_vec(),
+        sessions: ds.sessions.clone(),
+    };
+    parse_arff(&first.to_arff())
         .map_err(|e| DaemonError::Internal(format!("the data set's own ARFF does not parse: {e}")))
 }
 
@@ -456,10 +460,10 @@ pub fn run_table3(
         sets.push((lag, ds));
     }
     let (lag, table2) = sets
-        .iter()
+        .into_iter()
         .zip(&lag_cv)
         .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1).then(b.0 .0.cmp(&a.0 .0)))
-        .map(|(s, _)| (s.0, s.1.clone()))
+        .map(|(s, _)| s)
         .ok_or_else(|| DaemonError::Unprocessable("no lag to try".into()))?;
     let sessions = table2.sessions.len();
 
