@@ -462,22 +462,15 @@ mod tests {
         )
         .unwrap();
         let rules_policy = format!("rules:{}", rules.display());
+        // `run find-ball --policy P --seed S --record --data-dir D`, then `extra`.
+        let record = |policy: &str, seed: &str, extra: &[&str]| {
+            let mut argv = vec!["run", "find-ball", "--policy", policy, "--seed", seed];
+            argv.extend(["--record", "--data-dir", data_dir.to_str().unwrap()]);
+            argv.extend(extra);
+            run(Cli::try_parse_from(argv).unwrap().run).unwrap();
+        };
         for policy in ["demonstrator", "idle", rules_policy.as_str()] {
-            let cli = Cli::try_parse_from([
-                "run",
-                "find-ball",
-                "--policy",
-                policy,
-                "--seed",
-                "5",
-                "--perception",
-                "structured",
-                "--record",
-                "--data-dir",
-                data_dir.to_str().unwrap(),
-            ])
-            .unwrap();
-            run(cli.run).unwrap();
+            record(policy, "5", &["--perception", "structured"]);
         }
         let store = touchline_store::blocking::Store::open(&data_dir).unwrap();
         let rows = store
@@ -527,19 +520,7 @@ mod tests {
         );
         store.close();
         // The same rules again: the same version, no new registry entry.
-        let cli = Cli::try_parse_from([
-            "run",
-            "find-ball",
-            "--policy",
-            rules_policy.as_str(),
-            "--seed",
-            "6",
-            "--record",
-            "--data-dir",
-            data_dir.to_str().unwrap(),
-        ])
-        .unwrap();
-        run(cli.run).unwrap();
+        record(rules_policy.as_str(), "6", &[]);
         let store = touchline_store::blocking::Store::open(&data_dir).unwrap();
         let versions: Vec<_> = store
             .sessions(&touchline_store::SessionFilter {
