@@ -40,6 +40,21 @@ pub const NAMES: [&str; 25] = [
 /// The `Mem_*_Age` value of an object never seen (and then its `Mem_*_X/Y` are 0).
 pub const MEM_AGE_NEVER: f64 = 999.0;
 
+/// A remembered ball older than this many cycles is lost: the player no longer knows where
+/// it is (it rolls on, and the others kick it).
+pub const BALL_MEMORY_TRUST_CYCLES: f64 = 10.0;
+/// Half the normal view cone (rcssserver's `visible_angle` 90, normal width): a ball
+/// remembered inside it but not in the latest see is not where it was seen.
+pub const VIEW_HALF_ANGLE_DEG: f64 = 45.0;
+/// rcssserver's `visible_distance`: a ball this close is felt even outside the view cone, so
+/// one remembered this close but not in the latest see is not where it was seen.
+pub const FEEL_DIST_M: f64 = 3.0;
+/// `Distance_Ball` the learner reads for a lost ball: further than anything on the pitch
+/// (its diagonal is 125 m), so one test on `Distance_Ball` tells "lost" apart.
+pub const LOST_BALL_DISTANCE_M: f64 = 200.0;
+/// `Angle_Ball` the learner reads for a lost ball: straight behind.
+pub const LOST_BALL_ANGLE_DEG: f64 = 180.0;
+
 /// Index of `Angle_Ball` in [`NAMES`].
 const ANGLE_BALL: usize = 3;
 /// Index of `Distance_Ball` in [`NAMES`].
@@ -137,21 +152,34 @@ impl Attributes {
 
     /// Whether the ball was never seen: `Valid_Ball = 0` and `Mem_Ball_Age` is
     /// [`MEM_AGE_NEVER`]. `Distance_Ball` and `Angle_Ball` are then 0 in [`Attributes::values`]
-    /// (the percept has nothing to put there) and missing in [`Attributes::learner_values`].
+    /// (the percept has nothing to put there); such a ball is lost ([`Attributes::ball_lost`]).
     pub fn ball_never_seen(&self) -> bool {
         self.valid_ball == 0.0 && self.mem_ball_age_cycles >= MEM_AGE_NEVER
     }
 
+    /// Whether the player does not know where the ball is: it is not in the latest see and
+    /// either was never seen, or was last seen more than [`BALL_MEMORY_TRUST_CYCLES`] ago, or
+    /// is remembered where the player would see it (inside the view cone or within the
+    /// [`FEEL_DIST_M`] it feels), so the memory is wrong. A person looks for it then; the
+    /// demonstrator scans.
+    pub fn ball_lost(&self) -> bool {
+        self.valid_ball == 0.0
+            && (self.mem_ball_age_cycles > BALL_MEMORY_TRUST_CYCLES
+                || self.angle_ball_deg.abs() < VIEW_HALF_ANGLE_DEG
+                || self.distance_ball_m <= FEEL_DIST_M)
+    }
+
     /// The values as data sets hold them and learned rules read them, in [`NAMES`] order:
-    /// [`Attributes::values`] with NaN (missing, ARFF's `?`) for `Distance_Ball` and
-    /// `Angle_Ball` when the ball was never seen. The store's data sets apply the same rule to
-    /// recorded percepts (`touchline_store::dataset::ball_never_seen`), so training and play
-    /// see the same missing values.
+    /// [`Attributes::values`] with a lost ball ([`Attributes::ball_lost`], which includes
+    /// one never seen) at [`LOST_BALL_DISTANCE_M`] and [`LOST_BALL_ANGLE_DEG`] instead of
+    /// where it was (or 0 and 0, which a learner would read as "at my feet"). The store's
+    /// data sets apply the same rule to recorded percepts (`touchline_store::dataset::ball_lost`),
+    /// so training and play read the same values.
     pub fn learner_values(&self) -> [f64; 25] {
         let mut v = self.values();
-        if self.ball_never_seen() {
-            v[DISTANCE_BALL] = f64::NAN;
-            v[ANGLE_BALL] = f64::NAN;
+        if self.ball_lost() {
+            v[DISTANCE_BALL] = LOST_BALL_DISTANCE_M;
+            v[ANGLE_BALL] = LOST_BALL_ANGLE_DEG;
         }
         v
     }
@@ -183,36 +211,76 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_never_seen_ball_is_missing_for_the_learner_only() {
+    fn a_lost_ball_is_far_behind_for_the_learner_only() {
         let never = Attributes {
             x_m: -3.0,
             mem_ball_age_cycles: MEM_AGE_NEVER,
             ..Attributes::default()
         };
-        assert!(never.ball_never_seen());
+        assert!(never.ball_never_seen() && never.ball_lost());
         assert_eq!(NAMES[ANGLE_BALL], "Angle_Ball");
         assert_eq!(NAMES[DISTANCE_BALL], "Distance_Ball");
-        let v = never.learner_values();
-        assert!(v[ANGLE_BALL].is_nan() && v[DISTANCE_BALL].is_nan());
-        assert_eq!(v[0], -3.0);
+        let check = |a: Attributes, lost: bool, distance: f64, angle: f64| {
+            assert_eq!(a.ball_lost(), lost, "{a:?}");
+            let v = a.learner_values();
+            assert_eq!(
+                (v[DISTANCE_BALL], v[ANGLE_BALL]),
+                (distance, angle),
+                "{a:?}"
+            );
+            assert_eq!(v[0], a.x_m);
+            assert!(v.iter().all(|x| !x.is_nan()));
+        };
+        check(never, true, 200.0, 180.0);
         assert_eq!(never.values()[DISTANCE_BALL], 0.0);
-        let nan_count = v.iter().filter(|x| x.is_nan()).count();
-        assert_eq!(nan_count, 2);
-        // Remembered (age < 999) or seen: the values as they are.
-        for a in [
+        let remembered = Attributes {
+            mem_ball_age_cycles: 6.0,
+            distance_ball_m: 7.5,
+            angle_ball_deg: 60.0,
+            ..never
+        };
+        // Remembered recently, outside the view cone and further than it feels: where it was.
+        check(remembered, false, 7.5, 60.0);
+        // Too old, inside the view cone, or within 3 m but not seen: lost.
+        check(
             Attributes {
-                mem_ball_age_cycles: 12.0,
-                distance_ball_m: 7.5,
-                ..never
+                mem_ball_age_cycles: 11.0,
+                ..remembered
             },
+            true,
+            200.0,
+            180.0,
+        );
+        check(
+            Attributes {
+                angle_ball_deg: -44.0,
+                ..remembered
+            },
+            true,
+            200.0,
+            180.0,
+        );
+        check(
+            Attributes {
+                distance_ball_m: 3.0,
+                ..remembered
+            },
+            true,
+            200.0,
+            180.0,
+        );
+        // Seen: the values as they are, wherever it is.
+        check(
             Attributes {
                 valid_ball: 1.0,
-                distance_ball_m: 3.0,
+                distance_ball_m: 0.5,
+                angle_ball_deg: 10.0,
+                mem_ball_age_cycles: 0.0,
                 ..never
             },
-        ] {
-            assert!(!a.ball_never_seen());
-            assert_eq!(a.learner_values()[DISTANCE_BALL], a.distance_ball_m);
-        }
+            false,
+            0.5,
+            10.0,
+        );
     }
 }

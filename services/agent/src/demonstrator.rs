@@ -5,7 +5,7 @@
 //! tests and benchmarks of the learning pipeline, not claims about people.
 
 use crate::action::Action;
-use crate::attributes::{Attributes, MEM_AGE_NEVER};
+use crate::attributes::Attributes;
 use crate::geometry::{norm_deg, Vec2};
 use crate::policy::{Decision, Explanation, Policy};
 use crate::world::Percept;
@@ -39,8 +39,6 @@ impl Default for DemonstratorConfig {
 pub const KICK_DIST_M: f64 = 1.0;
 /// From this distance to the goal centre it shoots with `kick99`.
 pub const SHOOT_DIST_M: f64 = 30.0;
-/// It turns towards the remembered ball only while the memory is at most this old.
-pub const MEMORY_TRUST_CYCLES: f64 = 10.0;
 /// It dribbles (`kick60` along the view line) when the goal is within this angle of the view line.
 pub const DRIBBLE_CONE_DEG: f64 = 15.0;
 /// A contested ball at the feet is kicked away (`kick99`) when the goal is within this angle
@@ -84,21 +82,16 @@ impl Demonstrator {
 
     /// What it means to do on `a`, and why.
     pub fn intent(a: &Attributes) -> (Action, &'static str) {
-        let ball_known = a.valid_ball > 0.0 || a.mem_ball_age_cycles < MEM_AGE_NEVER;
-        if !ball_known {
+        if a.ball_never_seen() {
             return (Action::Turn10, "ball never seen: scan to the left");
         }
-        let (d, ang) = (a.distance_ball_m, a.angle_ball_deg);
         // Not seen although it should be (in the view cone, or within the 3 m the player
-        // feels): the memory is stale, so look for it instead of kicking at nothing.
-        if a.valid_ball == 0.0 && (ang.abs() < 45.0 || d <= 3.0) {
-            return (Action::Turn10, "ball is not where it was seen: scan");
-        }
-        // A memory older than a few cycles is only a hint: keep scanning one way rather than
-        // swinging back towards it.
-        if a.valid_ball == 0.0 && a.mem_ball_age_cycles > MEMORY_TRUST_CYCLES {
+        // feels), or seen too long ago to be only a hint: look for it, one way, instead of
+        // kicking at nothing or swinging back towards where it was.
+        if a.ball_lost() {
             return (Action::Turn10, "ball lost: scan");
         }
+        let (d, ang) = (a.distance_ball_m, a.angle_ball_deg);
         // Where the nearest seen opponent is, relative to the ball: a person sees whether
         // someone else will get there first.
         let me = Vec2::new(a.x_m, a.y_m);
@@ -110,10 +103,16 @@ impl Demonstrator {
             )
         });
         let contested = opponent.is_some_and(|o| o.dist(ball) < d + 1.0);
-        let to_goal = Vec2::new(52.5, 0.0) - me;
-        let goal_rel = norm_deg(to_goal.angle_deg() - a.angle_deg);
+        // The goal as the percept places it (seen, or from the self-localised pose), so what
+        // the player does about the goal is in the recorded attributes.
+        let (goal_dist, goal_rel) = if a.distance_opponent_goal_m > 0.0 {
+            (a.distance_opponent_goal_m, a.angle_opponent_goal_deg)
+        } else {
+            let to_goal = Vec2::new(52.5, 0.0) - me;
+            (to_goal.norm(), norm_deg(to_goal.angle_deg() - a.angle_deg))
+        };
         if d <= KICK_DIST_M {
-            if to_goal.norm() <= SHOOT_DIST_M && goal_rel.abs() <= 90.0 {
+            if goal_dist <= SHOOT_DIST_M && goal_rel.abs() <= 90.0 {
                 return (Action::Kick99, "at the ball near the goal: shoot");
             }
             // Never kick towards the own goal: kick99 goes where the body faces.
@@ -195,7 +194,14 @@ impl Policy for Demonstrator {
         // copy): without it the delay makes every turn overshoot and the player oscillates.
         for turned in &self.turns_since {
             seen.angle_deg = norm_deg(seen.angle_deg + turned);
-            seen.angle_ball_deg = norm_deg(seen.angle_ball_deg - turned);
+            for rel in [
+                &mut seen.angle_ball_deg,
+                &mut seen.angle_opposite1_deg,
+                &mut seen.angle_opposite2_deg,
+                &mut seen.angle_opponent_goal_deg,
+            ] {
+                *rel = norm_deg(*rel - turned);
+            }
         }
         let (mut action, mut why) = Self::intent(&seen);
         if self.rng.chance(self.cfg.error_rate) {

@@ -136,6 +136,7 @@ mod tests {
         let rules = LearnedRules::from_text(TABLE1).unwrap();
         assert_eq!(rules.len(), 3);
         let mut a = Attributes {
+            valid_ball: 1.0,
             angle_ball_deg: 10.0,
             distance_ball_m: 5.0,
             ..Attributes::default()
@@ -151,10 +152,10 @@ mod tests {
         assert_eq!(again.first_match(&a), Some(fired));
     }
 
-    /// A never-seen ball (Valid_Ball 0, Mem_Ball_Age 999, recorded at 0 m) is missing for the
-    /// rules, as in the data sets: a test on Distance_Ball fails instead of reading 0 m.
+    /// A never-seen ball (Valid_Ball 0, Mem_Ball_Age 999, recorded at 0 m) is lost: the rules
+    /// read it 200 m behind, as the data sets write it, not at 0 m.
     #[test]
-    fn a_never_seen_ball_is_missing_for_the_rules() {
+    fn a_never_seen_ball_is_far_behind_for_the_rules() {
         let text = "PART decision list\n------------------\n\nDistance_Ball <= 1: kick99 (10.0)\n\n: turn10 (3.0)\n\nNumber of Rules  : \t2\n";
         let rules = LearnedRules::from_text(text).unwrap();
         let never = Attributes {

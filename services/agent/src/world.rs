@@ -372,6 +372,13 @@ impl WorldModel {
                 }
             }
         }
+        let goal = self.cfg.side.attacked_goal_server();
+        // The goal does not move: a player who knows where it stands knows where the goal is
+        // (the paper's view draws objects out of sight where they were seen), so an unseen
+        // goal is placed from the self-localised pose; `Valid_Opponent_Goal` stays 0.
+        if a.valid_opponent_goal == 0.0 && self.localised {
+            (a.distance_opponent_goal_m, a.angle_opponent_goal_deg) = self.relative(goal);
+        }
         a.mem_ball_age_cycles = MEM_AGE_NEVER;
         if let Some(m) = &self.ball_mem {
             let p = self.frame.point_from_server(m.pos_server);
@@ -400,7 +407,6 @@ impl WorldModel {
             a.mem_opposite2_age_cycles = age(self.cycle, m.seen_cycle);
         }
         a.stamina = self.stamina;
-        let goal = self.cfg.side.attacked_goal_server();
         let goal_dir_from_body_deg = match saw_goal_dir {
             Some(dir) => norm_deg(dir + self.neck_deg),
             None => norm_deg((goal - self.pos_server).angle_deg() - self.body_server_deg),

@@ -610,11 +610,12 @@ mod tests {
         }
     }
 
-    /// A never-seen ball, recorded by the agent at 0 m, reaches the learner as ARFF's `?`
-    /// (NaN) and the rule-set policy as NaN too: the data set's rows are the agent's
-    /// `learner_values`, and a rule on `Distance_Ball` classifies both the same way.
+    /// A lost ball (never seen, recorded by the agent at 0 m, or remembered where it is not)
+    /// reaches the learner 200 m behind the player, and the rule-set policy reads it there
+    /// too: the data set's rows are the agent's `learner_values`, and a rule on
+    /// `Distance_Ball` classifies both the same way.
     #[test]
-    fn a_never_seen_ball_is_missing_in_the_data_set_and_for_the_rules_alike() {
+    fn a_lost_ball_is_far_behind_in_the_data_set_and_for_the_rules_alike() {
         use crate::rules::PlayableRules;
         use touchline_agent::policy::RuleList;
         use touchline_store::dataset::DatasetOptions;
@@ -623,17 +624,23 @@ mod tests {
         let store = rt.block_on(Store::open(dir.path())).unwrap();
         let mut capture = Capture(Vec::new());
         let stop = AtomicBool::new(false);
-        for seed in 1..=3 {
+        // find-ball starts with the ball never seen; dribble-static's crowd loses it.
+        let plays = [
+            (ScenarioKind::FindBall, 1),
+            (ScenarioKind::FindBall, 2),
+            (ScenarioKind::DribbleStatic, 3),
+        ];
+        for (scenario, seed) in plays {
             let meta = SessionMeta::new(
                 touchline_store::schema::SessionKind::Synthetic,
-                "find-ball",
+                &scenario.to_string(),
                 seed,
             );
             let recorder = rt
                 .block_on(begin(&store, meta, RecorderConfig::default()))
                 .unwrap();
             let plan = SessionPlan {
-                scenario: ScenarioKind::FindBall,
+                scenario,
                 first_seed: seed,
                 episodes: 1,
                 perception: PerceptionPath::Text,
@@ -661,10 +668,15 @@ mod tests {
         let data = touchline_learner::parse_arff(&dataset.to_arff()).unwrap();
         let attrs = &capture.0;
         assert_eq!(data.len(), attrs.len());
-        let never: Vec<usize> = (0..attrs.len())
-            .filter(|&i| attrs[i].ball_never_seen())
-            .collect();
-        assert!(!never.is_empty(), "no cycle with a never-seen ball");
+        let never: Vec<usize> = (0..attrs.len()).filter(|&i| attrs[i].ball_lost()).collect();
+        assert!(
+            never.iter().any(|&i| attrs[i].ball_never_seen()),
+            "no cycle with a never-seen ball"
+        );
+        assert!(
+            never.iter().any(|&i| !attrs[i].ball_never_seen()),
+            "no cycle with a remembered but lost ball"
+        );
         // Equal to a few ulps (the JSON and ARFF readers may round the last digit differently).
         let same = |a: f64, b: f64| {
             (a - b).abs() <= 1e-12 * a.abs().max(1.0) || (a.is_nan() && b.is_nan())
@@ -682,8 +694,8 @@ mod tests {
             }
         }
         // A rule on Distance_Ball, learned against the data set's header, fires the same for
-        // a never-seen ball whether read from the ARFF row or played from the attributes.
-        let text = "PART decision list\n------------------\n\nDistance_Ball <= 1: kick99 (10.0)\n\n: turn10 (3.0)\n\nNumber of Rules  : \t2\n";
+        // a lost ball whether read from the ARFF row or played from the attributes.
+        let text = "PART decision list\n------------------\n\nDistance_Ball <= 150: kick99 (10.0)\n\n: turn10 (3.0)\n\nNumber of Rules  : \t2\n";
         let set = touchline_learner::RuleSet::parse_weka(
             text,
             "touchline",

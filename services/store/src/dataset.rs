@@ -37,9 +37,6 @@ impl Default for DatasetOptions {
     }
 }
 
-/// The `Mem_Ball_Age` of a ball never seen (the agent's `MEM_AGE_NEVER`).
-pub const MEM_AGE_NEVER_CYCLES: f64 = 999.0;
-
 /// Whether the controlled player's commands act in `play_mode` (a server name), for a player
 /// of side `side`. They act in `play_on` and `drop_ball`, and in the set plays its own side
 /// takes (`kick_off`, `kick_in`, `free_kick`, `indirect_free_kick`, `corner_kick`,
@@ -79,15 +76,30 @@ fn percept_value(percept: &Percept, name: &str) -> Option<f64> {
         .copied()
 }
 
-/// Whether the percept's ball was never seen: `Valid_Ball = 0` and `Mem_Ball_Age = 999`.
-/// Its `Distance_Ball` and `Angle_Ball` (recorded as 0) are then missing in data sets.
-pub fn ball_never_seen(percept: &Percept) -> bool {
-    percept_value(percept, "Valid_Ball") == Some(0.0)
-        && percept_value(percept, "Mem_Ball_Age").is_some_and(|age| age >= MEM_AGE_NEVER_CYCLES)
-}
+/// The agent's `BALL_MEMORY_TRUST_CYCLES`: a ball remembered longer ago than this is lost.
+pub const BALL_MEMORY_TRUST_CYCLES: f64 = 10.0;
+/// The agent's `VIEW_HALF_ANGLE_DEG`: a ball remembered inside the view cone but not seen is lost.
+pub const VIEW_HALF_ANGLE_DEG: f64 = 45.0;
+/// The agent's `FEEL_DIST_M`: a ball remembered this close but not seen is lost.
+pub const FEEL_DIST_M: f64 = 3.0;
+/// `Distance_Ball` of a lost ball in data sets (the agent's `LOST_BALL_DISTANCE_M`).
+pub const LOST_BALL_DISTANCE_M: f64 = 200.0;
+/// `Angle_Ball` of a lost ball in data sets (the agent's `LOST_BALL_ANGLE_DEG`).
+pub const LOST_BALL_ANGLE_DEG: f64 = 180.0;
 
-/// The attributes a never-seen ball leaves missing.
-const NEVER_SEEN_BALL_ATTRIBUTES: [&str; 2] = ["Angle_Ball", "Distance_Ball"];
+/// Whether the percept's player does not know where the ball is, as the agent's
+/// `Attributes::ball_lost` says: `Valid_Ball = 0` and either `Mem_Ball_Age` is over
+/// [`BALL_MEMORY_TRUST_CYCLES`] (999 = never seen) or the remembered ball is where the player
+/// would see it (`|Angle_Ball| < 45` or `Distance_Ball <= 3`). Its `Distance_Ball` and
+/// `Angle_Ball` are then [`LOST_BALL_DISTANCE_M`] and [`LOST_BALL_ANGLE_DEG`] in data sets.
+/// A percept without `Valid_Ball` (an imported ARFF) is taken as it is.
+pub fn ball_lost(percept: &Percept) -> bool {
+    let value = |name| percept_value(percept, name);
+    value("Valid_Ball") == Some(0.0)
+        && (value("Mem_Ball_Age").is_some_and(|age| age > BALL_MEMORY_TRUST_CYCLES)
+            || value("Angle_Ball").is_some_and(|a| a.abs() < VIEW_HALF_ANGLE_DEG)
+            || value("Distance_Ball").is_some_and(|d| d <= FEEL_DIST_M))
+}
 
 /// One (attributes, action) instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -232,8 +244,8 @@ impl Store {
     /// Builds the (attributes, action) instances of every complete or interrupted session the
     /// filter selects, in session then cycle order; cycles whose action is `none` are left out,
     /// and so are, as `options` says, actions in play modes where the player cannot act and
-    /// actions without a percept `lag_cycles` earlier in their episode. A never-seen ball's
-    /// `Distance_Ball` and `Angle_Ball` are missing ([`ball_never_seen`]).
+    /// actions without a percept `lag_cycles` earlier in their episode. A lost ball's
+    /// `Distance_Ball` and `Angle_Ball` are far behind the player ([`ball_lost`]).
     /// A complete session's file must be whole; an interrupted one reads to its last chunk.
     pub async fn build_dataset(
         &self,
@@ -271,15 +283,13 @@ impl Store {
         let mut instances = Vec::new();
         for (session, cycles) in sessions.iter().zip(&recorded) {
             for (percept, action) in paired(cycles, session.controlled.side, options) {
-                let never_seen = ball_never_seen(percept);
+                let lost = ball_lost(percept);
                 let mut values: Vec<Option<f64>> = TABLE2_ATTRIBUTES
                     .iter()
-                    .map(|name| {
-                        if never_seen && NEVER_SEEN_BALL_ATTRIBUTES.contains(name) {
-                            None
-                        } else {
-                            percept.attributes.get(*name).copied()
-                        }
+                    .map(|name| match *name {
+                        "Distance_Ball" if lost => Some(LOST_BALL_DISTANCE_M),
+                        "Angle_Ball" if lost => Some(LOST_BALL_ANGLE_DEG),
+                        _ => percept.attributes.get(*name).copied(),
                     })
                     .collect();
                 values.extend(memory.iter().map(|name| percept.memory.get(name).copied()));

@@ -743,18 +743,26 @@ fn play_on_only_keeps_play_on_and_the_players_own_set_plays() {
 }
 
 #[test]
-fn a_never_seen_ball_is_missing_not_at_distance_zero() {
+fn a_lost_ball_is_far_behind_not_at_distance_zero() {
     use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
     let (dir, store) = open_temp();
     let mut recorder = store
         .begin_session(SessionMeta::new(SessionKind::Human, "find-ball", 1))
         .unwrap();
-    // (Valid_Ball, Mem_Ball_Age, Distance_Ball): never seen, remembered, seen.
-    let cycles = [(0.0, 999.0, 0.0), (0.0, 12.0, 7.5), (1.0, 0.0, 3.25)];
-    for (cycle, (valid, age, distance)) in (0u32..).zip(cycles) {
+    // (Valid_Ball, Mem_Ball_Age, Distance_Ball, Angle_Ball): never seen, remembered, remembered
+    // too long ago, remembered inside the view cone, remembered within 3 m, seen.
+    let cycles = [
+        (0.0, 999.0, 0.0, 0.0),
+        (0.0, 6.0, 7.5, 60.0),
+        (0.0, 12.0, 7.5, 60.0),
+        (0.0, 6.0, 7.5, 20.0),
+        (0.0, 6.0, 2.5, 120.0),
+        (1.0, 0.0, 3.25, 0.0),
+    ];
+    for (cycle, (valid, age, distance, angle)) in (0u32..).zip(cycles) {
         let attributes: BTreeMap<String, f64> = [
             ("Distance_Ball", distance),
-            ("Angle_Ball", 0.0),
+            ("Angle_Ball", angle),
             ("Distance_Opposite1", 0.0),
             ("Valid_Opposite1", 0.0),
         ]
@@ -800,16 +808,21 @@ fn a_never_seen_ball_is_missing_not_at_distance_zero() {
         .iter()
         .map(|i| (i.values[angle], i.values[distance], i.values[opp]))
         .collect();
-    // An opponent not seen keeps the reference data sets' 0 (with Valid_Opposite1 = 0).
+    // A lost ball is 200 m straight behind; an opponent not seen keeps the reference data
+    // sets' 0 (with Valid_Opposite1 = 0).
+    let lost = (Some(180.0), Some(200.0), Some(0.0));
     assert_eq!(
         rows,
         [
-            (None, None, Some(0.0)),
-            (Some(0.0), Some(7.5), Some(0.0)),
+            lost,
+            (Some(60.0), Some(7.5), Some(0.0)),
+            lost,
+            lost,
+            lost,
             (Some(0.0), Some(3.25), Some(0.0)),
         ]
     );
-    // ARFF writes `?`, CSV an empty field, and the ARFF reads back as missing.
+    // Attributes not recorded are `?` in ARFF, an empty field in CSV, and read back as missing.
     let arff = dataset.to_arff();
     let first_row = arff
         .split("@data\n")
@@ -818,11 +831,12 @@ fn a_never_seen_ball_is_missing_not_at_distance_zero() {
         .lines()
         .next()
         .unwrap();
-    assert!(first_row.starts_with("?,?,?,?,?,0,?,0,"), "{first_row}");
+    assert!(first_row.starts_with("?,?,?,180,200,0,?,0,"), "{first_row}");
     let csv = dataset.to_csv();
-    assert!(csv.lines().nth(1).unwrap().starts_with(",,,,,0,,0,"));
+    assert!(csv.lines().nth(1).unwrap().starts_with(",,,180,200,0,,0,"));
     let parsed = parse_arff(&dir.path().join("x.arff"), &arff).unwrap();
-    assert_eq!(parsed.rows[0].values[distance], None);
+    assert_eq!(parsed.rows[0].values[0], None);
+    assert_eq!(parsed.rows[0].values[distance], Some(200.0));
     assert_eq!(parsed.rows[1].values[distance], Some(7.5));
 }
 
