@@ -822,14 +822,42 @@ fn touchline_binary() -> PathBuf {
     bin
 }
 
-fn spawn_serve(dir: &Path) -> (Child, String) {
-    let mut child = Command::new(touchline_binary())
-        .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
-        .arg(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap();
+/// A child process killed and reaped when the test lets go of it, pass or fail, so that a
+/// failing assertion never leaves a daemon or a viewer running.
+struct Reaped(Child);
+
+impl std::ops::Deref for Reaped {
+    type Target = Child;
+    fn deref(&self) -> &Child {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Reaped {
+    fn deref_mut(&mut self) -> &mut Child {
+        &mut self.0
+    }
+}
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        // Already exited (the test waited for it): kill fails harmlessly and wait returns
+        // the stored status.
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn spawn_serve(dir: &Path) -> (Reaped, String) {
+    let mut child = Reaped(
+        Command::new(touchline_binary())
+            .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+            .arg(dir)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap(),
+    );
     let stdout = child.stdout.take().unwrap();
     let mut line = String::new();
     BufReader::new(stdout).read_line(&mut line).unwrap();
@@ -1002,26 +1030,28 @@ fn rrd_verify(rrd: &Path) {
 
 /// Starts `rerun --serve-grpc --save FILE` on a free loopback port: a real rerun gRPC
 /// endpoint that writes what it receives; returns it and its SDK URL once it accepts.
-fn spawn_rerun_sink(save: &Path) -> (Child, String) {
+fn spawn_rerun_sink(save: &Path) -> (Reaped, String) {
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
         .unwrap()
         .port();
-    let child = Command::new("rerun")
-        .args([
-            "--serve-grpc",
-            "--bind",
-            "127.0.0.1",
-            "--port",
-            &port.to_string(),
-            "--save",
-        ])
-        .arg(save)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("`rerun` on PATH: pip install rerun-sdk==0.36.3");
+    let child = Reaped(
+        Command::new("rerun")
+            .args([
+                "--serve-grpc",
+                "--bind",
+                "127.0.0.1",
+                "--port",
+                &port.to_string(),
+                "--save",
+            ])
+            .arg(save)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("`rerun` on PATH: pip install rerun-sdk==0.36.3"),
+    );
     let start = Instant::now();
     while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
         assert!(start.elapsed() < DEADLINE, "rerun never listened on {port}");
@@ -1160,4 +1190,76 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
         .unwrap();
     assert!(term.success());
     assert!(daemon.wait().unwrap().success());
+}
+
+/// Each firing of the nightly schedule either queues a retrain or records, as a finished job,
+/// that it skipped and why: nothing to learn from yet, a retrain already pending, or no new
+/// session since the last retrain.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
+    use touchline_daemon::config::{RetrainConfig, SessionKindName};
+    use touchline_daemon::jobs::{nightly_firing, JobSignals};
+    use touchline_daemon::registry::{JobStatus, Registry};
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let defaults = RetrainConfig {
+        session_kind: SessionKindName::Synthetic,
+        ..RetrainConfig::default()
+    };
+    let signals = JobSignals::default();
+    let registry = Registry::new(Store::open(&data).await.unwrap());
+    let newest = |registry: &Registry| {
+        let registry = registry.clone();
+        async move {
+            let jobs = registry
+                .jobs(
+                    None,
+                    touchline_daemon::registry::Page {
+                        limit: 10,
+                        offset: 0,
+                    },
+                )
+                .await
+                .unwrap();
+            let j = jobs.into_iter().next().unwrap();
+            (j.id, j.status, j.message.unwrap_or_default())
+        }
+    };
+    nightly_firing(&registry, &defaults, &signals).await;
+    let (_, status, message) = newest(&registry).await;
+    assert_eq!(
+        (status, message.as_str()),
+        (
+            JobStatus::Succeeded,
+            "skipped: no synthetic sessions to learn from"
+        )
+    );
+    registry.store().clone().close().await;
+    drop(registry);
+    seed_sessions(&data, 200).await;
+    let registry = Registry::new(Store::open(&data).await.unwrap());
+    nightly_firing(&registry, &defaults, &signals).await;
+    let (queued, status, _) = newest(&registry).await;
+    assert_eq!(status, JobStatus::Queued);
+    // Fired again while that one waits: skipped, naming why.
+    nightly_firing(&registry, &defaults, &signals).await;
+    let (_, status, message) = newest(&registry).await;
+    assert_eq!(
+        (status, message.as_str()),
+        (
+            JobStatus::Succeeded,
+            "skipped: a retrain is already queued or running"
+        )
+    );
+    // Once it has run, a firing with no session since skips and names that retrain.
+    registry
+        .finish_job(queued, JobStatus::Succeeded, "done", None, None)
+        .await
+        .unwrap();
+    nightly_firing(&registry, &defaults, &signals).await;
+    let (_, status, message) = newest(&registry).await;
+    assert_eq!(status, JobStatus::Succeeded);
+    let want = format!("skipped: no new synthetic sessions since retrain job {queued} (queued ");
+    assert!(message.starts_with(&want), "{message}");
+    assert!(message.ends_with("Z)"), "{message}");
 }

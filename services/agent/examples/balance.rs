@@ -5,7 +5,7 @@
 //! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle|rules:FILE] [MATCHES] [FIRST_SEED] [DELAY]`
 //!
 //! `DRIB=M_PER_CYCLE` and `RUN=POWER` override the zone team's dribble speed and run power;
-//! `TRACE=STEP` prints the 100 cycles from that step.
+//! `TRACE=STEP` prints every second cycle of the 400 steps from that step (`TRACELEN=N` steps).
 
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::Side;
@@ -27,6 +27,8 @@ struct Tally {
     actions: std::collections::BTreeMap<String, u64>,
     first_low: Option<u32>,
     trace: Option<u32>,
+    /// Steps the trace prints (`TRACELEN`, default 400).
+    trace_len: u32,
     goal_trace: bool,
     ring: std::collections::VecDeque<String>,
     /// Who touched the ball last (within kickable distance), and where possession began.
@@ -77,9 +79,9 @@ impl CycleObserver for Tally {
                 self.first_low.get_or_insert(r.time);
             }
         }
-        let in_window = self
-            .trace
-            .is_some_and(|t| r.step.is_multiple_of(2) && r.step >= t && r.step < t + 400);
+        let in_window = self.trace.is_some_and(|t| {
+            r.step.is_multiple_of(2) && r.step >= t && r.step < t + self.trace_len
+        });
         if in_window || self.goal_trace {
             let b = r.truth.ball_pos;
             let me = r
@@ -202,6 +204,10 @@ fn main() {
         let mut zone = ZoneTeam::new(Side::Right, four_zone_formation(), zc);
         let mut tally = Tally {
             trace: std::env::var("TRACE").ok().and_then(|v| v.parse().ok()),
+            trace_len: std::env::var("TRACELEN")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(400),
             goal_trace: std::env::var_os("GOALTRACE").is_some(),
             ..Tally::default()
         };
@@ -254,6 +260,7 @@ fn main() {
                     .and_then(|v| v.parse::<u64>().ok())
                     == Some(seed))
                 .then_some(0),
+                trace_len: 400,
                 ..Tally::default()
             };
             let o = if scenario == ScenarioKind::DribbleStatic {

@@ -346,6 +346,12 @@ async fn health(State(state): State<Shared>) -> Response {
         "started_at_ms": state.started_at_ms,
         "auth": state.config.token.is_some(),
         "nightly": state.config.nightly.as_ref().map(|c| c.to_string()),
+        "nightly_next": state
+            .config
+            .nightly
+            .as_ref()
+            .and_then(|c| c.next_after_ms(touchline_store::time::now_ms()))
+            .map(crate::cron::format_utc_ms),
     });
     let code = if store_ok.is_ok() {
         StatusCode::OK

@@ -329,7 +329,11 @@ impl Default for LimitsConfig {
     }
 }
 
-/// The schedule section of the config file.
+/// The nightly retrain's schedule when the config file names none: 03:00 UTC every day.
+pub const DEFAULT_NIGHTLY: &str = "0 3 * * *";
+
+/// The schedule section of the config file (`nightly = "MIN HOUR DOM MON DOW"` in UTC, or
+/// `"off"`).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct ScheduleFile {
@@ -359,7 +363,9 @@ pub struct Config {
     pub data_dir: PathBuf,
     /// The token write endpoints require, when set.
     pub token: Option<ApiToken>,
-    /// When the nightly retrain runs (UTC); `None` runs it only on demand.
+    /// When the nightly retrain runs (UTC); `None` runs it only on demand. `from_args`
+    /// defaults it to [`DEFAULT_NIGHTLY`] (`nightly = "off"` turns it off);
+    /// `for_data_dir` (tests, embedding) leaves it off.
     pub nightly: Option<CronSchedule>,
     /// Human sessions.
     pub human: HumanConfig,
@@ -401,8 +407,18 @@ impl Config {
             None => ConfigFile::default(),
             Some(path) => read_config_file(path)?,
         };
-        let nightly = match &file.schedule.nightly {
-            None => None,
+        // On unless the file says `nightly = "off"`: nightly retrain-and-evaluate is one of the
+        // daemon's jobs, and a daemon nobody configured should do it.
+        let nightly = match file.schedule.nightly.as_deref().map(str::trim) {
+            Some("off") => None,
+            None => {
+                Some(
+                    CronSchedule::parse(DEFAULT_NIGHTLY).map_err(|source| ConfigError::Cron {
+                        path: PathBuf::from("(the default)"),
+                        source,
+                    })?,
+                )
+            }
             Some(expr) => Some(
                 CronSchedule::parse(expr).map_err(|source| ConfigError::Cron {
                     path: args.config_file.clone().unwrap_or_default(),
@@ -585,6 +601,34 @@ mod tests {
             "--bind `localhost`: expected ADDR:PORT, for example 127.0.0.1:7878"
         );
         assert!(Config::from_args(&args("[::1]:9000"), None).is_ok());
+    }
+
+    #[test]
+    fn the_nightly_retrain_is_on_at_three_unless_the_file_says_off() {
+        let c = Config::from_args(&ServeArgs::default(), None).unwrap();
+        assert_eq!(
+            c.nightly.map(|n| n.to_string()).as_deref(),
+            Some("0 3 * * *")
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let with = |text: &str| {
+            let path = dir.path().join("c.toml");
+            std::fs::write(&path, text).unwrap();
+            let args = ServeArgs {
+                config_file: Some(path),
+                ..ServeArgs::default()
+            };
+            Config::from_args(&args, None).map(|c| c.nightly.map(|n| n.to_string()))
+        };
+        assert_eq!(with("[schedule]\nnightly = \"off\"\n").unwrap(), None);
+        assert_eq!(
+            with("[schedule]\nnightly = \"30 1 * * 1\"\n")
+                .unwrap()
+                .as_deref(),
+            Some("30 1 * * 1")
+        );
+        assert_eq!(with("").unwrap().as_deref(), Some("0 3 * * *"));
+        assert!(Config::for_data_dir("d").nightly.is_none());
     }
 
     #[test]

@@ -248,18 +248,62 @@ pub async fn scheduler(
             _ = tokio::time::sleep(wait) => {}
             _ = shutdown.changed() => return,
         }
-        match registry.job_pending(JobKind::Retrain).await {
-            Ok(true) => tracing::info!("nightly retrain skipped: one is already queued or running"),
-            Ok(false) => {
-                match enqueue_retrain(&registry, &defaults, &serde_json::json!({})).await {
-                    Ok(job) => {
-                        tracing::info!(job = %job.id, "nightly retrain queued");
-                        signals.queued.notify_one();
-                    }
-                    Err(e) => tracing::error!(error = %e, "queueing the nightly retrain failed"),
-                }
-            }
-            Err(e) => tracing::error!(error = %e, "checking for pending retrains failed"),
-        }
+        nightly_firing(&registry, &defaults, &signals).await;
     }
+}
+
+/// One firing of the nightly schedule: queues a retrain, or records that it skipped and why.
+pub async fn nightly_firing(registry: &Registry, defaults: &RetrainConfig, signals: &JobSignals) {
+    let reason = match nightly_skip_reason(registry, defaults).await {
+        Ok(reason) => reason,
+        Err(e) => {
+            tracing::error!(error = %e, "checking whether the nightly retrain has work failed");
+            return;
+        }
+    };
+    if let Some(reason) = reason {
+        let params = serde_json::json!({ "nightly": true });
+        match registry
+            .record_skipped_job(JobKind::Retrain, &params, &reason)
+            .await
+        {
+            Ok(job) => tracing::info!(job = %job.id, %reason, "nightly retrain skipped"),
+            Err(e) => tracing::error!(error = %e, "recording the skipped nightly retrain failed"),
+        }
+        return;
+    }
+    match enqueue_retrain(registry, defaults, &serde_json::json!({})).await {
+        Ok(job) => {
+            tracing::info!(job = %job.id, "nightly retrain queued");
+            signals.queued.notify_one();
+        }
+        Err(e) => tracing::error!(error = %e, "queueing the nightly retrain failed"),
+    }
+}
+
+/// Why a nightly retrain has nothing to do, if it has not: one is already queued or running,
+/// or no session of the kind it learns from started since the last retrain (or ever).
+async fn nightly_skip_reason(
+    registry: &Registry,
+    defaults: &RetrainConfig,
+) -> Result<Option<String>, DaemonError> {
+    if registry.job_pending(JobKind::Retrain).await? {
+        return Ok(Some("a retrain is already queued or running".to_string()));
+    }
+    let kind = defaults.session_kind.kind();
+    let (since_ms, last) = match registry.last_retrain().await? {
+        Some((id, ms)) => (ms, Some(id)),
+        None => (i64::MIN, None),
+    };
+    if registry.sessions_started_after(kind, since_ms).await? > 0 {
+        return Ok(None);
+    }
+    Ok(Some(match last {
+        Some(id) => format!(
+            "no new {} sessions since retrain job {id} (queued {})",
+            kind.as_str(),
+            crate::cron::format_utc_ms(since_ms)
+        ),
+        None => format!("no {} sessions to learn from", kind.as_str()),
+    }))
 }

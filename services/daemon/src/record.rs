@@ -633,7 +633,7 @@ mod tests {
         for (scenario, seed) in plays {
             let meta = SessionMeta::new(
                 touchline_store::schema::SessionKind::Synthetic,
-                &scenario.to_string(),
+                scenario.to_string(),
                 seed,
             );
             let recorder = rt

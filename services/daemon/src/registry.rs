@@ -1044,6 +1044,64 @@ impl Registry {
         Ok((resumed, failed))
     }
 
+    /// The newest retrain that ran to its end (not one recorded as skipped): its id and when
+    /// it was queued.
+    pub async fn last_retrain(&self) -> Result<Option<(JobId, i64)>, DaemonError> {
+        let row: Option<(i64, i64)> = sqlx::query_as(
+            "SELECT id, created_at_ms FROM jobs WHERE kind = 'retrain' AND status = 'succeeded' \
+             AND (message IS NULL OR message NOT LIKE 'skipped:%') ORDER BY id DESC LIMIT 1",
+        )
+        .fetch_optional(self.pool())
+        .await
+        .map_err(db)?;
+        Ok(row.map(|(id, ms)| (JobId(id), ms)))
+    }
+
+    /// How many sessions of `kind` started after `after_ms` (Unix milliseconds).
+    pub async fn sessions_started_after(
+        &self,
+        kind: touchline_store::schema::SessionKind,
+        after_ms: i64,
+    ) -> Result<i64, DaemonError> {
+        let (n,): (i64,) = sqlx::query_as(
+            "SELECT COUNT(*) FROM sessions WHERE kind = ? AND started_at_ms > ? \
+             AND status != 'deleted'",
+        )
+        .bind(kind.as_str())
+        .bind(after_ms)
+        .fetch_one(self.pool())
+        .await
+        .map_err(db)?;
+        Ok(n)
+    }
+
+    /// Records a job that was not run, and why: it ends at once (`succeeded`, progress 1)
+    /// with the message `skipped: REASON`, so the jobs list shows every firing.
+    pub async fn record_skipped_job(
+        &self,
+        kind: JobKind,
+        params: &serde_json::Value,
+        reason: &str,
+    ) -> Result<JobRow, DaemonError> {
+        let now = now_ms();
+        let sql = format!(
+            "INSERT INTO jobs (kind, status, params, progress, message, created_at_ms, \
+             updated_at_ms, finished_at_ms) VALUES (?, 'succeeded', ?, 1, ?, ?, ?, ?) \
+             RETURNING {JOB_COLUMNS}"
+        );
+        let raw: RawJob = sqlx::query_as(&sql)
+            .bind(kind.as_str())
+            .bind(json(params))
+            .bind(format!("skipped: {reason}"))
+            .bind(now)
+            .bind(now)
+            .bind(now)
+            .fetch_one(self.pool())
+            .await
+            .map_err(db)?;
+        raw.into_row()
+    }
+
     /// Whether a job of `kind` is queued or running.
     pub async fn job_pending(&self, kind: JobKind) -> Result<bool, DaemonError> {
         let (n,): (i64,) = sqlx::query_as(

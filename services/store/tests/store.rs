@@ -351,12 +351,14 @@ fn python_mcap_reads_every_message_of_a_session() {
 fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
     use std::os::unix::process::ExitStatusExt;
     let dir = tempfile::tempdir().unwrap();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_touchline-store-writer"))
-        .arg(dir.path())
-        .args(["21", "forever", "40"])
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = support::Reaped(
+        std::process::Command::new(env!("CARGO_BIN_EXE_touchline-store-writer"))
+            .arg(dir.path())
+            .args(["21", "forever", "40"])
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
     let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
     let mut flushed = 0u64;
     for _ in 0..5 {

@@ -148,3 +148,28 @@ pub fn python_read_mcap(file: &Path) -> Value {
     );
     serde_json::from_slice(&output.stdout).expect("reader prints JSON")
 }
+
+/// A child process killed and reaped when the test lets go of it, pass or fail: the writer
+/// child runs forever until killed.
+pub struct Reaped(pub std::process::Child);
+
+impl std::ops::Deref for Reaped {
+    type Target = std::process::Child;
+    fn deref(&self) -> &std::process::Child {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Reaped {
+    fn deref_mut(&mut self) -> &mut std::process::Child {
+        &mut self.0
+    }
+}
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        // Already reaped by the test: kill fails harmlessly and wait returns the stored status.
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}

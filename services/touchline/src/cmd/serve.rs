@@ -3,6 +3,7 @@
 
 use anyhow::Context;
 use clap::Args;
+use std::io::Write;
 use std::path::PathBuf;
 use touchline_daemon::config::DATA_DIR_ENV;
 use touchline_daemon::{Config, ServeArgs as DaemonArgs};
@@ -79,6 +80,20 @@ async fn shutdown_signal() {
     }
 }
 
+/// The second line `serve` prints: when the nightly retrain fires next, or that it is off.
+fn nightly_line(schedule: Option<&touchline_daemon::cron::CronSchedule>) -> String {
+    match schedule {
+        None => "nightly retrain off ([schedule] nightly = \"off\")".to_string(),
+        Some(s) => match s.next_after_ms(touchline_store::time::now_ms()) {
+            Some(next) => format!(
+                "nightly retrain `{s}` (UTC), next at {}",
+                touchline_daemon::cron::format_utc_ms(next)
+            ),
+            None => format!("nightly retrain `{s}` (UTC) never fires"),
+        },
+    }
+}
+
 /// Runs `touchline serve`.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let mut config = config_from(args.bind, args.data_dir, args.token_file, args.config)?;
@@ -87,11 +102,18 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     rt.block_on(async {
         let listeners = touchline_daemon::bind(&config).await?;
         let addr = listeners.http_addr()?;
-        // The first stdout line names the real address (useful with port 0).
-        println!(
+        // The first stdout line names the real address (useful with port 0), the second the
+        // nightly schedule. A reader that stops after the first line (`| head -1`, a test)
+        // must not take the daemon down: write errors on stdout are ignored.
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(
+            out,
             "touchline: listening on http://{addr} (data: {})",
             config.data_dir.display()
         );
+        let _ = writeln!(out, "touchline: {}", nightly_line(config.nightly.as_ref()));
+        let _ = out.flush();
+        drop(out);
         touchline_daemon::run(config, listeners, shutdown_signal()).await?;
         anyhow::Ok(())
     })?;
