@@ -849,9 +849,16 @@ impl Drop for Reaped {
 }
 
 fn spawn_serve(dir: &Path) -> (Reaped, String) {
+    // The nightly retrain is off: a test running across 03:00 UTC must not get a retrain it
+    // did not ask for.
+    std::fs::create_dir_all(dir).unwrap();
+    let config = dir.join("serve-test.toml");
+    std::fs::write(&config, "[schedule]\nnightly = \"off\"\n").unwrap();
     let mut child = Reaped(
         Command::new(touchline_binary())
-            .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+            .args(["serve", "--bind", "127.0.0.1:0", "--config"])
+            .arg(&config)
+            .arg("--data-dir")
             .arg(dir)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
