@@ -616,7 +616,14 @@ impl Sender<'_> {
             .map_err(|e| rr_err(path)(e.to_string()))
     }
 
-    fn points(&mut self, path: &str, rows: &Rows<Point>) -> Result<(), ViewerError> {
+    /// `show_labels` false keeps the labels in the data (the selection panel shows them) but
+    /// off the field view.
+    fn points(
+        &mut self,
+        path: &str,
+        rows: &Rows<Point>,
+        show_labels: bool,
+    ) -> Result<(), ViewerError> {
         let arch = Points2D::update_fields()
             .with_positions(rows.items.iter().map(|p| p.pos))
             .with_colors(rows.items.iter().map(|p| p.colour))
@@ -628,7 +635,10 @@ impl Sender<'_> {
             rows.cycles.len(),
             arch.columns(rows.lengths.clone()),
         )?;
-        self.static_(path, &Points2D::update_fields().with_show_labels(true))
+        self.static_(
+            path,
+            &Points2D::update_fields().with_show_labels(show_labels),
+        )
     }
 
     fn circles(&mut self, path: &str, rows: &Rows<Circle>) -> Result<(), ViewerError> {
@@ -663,7 +673,15 @@ impl Sender<'_> {
             rows.cycles.len(),
             arch.columns(rows.lengths.clone()),
         )?;
-        self.static_(path, &Arrows2D::update_fields().with_radii([0.15f32]))
+        // The body and head arrows start at the player, where its number is drawn: their
+        // labels (`head -120° (normal 90°)`) would sit on top of it, so they stay in the
+        // selection panel only.
+        self.static_(
+            path,
+            &Arrows2D::update_fields()
+                .with_radii([0.15f32])
+                .with_show_labels(false),
+        )
     }
 
     fn scalars(&mut self, path: &str, name: &str, rows: &Rows<f64>) -> Result<(), ViewerError> {
@@ -778,8 +796,9 @@ pub fn send_part(
             .with_colors([GOAL_COLOUR])
             .with_radii([0.25f32]),
     )?;
-    send.points(paths::TRUTH_PLAYERS, &scene.players)?;
-    send.points(paths::TRUTH_BALL, &scene.ball)?;
+    send.points(paths::TRUTH_PLAYERS, &scene.players, true)?;
+    // The ball is told by its colour; its label would cover the number of the player at it.
+    send.points(paths::TRUTH_BALL, &scene.ball, false)?;
     let cone = LineStrips2D::update_fields()
         .with_strips(scene.cone.items.iter().cloned())
         .with_colors(std::iter::repeat_n(CONE, scene.cone.items.len()));

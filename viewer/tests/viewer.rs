@@ -367,6 +367,43 @@ fn check_rrd_entities_and_row_counts() {
     );
 }
 
+/// The `show_labels` value of `entity`'s static styling chunk in `rrd print -vvv` output.
+fn show_labels(print: &str, entity: &str) -> Option<bool> {
+    let header = format!("- /{entity} - ");
+    print
+        .split("Chunk(")
+        .filter(|chunk| chunk.lines().next().is_some_and(|l| l.contains(&header)))
+        .filter(|chunk| chunk.contains(":show_labels"))
+        .find_map(|chunk| {
+            if chunk.contains("[true]") {
+                Some(true)
+            } else if chunk.contains("[false]") {
+                Some(false)
+            } else {
+                None
+            }
+        })
+}
+
+/// No label is drawn on the controlled player but its number: the body and head arrows (which
+/// start at the player) and the true ball (at the player when it dribbles) keep their labels
+/// in the selection panel; the players' numbers are shown.
+#[test]
+fn check_labels_never_sit_on_the_player() {
+    let f = fixture();
+    let print = rerun(&["rrd", "print", "-vvv"], &f.rrd);
+    for (entity, shown) in [
+        ("truth/players", true),
+        ("truth/ball", false),
+        ("agent/body_dir", false),
+        ("agent/head_dir", false),
+    ] {
+        assert_eq!(show_labels(&print, entity), Some(shown), "{entity}");
+    }
+    // The labels themselves are still recorded.
+    assert!(print.contains("head "), "no head label in the recording");
+}
+
 #[test]
 fn check_rrd_values() {
     let f = fixture();
