@@ -826,18 +826,35 @@ impl Registry {
         kind: JobKind,
         params: &serde_json::Value,
     ) -> Result<JobRow, DaemonError> {
+        self.insert_job(kind, JobStatus::Queued, params, None).await
+    }
+
+    /// Inserts a job row: queued (no message), or already finished with `message`. The row
+    /// comes back as inserted, in the same statement: a worker may claim a queued job at
+    /// once, and the answer describes the job created, not whatever it has become since.
+    async fn insert_job(
+        &self,
+        kind: JobKind,
+        status: JobStatus,
+        params: &serde_json::Value,
+        message: Option<&str>,
+    ) -> Result<JobRow, DaemonError> {
         let now = now_ms();
-        // The row as inserted, in the same statement: a worker may claim the job at once, and
-        // the answer describes the job created (queued), not whatever it has become since.
+        let finished = status.is_final();
         let sql = format!(
-            "INSERT INTO jobs (kind, status, params, created_at_ms, updated_at_ms) \
-             VALUES (?, 'queued', ?, ?, ?) RETURNING {JOB_COLUMNS}"
+            "INSERT INTO jobs (kind, status, params, progress, message, created_at_ms, \
+             updated_at_ms, finished_at_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?) \
+             RETURNING {JOB_COLUMNS}"
         );
         let raw: RawJob = sqlx::query_as(&sql)
             .bind(kind.as_str())
+            .bind(status.as_str())
             .bind(json(params))
+            .bind(if finished { 1.0 } else { 0.0 })
+            .bind(message)
             .bind(now)
             .bind(now)
+            .bind(finished.then_some(now))
             .fetch_one(self.pool())
             .await
             .map_err(db)?;
@@ -1083,23 +1100,9 @@ impl Registry {
         params: &serde_json::Value,
         reason: &str,
     ) -> Result<JobRow, DaemonError> {
-        let now = now_ms();
-        let sql = format!(
-            "INSERT INTO jobs (kind, status, params, progress, message, created_at_ms, \
-             updated_at_ms, finished_at_ms) VALUES (?, 'succeeded', ?, 1, ?, ?, ?, ?) \
-             RETURNING {JOB_COLUMNS}"
-        );
-        let raw: RawJob = sqlx::query_as(&sql)
-            .bind(kind.as_str())
-            .bind(json(params))
-            .bind(format!("skipped: {reason}"))
-            .bind(now)
-            .bind(now)
-            .bind(now)
-            .fetch_one(self.pool())
+        let message = format!("skipped: {reason}");
+        self.insert_job(kind, JobStatus::Succeeded, params, Some(&message))
             .await
-            .map_err(db)?;
-        raw.into_row()
     }
 
     /// Whether a job of `kind` is queued or running.
