@@ -41,8 +41,9 @@ pub const KICK_DIST_M: f64 = 1.0;
 pub const SHOOT_DIST_M: f64 = 30.0;
 /// It dribbles (`kick60` along the view line) when the goal is within this angle of the view line.
 pub const DRIBBLE_CONE_DEG: f64 = 15.0;
-/// A contested ball at the feet is kicked away (`kick99`) when the goal is within this angle
-/// of the body; beyond it the kick would go towards the own goal.
+/// A contested ball at the feet is kicked away (`kick99`, which aims at the opponent goal's
+/// centre) when that goal is within this angle of the view line; beyond it the kick would send
+/// the ball back past the player, so it turns first.
 pub const CLEAR_CONE_DEG: f64 = 100.0;
 /// An opponent this close to the ball carries it.
 pub const CARRY_DIST_M: f64 = 2.0;
@@ -115,7 +116,8 @@ impl Demonstrator {
             if goal_dist <= SHOOT_DIST_M && goal_rel.abs() <= 90.0 {
                 return (Action::Kick99, "at the ball near the goal: shoot");
             }
-            // Never kick towards the own goal: kick99 goes where the body faces.
+            // kick99 aims at the opponent goal; with that goal behind the player it would send
+            // the ball back past it, so only with the goal in front.
             if contested && goal_rel.abs() <= CLEAR_CONE_DEG {
                 return (
                     Action::Kick99,

@@ -531,14 +531,13 @@ impl ZoneTeam {
             let z = slot.zone;
             let reach = Rect::new(z.x_min - m, z.x_max + m, z.y_min - m, z.y_max + m);
             let loose = self.still_cycles >= self.cfg.loose_ball_cycles;
+            let ball_zone = self.frame.point_from_server(ball);
             if !self.ours
                 && !loose
-                && !reach.contains(self.frame.point_from_server(ball))
+                && !reach.contains(ball_zone)
                 && !z.contains(self.frame.point_from_server(me.pos))
             {
-                let edge = self
-                    .frame
-                    .point_to_server(z.clamp(self.frame.point_from_server(ball)));
+                let edge = self.frame.point_to_server(z.clamp(ball_zone));
                 return go_to(me, edge, 1.0, p, &self.phys).or_else(|| face(me, ball, &self.phys));
             }
             return go_to(me, self.intercept_point(me, truth), 0.3, p, &self.phys);

@@ -351,7 +351,7 @@ async fn health(State(state): State<Shared>) -> Response {
             .nightly
             .as_ref()
             .and_then(|c| c.next_after_ms(touchline_store::time::now_ms()))
-            .map(crate::cron::format_utc_ms),
+            .map(touchline_store::time::format_ms),
     });
     let code = if store_ok.is_ok() {
         StatusCode::OK

@@ -186,19 +186,6 @@ impl CronSchedule {
     }
 }
 
-/// `ms` (Unix milliseconds) as an RFC 3339 UTC time to the second, `2026-12-21T03:00:00Z`.
-pub fn format_utc_ms(ms: i64) -> String {
-    let secs = ms.div_euclid(1000);
-    let (year, month, day) = civil_from_days(secs.div_euclid(86_400));
-    let in_day = secs.rem_euclid(86_400);
-    format!(
-        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
-        in_day / 3600,
-        in_day % 3600 / 60,
-        in_day % 60
-    )
-}
-
 /// Year, month (1–12) and day (1–31) of a day count since 1970-01-01.
 fn civil_from_days(days: i64) -> (i64, u32, u32) {
     let z = days + 719_468;
@@ -236,8 +223,6 @@ mod tests {
     #[test]
     fn next_firing_times() {
         assert_eq!(civil_from_days(SAT_0800 / 86_400_000), (2026, 12, 12));
-        assert_eq!(format_utc_ms(SAT_0800), "2026-12-12T08:00:00Z");
-        assert_eq!(format_utc_ms(0), "1970-01-01T00:00:00Z");
         // 03:00 the next day.
         check_next("0 3 * * *", SAT_0800, SAT_0800 + 19 * 3_600_000);
         // Every 15 minutes: 08:15 (strictly after 08:00).

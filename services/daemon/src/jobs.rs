@@ -302,7 +302,7 @@ async fn nightly_skip_reason(
         Some(id) => format!(
             "no new {} sessions since retrain job {id} (queued {})",
             kind.as_str(),
-            crate::cron::format_utc_ms(since_ms)
+            touchline_store::time::format_ms(since_ms)
         ),
         None => format!("no {} sessions to learn from", kind.as_str()),
     }))

@@ -87,7 +87,7 @@ fn nightly_line(schedule: Option<&touchline_daemon::cron::CronSchedule>) -> Stri
         Some(s) => match s.next_after_ms(touchline_store::time::now_ms()) {
             Some(next) => format!(
                 "nightly retrain `{s}` (UTC), next at {}",
-                touchline_daemon::cron::format_utc_ms(next)
+                touchline_store::time::format_ms(next)
             ),
             None => format!("nightly retrain `{s}` (UTC) never fires"),
         },
