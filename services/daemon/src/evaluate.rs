@@ -67,11 +67,31 @@ pub fn play_parallel(
     stop: &AtomicBool,
     on_done: &(dyn Fn(&EpisodeDone) -> Result<(), DaemonError> + Sync),
 ) -> Result<(), DaemonError> {
+    for_each_parallel(tasks, config.threads, stop, &|&task| match play_one(
+        store, handle, players, task, config, stop,
+    )? {
+        Some(done) => on_done(&done),
+        None => Ok(()),
+    })?;
+    if stop.load(Ordering::Relaxed) {
+        return Err(DaemonError::Stopped("evaluation stopped".into()));
+    }
+    Ok(())
+}
+
+/// Runs `work` on every task on `threads` worker threads, each taking the next task in order.
+/// The first error stops every worker from taking another task and is returned; so does
+/// `stop` once set (then the call returns `Ok`, and the caller says what stopping means).
+pub fn for_each_parallel<T: Sync>(
+    tasks: &[T],
+    threads: usize,
+    stop: &AtomicBool,
+    work: &(dyn Fn(&T) -> Result<(), DaemonError> + Sync),
+) -> Result<(), DaemonError> {
     let next = AtomicUsize::new(0);
     let first_error: Mutex<Option<DaemonError>> = Mutex::new(None);
-    let threads = config.threads.clamp(1, tasks.len().max(1));
     std::thread::scope(|scope| {
-        for _ in 0..threads {
+        for _ in 0..threads.clamp(1, tasks.len().max(1)) {
             scope.spawn(|| loop {
                 if stop.load(Ordering::Relaxed) {
                     return;
@@ -80,16 +100,10 @@ pub fn play_parallel(
                     return;
                 }
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(task) = tasks.get(i).copied() else {
+                let Some(task) = tasks.get(i) else {
                     return;
                 };
-                let result = play_one(store, handle, players, task, config, stop).and_then(
-                    |done| match done {
-                        Some(done) => on_done(&done),
-                        None => Ok(()),
-                    },
-                );
-                if let Err(e) = result {
+                if let Err(e) = work(task) {
                     if let Ok(mut slot) = first_error.lock() {
                         slot.get_or_insert(e);
                     }
@@ -98,13 +112,13 @@ pub fn play_parallel(
             });
         }
     });
-    if let Some(e) = first_error.into_inner().ok().flatten() {
-        return Err(e);
+    match first_error.into_inner() {
+        Ok(None) => Ok(()),
+        Ok(Some(e)) => Err(e),
+        Err(_) => Err(DaemonError::Internal(
+            "an evaluation thread panicked".into(),
+        )),
     }
-    if stop.load(Ordering::Relaxed) {
-        return Err(DaemonError::Stopped("evaluation stopped".into()));
-    }
-    Ok(())
 }
 
 fn play_one(

@@ -10,7 +10,7 @@ use crate::retrain::learn_with_cv;
 use crate::rules::PlayableRules;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
 use tokio::runtime::Handle;
 use touchline_agent::policy::{Policy, RuleSetPolicy};
@@ -319,71 +319,52 @@ fn play_candidate(
         .map(|k| (ScenarioKind::Match, seed + k))
         .chain((0..u64::from(TRIALS)).map(|k| (ScenarioKind::DribbleStatic, seed + k)))
         .collect();
-    let next = AtomicUsize::new(0);
     let out = Mutex::new(Played::default());
-    let first_error: Mutex<Option<DaemonError>> = Mutex::new(None);
     let flaws = FlawConfig::default();
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, tasks.len()) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(scenario, s)) = tasks.get(i) else {
-                    return;
-                };
-                let plain = RuleSetPolicy::new(c.label.clone(), rules.clone());
-                let mut policy: Box<dyn Policy> = if c.escape {
-                    Box::new(EscapePolicy::new(
-                        plain,
-                        EscapeConfig {
-                            seed: s,
-                            ..EscapeConfig::default()
-                        },
-                    ))
-                } else {
-                    Box::new(plain)
-                };
-                let plan = SessionPlan {
-                    scenario,
-                    first_seed: s,
-                    episodes: 1,
-                    perception: PerceptionPath::Text,
-                };
-                match play_session(
-                    handle,
-                    None,
-                    None,
-                    &plan,
-                    policy.as_mut(),
-                    None,
-                    stop,
-                    &flaws,
-                ) {
-                    Ok(played) => {
-                        let Some(o) = played.outcomes.first() else {
-                            continue;
-                        };
-                        let Ok(mut out) = out.lock() else { return };
-                        if scenario.is_trial() {
-                            out.trials += 1;
-                            out.trials_with_flaw += u32::from(!played.flaws.is_empty());
-                            out.trials_scored += u32::from(o.result.name() == "goal");
-                        } else {
-                            out.scores.push((s, o.goals_for, o.goals_against));
-                        }
-                    }
-                    Err(e) => {
-                        if let Ok(mut slot) = first_error.lock() {
-                            slot.get_or_insert(e);
-                        }
-                        return;
-                    }
-                }
-            });
+    crate::evaluate::for_each_parallel(&tasks, threads, stop, &|&(scenario, s)| {
+        let plain = RuleSetPolicy::new(c.label.clone(), rules.clone());
+        let mut policy: Box<dyn Policy> = if c.escape {
+            Box::new(EscapePolicy::new(
+                plain,
+                EscapeConfig {
+                    seed: s,
+                    ..EscapeConfig::default()
+                },
+            ))
+        } else {
+            Box::new(plain)
+        };
+        let plan = SessionPlan {
+            scenario,
+            first_seed: s,
+            episodes: 1,
+            perception: PerceptionPath::Text,
+        };
+        let played = play_session(
+            handle,
+            None,
+            None,
+            &plan,
+            policy.as_mut(),
+            None,
+            stop,
+            &flaws,
+        )?;
+        let Some(o) = played.outcomes.first() else {
+            return Ok(());
+        };
+        let mut out = out
+            .lock()
+            .map_err(|_| DaemonError::Internal("an evaluation thread panicked".into()))?;
+        if scenario.is_trial() {
+            out.trials += 1;
+            out.trials_with_flaw += u32::from(!played.flaws.is_empty());
+            out.trials_scored += u32::from(o.result.name() == "goal");
+        } else {
+            out.scores.push((s, o.goals_for, o.goals_against));
         }
-    });
-    if let Some(e) = first_error.into_inner().ok().flatten() {
-        return Err(e);
-    }
+        Ok(())
+    })?;
     let mut played = out
         .into_inner()
         .map_err(|_| DaemonError::Internal("an evaluation thread panicked".into()))?;

@@ -668,13 +668,13 @@ mod tests {
         let data = touchline_learner::parse_arff(&dataset.to_arff()).unwrap();
         let attrs = &capture.0;
         assert_eq!(data.len(), attrs.len());
-        let never: Vec<usize> = (0..attrs.len()).filter(|&i| attrs[i].ball_lost()).collect();
+        let lost: Vec<usize> = (0..attrs.len()).filter(|&i| attrs[i].ball_lost()).collect();
         assert!(
-            never.iter().any(|&i| attrs[i].ball_never_seen()),
+            lost.iter().any(|&i| attrs[i].ball_never_seen()),
             "no cycle with a never-seen ball"
         );
         assert!(
-            never.iter().any(|&i| !attrs[i].ball_never_seen()),
+            lost.iter().any(|&i| !attrs[i].ball_never_seen()),
             "no cycle with a remembered but lost ball"
         );
         // Equal to a few ulps (the JSON and ARFF readers may round the last digit differently).
@@ -704,7 +704,7 @@ mod tests {
         )
         .unwrap();
         let playable = PlayableRules::new(set.clone());
-        for &i in &never {
+        for &i in &lost {
             let from_arff = set.classify_values(&data.row(i));
             let played = playable.first_match(&attrs[i]).unwrap();
             assert_eq!(from_arff.map(|(_, rule)| rule), Some(played.index));
