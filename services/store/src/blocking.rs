@@ -45,6 +45,12 @@ impl Store {
         &self.inner
     }
 
+    /// Runs `future` (an async call on [`Store::inner`], or on something built over it) to
+    /// completion on this store's runtime.
+    pub fn block_on<F: std::future::Future>(&self, future: F) -> F::Output {
+        self.runtime.block_on(future)
+    }
+
     /// The data directory.
     pub fn data_dir(&self) -> &Path {
         self.inner.data_dir()

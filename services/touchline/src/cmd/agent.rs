@@ -88,29 +88,17 @@ pub(crate) fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
         .with_context(|| format!("{what} `{addr}` resolves to no address"))
 }
 
-/// Registers the rule file at `path` in the registry of the store in `data_dir` (the existing
-/// version when the same rules are registered already).
+/// Registers the rule file at `path` in `store`'s registry (the existing version when the
+/// same rules are registered already).
 fn register_rule_file(
-    data_dir: &std::path::Path,
+    store: &Store,
     path: &str,
     rules: &touchline_learner::RuleSet,
 ) -> anyhow::Result<touchline_store::RuleSetVersion> {
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("starting the async runtime")?;
-    runtime.block_on(async {
-        let store = touchline_store::Store::open(data_dir)
-            .await
-            .with_context(|| format!("opening the session store in {}", data_dir.display()))?;
-        let registry = touchline_daemon::registry::Registry::new(store.clone());
-        let v = registry
-            .register_rule_file(rules, path)
-            .await
-            .with_context(|| format!("registering rule set {path}"));
-        store.close().await;
-        v
-    })
+    let registry = touchline_daemon::registry::Registry::new(store.inner().clone());
+    store
+        .block_on(registry.register_rule_file(rules, path))
+        .with_context(|| format!("registering rule set {path}"))
 }
 
 /// Reads and loads the rule file at `path`.
@@ -172,23 +160,21 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         PolicySpec::Rules(path) => Some(load_rules(path)?),
         _ => None,
     };
-    // A rule file is registered by content hash on first use, so the session names its
-    // version and records the rule that fired every cycle.
-    let rule_set_version = match (&args.policy, &rules, args.record) {
-        (PolicySpec::Rules(path), Some(r), true) => Some(register_rule_file(
-            &args.data_dir.resolve(),
-            path,
-            r.rule_set(),
-        )?),
-        _ => None,
-    };
-    let mut policy = policy_for(&args, rules)?;
-
     let store = if args.record {
         Some(args.data_dir.open()?)
     } else {
         None
     };
+    // A rule file is registered by content hash on first use, so the session names its
+    // version and records the rule that fired every cycle.
+    let rule_set_version = match (&args.policy, &rules, &store) {
+        (PolicySpec::Rules(path), Some(r), Some(store)) => {
+            Some(register_rule_file(store, path, r.rule_set())?)
+        }
+        _ => None,
+    };
+    let mut policy = policy_for(&args, rules)?;
+
     let meta = SessionMeta {
         policy: Some(policy.name()),
         server: ServerInfo {
@@ -459,12 +445,12 @@ mod tests {
         let data = dir.path().join("data");
         let text = std::fs::read_to_string(&rules).unwrap();
         let loaded = LearnedRules::from_text(&text).unwrap();
-        let v = register_rule_file(&data, path, loaded.rule_set()).unwrap();
+        let store = Store::open(&data).unwrap();
+        let v = register_rule_file(&store, path, loaded.rule_set()).unwrap();
         assert_eq!(
-            register_rule_file(&data, path, loaded.rule_set()).unwrap(),
+            register_rule_file(&store, path, loaded.rule_set()).unwrap(),
             v
         );
-        let store = Store::open(&data).unwrap();
         let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
         cfg.max_cycles = Some(30);
         let mut policy = RuleSetPolicy::new(format!("rules:{path}"), loaded);
