@@ -476,6 +476,9 @@ impl RawJob {
     }
 }
 
+/// How the message of a job recorded as skipped begins (`Registry::record_skipped_job`).
+pub const SKIPPED_PREFIX: &str = "skipped: ";
+
 /// Paging of list queries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Page {
@@ -1066,8 +1069,10 @@ impl Registry {
     pub async fn last_retrain(&self) -> Result<Option<(JobId, i64)>, DaemonError> {
         let row: Option<(i64, i64)> = sqlx::query_as(
             "SELECT id, created_at_ms FROM jobs WHERE kind = 'retrain' AND status = 'succeeded' \
-             AND (message IS NULL OR message NOT LIKE 'skipped:%') ORDER BY id DESC LIMIT 1",
+             AND (message IS NULL OR substr(message, 1, length(?1)) != ?1) \
+             ORDER BY id DESC LIMIT 1",
         )
+        .bind(SKIPPED_PREFIX)
         .fetch_optional(self.pool())
         .await
         .map_err(db)?;
@@ -1100,7 +1105,7 @@ impl Registry {
         params: &serde_json::Value,
         reason: &str,
     ) -> Result<JobRow, DaemonError> {
-        let message = format!("skipped: {reason}");
+        let message = format!("{SKIPPED_PREFIX}{reason}");
         self.insert_job(kind, JobStatus::Succeeded, params, Some(&message))
             .await
     }
