@@ -2,17 +2,16 @@
 //! printed as its Table 3 with the paper's figures beside Touchline's.
 
 use crate::cmd::serve::{config_from, runtime};
+use crate::cmd::sessions::DataDirArg;
 use clap::{Args, Subcommand, ValueEnum};
 use std::io::{IsTerminal as _, Write as _};
-use std::path::PathBuf;
 use touchline_daemon::paper::{render, run_table3, Demonstrations, PaperOptions};
 
 /// Arguments of `touchline paper`.
 #[derive(Debug, Args)]
 pub struct PaperArgs {
-    /// The data directory; default $TOUCHLINE_DATA_DIR or ./touchline-data.
-    #[arg(long, value_name = "DIR", global = true)]
-    data_dir: Option<PathBuf>,
+    #[command(flatten)]
+    data_dir: DataDirArg,
     #[command(subcommand)]
     command: PaperCommand,
 }
@@ -59,7 +58,7 @@ pub fn run(args: PaperArgs) -> anyhow::Result<()> {
         format,
         demonstrations,
     } = args.command;
-    let config = config_from(None, args.data_dir, None, None)?;
+    let config = config_from(None, args.data_dir.data_dir, None, None)?;
     let opts = PaperOptions {
         seed,
         demonstrations: match demonstrations {
