@@ -19,8 +19,7 @@ const TL = (() => {
     return answerOf(path, await fetch(path, { headers: { Accept: 'application/json' } }));
   }
 
-  /** POST a JSON body; throws like `getJSON`. */
-  /** POSTs `body` as JSON; a token goes in the Authorization header, never the URL. */
+  /** POSTs `body` as JSON; throws like `getJSON`. A token goes in the Authorization header, never the URL. */
   async function postJSON(path, body, token) {
     const headers = { Accept: 'application/json', 'Content-Type': 'application/json' };
     if (token) headers.Authorization = `Bearer ${token}`;
