@@ -38,6 +38,19 @@ struct Tally {
     /// Per zone goal: (ball x where the zone side won it, striker's distance to the ball then,
     /// cycles from then to the goal).
     zone_goals: Vec<(f64, f64, u32)>,
+    /// Actions while the ball is within the striker's kickable distance (play on).
+    at_ball: std::collections::BTreeMap<String, u64>,
+    /// Times the striker won the ball (became its last toucher).
+    possessions: u64,
+    /// kick99s at a kickable ball: (distance to the goal centre, step).
+    shots: Vec<(f64, u32)>,
+    /// Steps at which the striker scored.
+    goal_steps: Vec<u32>,
+    prev_for: u32,
+    /// (what the demonstrator would do now and why, what was done) -> cycles.
+    compare: std::collections::BTreeMap<(String, String), u64>,
+    /// Our possessions: (ball x when won, furthest ball x before the other side touched it).
+    runs: Vec<(f64, f64)>,
 }
 
 impl CycleObserver for Tally {
@@ -48,10 +61,39 @@ impl CycleObserver for Tally {
         if let Some(p) = r.truth.players.iter().find(|p| p.pos.dist(ball) < 1.085) {
             if self.owner != Some(p.side) {
                 self.owner = Some(p.side);
+                if p.side == Side::Left {
+                    self.possessions += 1;
+                    self.runs.push((ball.x, ball.x));
+                }
                 if p.side == Side::Right {
                     let d = me.map_or(0.0, |m| m.dist(ball));
                     self.zone_poss = Some((r.step, ball.x, d));
                 }
+            }
+        }
+        if self.owner == Some(Side::Left) {
+            if let Some(run) = self.runs.last_mut() {
+                run.1 = run.1.max(ball.x);
+            }
+        }
+        if r.goals_for > self.prev_for {
+            self.prev_for = r.goals_for;
+            self.goal_steps.push(r.step);
+        }
+        if let (Some(a), Some(m), PlayMode::PlayOn) = (r.agent, me, r.play_mode) {
+            if m.dist(ball) < 1.085 {
+                let act = format!("{:?}", a.decision.action);
+                if a.decision.action == touchline_agent::action::Action::Kick99 {
+                    self.shots.push((
+                        touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball),
+                        r.step,
+                    ));
+                }
+                let near = touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball) < 30.0;
+                *self
+                    .at_ball
+                    .entry(format!("{}{act}", if near { "near:" } else { "" }))
+                    .or_default() += 1;
             }
         }
         if r.goals_against > self.prev_against {
@@ -144,6 +186,16 @@ impl CycleObserver for Tally {
                 self.ring.pop_front();
             }
         }
+        if let (Some(a), PlayMode::PlayOn) = (r.agent, r.play_mode) {
+            let (want, why) = Demonstrator::intent(&a.percept.attributes);
+            *self
+                .compare
+                .entry((
+                    format!("{why} => {want:?}"),
+                    format!("{:?}", a.decision.action),
+                ))
+                .or_default() += 1;
+        }
         if let Some(a) = r.agent {
             *self
                 .actions
@@ -191,6 +243,7 @@ fn main() {
         }
     };
     let (mut gf, mut ga) = (0, 0);
+    let mut all_compare: std::collections::BTreeMap<(String, String), u64> = Default::default();
     for seed in first..first + matches {
         let mut policy = make(seed);
         let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
@@ -221,6 +274,9 @@ fn main() {
         .expect("match");
         gf += o.goals_for;
         ga += o.goals_against;
+        for (k, v) in std::mem::take(&mut tally.compare) {
+            *all_compare.entry(k).or_default() += v;
+        }
         println!(
             "match seed {seed}: {}-{}  cycles {} play_on {:.0}% own-kick-off {:.0}% kick-offs {}/{} taken, stamina<2500 {:.0}%",
             o.goals_for,
@@ -245,8 +301,48 @@ fn main() {
             "   first low stamina at {:?}; actions {:?}",
             tally.first_low, tally.actions
         );
+        let scoring: Vec<String> = tally
+            .shots
+            .iter()
+            .filter(|(_, t)| tally.goal_steps.iter().any(|g| *g >= *t && *g < t + 60))
+            .map(|(d, _)| format!("{d:.0}"))
+            .collect();
+        let mut reach = [0u32; 6];
+        for (_, x) in &tally.runs {
+            reach[(((x + 52.5) / 20.0).floor().clamp(0.0, 5.0)) as usize] += 1;
+        }
+        let gain: f64 =
+            tally.runs.iter().map(|(a, b)| b - a).sum::<f64>() / tally.runs.len().max(1) as f64;
+        println!(
+            "   possessions reach x (20 m bands from own goal) {reach:?}; mean gain {gain:.1} m"
+        );
+        let mut bands = [0u32; 5];
+        for (d, _) in &tally.shots {
+            bands[((d / 10.0) as usize).min(4)] += 1;
+        }
+        println!(
+            "   possessions {}; at the ball {:?}; kick99 by goal distance (10 m bands) {bands:?}; scoring shots from {scoring:?}",
+            tally.possessions, tally.at_ball
+        );
     }
     println!("matches: {gf}-{ga}");
+    let mut by_why: std::collections::BTreeMap<String, (u64, u64, Vec<(String, u64)>)> =
+        Default::default();
+    for ((why, did), n) in &all_compare {
+        let e = by_why.entry(why.clone()).or_default();
+        e.0 += n;
+        if why.ends_with(&format!("=> {did}")) {
+            e.1 += n;
+        } else {
+            e.2.push((did.clone(), *n));
+        }
+    }
+    for (why, (n, agree, other)) in by_why {
+        println!(
+            "  {why}: {n} cycles, {:.0}% agree; else {other:?}",
+            100.0 * agree as f64 / n as f64
+        );
+    }
     for scenario in [ScenarioKind::FindBall, ScenarioKind::DribbleStatic] {
         let mut goals = 0;
         let mut fails = Vec::new();

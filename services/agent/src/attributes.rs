@@ -5,6 +5,7 @@
 //! when facing that goal, angles counter-clockwise positive), so `Angle_Ball > 0` means the
 //! ball is on the player's left. Units: metres and degrees.
 
+use crate::geometry::norm_deg;
 /// Number of Table 2 attributes (the frame of `shared/reference/weka/robosoccer_*.arff`).
 pub const TABLE2_COUNT: usize = 14;
 
@@ -182,6 +183,28 @@ impl Attributes {
             v[ANGLE_BALL] = LOST_BALL_ANGLE_DEG;
         }
         v
+    }
+
+    /// These attributes as the player knows them after turning its view `ccw_deg` degrees
+    /// counter-clockwise since they were perceived (an efference copy: a person who reacts to
+    /// what they saw a moment ago knows which way they turned since). The view line turns by
+    /// `ccw_deg` and every relative angle by the opposite; positions, distances and validity
+    /// are unchanged.
+    pub fn turned(&self, ccw_deg: f64) -> Attributes {
+        let mut a = *self;
+        if ccw_deg == 0.0 {
+            return a;
+        }
+        a.angle_deg = norm_deg(a.angle_deg + ccw_deg);
+        for rel in [
+            &mut a.angle_ball_deg,
+            &mut a.angle_opposite1_deg,
+            &mut a.angle_opposite2_deg,
+            &mut a.angle_opponent_goal_deg,
+        ] {
+            *rel = norm_deg(*rel - ccw_deg);
+        }
+        a
     }
 
     /// The Table 2 values only, in the ARFF order.

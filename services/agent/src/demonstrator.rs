@@ -40,11 +40,13 @@ pub const KICK_DIST_M: f64 = 1.0;
 /// From this distance to the goal centre it shoots with `kick99`.
 pub const SHOOT_DIST_M: f64 = 30.0;
 /// It dribbles (`kick60` along the view line) when the goal is within this angle of the view line.
-pub const DRIBBLE_CONE_DEG: f64 = 15.0;
+pub const DRIBBLE_CONE_DEG: f64 = 7.0;
 /// A contested ball at the feet is kicked away (`kick99`, which aims at the opponent goal's
 /// centre) when that goal is within this angle of the view line; beyond it the kick would send
 /// the ball back past the player, so it turns first.
 pub const CLEAR_CONE_DEG: f64 = 100.0;
+/// At the ball, an opponent this close to the player is about to take it.
+pub const PRESSED_DIST_M: f64 = 4.0;
 /// An opponent this close to the ball carries it.
 pub const CARRY_DIST_M: f64 = 2.0;
 /// The player counts as goal-side once the ball is this far in front of it (towards the
@@ -118,7 +120,10 @@ impl Demonstrator {
             }
             // kick99 aims at the opponent goal; with that goal behind the player it would send
             // the ball back past it, so only with the goal in front.
-            if contested && goal_rel.abs() <= CLEAR_CONE_DEG {
+            if a.valid_opposite1 > 0.0
+                && a.distance_opposite1_m <= PRESSED_DIST_M
+                && goal_rel.abs() <= CLEAR_CONE_DEG
+            {
                 return (
                     Action::Kick99,
                     "at the ball, an opponent close: kick it goalwards",
@@ -194,17 +199,8 @@ impl Policy for Demonstrator {
         let mut seen = self.history.front().copied().unwrap_or(percept.attributes);
         // A person who reacts late still knows which way they turned since (an efference
         // copy): without it the delay makes every turn overshoot and the player oscillates.
-        for turned in &self.turns_since {
-            seen.angle_deg = norm_deg(seen.angle_deg + turned);
-            for rel in [
-                &mut seen.angle_ball_deg,
-                &mut seen.angle_opposite1_deg,
-                &mut seen.angle_opposite2_deg,
-                &mut seen.angle_opponent_goal_deg,
-            ] {
-                *rel = norm_deg(*rel - turned);
-            }
-        }
+        let turned: f64 = self.turns_since.iter().sum();
+        seen = seen.turned(turned);
         let (mut action, mut why) = Self::intent(&seen);
         if self.rng.chance(self.cfg.error_rate) {
             let slips = [

@@ -248,6 +248,7 @@ impl RetrainConfig {
             with_memory: false,
             lag_cycles: self.lag_cycles,
             play_on_only: self.play_on_only,
+            ..touchline_store::dataset::DatasetOptions::default()
         }
     }
 }

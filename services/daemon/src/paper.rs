@@ -681,7 +681,7 @@ pub fn render(t: &Table3) -> String {
     for r in &t.rows {
         let _ = writeln!(
             s,
-            "{}: options {}, lag {}, attributes {}{}; matches {}; trials scored {}/{}{}",
+            "{}: options {}, lag {} (views turned by the own turns since), attributes {}{}; matches {}; trials scored {}/{}{}",
             r.label,
             r.options,
             r.lag_cycles,

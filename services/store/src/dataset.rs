@@ -21,6 +21,14 @@ pub struct DatasetOptions {
     /// falls before its episode's first recorded cycle, or in a cycle that was not recorded,
     /// is left out. 0 pairs each action with its own cycle's percept.
     pub lag_cycles: u32,
+    /// With a lag, read the lagged percept as the player knows it when it acts: turned by
+    /// the player's own `turn10` / `turnminus10` of the cycles in between (an efference copy:
+    /// a person reacting to what they saw a moment ago knows which way they turned since).
+    /// `Angle` turns with them and every relative angle (`Angle_Ball`, `Angle_Opposite1`,
+    /// `Angle_Opposite2`, `Angle_Opponent_goal`) the other way, by 10 degrees a turn; see
+    /// [`turned_value`]. Without it the same lagged view stands for different situations
+    /// (before or after the turns the player already made), and the labels disagree.
+    pub efference_copy: bool,
     /// Leave out the actions decided in a play mode where the player's commands cannot act
     /// (see [`player_can_act`]); cycles whose file records no play mode are kept.
     pub play_on_only: bool,
@@ -33,6 +41,7 @@ impl Default for DatasetOptions {
             with_memory: false,
             lag_cycles: 0,
             play_on_only: true,
+            efference_copy: true,
         }
     }
 }
@@ -87,6 +96,48 @@ pub const LOST_BALL_DISTANCE_M: f64 = 200.0;
 /// `Angle_Ball` of a lost ball in data sets (the agent's `LOST_BALL_ANGLE_DEG`).
 pub const LOST_BALL_ANGLE_DEG: f64 = 180.0;
 
+/// The relative angles an own turn moves the other way (Table 2 names).
+const RELATIVE_ANGLES: [&str; 4] = [
+    "Angle_Ball",
+    "Angle_Opposite1",
+    "Angle_Opposite2",
+    "Angle_Opponent_goal",
+];
+
+/// Degrees counter-clockwise an action turns the player's view (the agent's `turn10` and
+/// `turnminus10` turn exactly 10 degrees, up to the server's noise).
+pub fn turn_of(label: ActionLabel) -> f64 {
+    match label {
+        ActionLabel::Turn10 => 10.0,
+        ActionLabel::TurnMinus10 => -10.0,
+        _ => 0.0,
+    }
+}
+
+/// `name`'s value in `percept` (attributes, then memory) as the player knows it after
+/// turning `turned_ccw_deg` since: `Angle` plus the turn, the [`RELATIVE_ANGLES`] minus it,
+/// wrapped into (-180, 180] as the agent's angles are; anything else as recorded.
+pub fn turned_value(percept: &Percept, name: &str, turned_ccw_deg: f64) -> Option<f64> {
+    let v = percept_value(percept, name)?;
+    if turned_ccw_deg == 0.0 {
+        return Some(v);
+    }
+    let shift = if name == "Angle" {
+        turned_ccw_deg
+    } else if RELATIVE_ANGLES.contains(&name) {
+        -turned_ccw_deg
+    } else {
+        return Some(v);
+    };
+    let mut a = (v + shift) % 360.0;
+    if a > 180.0 {
+        a -= 360.0;
+    } else if a <= -180.0 {
+        a += 360.0;
+    }
+    Some(a)
+}
+
 /// Whether the percept's player does not know where the ball is, as the agent's
 /// `Attributes::ball_lost` says: `Valid_Ball = 0` and either `Mem_Ball_Age` is over
 /// [`BALL_MEMORY_TRUST_CYCLES`] (999 = never seen) or the remembered ball is where the player
@@ -94,7 +145,13 @@ pub const LOST_BALL_ANGLE_DEG: f64 = 180.0;
 /// `Angle_Ball` are then [`LOST_BALL_DISTANCE_M`] and [`LOST_BALL_ANGLE_DEG`] in data sets.
 /// A percept without `Valid_Ball` (an imported ARFF) is taken as it is.
 pub fn ball_lost(percept: &Percept) -> bool {
-    let value = |name| percept_value(percept, name);
+    ball_lost_turned(percept, 0.0)
+}
+
+/// [`ball_lost`] of the percept as the player knows it after turning `turned_ccw_deg` since
+/// ([`turned_value`]): a remembered ball the turns bring into the view cone is lost too.
+pub fn ball_lost_turned(percept: &Percept, turned_ccw_deg: f64) -> bool {
+    let value = |name| turned_value(percept, name, turned_ccw_deg);
     value("Valid_Ball") == Some(0.0)
         && (value("Mem_Ball_Age").is_some_and(|age| age > BALL_MEMORY_TRUST_CYCLES)
             || value("Angle_Ball").is_some_and(|a| a.abs() < VIEW_HALF_ANGLE_DEG)
@@ -282,14 +339,17 @@ impl Store {
         attributes.extend(memory.iter().cloned());
         let mut instances = Vec::new();
         for (session, cycles) in sessions.iter().zip(&recorded) {
-            for (percept, action) in paired(cycles, session.controlled.side, options) {
-                let lost = ball_lost(percept);
+            for (percept, turned, action) in paired(cycles, session.controlled.side, options) {
+                let lost = ball_lost_turned(percept, turned);
                 let mut values: Vec<Option<f64>> = TABLE2_ATTRIBUTES
                     .iter()
                     .map(|name| match *name {
                         "Distance_Ball" if lost => Some(LOST_BALL_DISTANCE_M),
                         "Angle_Ball" if lost => Some(LOST_BALL_ANGLE_DEG),
-                        _ => percept.attributes.get(*name).copied(),
+                        _ if percept.attributes.contains_key(*name) => {
+                            turned_value(percept, name, turned)
+                        }
+                        _ => None,
                     })
                     .collect();
                 values.extend(memory.iter().map(|name| percept.memory.get(name).copied()));
@@ -357,17 +417,20 @@ impl Store {
     }
 }
 
-/// The (percept, action) pairs of one session's recorded cycles (in cycle order) that a data
-/// set keeps: actions other than `none`, decided where the player can act when
-/// `play_on_only`, each with the percept `lag_cycles` before it in the same episode.
+/// The (percept, degrees turned since, action) triples of one session's recorded cycles (in
+/// cycle order) that a data set keeps: actions other than `none`, decided where the player
+/// can act when `play_on_only`, each with the percept `lag_cycles` before it in the same
+/// episode and, with `efference_copy`, the degrees the player's own actions of the cycles in
+/// between turned it ([`turn_of`]; 0 otherwise).
 pub fn paired<'a>(
     cycles: &'a [RecordedCycle],
     side: Side,
     options: &DatasetOptions,
-) -> impl Iterator<Item = (&'a Percept, &'a Action)> + 'a {
+) -> impl Iterator<Item = (&'a Percept, f64, &'a Action)> + 'a {
     let lag = options.lag_cycles;
     let play_on_only = options.play_on_only;
-    cycles.iter().filter_map(move |c| {
+    let efference_copy = options.efference_copy;
+    cycles.iter().enumerate().filter_map(move |(i, c)| {
         if c.action.label == ActionLabel::None {
             return None;
         }
@@ -379,14 +442,22 @@ pub fn paired<'a>(
             return None;
         }
         if lag == 0 {
-            return Some((&c.percept, &c.action));
+            return Some((&c.percept, 0.0, &c.action));
         }
         let want = c.action.cycle.checked_sub(lag)?;
-        let at = cycles
+        let at = cycles[..i]
             .binary_search_by_key(&want, |p| p.percept.cycle)
             .ok()?;
         let earlier = cycles.get(at)?;
-        (earlier.episode == c.episode).then_some((&earlier.percept, &c.action))
+        if earlier.episode != c.episode {
+            return None;
+        }
+        let turned = if efference_copy {
+            cycles[at..i].iter().map(|p| turn_of(p.action.label)).sum()
+        } else {
+            0.0
+        };
+        Some((&earlier.percept, turned, &c.action))
     })
 }
 

@@ -745,6 +745,105 @@ fn play_on_only_keeps_play_on_and_the_players_own_set_plays() {
 }
 
 #[test]
+fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
+    use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
+    let (_dir, store) = open_temp();
+    let mut recorder = store
+        .begin_session(SessionMeta::new(SessionKind::Human, "find-ball", 1))
+        .unwrap();
+    // (action, Angle, Angle_Ball): the player turns left twice, then right, then dashes.
+    let cycles = [
+        (ActionLabel::Turn10, 175.0, 40.0),
+        (ActionLabel::Turn10, -175.0, 30.0),
+        (ActionLabel::TurnMinus10, -165.0, 20.0),
+        (ActionLabel::Dash99, -175.0, 30.0),
+        (ActionLabel::Kick60, -175.0, 30.0),
+    ];
+    for (cycle, (label, angle, angle_ball)) in (0u32..).zip(cycles) {
+        let attributes: BTreeMap<String, f64> = [
+            ("Angle", angle),
+            ("Angle_Ball", angle_ball),
+            ("Distance_Ball", 8.0),
+            ("Angle_Opponent_goal", -178.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        let memory: BTreeMap<String, f64> = [("Valid_Ball", 1.0), ("Mem_Ball_Age", 0.0)]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        recorder
+            .record_cycle(&CycleRecord {
+                cycle,
+                world: None,
+                percept: Percept {
+                    cycle,
+                    messages: Vec::new(),
+                    attributes,
+                    memory,
+                },
+                action: Action {
+                    cycle,
+                    label,
+                    command: String::new(),
+                },
+                rule: None,
+                events: Vec::new(),
+            })
+            .unwrap();
+    }
+    recorder.finish(None).unwrap();
+    let rows = |efference_copy| {
+        let dataset = store
+            .build_dataset(
+                &SessionFilter::default(),
+                &DatasetOptions {
+                    lag_cycles: 2,
+                    efference_copy,
+                    ..DatasetOptions::default()
+                },
+            )
+            .unwrap();
+        let column = |name: &str| dataset.attributes.iter().position(|a| a == name).unwrap();
+        let (angle, ball, goal, dist) = (
+            column("Angle"),
+            column("Angle_Ball"),
+            column("Angle_Opponent_goal"),
+            column("Distance_Ball"),
+        );
+        dataset
+            .instances
+            .iter()
+            .map(|i| {
+                [angle, ball, goal, dist]
+                    .map(|c| i.values[c].unwrap())
+                    .to_vec()
+            })
+            .collect::<Vec<_>>()
+    };
+    // Cycle 2's action reads cycle 0's view turned by cycles 0 and 1 (+20: the view line
+    // wraps past 180, the goal's angle past -180); cycle 3's reads cycle 1's turned by +10 - 10;
+    // cycle 4's reads cycle 2's turned by -10 (cycle 3 dashed).
+    assert_eq!(
+        rows(true),
+        [
+            vec![-165.0, 20.0, 162.0, 8.0],
+            vec![-175.0, 30.0, -178.0, 8.0],
+            vec![-175.0, 30.0, -168.0, 8.0],
+        ]
+    );
+    assert_eq!(
+        rows(false),
+        [
+            vec![175.0, 40.0, -178.0, 8.0],
+            vec![-175.0, 30.0, -178.0, 8.0],
+            vec![-165.0, 20.0, -178.0, 8.0],
+        ]
+    );
+}
+
+#[test]
 fn a_lost_ball_is_far_behind_not_at_distance_zero() {
     use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
     let (dir, store) = open_temp();

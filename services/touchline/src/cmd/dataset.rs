@@ -41,6 +41,10 @@ enum DatasetCommand {
         /// back in their episode are left out.
         #[arg(long = "lag", value_name = "CYCLES", default_value_t = 0)]
         lag_cycles: u32,
+        /// With --lag, read the lagged percept as recorded, not turned by the player's own
+        /// turn10/turnminus10 in between (the efference copy, on by default).
+        #[arg(long)]
+        no_efference_copy: bool,
         /// Leave out the cycles where the player's commands cannot act: every play mode but
         /// play_on, drop_ball and its own side's set plays (on by default;
         /// `--play-on-only=false` keeps every cycle).
@@ -84,6 +88,7 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
             select,
             with_memory,
             lag_cycles,
+            no_efference_copy,
             play_on_only,
             out,
             format,
@@ -93,6 +98,7 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
                 with_memory,
                 lag_cycles,
                 play_on_only,
+                efference_copy: !no_efference_copy,
             };
             let dataset = store.build_dataset(&filter, &options)?;
             let format = match format {
@@ -104,13 +110,14 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
             std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
             std::fs::rename(&tmp, &out).with_context(|| format!("writing {}", out.display()))?;
             println!(
-                "wrote {} instances ({} attributes + action) from {} sessions to {} (lag {} cycles, play-on only {}; fingerprint {})",
+                "wrote {} instances ({} attributes + action) from {} sessions to {} (lag {} cycles, play-on only {}, efference copy {}; fingerprint {})",
                 dataset.instances.len(),
                 dataset.attributes.len(),
                 dataset.sessions.len(),
                 out.display(),
                 lag_cycles,
                 play_on_only,
+                lag_cycles > 0 && !no_efference_copy,
                 dataset.fingerprint()
             );
         }
