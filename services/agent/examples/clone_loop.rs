@@ -121,6 +121,7 @@ fn main() {
     let correct = std::env::var_os("CORRECT").is_some();
     let play_lag = std::env::var_os("PLAYLAG").is_some();
     let mut session = 0u64;
+    let mut stale = std::collections::BTreeMap::new();
     'record: loop {
         let scenario = mix[(session % 3) as usize];
         let episodes = if scenario == ScenarioKind::Match {
@@ -133,6 +134,10 @@ fn main() {
             let mut policy = Demonstrator::new(DemonstratorConfig {
                 seed: s,
                 reaction_delay_cycles: delay,
+                error_rate: std::env::var("ERR")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(DemonstratorConfig::default().error_rate),
                 ..DemonstratorConfig::default()
             });
             let mut trace = Trace::default();
@@ -169,6 +174,12 @@ fn main() {
                 } else {
                     0.0
                 };
+                if !trace.rows[k - lag].2 {
+                    *stale.entry(action.label()).or_insert(0u32) += 1;
+                    if std::env::var_os("DROPSTALE").is_some() {
+                        continue;
+                    }
+                }
                 let mut row =
                     trace.rows[k - lag].0.turned(turned).learner_values()[..TABLE2_COUNT].to_vec();
                 let class = labels().iter().position(|a| a == action).expect("label");
@@ -181,6 +192,7 @@ fn main() {
         }
         session += 1;
     }
+    println!("pairs whose percept is from a cycle where the player could not act: {stale:?}");
     let n_matches: u64 = std::env::var("MATCHES")
         .ok()
         .and_then(|v| v.parse().ok())

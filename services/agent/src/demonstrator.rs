@@ -203,15 +203,17 @@ impl Policy for Demonstrator {
         seen = seen.turned(turned);
         let (mut action, mut why) = Self::intent(&seen);
         if self.rng.chance(self.cfg.error_rate) {
-            let slips = [
-                Action::Turn10,
-                Action::TurnMinus10,
-                Action::Dash60,
-                Action::Dash99,
-                Action::Kick60,
-                Action::Kick99,
-            ];
-            action = slips[self.rng.below(slips.len() as u64) as usize];
+            // A slip presses the neighbouring key: the other turn, the other dash power, the
+            // other kick; a wait stays a wait.
+            action = match action {
+                Action::Turn10 => Action::TurnMinus10,
+                Action::TurnMinus10 => Action::Turn10,
+                Action::Dash60 => Action::Dash99,
+                Action::Dash99 => Action::Dash60,
+                Action::Kick60 => Action::Kick99,
+                Action::Kick99 => Action::Kick60,
+                Action::None => Action::None,
+            };
             why = "slip";
         }
         let turned = match action {
