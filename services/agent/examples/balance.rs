@@ -1,6 +1,8 @@
 //! Plays seeded matches and trials of the demonstrator (or an idle striker) against the
 //! scenario opponents and prints the figures that say whether the match is the paper's: score,
-//! share of cycles in play_on, kick-offs taken, the striker's stamina.
+//! share of cycles in play_on, kick-offs taken, the striker's stamina, its possessions and
+//! shots, where and after what it lost the ball, what the goals came from, and (for a rule file)
+//! how often it did what the demonstrator would have done on the same percept.
 //!
 //! `cargo run --release -p touchline-agent --example balance -- [demonstrator|idle|rules:FILE] [MATCHES] [FIRST_SEED] [DELAY]`
 //!
@@ -47,6 +49,12 @@ struct Tally {
     /// Steps at which the striker scored.
     goal_steps: Vec<u32>,
     prev_for: u32,
+    /// The latest reason the striker acted on at a kickable ball.
+    last_at_ball: String,
+    /// Losses: (reason at the ball before the other side touched it, 20 m band of ball x) -> n.
+    losses: std::collections::BTreeMap<(String, i32), u32>,
+    /// kick60s at a kickable ball: (distance to the goal centre, step).
+    kicks60: Vec<(f64, u32)>,
     /// (what the demonstrator would do now and why, what was done) -> cycles.
     compare: std::collections::BTreeMap<(String, String), u64>,
     /// Our possessions: (ball x when won, furthest ball x before the other side touched it).
@@ -60,6 +68,13 @@ impl CycleObserver for Tally {
         let me = r.truth.player(Side::Left, 1).map(|p| p.pos);
         if let Some(p) = r.truth.players.iter().find(|p| p.pos.dist(ball) < 1.085) {
             if self.owner != Some(p.side) {
+                if self.owner == Some(Side::Left) && p.side == Side::Right {
+                    let band = ((ball.x + 52.5) / 21.0).floor() as i32;
+                    *self
+                        .losses
+                        .entry((self.last_at_ball.clone(), band))
+                        .or_default() += 1;
+                }
                 self.owner = Some(p.side);
                 if p.side == Side::Left {
                     self.possessions += 1;
@@ -83,6 +98,17 @@ impl CycleObserver for Tally {
         if let (Some(a), Some(m), PlayMode::PlayOn) = (r.agent, me, r.play_mode) {
             if m.dist(ball) < 1.085 {
                 let act = format!("{:?}", a.decision.action);
+                self.last_at_ball = a
+                    .decision
+                    .explanation
+                    .as_ref()
+                    .map_or(String::new(), |e| e.text.clone());
+                if matches!(a.decision.action, touchline_agent::action::Action::Kick60) {
+                    self.kicks60.push((
+                        touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball),
+                        r.step,
+                    ));
+                }
                 if a.decision.action == touchline_agent::action::Action::Kick99 {
                     self.shots.push((
                         touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball),
@@ -216,6 +242,9 @@ impl CycleObserver for Tally {
     }
 }
 
+/// Cycles a demonstrator reason came up, cycles the policy did the same, and what it did else.
+type Agreement = (u64, u64, Vec<(String, u64)>);
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let policy_name = args.get(1).map_or("demonstrator", String::as_str);
@@ -244,6 +273,7 @@ fn main() {
     };
     let (mut gf, mut ga) = (0, 0);
     let mut all_compare: std::collections::BTreeMap<(String, String), u64> = Default::default();
+    let mut all_losses: std::collections::BTreeMap<(String, i32), u32> = Default::default();
     for seed in first..first + matches {
         let mut policy = make(seed);
         let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
@@ -274,6 +304,9 @@ fn main() {
         .expect("match");
         gf += o.goals_for;
         ga += o.goals_against;
+        for (k, v) in std::mem::take(&mut tally.losses) {
+            *all_losses.entry(k).or_default() += v;
+        }
         for (k, v) in std::mem::take(&mut tally.compare) {
             *all_compare.entry(k).or_default() += v;
         }
@@ -316,6 +349,19 @@ fn main() {
         println!(
             "   possessions reach x (20 m bands from own goal) {reach:?}; mean gain {gain:.1} m"
         );
+        let mut last_kick = Vec::new();
+        for g in &tally.goal_steps {
+            let k99 = tally.shots.iter().rfind(|(_, t)| t <= g);
+            let k60 = tally.kicks60.iter().rfind(|(_, t)| t <= g);
+            let k = match (k99, k60) {
+                (Some(a), Some(b)) if b.1 > a.1 => format!("k60@{:.0}", b.0),
+                (Some(a), _) => format!("k99@{:.0}", a.0),
+                (None, Some(b)) => format!("k60@{:.0}", b.0),
+                _ => "-".into(),
+            };
+            last_kick.push(k);
+        }
+        println!("   goals after {last_kick:?}");
         let mut bands = [0u32; 5];
         for (d, _) in &tally.shots {
             bands[((d / 10.0) as usize).min(4)] += 1;
@@ -326,8 +372,10 @@ fn main() {
         );
     }
     println!("matches: {gf}-{ga}");
-    let mut by_why: std::collections::BTreeMap<String, (u64, u64, Vec<(String, u64)>)> =
-        Default::default();
+    for ((why, band), n) in &all_losses {
+        println!("  lost after `{why}` in band {band} (21 m bands from own goal): {n}");
+    }
+    let mut by_why: std::collections::BTreeMap<String, Agreement> = Default::default();
     for ((why, did), n) in &all_compare {
         let e = by_why.entry(why.clone()).or_default();
         e.0 += n;

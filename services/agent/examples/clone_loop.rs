@@ -4,6 +4,11 @@
 //!
 //! `cargo run --release -p touchline-agent --example clone_loop -- [INSTANCES] [LAG] [MIN_OBJ|U] [DELAY] [SEED]`
 //!
+//! Environment: `MATCHES=N` matches per row (default 6), `ERR=P` the slip rate,
+//! `NO_EFFERENCE_COPY=1` pairs the lagged percept as recorded, `PLAYLAG=1` plays the clone on
+//! the lagged percept (turned by its own turns since) instead of the current one, `SAVE=PATH`
+//! writes each row's rules as JSON. The `MIN_OBJ` argument `all` learns the paper's three rows.
+//!
 //! The figures are indicative only: `touchline paper table3` is the protocol (the store's data
 //! sets, the flaw detectors, Weka's options).
 
@@ -118,10 +123,9 @@ fn main() {
         ScenarioKind::DribbleStatic,
         ScenarioKind::FindBall,
     ];
-    let correct = std::env::var_os("CORRECT").is_some();
+    let correct = std::env::var_os("NO_EFFERENCE_COPY").is_none();
     let play_lag = std::env::var_os("PLAYLAG").is_some();
     let mut session = 0u64;
-    let mut stale = std::collections::BTreeMap::new();
     'record: loop {
         let scenario = mix[(session % 3) as usize];
         let episodes = if scenario == ScenarioKind::Match {
@@ -138,7 +142,6 @@ fn main() {
                     .ok()
                     .and_then(|v| v.parse().ok())
                     .unwrap_or(DemonstratorConfig::default().error_rate),
-                ..DemonstratorConfig::default()
             });
             let mut trace = Trace::default();
             let spec = EpisodeSpec::new(scenario, s);
@@ -174,12 +177,6 @@ fn main() {
                 } else {
                     0.0
                 };
-                if !trace.rows[k - lag].2 {
-                    *stale.entry(action.label()).or_insert(0u32) += 1;
-                    if std::env::var_os("DROPSTALE").is_some() {
-                        continue;
-                    }
-                }
                 let mut row =
                     trace.rows[k - lag].0.turned(turned).learner_values()[..TABLE2_COUNT].to_vec();
                 let class = labels().iter().position(|a| a == action).expect("label");
@@ -192,7 +189,6 @@ fn main() {
         }
         session += 1;
     }
-    println!("pairs whose percept is from a cycle where the player could not act: {stale:?}");
     let n_matches: u64 = std::env::var("MATCHES")
         .ok()
         .and_then(|v| v.parse().ok())
