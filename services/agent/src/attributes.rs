@@ -234,6 +234,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn turning_moves_the_view_line_one_way_and_every_relative_angle_the_other() {
+        let a = Attributes {
+            angle_deg: 175.0,
+            angle_ball_deg: 40.0,
+            angle_opposite1_deg: -175.0,
+            angle_opposite2_deg: 3.0,
+            angle_opponent_goal_deg: -30.0,
+            distance_ball_m: 7.5,
+            x_m: -3.0,
+            ..Attributes::default()
+        };
+        let t = a.turned(20.0);
+        assert_eq!(
+            (
+                t.angle_deg,
+                t.angle_ball_deg,
+                t.angle_opposite1_deg,
+                t.angle_opposite2_deg,
+                t.angle_opponent_goal_deg
+            ),
+            (-165.0, 20.0, 165.0, -17.0, -50.0)
+        );
+        assert_eq!((t.distance_ball_m, t.x_m), (7.5, -3.0));
+        assert_eq!(a.turned(0.0), a);
+        assert_eq!(a.turned(-10.0).turned(10.0), a);
+    }
+
+    #[test]
     fn a_lost_ball_is_far_behind_for_the_learner_only() {
         let never = Attributes {
             x_m: -3.0,

@@ -309,6 +309,39 @@ mod tests {
     }
 
     #[test]
+    fn a_slip_presses_the_neighbouring_key() {
+        let mut d = Demonstrator::new(DemonstratorConfig {
+            reaction_delay_cycles: 0,
+            error_rate: 1.0,
+            seed: 3,
+        });
+        // Ball never seen: it means to scan left, and slips to the right turn.
+        let percept = |attributes| Percept {
+            cycle: 1,
+            attributes,
+            saw_this_cycle: true,
+            localised: true,
+            action_context: Default::default(),
+        };
+        let lost = Attributes {
+            mem_ball_age_cycles: crate::attributes::MEM_AGE_NEVER,
+            ..Attributes::default()
+        };
+        let got = d.decide(&percept(lost));
+        assert_eq!(got.action, Action::TurnMinus10);
+        assert_eq!(got.explanation.map(|e| e.text), Some("slip".to_string()));
+        // At the ball facing the goal 20 m away: it means to shoot, and slips to kick60.
+        let a = seen(
+            Vec2::new(32.5, 0.0),
+            0.0,
+            Vec2::new(33.2, 0.0),
+            Vec2::new(45.0, 10.0),
+        );
+        assert_eq!(Demonstrator::intent(&a).0, Action::Kick99);
+        assert_eq!(d.decide(&percept(a)).action, Action::Kick60);
+    }
+
+    #[test]
     fn it_never_kicks_a_contested_ball_towards_its_own_goal() {
         // At the ball, an opponent next to it, facing the own goal: turn, not kick99.
         let a = seen(
