@@ -268,13 +268,33 @@ fn malformed_datagrams_get_the_real_replies_and_change_nothing() {
     assert_eq!(t.recv(), "(ok change_mode)");
     assert_eq!(p.recv_until("(hear"), "(hear 0 referee play_on)");
     assert_eq!(p.recv_until("(hear"), "(hear 0 referee free_kick_l)");
+    // Each change is heard once, as the real server sends it (trainer_transcript_v19.txt):
+    // a step after the change does not announce it again, back to play_on is play_on alone,
+    // and `(start)` outside before_kick_off says nothing.
+    server.tick();
+    t.send("(change_mode play_on)");
+    let heard = t.recv();
+    assert!(
+        heard.starts_with("(hear referee ") && heard.ends_with(" play_on)"),
+        "{heard}"
+    );
+    assert_eq!(t.recv(), "(ok change_mode)");
+    t.send("(start)");
+    assert_eq!(t.recv(), "(ok start)");
+    // The real server ends these two replies with a newline (the blank lines of the capture).
+    t.send("(team_names)");
+    assert_eq!(t.recv_raw(), "(ok team_names (team l Probe))\n");
+    t.send("(recover)");
+    assert_eq!(t.recv_raw(), "(ok recover)\n");
+    t.send("(eye off)");
+    assert_eq!(t.recv_raw(), "(ok eye off)");
     // The ball and the player stayed where the good commands put them.
     let truth = server.truth();
     assert_eq!(truth.ball_m, sim::Vec2::new(-36.93, 22.24));
     assert_eq!(truth.players[0].pos_m, sim::Vec2::new(26.64, -15.68));
     let stats = server.shutdown().unwrap();
     assert_eq!(stats.errors_sent, 6);
-    assert_eq!(stats.steps, 2);
+    assert_eq!(stats.steps, 3);
 }
 
 /// The synch-mode sequence of the reference capture: sense_body, see (v19, even cycles),

@@ -502,9 +502,11 @@ pub(crate) fn parse_u32(a: &[u8]) -> Option<u32> {
 }
 
 /// Formats a number the way the codec writes it: the shortest decimal that parses back to
-/// the same `f64`, never in exponent notation (rcssserver reads numbers with `strtod`, which
-/// accepts this; it never needs the `e` form). `-0` stays `-0`, as the server prints it.
-/// Non-finite values cannot be represented on the wire and are written as `0`.
+/// the same `f64` (rcssserver reads numbers with `strtod`, which accepts it). Below 1e-4 in
+/// magnitude it takes C's `%g` exponent form with at least two exponent digits, as the real
+/// server's streams print such values (`-4.99413e-25`, `1e-05`), instead of a 27-digit
+/// decimal. `-0` stays `-0`, as the server prints it. Non-finite values cannot be
+/// represented on the wire and are written as `0`.
 #[derive(Debug, Clone, Copy)]
 pub struct Num(pub f64);
 
@@ -534,6 +536,15 @@ impl fmt::Display for Num {
                     return write_fixed(f, v.is_sign_negative(), t as u64, k);
                 }
                 scale *= 10.0;
+            }
+        }
+        if a != 0.0 && a < 1e-4 {
+            let e = format!("{v:e}");
+            if let Some((mantissa, exp)) = e.split_once('e') {
+                if let Ok(exp) = exp.parse::<i32>() {
+                    let sign = if exp < 0 { '-' } else { '+' };
+                    return write!(f, "{mantissa}e{sign}{:02}", exp.unsigned_abs());
+                }
             }
         }
         write!(f, "{v}")
@@ -617,7 +628,8 @@ mod tests {
         ) {
             let short = m as f64 / 10f64.powi(e as i32);
             for v in [short, x, -short] {
-                if v.is_finite() {
+                // Below 1e-4 the codec takes C's exponent form instead (tested above).
+                if v.is_finite() && (v == 0.0 || v.abs() >= 1e-4) {
                     proptest::prop_assert_eq!(Num(v).to_string(), format!("{v}"));
                 }
             }
@@ -634,7 +646,14 @@ mod tests {
         assert_eq!(Num(100.0).to_string(), "100");
         assert_eq!(Num(-0.0).to_string(), "-0");
         assert_eq!(Num(0.1 + 0.2).to_string(), "0.30000000000000004");
-        assert_eq!(Num(1e-7).to_string(), "0.0000001");
+        assert_eq!(Num(1e-7).to_string(), "1e-07");
+        assert_eq!(Num(-4.99413e-25).to_string(), "-4.99413e-25");
+        assert_eq!(Num(1.5e-5).to_string(), "1.5e-05");
+        assert_eq!(Num(0.0001).to_string(), "0.0001");
+        assert_eq!(Num(1e-123).to_string(), "1e-123");
+        for v in [1e-7, -4.99413e-25, 1.5e-5, 1e-123] {
+            check_num(&Num(v).to_string(), Some(v));
+        }
         assert_eq!(Num(f64::NAN).to_string(), "0");
     }
 }

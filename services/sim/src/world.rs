@@ -366,6 +366,9 @@ pub struct World {
     /// The flags of the last step are still shown; the next command or step clears them.
     pub(crate) flags_stale: bool,
     pub(crate) events: Vec<RefereeEvent>,
+    /// How many times `events` was cleared: a listener that remembers the generation and
+    /// how many events it has passed on knows which ones are new.
+    pub(crate) events_generation: u64,
 }
 
 impl World {
@@ -392,6 +395,7 @@ impl World {
             referee: RefereeState::default(),
             flags_stale: false,
             events: Vec::new(),
+            events_generation: 0,
         }
     }
 
@@ -494,6 +498,14 @@ impl World {
         &self.events
     }
 
+    /// Counts the clearings of [`World::events`]: while it stays the same, the list only
+    /// grows, so a listener that remembers `(generation, length)` announces each event once
+    /// (a step that follows a trainer action in the same think window keeps that action's
+    /// events in the list, and they must not be announced again).
+    pub fn events_generation(&self) -> u64 {
+        self.events_generation
+    }
+
     /// The flags and referee events of the last step stay readable until the next command,
     /// trainer action or step.
     pub(crate) fn clear_stale_flags(&mut self) {
@@ -502,6 +514,7 @@ impl World {
                 p.flags = PlayerFlags::default();
             }
             self.events.clear();
+            self.events_generation += 1;
             self.flags_stale = false;
         }
     }

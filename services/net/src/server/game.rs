@@ -56,6 +56,8 @@ pub(crate) struct Game {
     truth: Arc<Mutex<Truth>>,
     scene_players: Vec<vision::PlayerView>,
     text: String,
+    /// The world's events generation and how many of its events were announced.
+    announced: (u64, usize),
 }
 
 fn side_index(side: sim::Side) -> usize {
@@ -136,6 +138,7 @@ impl Game {
         let g = Self {
             config,
             stats: ServerStats::default(),
+            announced: (0, 0),
             world,
             vision,
             draws,
@@ -197,11 +200,7 @@ impl Game {
     pub(crate) fn step(&mut self) {
         self.world.step();
         self.stats.steps += 1;
-        // The step clears the think window's events; everything now listed is new.
-        let events = self.world.events().to_vec();
-        for e in &events {
-            self.announce(e);
-        }
+        self.announce_new();
         self.publish_truth();
     }
 
@@ -220,19 +219,27 @@ impl Game {
 
     /// Runs `f` on the world and announces the referee events it added.
     fn with_events<R>(&mut self, f: impl FnOnce(&mut sim::World) -> R) -> R {
-        let before = self.world.events().to_vec();
         let r = f(&mut self.world);
-        let after = self.world.events();
-        // The first action after a step clears the step's events; otherwise events append.
-        let new: Vec<sim::RefereeEvent> = if after.starts_with(&before) {
-            after[before.len()..].to_vec()
+        self.announce_new();
+        r
+    }
+
+    /// Announces the world's events not announced yet, each once: a step that follows a
+    /// trainer's `change_mode` in the same think window still lists it (rcssserver sends each
+    /// change once; trainer_transcript_v19.txt).
+    fn announce_new(&mut self) {
+        let generation = self.world.events_generation();
+        let from = if generation == self.announced.0 {
+            self.announced.1
         } else {
-            after.to_vec()
+            0
         };
+        let events = self.world.events();
+        let new: Vec<sim::RefereeEvent> = events.get(from..).unwrap_or_default().to_vec();
+        self.announced = (generation, events.len());
         for e in &new {
             self.announce(e);
         }
-        r
     }
 
     /// sense_body to every player, the sees of this cycle (`synch`: only those before
@@ -649,6 +656,12 @@ impl Game {
         let ok = |reply: proto::OkReply| {
             send_to(socket, from, &proto::ServerMessage::Ok(reply).to_string());
         };
+        // rcssserver ends these two replies with a newline (its trainer writes them with
+        // `std::endl`; trainer_transcript_v19.txt), the others without.
+        let ok_line = |reply: proto::OkReply| {
+            let text = format!("{}\n", proto::ServerMessage::Ok(reply));
+            send_to(socket, from, &text);
+        };
         match cmd {
             T::Init { version } => self.connect_trainer(from, *version, spawner),
             T::Move(m) => {
@@ -669,7 +682,7 @@ impl Game {
             }
             T::Recover => {
                 self.world.trainer_recover();
-                ok(Ok::Recover);
+                ok_line(Ok::Recover);
             }
             T::Look => {
                 let text = format!("(ok look{})", self.global_body());
@@ -703,7 +716,7 @@ impl Game {
             }
             T::TeamNames => {
                 let (left, right) = (self.teams[0], self.teams[1]);
-                ok(Ok::TeamNames { left, right });
+                ok_line(Ok::TeamNames { left, right });
             }
             T::Say(text) => {
                 let t = self.world.time();

@@ -49,6 +49,18 @@ impl RawClient {
         String::from_utf8_lossy(&buf[..end]).trim_end().to_string()
     }
 
+    /// The next datagram as sent: the text up to the NUL terminator, newline included.
+    pub fn recv_raw(&mut self) -> String {
+        let mut buf = vec![0u8; 9000];
+        let (n, from) = self
+            .socket
+            .recv_from(&mut buf)
+            .expect("a reply within the timeout");
+        self.peer.get_or_insert(from);
+        let end = buf[..n].iter().position(|&b| b == 0).unwrap_or(n);
+        String::from_utf8_lossy(&buf[..end]).to_string()
+    }
+
     pub fn recv_n(&mut self, n: usize) -> Vec<String> {
         (0..n).map(|_| self.recv()).collect()
     }
