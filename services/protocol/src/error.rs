@@ -18,7 +18,7 @@ pub enum ParseError {
     /// A well-formed server message whose head word this codec does not know.
     #[error("unknown server message `{name}`")]
     UnknownMessage {
-        /// The head word, e.g. `fullstate`.
+        /// The head word, e.g. of a message a newer server added.
         name: String,
     },
     /// A trainer `change_mode` naming no known play mode (the real server answers

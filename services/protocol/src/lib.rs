@@ -29,6 +29,7 @@
 
 mod command;
 mod error;
+mod fullstate;
 mod global;
 mod hear;
 mod landmark;
@@ -44,6 +45,7 @@ pub use command::{
     SplitCommands, TrainerCommand, TrainerMove,
 };
 pub use error::ParseError;
+pub use fullstate::{ArmPointing, FullState, FullStateBall, FullStatePlayMode, FullStatePlayer};
 pub use global::{GlobalObject, GlobalPlayer, GlobalView};
 pub use hear::{Hear, HearLayout, Heard, RefereeMessage, Speaker};
 pub use landmark::{Landmark, Line, LANDMARK_COUNT};

@@ -2,6 +2,7 @@
 //! formatted to the wire text (a client reads them, the embedded server writes them).
 
 use crate::error::ParseError;
+use crate::fullstate::FullState;
 use crate::global::GlobalView;
 use crate::hear::Hear;
 use crate::lexer::Cursor;
@@ -57,6 +58,8 @@ pub enum ServerMessage {
     SenseBody(Box<SenseBody>),
     /// `(hear ...)`.
     Hear(Hear),
+    /// `(fullstate ...)`, sent when `server::fullstate_l` / `fullstate_r` is on.
+    FullState(Box<FullState>),
     /// `(think)`: synch mode asks for the commands of this cycle, answered by `(done)`.
     Think,
     /// `(change_player_type UNUM [TYPE])`: the type is only told for teammates.
@@ -278,6 +281,7 @@ impl ServerMessage {
             }
             b"sense_body" => ServerMessage::SenseBody(Box::new(SenseBody::read_body(&mut c)?)),
             b"hear" => ServerMessage::Hear(Hear::read_body(&mut c)?),
+            b"fullstate" => ServerMessage::FullState(Box::new(FullState::read_body(&mut c)?)),
             b"think" => {
                 c.close("`)` after `think`")?;
                 ServerMessage::Think
@@ -377,6 +381,7 @@ impl ServerMessage {
             ServerMessage::SeeGlobal(_) => "see_global",
             ServerMessage::SenseBody(_) => "sense_body",
             ServerMessage::Hear(_) => "hear",
+            ServerMessage::FullState(_) => "fullstate",
             ServerMessage::Think => "think",
             ServerMessage::ChangePlayerType { .. } => "change_player_type",
             ServerMessage::Score { .. } => "score",
@@ -453,6 +458,7 @@ impl fmt::Display for ServerMessage {
             }
             ServerMessage::SenseBody(s) => write!(f, "{s}"),
             ServerMessage::Hear(h) => write!(f, "{h}"),
+            ServerMessage::FullState(s) => write!(f, "{s}"),
             ServerMessage::Think => f.write_str("(think)"),
             ServerMessage::ChangePlayerType { unum, player_type } => match player_type {
                 Some(t) => write!(f, "(change_player_type {unum} {t})"),

@@ -5,6 +5,8 @@
 // Helpers and strategies are test code too (clippy.toml only exempts `#[test]` bodies).
 #![allow(clippy::unwrap_used)]
 
+#[path = "protocol/fullstate.rs"]
+mod fullstate;
 #[path = "protocol/purity.rs"]
 mod purity;
 #[path = "protocol/robustness.rs"]

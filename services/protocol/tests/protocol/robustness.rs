@@ -4,7 +4,7 @@
 use crate::data;
 use proptest::prelude::*;
 use touchline_protocol::{
-    split_commands, Hear, PlayerCommand, See, SenseBody, ServerMessage, ServerParams,
+    split_commands, FullState, Hear, PlayerCommand, See, SenseBody, ServerMessage, ServerParams,
     TrainerCommand,
 };
 
@@ -13,6 +13,7 @@ fn parse_everything(bytes: &[u8]) {
     let _ = See::parse(bytes);
     let _ = SenseBody::parse(bytes);
     let _ = Hear::parse(bytes);
+    let _ = FullState::parse(bytes);
     let _ = ServerParams::parse(bytes);
     let _ = PlayerCommand::parse(bytes);
     let _ = TrainerCommand::parse(bytes);
@@ -44,6 +45,11 @@ fn corpus() -> Vec<Vec<u8>> {
         "v19/server_param_v19.txt",
     ] {
         out.push(data(f).trim().as_bytes().to_vec());
+    }
+    for l in data("fullstate_from_source.txt").lines() {
+        if l.starts_with("(fullstate") {
+            out.push(l.as_bytes().to_vec());
+        }
     }
     for l in [
         "(ok look 9 ((g r) 52.5 0) ((g l) -52.5 0) ((b) -36.93 22.24 0 0) ((p \"TestTeam\" 1) 26.64 -15.68 0 0 111 0))",

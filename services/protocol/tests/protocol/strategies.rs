@@ -444,6 +444,86 @@ pub fn global_view() -> impl Strategy<Value = GlobalView> {
         .prop_map(|(cycle, objects)| GlobalView { cycle, objects })
 }
 
+fn full_state_player() -> impl Strategy<Value = FullStatePlayer> {
+    (
+        (side(), unum(), any::<bool>(), any::<u32>()),
+        [num(), num(), num(), num(), num(), num()],
+        (
+            proptest::option::of((num(), num())),
+            proptest::option::of((num(), num())),
+        ),
+        [num(), num(), num(), num()],
+        (proptest::option::of(action()), proptest::option::of(card())),
+    )
+        .prop_map(|(id, n, (arm, focus), s, (action, card))| FullStatePlayer {
+            side: id.0,
+            unum: id.1,
+            goalie: id.2,
+            player_type: PlayerTypeId(id.3),
+            x_m: n[0],
+            y_m: n[1],
+            vx_m_per_cycle: n[2],
+            vy_m_per_cycle: n[3],
+            body_dir_deg: n[4],
+            neck_deg: n[5],
+            pointing: arm.map(|(dist_m, dir_rad)| ArmPointing { dist_m, dir_rad }),
+            focus_point: focus.map(|(dist_m, dir_deg)| FocusPoint { dist_m, dir_deg }),
+            stamina: s[0],
+            effort: s[1],
+            recovery: s[2],
+            stamina_capacity: s[3],
+            action,
+            card,
+        })
+}
+
+pub fn full_state() -> impl Strategy<Value = FullState> {
+    let mode = prop_oneof![
+        play_mode().prop_map(FullStatePlayMode::Mode),
+        side().prop_map(FullStatePlayMode::GoalieCatchBall),
+    ];
+    (
+        (any::<u32>(), mode, quality(), width()),
+        (any::<[u32; 8]>(), proptest::option::of(any::<u32>())),
+        (any::<u32>(), any::<u32>(), num(), num(), any::<u32>()),
+        (any::<u32>(), any::<u32>(), [num(), num(), num(), num()]),
+        proptest::collection::vec(full_state_player(), 0..23),
+    )
+        .prop_map(|(a, b, c, d, players)| FullState {
+            cycle: a.0,
+            play_mode: a.1,
+            view_quality: a.2,
+            view_width: a.3,
+            counts: CommandCounts {
+                kick: b.0[0],
+                dash: b.0[1],
+                turn: b.0[2],
+                say: b.0[3],
+                turn_neck: b.0[4],
+                catch: b.0[5],
+                moves: b.0[6],
+                change_view: b.0[7],
+                change_focus: b.1,
+            },
+            arm: ArmState {
+                movable_cycles: c.0,
+                expires_cycles: c.1,
+                target_dist_m: c.2,
+                target_dir_deg: c.3,
+                count: c.4,
+            },
+            our_score: d.0,
+            opp_score: d.1,
+            ball: FullStateBall {
+                x_m: d.2[0],
+                y_m: d.2[1],
+                vx_m_per_cycle: d.2[2],
+                vy_m_per_cycle: d.2[3],
+            },
+            players,
+        })
+}
+
 fn ok_reply() -> impl Strategy<Value = OkReply> {
     let location = prop_oneof![
         Just(BallLocation::InField),
@@ -551,6 +631,7 @@ pub fn server_message() -> impl Strategy<Value = ServerMessage> {
         global_view().prop_map(ServerMessage::SeeGlobal),
         sense_body().prop_map(|s| ServerMessage::SenseBody(Box::new(s))),
         hear().prop_map(ServerMessage::Hear),
+        full_state().prop_map(|s| ServerMessage::FullState(Box::new(s))),
         Just(ServerMessage::Think),
         (
             unum(),
