@@ -13,6 +13,7 @@ use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 use tokio_tungstenite::tungstenite::Message;
 use touchline_daemon::demo::{record_synthetic, SyntheticPlan};
@@ -268,6 +269,7 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
     human_session(&client, &daemon.addr, &base, dir.path()).await;
     misbehaving_sockets(&client, &daemon.addr, &base).await;
     flawed_human_session(&client, &daemon.addr, &base, dir.path()).await;
+    origin_policy(&client, &daemon.addr, &base).await;
 
     daemon.shutdown().await;
     // After a clean shutdown nothing is left recording.
@@ -278,6 +280,78 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
         "{all:?}"
     );
     store.close().await;
+}
+
+/// Without a token, another site's page can neither write (its `Origin` is refused) nor read
+/// through a rebound name (its `Host` is refused); the daemon's own pages and clients that
+/// send no `Origin` work as before.
+async fn origin_policy(client: &reqwest::Client, addr: &SocketAddr, base: &str) {
+    let stop = |origin: Option<String>, host: Option<&str>| {
+        let mut r = client.post(format!("{base}/api/live/999999/stop"));
+        if let Some(o) = origin {
+            r = r.header("origin", o);
+        }
+        if let Some(h) = host {
+            r = r.header("host", h);
+        }
+        r.send()
+    };
+    // Another site's form: 403, naming the origin.
+    let r = stop(Some("http://evil.example".into()), None)
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 403);
+    let body: Value = r.json().await.unwrap();
+    assert_eq!(body["error"]["code"], "forbidden");
+    assert!(
+        error_message(&body).contains("`http://evil.example`"),
+        "{body}"
+    );
+    // `Origin: null` (a sandboxed frame, a file) is not the daemon's page either.
+    let r = stop(Some("null".into()), None).await.unwrap();
+    assert_eq!(r.status().as_u16(), 403);
+    // The daemon's own page (under either loopback name) and the CLI get through to the
+    // endpoint, which says there is no such live session.
+    for origin in [
+        Some(format!("http://{addr}")),
+        Some(format!("http://localhost:{}", addr.port())),
+        None,
+    ] {
+        let r = stop(origin.clone(), None).await.unwrap();
+        assert_eq!(r.status().as_u16(), 404, "{origin:?}");
+    }
+    // A WebSocket from another site is refused before the upgrade: nothing is recorded.
+    let mut request = format!("ws://{addr}/api/live/human?scenario=find-ball")
+        .into_client_request()
+        .unwrap();
+    request
+        .headers_mut()
+        .insert("origin", "http://evil.example".parse().unwrap());
+    match tokio_tungstenite::connect_async(request).await {
+        Err(tokio_tungstenite::tungstenite::Error::Http(response)) => {
+            assert_eq!(response.status().as_u16(), 403)
+        }
+        other => panic!("a cross-origin WebSocket was not refused: {other:?}"),
+    }
+    // DNS rebinding: a page at evil.example rebound to 127.0.0.1 sends its own name.
+    let r = client
+        .get(format!("{base}/api/sessions"))
+        .header("host", "evil.example")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 403);
+    let body: Value = r.json().await.unwrap();
+    assert!(error_message(&body).contains("`evil.example`"), "{body}");
+    let r = stop(None, Some("evil.example:7878")).await.unwrap();
+    assert_eq!(r.status().as_u16(), 403);
+    let r = client
+        .get(format!("{base}/api/sessions"))
+        .header("host", format!("localhost:{}", addr.port()))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
 }
 
 async fn bad_input(client: &reqwest::Client, base: &str) {
@@ -773,6 +847,22 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
     let job: Value = r.json().await.unwrap();
+    // With a token the token decides, whatever the page's origin or the name used.
+    let r = client
+        .get(format!("{base}/api/jobs"))
+        .header("host", "touchline.lab.example")
+        .header("origin", "http://evil.example")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let r = client
+        .post(format!("{base}/api/live/999999/stop"))
+        .header("origin", "http://evil.example")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 401);
     // The human session's WebSocket takes the token in the query, as a browser escapes it
     // (`/`, `+`, `=`): past the token check, a plain GET is told it is not a WebSocket (400);
     // a wrong or unescaped-and-mangled token is 401.

@@ -36,6 +36,9 @@ pub enum ApiError {
     BadRequest(String),
     /// 401: a write endpoint without the right token.
     Unauthorized,
+    /// 403: refused by the origin policy (a daemon without a token takes requests only for
+    /// its own address, and writes only from its own pages or from non-browser clients).
+    Forbidden(String),
     /// 404: no such thing.
     NotFound(String),
     /// 409: conflicts with the current state.
@@ -58,6 +61,7 @@ impl ApiError {
     fn parts(&self) -> (StatusCode, &'static str, String) {
         match self {
             ApiError::BadRequest(m) => (StatusCode::BAD_REQUEST, "bad_request", m.clone()),
+            ApiError::Forbidden(m) => (StatusCode::FORBIDDEN, "forbidden", m.clone()),
             ApiError::Unauthorized => (
                 StatusCode::UNAUTHORIZED,
                 "unauthorized",
@@ -223,8 +227,74 @@ fn bearer(headers: &HeaderMap) -> Option<&str> {
         .map(str::trim)
 }
 
-/// Write endpoints: the token, when the daemon has one.
+/// The `host:port` forms a request for this daemon may name: loopback names with its port
+/// and the address it is bound to.
+fn own_hosts(state: &AppState) -> Vec<String> {
+    let port = state.http_addr.port();
+    vec![
+        format!("127.0.0.1:{port}"),
+        format!("localhost:{port}"),
+        format!("[::1]:{port}"),
+        state.http_addr.to_string(),
+    ]
+}
+
+/// Without a token, every request must name this daemon in `Host`: a page whose name was
+/// rebound to 127.0.0.1 (DNS rebinding) sends its own name and is refused, so it can neither
+/// read the catalogue nor write. A request without `Host` (HTTP/1.0 tools) passes. With a
+/// token the daemon may be reached under any name; the token guards the writes.
+async fn check_host(State(state): State<Shared>, req: Request, next: Next) -> Response {
+    if state.config.token.is_none() {
+        if let Some(host) = req.headers().get(header::HOST) {
+            let host = host.to_str().unwrap_or("");
+            if !own_hosts(&state)
+                .iter()
+                .any(|h| h.eq_ignore_ascii_case(host))
+            {
+                return ApiError::Forbidden(format!(
+                    "this daemon answers requests for http://{} only, not for host `{host}` \
+                     (without a token it refuses other names, as a DNS-rebinding page would \
+                     send; see docs/api.md)",
+                    state.http_addr
+                ))
+                .into_response();
+            }
+        }
+    }
+    next.run(req).await
+}
+
+/// Without a token, a write carrying an `Origin` (a browser's page) must come from this
+/// daemon's own pages: another site's form or WebSocket cannot start, stop or record
+/// anything. Clients that send no `Origin` (the CLI, curl, scripts) are not browsers acting
+/// for someone else's page and pass.
+fn check_write_origin(state: &AppState, req: &Request) -> Result<(), ApiError> {
+    let Some(origin) = req.headers().get(header::ORIGIN) else {
+        return Ok(());
+    };
+    let origin = origin.to_str().unwrap_or("");
+    let own = own_hosts(state)
+        .iter()
+        .any(|h| origin.eq_ignore_ascii_case(&format!("http://{h}")));
+    if own {
+        Ok(())
+    } else {
+        Err(ApiError::Forbidden(format!(
+            "a write from origin `{origin}` is refused: without a token this daemon takes \
+             writes only from its own pages (http://{}) or from clients that send no Origin \
+             (see docs/api.md)",
+            state.http_addr
+        )))
+    }
+}
+
+/// Write endpoints: the token, when the daemon has one; else the origin policy.
 async fn require_token(State(state): State<Shared>, req: Request, next: Next) -> Response {
+    if state.config.token.is_none() {
+        if let Err(e) = check_write_origin(&state, &req) {
+            return e.into_response();
+        }
+    }
     if let Some(token) = &state.config.token {
         let from_header = bearer(req.headers()).is_some_and(|t| token.matches(t));
         // Browsers cannot set headers on a WebSocket: the human session also takes `?token=`.
@@ -279,6 +349,11 @@ pub fn router(state: Shared) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(state.config.limits.max_body_bytes))
         .with_state(state)
+}
+
+/// Wraps the whole app (API and pages) in the `Host` check of a daemon without a token.
+pub fn with_host_check(app: Router, state: Shared) -> Router {
+    app.layer(middleware::from_fn_with_state(state, check_host))
 }
 
 async fn not_found() -> ApiError {

@@ -67,6 +67,9 @@ pub async fn bind(config: &Config) -> Result<Listeners, DaemonError> {
 pub struct AppState {
     /// The configuration.
     pub config: Arc<Config>,
+    /// The address the HTTP listener is bound to (the origin policy compares `Host` and
+    /// `Origin` with it).
+    pub http_addr: SocketAddr,
     /// The catalogue.
     pub registry: Registry,
     /// Running live sessions.
@@ -112,8 +115,10 @@ pub async fn run(
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
     let stopping = Arc::new(AtomicBool::new(false));
     let signals = Arc::new(JobSignals::default());
+    let addr = listeners.http_addr()?;
     let state = Arc::new(AppState {
         config: Arc::clone(&config),
+        http_addr: addr,
         registry: registry.clone(),
         live: Arc::new(LiveSessions::default()),
         signals: Arc::clone(&signals),
@@ -138,9 +143,11 @@ pub async fn run(
             shutdown_rx.clone(),
         ))
     });
-    let addr = listeners.http_addr()?;
     tracing::info!(%addr, data_dir = %config.data_dir.display(), auth = config.token.is_some(), "touchline daemon listening");
-    let app = api::router(Arc::clone(&state)).merge(pages::router(Arc::clone(&state)));
+    let app = api::with_host_check(
+        api::router(Arc::clone(&state)).merge(pages::router(Arc::clone(&state))),
+        Arc::clone(&state),
+    );
     let stop_flag = Arc::clone(&stopping);
     let graceful = async move {
         shutdown.await;
