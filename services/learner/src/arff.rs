@@ -60,7 +60,7 @@ pub enum ArffErrorKind {
         got: String,
     },
     /// A bad `{weight}` suffix.
-    #[error("expected an instance weight `{{w}}`, got `{0}`")]
+    #[error("expected an instance weight `{{w}}` (a finite number, 0 or more), got `{0}`")]
     BadWeight(String),
     /// Sparse rows are not supported.
     #[error("sparse rows `{{i v, ...}}` are not supported, expected dense comma-separated values")]
@@ -271,6 +271,11 @@ fn split_weight(line: &str, line_no: usize) -> Result<(&str, f64), ArffError> {
                 let w: f64 = w_text
                     .parse()
                     .map_err(|_| err(line_no, ArffErrorKind::BadWeight(w_text.to_string())))?;
+                // A NaN or negative weight would poison every count PART makes (a rule
+                // `: p (NaN)`); Weka's own reader takes such values, Touchline does not.
+                if !w.is_finite() || w < 0.0 {
+                    return Err(err(line_no, ArffErrorKind::BadWeight(w_text.to_string())));
+                }
                 return Ok((body, w));
             }
         }
@@ -367,5 +372,11 @@ mod tests {
             "@relation r\n@attribute c {p}\n",
             "arff line 2: expected `@data` before the end of the file",
         );
+        for w in ["NaN", "-1", "inf"] {
+            check_error(
+                &format!("@relation r\n@attribute a numeric\n@attribute c {{p,q}}\n@data\n1,p,{{{w}}}\n"),
+                &format!("arff line 5: expected an instance weight `{{w}}` (a finite number, 0 or more), got `{w}`"),
+            );
+        }
     }
 }

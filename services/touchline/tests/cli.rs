@@ -129,6 +129,40 @@ fn check_train_names_the_line_of_a_bad_arff() {
 }
 
 #[test]
+fn check_unbounded_inputs_are_refused_naming_the_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // An endless file is read only up to the cap, then refused with its name and the limit.
+    let out = touchline(&["run", "find-ball", "--policy", "rules:/dev/zero"]);
+    check_fails_saying(&out, &["rule set /dev/zero", "larger than 64 MiB"]);
+    // Thousands of threads: clap refuses the value (exit 2) and says the range.
+    let arff = write(
+        dir.path(),
+        "ok.arff",
+        "@relation r\n@attribute x numeric\n@attribute class {a,b}\n@data\n1,a\n2,b\n",
+    );
+    let out = touchline(&["train", "--arff", &arff, "--threads", "5000", "--no-cv"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("1..=64"), "{}", stderr(&out));
+    // Weights that would poison PART's counts, and a data set with nothing in it.
+    for (weight, name) in [("NaN", "nan.arff"), ("-1", "neg.arff")] {
+        let arff = write(
+            dir.path(),
+            name,
+            &format!("@relation r\n@attribute x numeric\n@attribute class {{a,b}}\n@data\n1,a,{{{weight}}}\n"),
+        );
+        let out = touchline(&["train", "--arff", &arff, "--no-cv"]);
+        check_fails_saying(&out, &[name, "line 5", "instance weight", weight]);
+    }
+    let empty = write(
+        dir.path(),
+        "empty.arff",
+        "@relation r\n@attribute x numeric\n@attribute class {a,b}\n@data\n",
+    );
+    let out = touchline(&["train", "--arff", &empty, "--no-cv"]);
+    check_fails_saying(&out, &["empty.arff", "no instances"]);
+}
+
+#[test]
 fn check_serve_refuses_a_public_bind_without_a_token() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");

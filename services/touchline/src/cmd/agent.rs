@@ -103,7 +103,11 @@ fn register_rule_file(
 
 /// Reads and loads the rule file at `path`.
 fn load_rules(path: &str) -> anyhow::Result<LearnedRules> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading rule set {path}"))?;
+    let text = crate::cmd::read_capped(
+        std::path::Path::new(path),
+        crate::cmd::MAX_RULES_BYTES,
+        "rule set",
+    )?;
     LearnedRules::from_text(&text).with_context(|| format!("loading rule set {path}"))
 }
 

@@ -543,8 +543,11 @@ fn escape_eval(args: &EscapeEvalArgs) -> anyhow::Result<()> {
     let spec: PolicySpec = args.policy.parse()?;
     let rules = match &spec {
         PolicySpec::Rules(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading the rule set {path}"))?;
+            let text = crate::cmd::read_capped(
+                std::path::Path::new(path),
+                crate::cmd::MAX_RULES_BYTES,
+                "rule set",
+            )?;
             Some(LearnedRules::from_text(&text).with_context(|| format!("rule set {path}"))?)
         }
         PolicySpec::Demonstrator | PolicySpec::Idle => None,

@@ -16,8 +16,36 @@ pub mod test_support;
 pub mod train;
 pub mod view;
 
-use std::path::PathBuf;
+use anyhow::Context;
+use std::io::Read;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+/// The largest rule-set file the commands read (the paper's biggest rule sets are under
+/// 2 MB as JSON): past it the file is not a rule set, and reading on would only fill memory.
+pub const MAX_RULES_BYTES: u64 = 64 << 20;
+/// The largest ARFF data set `train` reads (the paper's are under 3 MB; a million-instance
+/// Table 2 set is about 150 MB).
+pub const MAX_ARFF_BYTES: u64 = 1 << 30;
+
+/// Reads the text file `path` (called `what` in errors) of at most `max_bytes`: a longer one
+/// (`/dev/zero`, a wrong file) is refused with its name and the limit, after reading only
+/// `max_bytes + 1` bytes of it.
+pub fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<String> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("reading {what} {}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("reading {what} {}", path.display()))?;
+    anyhow::ensure!(
+        bytes.len() as u64 <= max_bytes,
+        "{what} {} is larger than {} MiB: not a {what} this command reads",
+        path.display(),
+        max_bytes >> 20
+    );
+    String::from_utf8(bytes).with_context(|| format!("{what} {} is not UTF-8 text", path.display()))
+}
 
 /// `--data-dir` given before the subcommand (`touchline --data-dir DIR sessions list`).
 static TOP_DATA_DIR: OnceLock<PathBuf> = OnceLock::new();

@@ -150,8 +150,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     );
     let rules = match &args.policy {
         PolicySpec::Rules(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading rule set {path}"))?;
+            let text = crate::cmd::read_capped(
+                std::path::Path::new(path),
+                crate::cmd::MAX_RULES_BYTES,
+                "rule set",
+            )?;
             Some(
                 LearnedRules::from_text(&text)
                     .with_context(|| format!("loading rule set {path}"))?,

@@ -51,10 +51,10 @@ pub struct TrainArgs {
     /// Print `train_seconds=` and `cv_seconds=` (wall time, parsing excluded) to stderr.
     #[arg(long)]
     timings: bool,
-    /// Threads for training and the cross-validation folds (default: available cores); the
-    /// rules and the report do not depend on it.
-    #[arg(long, value_name = "N")]
-    threads: Option<usize>,
+    /// Threads for training and the cross-validation folds, 1 to 64 (default: available
+    /// cores); the rules and the report do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=64))]
+    threads: Option<u16>,
 }
 
 /// Runs `touchline train`.
@@ -69,13 +69,18 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         binary_splits: args.binary_splits,
     };
     let options = PartOptions::from_flags(&flags).context("checking PART options")?;
-    let text = std::fs::read_to_string(&args.arff)
-        .with_context(|| format!("reading {}", args.arff.display()))?;
+    let text = crate::cmd::read_capped(&args.arff, crate::cmd::MAX_ARFF_BYTES, "ARFF file")?;
     let data = parse_arff(&text).with_context(|| format!("parsing {}", args.arff.display()))?;
+    anyhow::ensure!(
+        !data.is_empty(),
+        "ARFF file {} has no instances: nothing to learn from",
+        args.arff.display()
+    );
 
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = args.threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get().min(64)),
+        usize::from,
+    );
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
