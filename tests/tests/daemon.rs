@@ -412,6 +412,21 @@ async fn bad_input(client: &reqwest::Client, base: &str) {
             400,
             "session id `abc`: expected a positive integer",
         ),
+        (
+            "/api/sessions/+1",
+            400,
+            "session id `+1`: expected a positive integer",
+        ),
+        (
+            "/api/rulesets/0x10",
+            400,
+            "rule set `0x10`: expected a version number (1, 2, ...) or an alias such as `champion` (a letter, then letters, digits, `-` or `_`)",
+        ),
+        (
+            "/api/sessions?since=2025-02-30",
+            400,
+            "time `2025-02-30`: expected Unix milliseconds, YYYY-MM-DD or YYYY-MM-DDTHH:MM:SSZ",
+        ),
         ("/api/rulesets/7", 404, "unknown rule set version 7"),
         ("/api/rulesets/best", 404, "unknown rule set alias `best`"),
         ("/api/evaluations/5", 404, "unknown evaluation 5"),

@@ -386,12 +386,9 @@ fn page(limit: Option<u32>, offset: Option<u32>, state: &AppState) -> ApiResult<
 }
 
 fn parse_id(text: &str, what: &str) -> ApiResult<i64> {
-    match text.parse::<i64>() {
-        Ok(v) if v > 0 => Ok(v),
-        _ => Err(ApiError::BadRequest(format!(
-            "{what} `{text}`: expected a positive integer"
-        ))),
-    }
+    touchline_store::parse_positive(text).ok_or_else(|| {
+        ApiError::BadRequest(format!("{what} `{text}`: expected a positive integer"))
+    })
 }
 
 fn parse_ref(text: &str) -> ApiResult<RuleSetRef> {

@@ -527,7 +527,21 @@ impl RetrainConfig {
                 reason: format!("expected 1..=64, got {}", e.threads),
             });
         }
-        if e.matches + e.trials == 0 || e.matches > 10_000 || e.trials > 10_000 {
+        if e.first_seed
+            .checked_add(u64::from(e.matches.max(e.trials)))
+            .is_none()
+        {
+            return Err(ConfigError::Invalid {
+                field: "retrain.evaluation.first_seed",
+                reason: format!(
+                    "{} plus {} episodes runs past the largest seed ({}): seeds would wrap",
+                    e.first_seed,
+                    e.matches.max(e.trials),
+                    u64::MAX
+                ),
+            });
+        }
+        if (e.matches == 0 && e.trials == 0) || e.matches > 10_000 || e.trials > 10_000 {
             return Err(ConfigError::Invalid {
                 field: "retrain.evaluation.matches / trials",
                 reason: format!(
@@ -630,6 +644,17 @@ mod tests {
         );
         assert_eq!(with("").unwrap().as_deref(), Some("0 3 * * *"));
         assert!(Config::for_data_dir("d").nightly.is_none());
+    }
+
+    #[test]
+    fn seeds_that_would_wrap_are_refused() {
+        let mut c = RetrainConfig::default();
+        c.evaluation.first_seed = u64::MAX - 3;
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains("retrain.evaluation.first_seed"), "{err}");
+        assert!(err.contains("wrap"), "{err}");
+        c.evaluation.first_seed = u64::MAX - 50;
+        assert!(c.validate().is_ok());
     }
 
     #[test]

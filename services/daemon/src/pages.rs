@@ -312,9 +312,9 @@ async fn session_actions(
     State(state): State<Shared>,
     Path(id): Path<String>,
 ) -> Result<Json<SessionActions>, ApiError> {
-    let id = match id.parse::<i64>() {
-        Ok(v) if v > 0 => SessionId(v),
-        _ => {
+    let id = match touchline_store::parse_positive(&id) {
+        Some(v) => SessionId(v),
+        None => {
             return Err(ApiError::BadRequest(format!(
                 "session id `{id}`: expected a positive integer"
             )))

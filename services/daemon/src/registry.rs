@@ -49,21 +49,20 @@ pub enum RuleSetRef {
 impl FromStr for RuleSetRef {
     type Err = DaemonError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        if let Ok(v) = s.parse::<u32>() {
-            if v > 0 {
-                return Ok(RuleSetRef::Version(RuleSetVersion(v)));
-            }
+        if let Some(v) = touchline_store::parse_positive(s).and_then(|v| u32::try_from(v).ok()) {
+            return Ok(RuleSetRef::Version(RuleSetVersion(v)));
         }
-        if !s.is_empty()
-            && s.len() <= 64
+        // An alias starts with a letter, so nothing that reads like a number (`0x10`, `1e3`,
+        // `+1`, `007`) can be one.
+        if s.len() <= 64
+            && s.starts_with(|c: char| c.is_ascii_alphabetic())
             && s.chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            && !s.chars().all(|c| c.is_ascii_digit())
         {
             return Ok(RuleSetRef::Alias(s.to_string()));
         }
         Err(DaemonError::BadInput(format!(
-            "rule set `{s}`: expected a version number (1, 2, ...) or an alias such as `champion`"
+            "rule set `{s}`: expected a version number (1, 2, ...) or an alias such as `champion` (a letter, then letters, digits, `-` or `_`)"
         )))
     }
 }
@@ -1129,5 +1128,30 @@ impl Registry {
             .await
             .map_err(db)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rule_set_refs_are_versions_or_aliases_that_start_with_a_letter() {
+        assert_eq!(
+            "7".parse::<RuleSetRef>().ok(),
+            Some(RuleSetRef::Version(RuleSetVersion(7)))
+        );
+        assert_eq!(
+            "champion".parse::<RuleSetRef>().ok(),
+            Some(RuleSetRef::Alias("champion".into()))
+        );
+        assert_eq!(
+            "paper-69_b".parse::<RuleSetRef>().ok(),
+            Some(RuleSetRef::Alias("paper-69_b".into()))
+        );
+        for bad in ["0", "+1", "0x10", "1e3", "007x", "", "-x", "a b"] {
+            let err = bad.parse::<RuleSetRef>().unwrap_err().to_string();
+            assert!(err.contains(&format!("rule set `{bad}`")), "{bad:?}: {err}");
+        }
     }
 }

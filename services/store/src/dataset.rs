@@ -377,6 +377,13 @@ impl Store {
     ) -> Result<SessionRow, StoreError> {
         let text = std::fs::read_to_string(path).map_err(StoreError::io(path))?;
         let data = parse_arff(path, &text)?;
+        if data.rows.is_empty() {
+            return Err(StoreError::Arff {
+                path: path.to_path_buf(),
+                line: text.lines().count(),
+                reason: "the data set has no instances: nothing to import".into(),
+            });
+        }
         let mut recorder = self.begin_session(meta).await?;
         for (row_index, row) in data.rows.iter().enumerate() {
             let cycle = u32::try_from(row_index).map_err(|_| StoreError::Arff {

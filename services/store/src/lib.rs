@@ -24,7 +24,7 @@ pub use catalogue::{
     Store, CATALOGUE_FILE, MCAP_DIR,
 };
 pub use error::StoreError;
-pub use ids::{RuleSetVersion, SessionId};
+pub use ids::{parse_positive, RuleSetVersion, SessionId};
 pub use reader::{
     for_each_message, read_cycles, read_percept_actions, referee_play_mode, PerceptAction,
     ReadMessage, ReadMode, ReadSummary, RecordedCycle, RepairReport,

@@ -67,7 +67,15 @@ pub fn parse_date_ms(text: &str) -> Result<i64, StoreError> {
         return Err(bad());
     };
     let (y, mo, d) = (num(y, 4)?, num(mo, 2)?, num(d, 2)?);
-    if !(1..=12).contains(&mo) || !(1..=31).contains(&d) {
+    let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    let month_days = match mo {
+        2 if leap => 29,
+        2 => 28,
+        4 | 6 | 9 | 11 => 30,
+        _ => 31,
+    };
+    // `2025-02-30` is no day: refused, not rolled over into March.
+    if !(1..=12).contains(&mo) || !(1..=month_days).contains(&d) {
         return Err(bad());
     }
     let mut secs = days_from_civil(y, mo, d) * 86_400;
@@ -104,5 +112,14 @@ mod tests {
         check_round_trip("2026-12-12", 1_797_033_600_000);
         assert!(parse_date_ms("2026-13-01").is_err());
         assert!(parse_date_ms("yesterday").is_err());
+        // Days a month does not have are refused, not rolled over.
+        for bad in ["2025-02-30", "2025-02-29", "2026-04-31", "1900-02-29"] {
+            assert!(parse_date_ms(bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            parse_date_ms("2024-02-29").unwrap() + 86_400_000,
+            parse_date_ms("2024-03-01").unwrap()
+        );
+        assert!(parse_date_ms("2000-02-29").is_ok());
     }
 }

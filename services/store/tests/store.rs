@@ -979,6 +979,21 @@ fn arff_with_a_wrong_value_names_file_and_line_and_changes_nothing() {
             path.display()
         )
     );
+    // A header with no data rows is not a session of 0 cycles.
+    let header_only = REFERENCE_ARFF
+        .split_inclusive('\n')
+        .take_while(|l| !l.starts_with("@data"))
+        .collect::<String>()
+        + "@data\n";
+    std::fs::write(&path, &header_only).unwrap();
+    let err = store
+        .import_arff(&path, SessionMeta::new(SessionKind::Human, "x", 0))
+        .unwrap_err();
+    assert!(
+        err.to_string()
+            .ends_with("the data set has no instances: nothing to import"),
+        "{err}"
+    );
     assert_eq!(session_count(&store), 1);
     let mcaps = std::fs::read_dir(dir.path().join("mcap")).unwrap().count();
     assert_eq!(mcaps, 1);
