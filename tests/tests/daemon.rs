@@ -798,6 +798,55 @@ async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base:
     );
 }
 
+/// Reads from `stream` until the server closes it (EOF or reset); how long that took.
+async fn closed_after(stream: &mut tokio::net::TcpStream) -> Duration {
+    use tokio::io::AsyncReadExt;
+    let limit = Duration::from_secs(20);
+    let started = Instant::now();
+    let mut buf = [0u8; 256];
+    loop {
+        match tokio::time::timeout(limit, stream.read(&mut buf)).await {
+            Ok(Ok(0)) | Ok(Err(_)) => return started.elapsed(),
+            Ok(Ok(_)) => continue,
+            Err(_) => panic!("the daemon kept a silent connection open past {limit:?}"),
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn half_open_connections_are_closed_and_capped() {
+    use tokio::io::AsyncWriteExt;
+    let dir = tempfile::tempdir().unwrap();
+    let mut config = Config::for_data_dir(dir.path());
+    config.limits.max_connections = 3;
+    config.limits.header_timeout_s = 2;
+    let daemon = Daemon::start(config).await;
+    // Three clients that never finish their headers hold the three connections.
+    let mut half_open = Vec::new();
+    for _ in 0..3 {
+        let mut s = tokio::net::TcpStream::connect(daemon.addr).await.unwrap();
+        s.write_all(b"GET /hea").await.unwrap();
+        half_open.push(s);
+    }
+    let client = reqwest::Client::new();
+    let mut fourth = tokio::net::TcpStream::connect(daemon.addr).await.unwrap();
+    // Past the cap: closed at once, long before any timeout.
+    let waited = closed_after(&mut fourth).await;
+    assert!(
+        waited < Duration::from_secs(2),
+        "the fourth connection waited {waited:?}"
+    );
+    // The silent ones are closed by the header timeout (2 s), not before.
+    for s in &mut half_open {
+        let waited = closed_after(s).await;
+        assert!(waited < Duration::from_secs(10), "{waited:?}");
+    }
+    // The slots are free again: a real request is served.
+    let (status, _) = get(&client, &format!("{}/health", daemon.base)).await;
+    assert_eq!(status, 200);
+    daemon.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_token_guards_write_endpoints_and_configs_are_validated() {
     let dir = tempfile::tempdir().unwrap();

@@ -318,6 +318,13 @@ pub struct LimitsConfig {
     pub max_page_size: u32,
     /// Most live sessions at once.
     pub max_live_sessions: u32,
+    /// Most HTTP connections open at once; past it a new connection is closed on accept.
+    pub max_connections: u32,
+    /// Seconds a connection may stay silent before it has been answered once (a client that
+    /// never finishes its headers is closed after it).
+    pub header_timeout_s: u32,
+    /// Seconds a connection may stay silent after that (keep-alive, WebSocket).
+    pub idle_timeout_s: u32,
 }
 
 impl Default for LimitsConfig {
@@ -326,6 +333,9 @@ impl Default for LimitsConfig {
             max_body_bytes: 64 * 1024,
             max_page_size: 500,
             max_live_sessions: 16,
+            max_connections: 256,
+            header_timeout_s: 15,
+            idle_timeout_s: 300,
         }
     }
 }
@@ -489,6 +499,20 @@ impl Config {
             return Err(ConfigError::Invalid {
                 field: "[limits]",
                 reason: "expected max_body_bytes >= 1024 and max_page_size >= 1".into(),
+            });
+        }
+        let l = &self.limits;
+        if !(1..=65_536).contains(&l.max_connections)
+            || !(1..=3_600).contains(&l.header_timeout_s)
+            || !(1..=86_400).contains(&l.idle_timeout_s)
+        {
+            return Err(ConfigError::Invalid {
+                field: "[limits]",
+                reason: format!(
+                    "expected max_connections 1..=65536, header_timeout_s 1..=3600 and \
+                     idle_timeout_s 1..=86400, got {}, {} and {}",
+                    l.max_connections, l.header_timeout_s, l.idle_timeout_s
+                ),
             });
         }
         Ok(())

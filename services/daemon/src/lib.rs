@@ -8,6 +8,7 @@
 
 pub mod api;
 pub mod config;
+pub mod conn;
 pub mod cron;
 pub mod demo;
 pub mod diff;
@@ -36,6 +37,7 @@ use std::future::Future;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 use tokio::sync::watch;
 use touchline_store::Store;
 
@@ -155,7 +157,12 @@ pub async fn run(
         stop_flag.store(true, Ordering::Relaxed);
         let _ = shutdown_tx.send(true);
     };
-    let served = axum::serve(listeners.http, app)
+    let limits = conn::ConnectionLimits {
+        max_connections: config.limits.max_connections as usize,
+        header_timeout: Duration::from_secs(u64::from(config.limits.header_timeout_s)),
+        idle_timeout: Duration::from_secs(u64::from(config.limits.idle_timeout_s)),
+    };
+    let served = axum::serve(conn::GuardedListener::new(listeners.http, limits), app)
         .with_graceful_shutdown(graceful)
         .await;
     stopping.store(true, Ordering::Relaxed);
