@@ -88,6 +88,18 @@ pub struct AppState {
     pub streams: Arc<viewing::ViewStreams>,
 }
 
+/// Checks, before anything is announced, that the data directory can be served: its lock is
+/// free, it and its catalogue are writable, and the catalogue is not a lost one beside
+/// recorded MCAP files (the checks of `Store::open`). `serve` calls it before printing that
+/// it listens; [`run`] opens the store again for good.
+pub async fn preflight(config: &Config) -> Result<(), DaemonError> {
+    let lock = DataDirLock::acquire(&config.data_dir)?;
+    let store = Store::open(&config.data_dir).await?;
+    store.close().await;
+    drop(lock);
+    Ok(())
+}
+
 /// Opens the store of `data_dir` under its lock and recovers what a crash left: sessions
 /// still `recording` become `interrupted` (the store does it), jobs still `running` are queued
 /// again (or failed after too many attempts).

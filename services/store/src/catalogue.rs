@@ -352,7 +352,18 @@ impl Store {
     pub async fn open(data_dir: impl AsRef<Path>) -> Result<Store, StoreError> {
         let data_dir = data_dir.as_ref().to_path_buf();
         let mcap_dir = data_dir.join(MCAP_DIR);
-        std::fs::create_dir_all(&mcap_dir).map_err(StoreError::io(&mcap_dir))?;
+        std::fs::create_dir_all(&mcap_dir).map_err(|e| StoreError::NotWritable {
+            path: mcap_dir.clone(),
+            reason: format!("cannot create it: {e}"),
+        })?;
+        // Every recording writes here: find out now, not at the first session.
+        let probe = mcap_dir.join(".write-probe");
+        std::fs::write(&probe, b"")
+            .and_then(|()| std::fs::remove_file(&probe))
+            .map_err(|e| StoreError::NotWritable {
+                path: mcap_dir.clone(),
+                reason: format!("cannot create a file in it: {e}"),
+            })?;
         let db_path = data_dir.join(CATALOGUE_FILE);
         let options = SqliteConnectOptions::new()
             .filename(&db_path)
@@ -376,6 +387,44 @@ impl Store {
                 path: db_path.clone(),
                 source,
             })?;
+        // A catalogue SQLite opened read-only (a read-only file or folder) answers reads and
+        // fails every write: rewrite the schema version it already has to find out.
+        let version: i64 = sqlx::query_scalar("PRAGMA user_version")
+            .fetch_one(&pool)
+            .await
+            .map_err(|source| StoreError::Database {
+                path: db_path.clone(),
+                source,
+            })?;
+        sqlx::query(&format!("PRAGMA user_version = {version}"))
+            .execute(&pool)
+            .await
+            .map_err(|e| StoreError::NotWritable {
+                path: db_path.clone(),
+                reason: e.to_string(),
+            })?;
+        let sessions: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM sessions")
+            .fetch_one(&pool)
+            .await
+            .map_err(|source| StoreError::Database {
+                path: db_path.clone(),
+                source,
+            })?;
+        if sessions == 0 {
+            let files = std::fs::read_dir(&mcap_dir)
+                .map_err(StoreError::io(&mcap_dir))?
+                .filter_map(Result::ok)
+                .filter(|e| e.path().extension().is_some_and(|x| x == "mcap"))
+                .count();
+            if files > 0 {
+                pool.close().await;
+                return Err(StoreError::OrphanedRecordings {
+                    catalogue: db_path,
+                    mcap_dir,
+                    files,
+                });
+            }
+        }
         let store = Store {
             pool,
             data_dir,

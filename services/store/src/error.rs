@@ -15,6 +15,29 @@ pub enum StoreError {
         #[source]
         source: sqlx::Error,
     },
+    /// The data directory or its catalogue cannot be written: nothing could be recorded.
+    #[error("{path} is not writable: {reason}")]
+    NotWritable {
+        /// The directory or file.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// The catalogue holds no session but the MCAP folder holds session files: a lost or
+    /// emptied catalogue, which a new one would silently orphan.
+    #[error(
+        "catalogue {catalogue} holds no session but {mcap_dir} holds {files} session file(s): \
+         the catalogue was lost or emptied; restore it from a backup, or move the MCAP files \
+         away to start an empty store"
+    )]
+    OrphanedRecordings {
+        /// The SQLite file.
+        catalogue: PathBuf,
+        /// The MCAP folder.
+        mcap_dir: PathBuf,
+        /// How many `.mcap` files it holds.
+        files: usize,
+    },
     /// A migration failed.
     #[error("catalogue {path}: migration failed: {source}")]
     Migrate {

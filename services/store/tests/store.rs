@@ -1000,6 +1000,52 @@ fn arff_with_a_wrong_value_names_file_and_line_and_changes_nothing() {
 }
 
 #[test]
+fn a_lost_catalogue_beside_recordings_is_refused_not_replaced() {
+    let (dir, store) = open_temp();
+    synthetic(&store, 1, 20, &[]);
+    synthetic(&store, 2, 20, &[]);
+    store.close();
+    drop(store);
+    // The catalogue replaced by a 0-byte file (its WAL gone with it), the recordings still
+    // there. Unlinked rather than truncated: a closing connection's last checkpoint may still
+    // write to the old file.
+    let db = dir.path().join("touchline.sqlite");
+    for name in ["touchline.sqlite", "touchline.sqlite-wal", "touchline.sqlite-shm"] {
+        let _ = std::fs::remove_file(dir.path().join(name));
+    }
+    std::fs::write(&db, b"").unwrap();
+    let listing: Vec<String> = std::fs::read_dir(dir.path().join("mcap"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let err = match Store::open(dir.path()) {
+        Ok(s) => panic!(
+            "opened with {} sessions beside {listing:?}",
+            s.sessions(&SessionFilter::default()).unwrap().len()
+        ),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        err.starts_with(&format!("catalogue {} holds no session", db.display())),
+        "{err}"
+    );
+    assert!(err.contains("holds 2 session file(s)"), "{err}");
+    assert!(err.contains("restore it from a backup"), "{err}");
+    // Nothing was overwritten: both recordings are still there, and a new session would not
+    // collide with them because none was started.
+    let mcaps = std::fs::read_dir(dir.path().join("mcap")).unwrap().count();
+    assert_eq!(mcaps, 2);
+    // A data directory that is a file cannot be a store: said with its path.
+    let file = dir.path().join("plain-file");
+    std::fs::write(&file, b"x").unwrap();
+    let err = Store::open(&file).unwrap_err().to_string();
+    assert!(
+        err.starts_with(&format!("{} is not writable", file.join("mcap").display())),
+        "{err}"
+    );
+}
+
+#[test]
 fn unknown_session_ids_are_named() {
     let (_dir, store) = open_temp();
     let err = store.session(SessionId(42)).unwrap_err();

@@ -177,6 +177,27 @@ fn check_serve_refuses_a_public_bind_without_a_token() {
 }
 
 #[test]
+fn check_serve_refuses_a_data_dir_it_cannot_serve_before_saying_it_listens() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("not-a-dir");
+    std::fs::write(&file, "x").unwrap();
+    let out = touchline(&[
+        "serve",
+        "--bind",
+        "127.0.0.1:0",
+        "--data-dir",
+        &file.to_string_lossy(),
+    ]);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(
+        !stdout(&out).contains("listening"),
+        "announced before failing: {}",
+        stdout(&out)
+    );
+    assert!(stderr(&out).contains("not-a-dir"), "{}", stderr(&out));
+}
+
+#[test]
 fn check_sessions_of_an_empty_store_and_an_unknown_id() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");

@@ -100,6 +100,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     config.viewer = Some(std::sync::Arc::new(crate::cmd::view::RerunBridge));
     let rt = runtime()?;
     rt.block_on(async {
+        // Refuse a data directory that cannot be served before saying anything listens.
+        touchline_daemon::preflight(&config).await?;
         let listeners = touchline_daemon::bind(&config).await?;
         let addr = listeners.http_addr()?;
         // The first stdout line names the real address (useful with port 0), the second the
