@@ -1010,7 +1010,11 @@ fn a_lost_catalogue_beside_recordings_is_refused_not_replaced() {
     // there. Unlinked rather than truncated: a closing connection's last checkpoint may still
     // write to the old file.
     let db = dir.path().join("touchline.sqlite");
-    for name in ["touchline.sqlite", "touchline.sqlite-wal", "touchline.sqlite-shm"] {
+    for name in [
+        "touchline.sqlite",
+        "touchline.sqlite-wal",
+        "touchline.sqlite-shm",
+    ] {
         let _ = std::fs::remove_file(dir.path().join(name));
     }
     std::fs::write(&db, b"").unwrap();
