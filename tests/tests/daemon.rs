@@ -1345,6 +1345,40 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
     assert_eq!(status, 404);
     let (_, list) = get(&client, &format!("{base}/api/viewer/streams")).await;
     assert_eq!(list["streams"].as_array().unwrap().len(), 1);
+    // A viewer nobody listens for: the stream fails at once and says where it looked (it
+    // used to stay `streaming` with nothing sent, and SIGTERM then never ended the daemon).
+    let nobody = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let dead = format!("rerun+http://{}/proxy", nobody.local_addr().unwrap());
+    drop(nobody);
+    let r = client
+        .post(format!("{base}/api/sessions/{id}/view"))
+        .json(&json!({ "url": dead }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let n = r.json::<Value>().await.unwrap()["stream_id"]
+        .as_u64()
+        .unwrap();
+    let start = Instant::now();
+    let failed = loop {
+        let (_, s) = get(&client, &format!("{base}/api/viewer/streams/{n}")).await;
+        if s["state"] != "streaming" {
+            break s;
+        }
+        assert!(
+            start.elapsed() < DEADLINE,
+            "the stream to nobody never ended: {s}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert_eq!(failed["state"], "failed", "{failed}");
+    assert!(
+        failed["error"]
+            .as_str()
+            .is_some_and(|e| e.starts_with("no rerun viewer at 127.0.0.1:")),
+        "{failed}"
+    );
     let term = Command::new("kill")
         .args(["-TERM", &daemon.id().to_string()])
         .status()

@@ -203,6 +203,38 @@ pub fn check_viewer_url(url: &str) -> Result<(), DaemonError> {
     }
 }
 
+/// How long [`viewer_reachable`] waits for the viewer to accept a connection.
+pub const VIEWER_CONNECT_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(3);
+
+/// Whether something accepts TCP connections at the viewer URL's `HOST:PORT` (a checked URL,
+/// [`check_viewer_url`]). rerun's SDK connects lazily and keeps retrying a viewer that is not
+/// there, so a stream to nobody would stay `streaming` with nothing sent (and its sender
+/// threads would hold up the daemon's exit); asked first, it fails at once, saying why.
+pub fn viewer_reachable(url: &str) -> Result<(), String> {
+    use std::net::ToSocketAddrs;
+    let host_port = ["rerun://", "rerun+http://", "rerun+https://"]
+        .iter()
+        .find_map(|scheme| url.strip_prefix(scheme))
+        .and_then(|rest| rest.split_once('/'))
+        .map(|(host, _)| host)
+        .ok_or_else(|| format!("viewer url `{url}`: no HOST:PORT"))?;
+    let addrs: Vec<std::net::SocketAddr> = host_port
+        .to_socket_addrs()
+        .map_err(|e| format!("no rerun viewer at {host_port}: cannot resolve it: {e}"))?
+        .collect();
+    let mut last = None;
+    for addr in &addrs {
+        match std::net::TcpStream::connect_timeout(addr, VIEWER_CONNECT_TIMEOUT) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(match last {
+        Some(e) => format!("no rerun viewer at {host_port}: {e}"),
+        None => format!("no rerun viewer at {host_port}: it resolves to no address"),
+    })
+}
+
 /// One stream to run: which session goes to which viewer, and where its progress is kept.
 pub struct StreamJob {
     /// The viewer side.
@@ -236,6 +268,11 @@ impl StreamJob {
             progress: &progress,
         };
         let (id, url) = (self.session_id, self.url.as_str());
+        if let Err(why) = viewer_reachable(url) {
+            tracing::warn!(session = %id, %url, error = %why, "stream to the viewer failed");
+            streams.end(stream_id, StreamState::Failed, Some(why));
+            return;
+        }
         match self.viewer.stream(&ctx, id, url) {
             Ok(sent) => {
                 streams.progress(stream_id, sent);
@@ -258,6 +295,20 @@ impl StreamJob {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_viewer_nobody_listens_for_is_unreachable_and_says_where() {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        assert_eq!(viewer_reachable(&url), Ok(()));
+        drop(listener);
+        let why = viewer_reachable(&url).unwrap_err();
+        assert!(
+            why.starts_with(&format!("no rerun viewer at 127.0.0.1:{port}: ")),
+            "{why}"
+        );
+    }
 
     #[test]
     fn check_viewer_urls() {
