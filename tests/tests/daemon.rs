@@ -653,9 +653,40 @@ async fn misbehaving_sockets(client: &reqwest::Client, addr: &SocketAddr, base: 
     let (code, reason) = expect_close(&mut ws).await;
     assert_eq!(code, CloseCode::Size);
     assert_eq!(reason, "message too large: at most 1024 bytes");
-    // A bad request before the upgrade is a plain 400.
+    // A bad request before the upgrade is a plain 400, an unknown parameter too.
     let (status, body) = get(client, &format!("{base}/api/live/human?cycle_ms=1")).await;
     assert_eq!(status, 400, "{body}");
+    let (status, body) = get(client, &format!("{base}/api/live/human?colour=red")).await;
+    assert_eq!(status, 400, "{body}");
+    assert!(error_message(&body).contains("colour"), "{body}");
+    // Invalid UTF-8 in a text frame: a close frame that says so (1007), not a dropped line.
+    let url = format!("ws://{addr}/api/live/human?cycle_ms=50");
+    let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    use tokio_tungstenite::tungstenite::protocol::frame::coding::{Data, OpCode};
+    use tokio_tungstenite::tungstenite::protocol::frame::Frame;
+    ws.send(Message::Frame(Frame::message(
+        vec![b'{', 0xff, 0xfe, b'}'],
+        OpCode::Data(Data::Text),
+        true,
+    )))
+    .await
+    .unwrap();
+    let (code, reason) = expect_close(&mut ws).await;
+    assert_eq!(code, CloseCode::Invalid, "{reason}");
+    assert!(reason.starts_with("protocol error: "), "{reason}");
+    // The client closes first: the daemon answers its close frame (a clean close, not 1006).
+    let (mut ws, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    let _ = next_percept(&mut ws).await;
+    ws.send(Message::Close(None)).await.unwrap();
+    let start = Instant::now();
+    loop {
+        assert!(start.elapsed() < DEADLINE, "the close was never answered");
+        match ws.next().await {
+            Some(Ok(Message::Close(_))) | None => break,
+            Some(Ok(_)) => continue,
+            Some(Err(e)) => panic!("the close was not answered cleanly: {e}"),
+        }
+    }
     // The daemon is still fine, and so is the other session, still playing.
     let (status, _) = get(client, &format!("{base}/health")).await;
     assert_eq!(status, 200);
@@ -681,7 +712,7 @@ async fn misbehaving_sockets(client: &reqwest::Client, addr: &SocketAddr, base: 
     loop {
         let (_, humans) = get(client, &format!("{base}/api/sessions?kind=human")).await;
         let humans = humans["sessions"].as_array().unwrap().clone();
-        if humans.len() == 4 && humans.iter().all(|s| s["status"] == "complete") {
+        if humans.len() == 6 && humans.iter().all(|s| s["status"] == "complete") {
             break;
         }
         assert!(start.elapsed() < DEADLINE, "{humans:?}");

@@ -312,8 +312,10 @@ pub async fn start_agent(
     Ok(info)
 }
 
-/// The query of `GET /api/live/human`.
+/// The query of `GET /api/live/human` (an unknown parameter is a 400, as docs/api.md says of
+/// every query).
 #[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HumanQuery {
     /// The scenario (default `find-ball`).
     pub scenario: Option<String>,
@@ -512,6 +514,9 @@ fn close_text(s: &str) -> String {
     out
 }
 
+/// How long a closing socket waits for the client's answer to its close frame.
+const CLOSE_LINGER: Duration = Duration::from_secs(2);
+
 async fn close(socket: &mut WebSocket, reason: &CloseReason) {
     let frame = CloseFrame {
         code: reason.code,
@@ -618,6 +623,7 @@ pub async fn human_session(
     let mut pending: Option<AgentAction> = None;
     let mut received_in_window: u32 = 0;
     let mut game_result = None;
+    let mut client_closed = false;
     let close_reason: Option<CloseReason> = loop {
         let deadline = window_deadline;
         tokio::select! {
@@ -650,8 +656,18 @@ pub async fn human_session(
                 Some(Err(e)) if e.to_string().contains("too long") => {
                     break Some(CloseReason { code: 1009, reason: format!("message too large: at most {} bytes", h.max_message_bytes) });
                 }
-                None | Some(Err(_)) => break None,
-                Some(Ok(Message::Close(_))) => break None,
+                Some(Err(e)) => {
+                    // The peer broke the protocol (invalid UTF-8 in a text frame, a bad
+                    // frame): say so with the close code for it rather than just hanging up.
+                    let text = e.to_string();
+                    let code = if text.contains("UTF-8") || text.contains("utf-8") { 1007 } else { 1002 };
+                    break Some(CloseReason { code, reason: format!("protocol error: {text}") });
+                }
+                None => break None,
+                Some(Ok(Message::Close(_))) => {
+                    client_closed = true;
+                    break None;
+                }
                 Some(Ok(Message::Text(text))) => {
                     received_in_window += 1;
                     if received_in_window > h.max_messages_per_cycle {
@@ -712,6 +728,21 @@ pub async fn human_session(
             tracing::warn!(session = %id, code = reason.code, reason = %reason.reason, "closing a human session's socket");
         }
         close(&mut socket, reason).await;
+        // Read on until the client answers the close (or briefly gives up): dropping the
+        // socket while a flooding client still sends would reset the connection, and the
+        // client would never read the close frame that says why.
+        let _ = tokio::time::timeout(CLOSE_LINGER, async {
+            while let Some(Ok(m)) = socket.recv().await {
+                if matches!(m, Message::Close(_)) {
+                    break;
+                }
+            }
+        })
+        .await;
+    } else if client_closed {
+        // The client closed first: answer its close frame, so it sees a clean close instead
+        // of 1006 (tungstenite queued the answer; the next read on the socket sends it).
+        let _ = tokio::time::timeout(CLOSE_LINGER, socket.recv()).await;
     }
     state.live.remove(id);
 }
