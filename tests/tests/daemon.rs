@@ -270,6 +270,7 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
     misbehaving_sockets(&client, &daemon.addr, &base).await;
     flawed_human_session(&client, &daemon.addr, &base, dir.path()).await;
     origin_policy(&client, &daemon.addr, &base).await;
+    missing_and_damaged_recordings(&client, &base, dir.path()).await;
 
     daemon.shutdown().await;
     // After a clean shutdown nothing is left recording.
@@ -280,6 +281,33 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
         "{all:?}"
     );
     store.close().await;
+}
+
+/// A recording deleted behind the daemon's back is 410 wherever it is asked for, a damaged
+/// one 422, and neither answer shows a path or the operating system's words.
+async fn missing_and_damaged_recordings(client: &reqwest::Client, base: &str, dir: &Path) {
+    let file = |id: u32| dir.join("mcap").join(format!("session-{id:06}.mcap"));
+    std::fs::remove_file(file(1)).unwrap();
+    std::fs::write(file(2), b"not an mcap file at all").unwrap();
+    let dir_text = dir.display().to_string();
+    for (url, code, says) in [
+        ("/api/sessions/1/mcap", 410, "session 1's recording is missing: its file was deleted or moved"),
+        ("/api/pages/sessions/1/actions", 410, "session 1's recording is missing: its file was deleted or moved"),
+        ("/api/pages/sessions/2/actions", 422, "session 2's recording is damaged and cannot be read (the daemon's log has the details)"),
+    ] {
+        let (status, body) = get(client, &format!("{base}{url}")).await;
+        assert_eq!(status, code, "{url}: {body}");
+        assert_eq!(error_message(&body), says, "{url}");
+        assert!(!body.to_string().contains(&dir_text), "{url} shows a path: {body}");
+        assert!(!body.to_string().contains("os error"), "{url}: {body}");
+    }
+    // The raw bytes of a damaged file are still the user's to download.
+    let r = client
+        .get(format!("{base}/api/sessions/2/mcap"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
 }
 
 /// Without a token, another site's page can neither write (its `Origin` is refused) nor read

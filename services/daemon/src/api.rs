@@ -41,6 +41,8 @@ pub enum ApiError {
     Forbidden(String),
     /// 404: no such thing.
     NotFound(String),
+    /// 410: it existed but is gone (a session whose recording was deleted or moved).
+    Gone(String),
     /// 409: conflicts with the current state.
     Conflict(String),
     /// 413: the body is too large.
@@ -62,6 +64,7 @@ impl ApiError {
         match self {
             ApiError::BadRequest(m) => (StatusCode::BAD_REQUEST, "bad_request", m.clone()),
             ApiError::Forbidden(m) => (StatusCode::FORBIDDEN, "forbidden", m.clone()),
+            ApiError::Gone(m) => (StatusCode::GONE, "gone", m.clone()),
             ApiError::Unauthorized => (
                 StatusCode::UNAUTHORIZED,
                 "unauthorized",
@@ -499,7 +502,9 @@ async fn sessions_get(
 }
 
 /// The session whose file an endpoint serves: 404 when unknown or purged.
-async fn session_with_file(
+/// A session whose recording can be served: 404 for an unknown or purged one, 410 when its
+/// file is missing (deleted or moved behind the daemon's back). Paths stay in the log.
+pub(crate) async fn session_with_file(
     state: &AppState,
     id: SessionId,
 ) -> ApiResult<touchline_store::SessionRow> {
@@ -509,7 +514,22 @@ async fn session_with_file(
             "session {id}'s MCAP file (it was purged)"
         )));
     }
+    if !session.mcap_path.exists() {
+        tracing::warn!(session = %id, path = %session.mcap_path.display(), "a session's recording is missing");
+        return Err(ApiError::Gone(format!(
+            "session {id}'s recording is missing: its file was deleted or moved"
+        )));
+    }
     Ok(session)
+}
+
+/// The answer for a recording that exists but cannot be read: 422, the details (paths, the
+/// operating system's or the reader's words) in the log only.
+pub(crate) fn damaged_recording(id: SessionId, detail: &dyn std::fmt::Display) -> ApiError {
+    tracing::warn!(session = %id, error = %detail, "a session's recording cannot be read");
+    ApiError::Unprocessable(format!(
+        "session {id}'s recording is damaged and cannot be read (the daemon's log has the details)"
+    ))
 }
 
 /// A file download: `name` as the attachment's file name, plus one header of our own.
@@ -534,7 +554,9 @@ async fn sessions_mcap(State(state): State<Shared>, Path(id): Path<String>) -> A
     let bytes = match tokio::fs::read(&session.mcap_path).await {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(ApiError::NotFound(format!("session {id}'s MCAP file")));
+            return Err(ApiError::Gone(format!(
+                "session {id}'s recording is missing: its file was deleted or moved"
+            )));
         }
         Err(e) => {
             tracing::error!(session = %id, path = %session.mcap_path.display(), error = %e, "reading an MCAP file failed");
@@ -597,7 +619,10 @@ async fn sessions_rrd(State(state): State<Shared>, Path(id): Path<String>) -> Ap
         };
         let result = viewer
             .write_rrd(&ctx, id, &out)
-            .map_err(|e| ApiError::from(DaemonError::from(e)))
+            .map_err(|e| match e {
+                crate::viewing::ViewerFailure::Failed(why) => damaged_recording(id, &why),
+                other => ApiError::from(DaemonError::from(other)),
+            })
             .and_then(|sent| {
                 std::fs::read(&out).map(|b| (sent, b)).map_err(|e| {
                     tracing::error!(path = %out.display(), error = %e, "reading an exported .rrd failed");

@@ -320,12 +320,7 @@ async fn session_actions(
             )))
         }
     };
-    let session = state.registry.store().session(id).await?;
-    if session.purged {
-        return Err(ApiError::NotFound(format!(
-            "session {id}'s MCAP file (it was purged)"
-        )));
-    }
+    let session = crate::api::session_with_file(&state, id).await?;
     let mode = ReadMode::for_status(session.status);
     let path = session.mcap_path.clone();
     let counted = tokio::task::spawn_blocking(move || count_actions(id, &path, mode))
@@ -333,7 +328,8 @@ async fn session_actions(
         .map_err(|e| {
             tracing::error!(session = %id, error = %e, "counting actions panicked");
             ApiError::Internal
-        })??;
+        })?
+        .map_err(|e| crate::api::damaged_recording(id, &e))?;
     Ok(Json(counted))
 }
 
