@@ -163,6 +163,26 @@ fn check_unbounded_inputs_are_refused_naming_the_input() {
 }
 
 #[test]
+fn check_an_error_says_its_cause_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let out = touchline(&[
+        "dataset",
+        "import",
+        "/nonexistent/traces.arff",
+        "--data-dir",
+        &data.to_string_lossy(),
+    ]);
+    check_fails_saying(&out, &["/nonexistent/traces.arff", "os error 2"]);
+    assert_eq!(
+        stderr(&out).matches("os error 2").count(),
+        1,
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
 fn check_serve_refuses_a_public_bind_without_a_token() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
