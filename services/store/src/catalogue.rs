@@ -837,7 +837,16 @@ impl Store {
         let tmp = out.with_extension("export-tmp");
         let result = match format {
             ExportFormat::Mcap => {
-                std::fs::copy(&row.mcap_path, &tmp).map_err(StoreError::io(&row.mcap_path))
+                // A copy of a damaged file would pass for a good one: it must read as its
+                // status says (whole when complete; an interrupted one to its last chunk).
+                crate::for_each_message(
+                    &row.mcap_path,
+                    crate::ReadMode::for_status(row.status),
+                    |_| Ok(()),
+                )
+                .and_then(|_| {
+                    std::fs::copy(&row.mcap_path, &tmp).map_err(StoreError::io(&row.mcap_path))
+                })
             }
             ExportFormat::Jsonl => {
                 use std::io::Write as _;

@@ -1120,6 +1120,22 @@ fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
         "{err}"
     );
     assert_eq!(store.session(complete.id).unwrap(), complete);
+    // Exporting it as MCAP is refused too, naming it, and writes no file (it used to copy the
+    // damaged bytes and say it had exported the session).
+    let out = dir.path().join("exported.mcap");
+    let err = store
+        .export_session(complete.id, &out, touchline_store::ExportFormat::Mcap)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!(
+            "{}: damaged MCAP file",
+            complete.mcap_path.display()
+        )),
+        "{err}"
+    );
+    assert!(!out.exists());
+    assert!(!out.with_extension("export-tmp").exists());
     let counts: BTreeMap<_, _> = store
         .sessions(&SessionFilter::default())
         .unwrap()
