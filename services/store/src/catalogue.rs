@@ -490,6 +490,30 @@ impl Store {
             .execute(&self.pool)
             .await
             .map_err(self.db_err())?;
+            // The trial the crash cut has cycles in the file but no `/episode` end: give it
+            // its row, `aborted`, so episode counts and results add up (an episode that had
+            // ended keeps its row: the insert ignores an existing one).
+            if let Ok(cycles) = crate::reader::read_cycles(&path, crate::ReadMode::Tolerant) {
+                if let Some(last) = cycles.last() {
+                    let index = last.episode;
+                    let first_cycle = cycles
+                        .iter()
+                        .find(|c| c.episode == index)
+                        .map_or(last.percept.cycle, |c| c.percept.cycle);
+                    self.insert_episode(
+                        SessionId(id),
+                        &crate::schema::EpisodeEnd {
+                            index,
+                            first_cycle,
+                            last_cycle: last.percept.cycle,
+                            outcome: crate::schema::Outcome::Aborted,
+                            goals_for: 0,
+                            goals_against: 0,
+                        },
+                    )
+                    .await?;
+                }
+            }
         }
         Ok(())
     }

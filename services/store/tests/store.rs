@@ -407,10 +407,22 @@ fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
     assert_eq!(after.status, SessionStatus::Interrupted);
     assert!(after.repaired_at_ms.is_some());
     assert_eq!(after.mcap_size_bytes, report.size_after_bytes);
-    // Episodes that ended before the kill are in the catalogue.
+    // Episodes that ended before the kill are in the catalogue, and so is the one the kill
+    // cut: `aborted`, up to the last readable cycle, right after the last one that ended.
     let episodes = store.episodes(row.id).unwrap();
-    if let Some(last) = episodes.last() {
-        assert!(u64::from(last.last_cycle) < row.cycles);
+    let cut = episodes.last().expect("the cut episode has a row");
+    assert_eq!(
+        cut.outcome,
+        touchline_store::schema::Outcome::Aborted,
+        "{episodes:?}"
+    );
+    assert_eq!(u64::from(cut.last_cycle) + 1, row.cycles, "{episodes:?}");
+    for (k, e) in episodes.iter().enumerate() {
+        assert_eq!(e.index as usize, k, "{episodes:?}");
+    }
+    if let Some(before) = episodes.iter().rev().nth(1) {
+        assert_eq!(before.last_cycle + 1, cut.first_cycle, "{episodes:?}");
+        assert_ne!(before.outcome, touchline_store::schema::Outcome::Aborted);
     }
 }
 
