@@ -308,6 +308,25 @@ async fn missing_and_damaged_recordings(client: &reqwest::Client, base: &str, di
         .await
         .unwrap();
     assert_eq!(r.status().as_u16(), 200);
+    // A store that answers reads but cannot record is degraded in /health, saying why, and
+    // ok again once it can.
+    let mcap = dir.join("mcap");
+    let aside = dir.join("mcap-aside");
+    std::fs::rename(&mcap, &aside).unwrap();
+    let (status, health) = get(client, &format!("{base}/health")).await;
+    assert_eq!(status, 200, "{health}");
+    assert_eq!(health["status"], "degraded", "{health}");
+    assert_eq!(health["store"]["status"], "degraded", "{health}");
+    assert!(
+        health["store"]["problem"]
+            .as_str()
+            .is_some_and(|p| p.contains("mcap is not writable")),
+        "{health}"
+    );
+    std::fs::rename(&aside, &mcap).unwrap();
+    let (_, health) = get(client, &format!("{base}/health")).await;
+    assert_eq!(health["store"]["status"], "ok", "{health}");
+    assert_eq!(health["store"]["problem"], Value::Null, "{health}");
 }
 
 /// Without a token, another site's page can neither write (its `Origin` is refused) nor read

@@ -338,6 +338,37 @@ struct RawEpisode {
     goals_against: i64,
 }
 
+/// Creates and removes a file in the MCAP folder: recordings need it writable.
+fn probe_mcap_dir(mcap_dir: &Path) -> Result<(), StoreError> {
+    let probe = mcap_dir.join(".write-probe");
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| StoreError::NotWritable {
+            path: mcap_dir.to_path_buf(),
+            reason: format!("cannot create a file in it: {e}"),
+        })
+}
+
+/// A catalogue SQLite opened read-only (a read-only file or folder) answers reads and fails
+/// every write: rewriting the schema version it already has finds out.
+async fn probe_catalogue(pool: &SqlitePool, db_path: &Path) -> Result<(), StoreError> {
+    let version: i64 = sqlx::query_scalar("PRAGMA user_version")
+        .fetch_one(pool)
+        .await
+        .map_err(|source| StoreError::Database {
+            path: db_path.to_path_buf(),
+            source,
+        })?;
+    sqlx::query(&format!("PRAGMA user_version = {version}"))
+        .execute(pool)
+        .await
+        .map_err(|e| StoreError::NotWritable {
+            path: db_path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+    Ok(())
+}
+
 /// The session store: the catalogue and the MCAP folder of one data directory.
 #[derive(Debug, Clone)]
 pub struct Store {
@@ -357,13 +388,7 @@ impl Store {
             reason: format!("cannot create it: {e}"),
         })?;
         // Every recording writes here: find out now, not at the first session.
-        let probe = mcap_dir.join(".write-probe");
-        std::fs::write(&probe, b"")
-            .and_then(|()| std::fs::remove_file(&probe))
-            .map_err(|e| StoreError::NotWritable {
-                path: mcap_dir.clone(),
-                reason: format!("cannot create a file in it: {e}"),
-            })?;
+        probe_mcap_dir(&mcap_dir)?;
         let db_path = data_dir.join(CATALOGUE_FILE);
         let options = SqliteConnectOptions::new()
             .filename(&db_path)
@@ -387,22 +412,7 @@ impl Store {
                 path: db_path.clone(),
                 source,
             })?;
-        // A catalogue SQLite opened read-only (a read-only file or folder) answers reads and
-        // fails every write: rewrite the schema version it already has to find out.
-        let version: i64 = sqlx::query_scalar("PRAGMA user_version")
-            .fetch_one(&pool)
-            .await
-            .map_err(|source| StoreError::Database {
-                path: db_path.clone(),
-                source,
-            })?;
-        sqlx::query(&format!("PRAGMA user_version = {version}"))
-            .execute(&pool)
-            .await
-            .map_err(|e| StoreError::NotWritable {
-                path: db_path.clone(),
-                reason: e.to_string(),
-            })?;
+        probe_catalogue(&pool, &db_path).await?;
         let sessions: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM sessions")
             .fetch_one(&pool)
             .await
@@ -432,6 +442,13 @@ impl Store {
         };
         store.mark_interrupted().await?;
         Ok(store)
+    }
+
+    /// Whether the store can still record: the MCAP folder takes a new file and the
+    /// catalogue a write (the checks `open` makes, again, for a health check while running).
+    pub async fn check_writable(&self) -> Result<(), StoreError> {
+        probe_mcap_dir(&self.data_dir.join(MCAP_DIR))?;
+        probe_catalogue(&self.pool, &self.db_path).await
     }
 
     /// The data directory.
