@@ -32,14 +32,6 @@ struct Trace {
     rows: Vec<(touchline_agent::attributes::Attributes, Action, bool)>,
 }
 
-fn turn_of(a: Action) -> f64 {
-    match a {
-        Action::Turn10 => 10.0,
-        Action::TurnMinus10 => -10.0,
-        _ => 0.0,
-    }
-}
-
 /// Plays `inner` on the percept `lag` cycles old, turned by its own turns since.
 struct Delayed<P> {
     inner: P,
@@ -61,7 +53,7 @@ impl<P: Policy> Policy for Delayed<P> {
         old.attributes = old.attributes.turned(self.turns.iter().sum());
         old.action_context = p.action_context;
         let d = self.inner.decide(&old);
-        self.turns.push_back(turn_of(d.action));
+        self.turns.push_back(d.action.turn_ccw_deg());
         while self.turns.len() > self.lag {
             self.turns.pop_front();
         }
@@ -173,7 +165,10 @@ fn main() {
                     continue;
                 }
                 let turned: f64 = if correct {
-                    trace.rows[k - lag..k].iter().map(|r| turn_of(r.1)).sum()
+                    trace.rows[k - lag..k]
+                        .iter()
+                        .map(|r| r.1.turn_ccw_deg())
+                        .sum()
                 } else {
                     0.0
                 };

@@ -34,6 +34,16 @@ impl Action {
         Action::None,
     ];
 
+    /// Degrees the action turns the body counter-clockwise (10 for `turn10`, −10 for
+    /// `turnminus10`, 0 for the others), as the player itself counts its turns.
+    pub fn turn_ccw_deg(self) -> f64 {
+        match self {
+            Action::Turn10 => 10.0,
+            Action::TurnMinus10 => -10.0,
+            _ => 0.0,
+        }
+    }
+
     /// The label as written in the data sets and rule files.
     pub fn label(self) -> &'static str {
         match self {

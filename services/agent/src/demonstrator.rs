@@ -216,12 +216,7 @@ impl Policy for Demonstrator {
             };
             why = "slip";
         }
-        let turned = match action {
-            Action::Turn10 => 10.0,
-            Action::TurnMinus10 => -10.0,
-            _ => 0.0,
-        };
-        self.turns_since.push_back(turned);
+        self.turns_since.push_back(action.turn_ccw_deg());
         while self.turns_since.len() > self.cfg.reaction_delay_cycles as usize {
             self.turns_since.pop_front();
         }

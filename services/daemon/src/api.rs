@@ -22,6 +22,7 @@ use axum::routing::{get, post, put};
 use axum::{Json, Router};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+use std::net::SocketAddr;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use touchline_store::schema::SessionKind;
@@ -230,15 +231,15 @@ fn bearer(headers: &HeaderMap) -> Option<&str> {
         .map(str::trim)
 }
 
-/// The `host:port` forms a request for this daemon may name: loopback names with its port
-/// and the address it is bound to.
-fn own_hosts(state: &AppState) -> Vec<String> {
-    let port = state.http_addr.port();
+/// The `host:port` forms a request for the daemon bound to `addr` may name: loopback names
+/// with its port and the address itself (computed once, into `AppState::own_hosts`).
+pub fn own_hosts(addr: SocketAddr) -> Vec<String> {
+    let port = addr.port();
     vec![
         format!("127.0.0.1:{port}"),
         format!("localhost:{port}"),
         format!("[::1]:{port}"),
-        state.http_addr.to_string(),
+        addr.to_string(),
     ]
 }
 
@@ -250,10 +251,7 @@ async fn check_host(State(state): State<Shared>, req: Request, next: Next) -> Re
     if state.config.token.is_none() {
         if let Some(host) = req.headers().get(header::HOST) {
             let host = host.to_str().unwrap_or("");
-            if !own_hosts(&state)
-                .iter()
-                .any(|h| h.eq_ignore_ascii_case(host))
-            {
+            if !state.own_hosts.iter().any(|h| h.eq_ignore_ascii_case(host)) {
                 return ApiError::Forbidden(format!(
                     "this daemon answers requests for http://{} only, not for host `{host}` \
                      (without a token it refuses other names, as a DNS-rebinding page would \
@@ -276,9 +274,13 @@ fn check_write_origin(state: &AppState, req: &Request) -> Result<(), ApiError> {
         return Ok(());
     };
     let origin = origin.to_str().unwrap_or("");
-    let own = own_hosts(state)
-        .iter()
-        .any(|h| origin.eq_ignore_ascii_case(&format!("http://{h}")));
+    let own = origin
+        .get(..7)
+        .is_some_and(|scheme| scheme.eq_ignore_ascii_case("http://"))
+        && state
+            .own_hosts
+            .iter()
+            .any(|h| origin[7..].eq_ignore_ascii_case(h));
     if own {
         Ok(())
     } else {

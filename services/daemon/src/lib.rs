@@ -72,6 +72,8 @@ pub struct AppState {
     /// The address the HTTP listener is bound to (the origin policy compares `Host` and
     /// `Origin` with it).
     pub http_addr: SocketAddr,
+    /// The `Host` values that name this daemon ([`api::own_hosts`] of `http_addr`).
+    pub own_hosts: Vec<String>,
     /// The catalogue.
     pub registry: Registry,
     /// Running live sessions.
@@ -133,6 +135,7 @@ pub async fn run(
     let state = Arc::new(AppState {
         config: Arc::clone(&config),
         http_addr: addr,
+        own_hosts: api::own_hosts(addr),
         registry: registry.clone(),
         live: Arc::new(LiveSessions::default()),
         signals: Arc::clone(&signals),

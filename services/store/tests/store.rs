@@ -756,35 +756,26 @@ fn play_on_only_keeps_play_on_and_the_players_own_set_plays() {
     assert_eq!(percept_cycles(&store, lagged), expected);
 }
 
-#[test]
-fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
-    use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
-    let (_dir, store) = open_temp();
+/// Records one human `find-ball` session whose cycles have these (attributes, memory
+/// attributes, action), from cycle 0.
+fn record_percepts(
+    store: &Store,
+    cycles: impl IntoIterator<
+        Item = (
+            Vec<(&'static str, f64)>,
+            Vec<(&'static str, f64)>,
+            touchline_store::schema::ActionLabel,
+        ),
+    >,
+) {
+    use touchline_store::schema::{Action, CycleRecord, Percept};
+    let named = |pairs: Vec<(&str, f64)>| -> BTreeMap<String, f64> {
+        pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+    };
     let mut recorder = store
         .begin_session(SessionMeta::new(SessionKind::Human, "find-ball", 1))
         .unwrap();
-    // (action, Angle, Angle_Ball): the player turns left twice, then right, then dashes.
-    let cycles = [
-        (ActionLabel::Turn10, 175.0, 40.0),
-        (ActionLabel::Turn10, -175.0, 30.0),
-        (ActionLabel::TurnMinus10, -165.0, 20.0),
-        (ActionLabel::Dash99, -175.0, 30.0),
-        (ActionLabel::Kick60, -175.0, 30.0),
-    ];
-    for (cycle, (label, angle, angle_ball)) in (0u32..).zip(cycles) {
-        let attributes: BTreeMap<String, f64> = [
-            ("Angle", angle),
-            ("Angle_Ball", angle_ball),
-            ("Distance_Ball", 8.0),
-            ("Angle_Opponent_goal", -178.0),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
-        let memory: BTreeMap<String, f64> = [("Valid_Ball", 1.0), ("Mem_Ball_Age", 0.0)]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect();
+    for (cycle, (attributes, memory, label)) in (0u32..).zip(cycles) {
         recorder
             .record_cycle(&CycleRecord {
                 cycle,
@@ -792,8 +783,8 @@ fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
                 percept: Percept {
                     cycle,
                     messages: Vec::new(),
-                    attributes,
-                    memory,
+                    attributes: named(attributes),
+                    memory: named(memory),
                 },
                 action: Action {
                     cycle,
@@ -806,6 +797,35 @@ fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
             .unwrap();
     }
     recorder.finish(None).unwrap();
+}
+
+#[test]
+fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
+    use touchline_store::schema::ActionLabel;
+    let (_dir, store) = open_temp();
+    // (action, Angle, Angle_Ball): the player turns left twice, then right, then dashes.
+    let cycles = [
+        (ActionLabel::Turn10, 175.0, 40.0),
+        (ActionLabel::Turn10, -175.0, 30.0),
+        (ActionLabel::TurnMinus10, -165.0, 20.0),
+        (ActionLabel::Dash99, -175.0, 30.0),
+        (ActionLabel::Kick60, -175.0, 30.0),
+    ];
+    record_percepts(
+        &store,
+        cycles.map(|(label, angle, angle_ball)| {
+            (
+                vec![
+                    ("Angle", angle),
+                    ("Angle_Ball", angle_ball),
+                    ("Distance_Ball", 8.0),
+                    ("Angle_Opponent_goal", -178.0),
+                ],
+                vec![("Valid_Ball", 1.0), ("Mem_Ball_Age", 0.0)],
+                label,
+            )
+        }),
+    );
     let rows = |efference_copy| {
         let dataset = store
             .build_dataset(
@@ -857,11 +877,8 @@ fn a_lagged_view_is_turned_by_the_players_own_turns_since() {
 
 #[test]
 fn a_lost_ball_is_far_behind_not_at_distance_zero() {
-    use touchline_store::schema::{Action, ActionLabel, CycleRecord, Percept};
+    use touchline_store::schema::ActionLabel;
     let (dir, store) = open_temp();
-    let mut recorder = store
-        .begin_session(SessionMeta::new(SessionKind::Human, "find-ball", 1))
-        .unwrap();
     // (Valid_Ball, Mem_Ball_Age, Distance_Ball, Angle_Ball): never seen, remembered, remembered
     // too long ago, remembered inside the view cone, remembered within 3 m, seen.
     let cycles = [
@@ -872,41 +889,21 @@ fn a_lost_ball_is_far_behind_not_at_distance_zero() {
         (0.0, 6.0, 2.5, 120.0),
         (1.0, 0.0, 3.25, 0.0),
     ];
-    for (cycle, (valid, age, distance, angle)) in (0u32..).zip(cycles) {
-        let attributes: BTreeMap<String, f64> = [
-            ("Distance_Ball", distance),
-            ("Angle_Ball", angle),
-            ("Distance_Opposite1", 0.0),
-            ("Valid_Opposite1", 0.0),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
-        let memory: BTreeMap<String, f64> = [("Valid_Ball", valid), ("Mem_Ball_Age", age)]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect();
-        recorder
-            .record_cycle(&CycleRecord {
-                cycle,
-                world: None,
-                percept: Percept {
-                    cycle,
-                    messages: Vec::new(),
-                    attributes,
-                    memory,
-                },
-                action: Action {
-                    cycle,
-                    label: ActionLabel::Turn10,
-                    command: String::new(),
-                },
-                rule: None,
-                events: Vec::new(),
-            })
-            .unwrap();
-    }
-    recorder.finish(None).unwrap();
+    record_percepts(
+        &store,
+        cycles.map(|(valid, age, distance, angle)| {
+            (
+                vec![
+                    ("Distance_Ball", distance),
+                    ("Angle_Ball", angle),
+                    ("Distance_Opposite1", 0.0),
+                    ("Valid_Opposite1", 0.0),
+                ],
+                vec![("Valid_Ball", valid), ("Mem_Ball_Age", age)],
+                ActionLabel::Turn10,
+            )
+        }),
+    );
     let dataset = store
         .build_dataset(&SessionFilter::default(), &DatasetOptions::default())
         .unwrap();

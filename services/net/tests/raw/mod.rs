@@ -39,14 +39,7 @@ impl RawClient {
 
     /// The next datagram as text, without the NUL terminator and trailing newline.
     pub fn recv(&mut self) -> String {
-        let mut buf = vec![0u8; 9000];
-        let (n, from) = self
-            .socket
-            .recv_from(&mut buf)
-            .expect("a reply within the timeout");
-        self.peer.get_or_insert(from);
-        let end = buf[..n].iter().position(|&b| b == 0).unwrap_or(n);
-        String::from_utf8_lossy(&buf[..end]).trim_end().to_string()
+        self.recv_raw().trim_end().to_string()
     }
 
     /// The next datagram as sent: the text up to the NUL terminator, newline included.
