@@ -119,6 +119,10 @@ pub struct Placement {
 
 /// The striker's start rectangle: its own half, away from the touchlines.
 pub const STRIKER_RECT: Rect = Rect::new(-45.0, 0.0, -30.0, 30.0);
+/// Where the striker starts in `find-ball`: anywhere on the field, so the ball is met in every
+/// direction and at every distance (from its own half only, a far ball was almost always
+/// towards the opponent goal and clones learned to run at a far ball only when facing it).
+pub const FIND_BALL_STRIKER_RECT: Rect = Rect::new(-45.0, 45.0, -30.0, 30.0);
 /// Where the ball starts in `find-ball`.
 pub const FIND_BALL_RECT: Rect = Rect::new(-45.0, 40.0, -30.0, 30.0);
 /// Where the ball starts in `dribble-static`: in front of the static wall.
@@ -167,10 +171,10 @@ pub fn place(kind: ScenarioKind, seed: u64, own_team: OwnTeam) -> Placement {
         pos_server: to_server(p),
         body_server_deg: opp_frame_body,
     };
-    let striker_rect = if kind == ScenarioKind::Match {
-        MATCH_STRIKER_RECT
-    } else {
-        STRIKER_RECT
+    let striker_rect = match kind {
+        ScenarioKind::Match => MATCH_STRIKER_RECT,
+        ScenarioKind::FindBall => FIND_BALL_STRIKER_RECT,
+        ScenarioKind::DribbleStatic => STRIKER_RECT,
     };
     let striker_pos = in_rect(&mut rng, &striker_rect);
     let striker_body = rng.uniform(-180.0, 180.0);
