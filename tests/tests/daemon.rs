@@ -24,15 +24,15 @@ use touchline_store::{read_percept_actions, ReadMode, SessionFilter, SessionStat
 /// A generous bound for anything the tests wait for (debug builds on two busy cores).
 const DEADLINE: Duration = Duration::from_secs(240);
 
-struct Daemon {
-    base: String,
-    addr: SocketAddr,
+pub(crate) struct Daemon {
+    pub(crate) base: String,
+    pub(crate) addr: SocketAddr,
     stop: Option<tokio::sync::oneshot::Sender<()>>,
     task: tokio::task::JoinHandle<Result<(), touchline_daemon::DaemonError>>,
 }
 
 impl Daemon {
-    async fn start(config: Config) -> Daemon {
+    pub(crate) async fn start(config: Config) -> Daemon {
         let listeners = Listeners {
             http: tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap(),
         };
@@ -49,7 +49,7 @@ impl Daemon {
         }
     }
 
-    async fn shutdown(mut self) {
+    pub(crate) async fn shutdown(mut self) {
         if let Some(tx) = self.stop.take() {
             let _ = tx.send(());
         }
@@ -62,7 +62,7 @@ impl Daemon {
 }
 
 /// Records synthetic demonstrations into `dir` (no daemon running).
-async fn seed_sessions(dir: &Path, instances: u64) -> usize {
+pub(crate) async fn seed_sessions(dir: &Path, instances: u64) -> usize {
     let store = Store::open(dir).await.unwrap();
     let s = store.clone();
     let handle = tokio::runtime::Handle::current();
@@ -83,7 +83,7 @@ async fn seed_sessions(dir: &Path, instances: u64) -> usize {
     summary.sessions.len()
 }
 
-async fn get(client: &reqwest::Client, url: &str) -> (u16, Value) {
+pub(crate) async fn get(client: &reqwest::Client, url: &str) -> (u16, Value) {
     let r = client.get(url).send().await.unwrap();
     let status = r.status().as_u16();
     let body = r.json::<Value>().await.unwrap_or(Value::Null);
@@ -1081,11 +1081,16 @@ impl Drop for Reaped {
 }
 
 fn spawn_serve(dir: &Path) -> (Reaped, String) {
+    spawn_serve_with(dir, "")
+}
+
+/// `touchline serve` on `dir` with `extra` appended to its config file.
+fn spawn_serve_with(dir: &Path, extra: &str) -> (Reaped, String) {
     // The nightly retrain is off: a test running across 03:00 UTC must not get a retrain it
     // did not ask for.
     std::fs::create_dir_all(dir).unwrap();
     let config = dir.join("serve-test.toml");
-    std::fs::write(&config, "[schedule]\nnightly = \"off\"\n").unwrap();
+    std::fs::write(&config, format!("[schedule]\nnightly = \"off\"\n{extra}")).unwrap();
     let mut child = Reaped(
         Command::new(touchline_binary())
             .args(["serve", "--bind", "127.0.0.1:0", "--config"])
@@ -1535,4 +1540,264 @@ async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
     let want = format!("skipped: no new synthetic sessions since retrain job {queued} (queued ");
     assert!(message.starts_with(&want), "{message}");
     assert!(message.ends_with("Z)"), "{message}");
+}
+
+/// A human client for the load-and-fault test: answers every percept with an action and
+/// keeps the last cycle it was shown, until the socket dies with the daemon.
+async fn human_client(
+    addr: String,
+    seed: u64,
+    seen: std::sync::Arc<std::sync::Mutex<Vec<(i64, u64)>>>,
+    slot: usize,
+) {
+    let url = format!(
+        "ws://{addr}/api/live/human?scenario=find-ball&seed={seed}&cycle_ms=20&episodes=1000"
+    );
+    let Ok((mut ws, _)) = tokio_tungstenite::connect_async(url).await else {
+        return;
+    };
+    let mut id = None;
+    let actions = ["dash60", "turn10", "dash99", "kick60"];
+    let mut k = 0usize;
+    while let Some(Ok(m)) = ws.next().await {
+        let Message::Text(t) = m else { continue };
+        let Ok(v) = serde_json::from_str::<Value>(t.as_str()) else {
+            continue;
+        };
+        if v["type"] == "hello" {
+            id = v["session_id"].as_i64();
+            if let Some(id) = id {
+                seen.lock().unwrap()[slot] = (id, 0);
+            }
+        } else if v["type"] == "percept" {
+            if let (Some(id), Some(c)) = (id, v["cycle"].as_u64()) {
+                seen.lock().unwrap()[slot] = (id, c);
+            }
+            k += 1;
+            let msg = json!({ "action": actions[k % actions.len()] }).to_string();
+            if ws.send(Message::Text(msg.into())).await.is_err() {
+                return;
+            }
+        }
+    }
+}
+
+/// The load-and-fault test: live agent and human sessions and a retrain job while the daemon
+/// is killed with SIGKILL at seeded moments, again and again; after the last restart every
+/// completed session is unchanged, every cut one is interrupted and repairs to a strictly
+/// readable file, the flaw totals are exactly the stored flaws, and the job has finished
+/// with every evaluation episode once. Prints the figures ARCHITECTURE.md quotes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
+    const KILLS: u64 = 3;
+    const AGENTS: u64 = 2;
+    const HUMANS: usize = 2;
+    // Every kill may land in the job: one attempt more than the kills, and the clean stops
+    // between them (SIGTERM) must not count.
+    const JOBS: &str = "[jobs]\nmax_attempts = 4\n";
+    let stop = |child: &mut Reaped| {
+        let term = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(term.success());
+        assert!(child.wait().unwrap().success());
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    seed_sessions(&data, 1500).await;
+    // A registered rule set for the agent sessions: Weka's own PART list for the paper's
+    // 5,370 instances.
+    {
+        let store = Store::open(&data).await.unwrap();
+        let registry = touchline_daemon::registry::Registry::new(store.clone());
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../services/learner/tests/data/golden/robosoccer_5370.default.rules.txt");
+        let rules = touchline_agent::rules::LearnedRules::from_text(
+            &std::fs::read_to_string(&path).unwrap(),
+        )
+        .unwrap();
+        registry
+            .register_rule_file(rules.rule_set(), "robosoccer_5370.default.rules.txt")
+            .await
+            .unwrap();
+        store.close().await;
+    }
+    let client = reqwest::Client::new();
+    // A fixed LCG: the kill moments are the same every run.
+    let mut state = 19u64;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        state >> 33
+    };
+    let mut job_id = None;
+    // (session, cycles) of every session complete after some kill: later kills must not touch it.
+    let mut complete: Vec<(i64, u64)> = Vec::new();
+    // Per kill, the cycles a human client was shown that its interrupted session lacks.
+    let mut lost: Vec<u64> = Vec::new();
+    let mut started = 0usize;
+    for round in 0..KILLS {
+        let (mut child, base) = spawn_serve_with(&data, JOBS);
+        if round == 0 {
+            let params = json!({
+                "session_kind": "synthetic",
+                "learner": { "cv_folds": 0 },
+                "evaluation": { "matches": 0, "trials": 12, "threads": 1 },
+            });
+            let r = client
+                .post(format!("{base}/api/jobs"))
+                .json(&json!({ "kind": "retrain", "params": params }))
+                .send()
+                .await
+                .unwrap();
+            assert_eq!(r.status().as_u16(), 201);
+            job_id = r.json::<Value>().await.unwrap()["id"].as_i64();
+        }
+        for a in 0..AGENTS {
+            let r = client
+                .post(format!("{base}/api/live/agent"))
+                .json(&json!({ "rule_set": "1", "scenario": "dribble-static", "seed": round * 10 + a + 1, "episodes": 100 }))
+                .send()
+                .await
+                .unwrap();
+            assert_eq!(r.status().as_u16(), 202, "{:?}", r.text().await);
+            started += 1;
+        }
+        let addr = base.trim_start_matches("http://").to_string();
+        let seen = std::sync::Arc::new(std::sync::Mutex::new(vec![(0i64, 0u64); HUMANS]));
+        let clients: Vec<_> = (0..HUMANS)
+            .map(|h| {
+                tokio::spawn(human_client(
+                    addr.clone(),
+                    round * 10 + h as u64 + 1,
+                    seen.clone(),
+                    h,
+                ))
+            })
+            .collect();
+        started += HUMANS;
+        // The kill comes at a seeded moment while everything is running: real time is what
+        // is under test here.
+        let wait_ms = 600 + next() % 1200;
+        tokio::time::sleep(Duration::from_millis(wait_ms)).await;
+        child.kill().unwrap();
+        child.wait().unwrap();
+        for c in clients {
+            let _ = tokio::time::timeout(DEADLINE, c).await;
+        }
+        // What the store holds now (opened without a daemon: the restart marks the cut ones).
+        let store = Store::open(&data).await.unwrap();
+        for s in store.sessions(&SessionFilter::default()).await.unwrap() {
+            if s.status == SessionStatus::Complete && !complete.iter().any(|(id, _)| *id == s.id.0)
+            {
+                complete.push((s.id.0, s.cycles));
+            }
+        }
+        store.close().await;
+        let shown = seen.lock().unwrap().clone();
+        // The next start marks the cut sessions interrupted, counting what is readable.
+        let (mut child, base) = spawn_serve_with(&data, JOBS);
+        for (id, cycle) in shown {
+            if id == 0 {
+                continue;
+            }
+            let (status, s) = get(&client, &format!("{base}/api/sessions/{id}")).await;
+            assert_eq!(status, 200, "{s}");
+            assert_eq!(s["session"]["status"], "interrupted", "{s}");
+            let stored = s["session"]["cycles"].as_u64().unwrap();
+            // The client saw cycle `cycle`; the file keeps every cycle up to its last flush.
+            lost.push((cycle + 1).saturating_sub(stored));
+        }
+        stop(&mut child);
+    }
+
+    // The last start: the job resumes and finishes; nothing is left recording.
+    let (mut child, base) = spawn_serve_with(&data, JOBS);
+    let job = wait_job(&client, &base, job_id.unwrap()).await;
+    assert_eq!(job["status"], "succeeded", "{job}");
+    let attempts = job["attempts"].as_u64().unwrap();
+    assert!(attempts <= KILLS + 1, "{job}");
+    let (_, m) = get(
+        &client,
+        &format!("{base}/api/matches?rule_set={}", job["result"]["version"]),
+    )
+    .await;
+    let mut seeds: Vec<u64> = m["matches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["seed"].as_u64().unwrap())
+        .collect();
+    seeds.sort();
+    assert_eq!(
+        seeds,
+        (1..=12).collect::<Vec<u64>>(),
+        "every evaluation episode exactly once"
+    );
+    stop(&mut child);
+
+    let store = Store::open(&data).await.unwrap();
+    let sessions = store.sessions(&SessionFilter::default()).await.unwrap();
+    let mut interrupted = 0;
+    for s in &sessions {
+        assert!(
+            matches!(
+                s.status,
+                SessionStatus::Complete | SessionStatus::Interrupted
+            ),
+            "session {} left {:?}",
+            s.id,
+            s.status
+        );
+        if let Some((_, cycles)) = complete.iter().find(|(id, _)| *id == s.id.0) {
+            assert_eq!(
+                s.status,
+                SessionStatus::Complete,
+                "session {} changed",
+                s.id
+            );
+            assert_eq!(s.cycles, *cycles, "session {} changed", s.id);
+        }
+        if s.status == SessionStatus::Interrupted {
+            interrupted += 1;
+            let report = store.repair_session(s.id).await.unwrap();
+            let pairs = read_percept_actions(&report.path, ReadMode::Strict).unwrap();
+            assert!(pairs.len() as u64 <= report.cycles + 1, "session {}", s.id);
+        }
+    }
+    assert!(
+        interrupted >= KILLS as usize,
+        "{interrupted} interrupted sessions after {KILLS} kills"
+    );
+    // The flaw totals are the stored flaws, each once, whichever way they are grouped.
+    let mut stored_flaws = 0u64;
+    for s in &sessions {
+        stored_flaws += store.flaws(s.id).await.unwrap().len() as u64;
+    }
+    for by in [
+        touchline_store::flaws::FlawGroupBy::Version,
+        touchline_store::flaws::FlawGroupBy::Kind,
+        touchline_store::flaws::FlawGroupBy::Scenario,
+    ] {
+        let rows = store
+            .flaw_stats(&touchline_store::flaws::FlawStatsQuery {
+                by,
+                session_kind: None,
+            })
+            .await
+            .unwrap();
+        let total: u64 = rows.iter().map(|r| r.flaws).sum();
+        assert_eq!(total, stored_flaws, "flaw totals by {by:?}");
+    }
+    store.close().await;
+    let max_lost = lost.iter().copied().max().unwrap_or(0);
+    eprintln!(
+        "load-and-fault: {started} live sessions ({} sessions in the store), {KILLS} kills, {interrupted} interrupted and repaired, job attempts {attempts}, {stored_flaws} flaws, human cycles lost per cut session {lost:?} (max {max_lost} at 20 ms a cycle)",
+        sessions.len()
+    );
+    // The recorder flushes at least once a second: at 20 ms a cycle a kill loses at most
+    // about 50 cycles of a human session.
+    assert!(max_lost <= 60, "{lost:?}");
 }

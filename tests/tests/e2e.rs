@@ -2,4 +2,5 @@
 //! crates stay pure.
 
 mod daemon;
+mod fuzz;
 mod tidy;

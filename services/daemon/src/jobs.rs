@@ -151,9 +151,7 @@ pub async fn run_claimed(
             JobStatus::Cancelled
         }
         Ok(Err(DaemonError::Stopped(_))) => {
-            registry
-                .requeue_job(id, "interrupted by shutdown: it resumes at the next start")
-                .await?;
+            registry.requeue_after_shutdown(id).await?;
             JobStatus::Queued
         }
         Ok(Err(e)) => {

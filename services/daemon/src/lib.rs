@@ -196,12 +196,7 @@ pub async fn run(
         .await
         .unwrap_or_default()
     {
-        let _ = registry
-            .requeue_job(
-                job.id,
-                "interrupted by shutdown: it resumes at the next start",
-            )
-            .await;
+        let _ = registry.requeue_after_shutdown(job.id).await;
     }
     if let Some(s) = scheduler {
         s.abort();

@@ -983,6 +983,23 @@ impl Registry {
         Ok(())
     }
 
+    /// Queues a job the daemon's own clean shutdown stopped, giving back the attempt its start
+    /// took: `jobs.max_attempts` counts the starts a crash cut short, and a daemon restarted
+    /// cleanly during a long job must not fail it.
+    pub async fn requeue_after_shutdown(&self, id: JobId) -> Result<(), DaemonError> {
+        sqlx::query(
+            "UPDATE jobs SET status = 'queued', attempts = MAX(attempts - 1, 0), message = ?, \
+             updated_at_ms = ? WHERE id = ? AND status = 'running'",
+        )
+        .bind("interrupted by shutdown: it resumes at the next start")
+        .bind(now_ms())
+        .bind(id.0)
+        .execute(self.pool())
+        .await
+        .map_err(db)?;
+        Ok(())
+    }
+
     /// Cancels a job: a queued one at once, a running one at its next checkpoint.
     pub async fn cancel_job(&self, id: JobId) -> Result<JobRow, DaemonError> {
         let job = self.job(id).await?;

@@ -186,3 +186,118 @@ proptest! {
         let _ = RuleSet::parse_weka(&text, "r", &attrs, 1);
     }
 }
+
+/// One edit a damaged or hand-edited file shows: cut short, a byte changed, a line dropped,
+/// doubled or swapped for garbage.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Truncate(usize),
+    Byte(usize, u8),
+    DropLine(usize),
+    DoubleLine(usize),
+    ReplaceLine(usize, String),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        any::<usize>().prop_map(Mutation::Truncate),
+        (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Mutation::Byte(i, b)),
+        any::<usize>().prop_map(Mutation::DropLine),
+        any::<usize>().prop_map(Mutation::DoubleLine),
+        (
+            any::<usize>(),
+            "(\\PC{0,20}|[A-Za-z_]{1,12} (<=|>|=|<) -?[0-9.e]{0,8}( AND)?|: [a-z0-9]{0,8} \\([0-9./]{0,9}\\)|@attribute \\PC{0,10}|[0-9?,. {}'%-]{0,20})"
+        )
+            .prop_map(|(i, s)| Mutation::ReplaceLine(i, s)),
+    ]
+}
+
+/// `text` with the mutations applied, as bytes read back lossily (a reader gets a `&str`).
+fn mutate(text: &str, edits: &[Mutation]) -> String {
+    let mut bytes = text.as_bytes().to_vec();
+    for m in edits {
+        match m {
+            Mutation::Truncate(i) => bytes.truncate(i % (bytes.len() + 1)),
+            Mutation::Byte(i, b) if !bytes.is_empty() => {
+                let n = bytes.len();
+                bytes[i % n] = *b;
+            }
+            Mutation::Byte(..) => {}
+            Mutation::DropLine(i) | Mutation::DoubleLine(i) | Mutation::ReplaceLine(i, _) => {
+                let s = String::from_utf8_lossy(&bytes).into_owned();
+                let mut lines: Vec<String> = s.lines().map(str::to_string).collect();
+                if lines.is_empty() {
+                    continue;
+                }
+                let k = i % lines.len();
+                match m {
+                    Mutation::DropLine(_) => {
+                        lines.remove(k);
+                    }
+                    Mutation::DoubleLine(_) => {
+                        let l = lines[k].clone();
+                        lines.insert(k, l);
+                    }
+                    Mutation::ReplaceLine(_, s) => lines[k] = s.clone(),
+                    _ => {}
+                }
+                bytes = lines.join("\n").into_bytes();
+            }
+        }
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+fn fixture(path: &str) -> String {
+    std::fs::read_to_string(crate::fixtures::data_dir().join(path)).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Real Weka outputs and data sets, damaged: every reader answers with the rule set or
+    /// data set, or with an error naming the line (text formats) and saying what is wrong;
+    /// a rule set it accepts is a valid one (it prints and reads back identically).
+    #[test]
+    fn prop_damaged_weka_files_are_read_or_refused_by_line(
+        edits in proptest::collection::vec(mutation(), 1..4),
+        which in 0usize..3,
+    ) {
+        let (golden, arff) = [
+            ("golden/labor.default.rules.txt", "arff/labor.arff"),
+            ("golden/iris.B.rules.txt", "arff/iris.arff"),
+            ("golden/contact-lenses.U.rules.txt", "arff/contact-lenses.arff"),
+        ][which];
+        let header = parse_arff(&fixture(arff)).unwrap();
+        let text = mutate(&fixture(golden), &edits);
+        match RuleSet::parse_weka(&text, &header.relation, header.attributes(), header.class_index()) {
+            Ok(rs) => {
+                let printed = rs.to_weka_text();
+                let back = RuleSet::parse_weka(&printed, &header.relation, header.attributes(), header.class_index()).unwrap();
+                prop_assert_eq!(back, rs);
+            }
+            Err(e) => {
+                let total = text.lines().count().max(1);
+                prop_assert!(e.line >= 1 && e.line <= total + 1, "line {} of {}: {}", e.line, total, e);
+                prop_assert!(!e.message.is_empty());
+            }
+        }
+        let arff_text = mutate(&fixture(arff), &edits);
+        if let Err(e) = parse_arff(&arff_text) {
+            let msg = e.to_string();
+            prop_assert!(msg.starts_with("arff line "), "{}", msg);
+        }
+    }
+
+    /// A rule set's JSON, damaged: read back as a valid rule set or refused, never a panic.
+    #[test]
+    fn prop_damaged_rule_set_json_is_read_or_refused(
+        rs in rule_set_strategy(),
+        edits in proptest::collection::vec(mutation(), 1..4),
+    ) {
+        let text = mutate(&rs.to_json(), &edits);
+        if let Ok(back) = RuleSet::from_json(&text) {
+            prop_assert_eq!(RuleSet::from_json(&back.to_json()).unwrap(), back);
+        }
+    }
+}
