@@ -61,6 +61,17 @@ pub fn record_synthetic(
     handle: &Handle,
     plan: &SyntheticPlan,
 ) -> Result<SyntheticSummary, DaemonError> {
+    record_synthetic_with_progress(store, handle, plan, &|_| {})
+}
+
+/// [`record_synthetic`], calling `progress(cycles)` after each session with the cycles
+/// recorded so far (the target is `plan.target_instances`).
+pub fn record_synthetic_with_progress(
+    store: &Store,
+    handle: &Handle,
+    plan: &SyntheticPlan,
+    progress: &(dyn Fn(u64) + Send + Sync),
+) -> Result<SyntheticSummary, DaemonError> {
     let stop = AtomicBool::new(false);
     let mut sessions = Vec::new();
     let mut cycles = 0u64;
@@ -105,6 +116,7 @@ pub fn record_synthetic(
         if let Some(s) = played.session {
             sessions.push(s.id);
         }
+        progress(cycles);
     }
     Ok(SyntheticSummary { sessions, cycles })
 }
@@ -116,6 +128,20 @@ pub async fn retrain_now(
     defaults: &RetrainConfig,
     request: &serde_json::Value,
 ) -> Result<RetrainResult, DaemonError> {
+    retrain_now_with_progress(registry, defaults, request, &|_, _| {}).await
+}
+
+/// How often [`retrain_now_with_progress`] reads the job's progress.
+const PROGRESS_POLL: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// [`retrain_now`], calling `progress(fraction, message)` with the job's own progress row
+/// (what the API's `GET /api/jobs/{id}` shows) every half second while it runs.
+pub async fn retrain_now_with_progress(
+    registry: &Registry,
+    defaults: &RetrainConfig,
+    request: &serde_json::Value,
+    progress: &(dyn Fn(f64, &str) + Send + Sync),
+) -> Result<RetrainResult, DaemonError> {
     let job = enqueue_retrain(registry, defaults, request).await?;
     let stop = AtomicBool::new(false);
     loop {
@@ -126,7 +152,18 @@ pub async fn retrain_now(
             )));
         };
         let id = next.id;
-        let status = run_claimed(registry, next, &stop).await?;
+        let run = run_claimed(registry, next, &stop);
+        tokio::pin!(run);
+        let status = loop {
+            tokio::select! {
+                status = &mut run => break status?,
+                _ = tokio::time::sleep(PROGRESS_POLL) => {
+                    if let Ok(row) = registry.job(id).await {
+                        progress(row.progress, row.message.as_deref().unwrap_or(""));
+                    }
+                }
+            }
+        };
         if id != job.id {
             continue;
         }

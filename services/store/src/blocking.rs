@@ -116,6 +116,19 @@ impl Store {
             .block_on(self.inner.build_dataset(filter, options))
     }
 
+    /// [`Self::build_dataset`] with progress (see [`crate::Store::build_dataset_with_progress`]).
+    pub fn build_dataset_with_progress(
+        &self,
+        filter: &SessionFilter,
+        options: &DatasetOptions,
+        progress: &(dyn Fn(usize, usize) + Send + Sync),
+    ) -> Result<Dataset, StoreError> {
+        self.runtime.block_on(
+            self.inner
+                .build_dataset_with_progress(filter, options, progress),
+        )
+    }
+
     /// Imports an ARFF file as a session (see [`crate::Store::import_arff`]).
     pub fn import_arff(&self, path: &Path, meta: SessionMeta) -> Result<SessionRow, StoreError> {
         self.runtime.block_on(self.inner.import_arff(path, meta))

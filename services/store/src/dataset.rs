@@ -309,6 +309,18 @@ impl Store {
         filter: &SessionFilter,
         options: &DatasetOptions,
     ) -> Result<Dataset, StoreError> {
+        self.build_dataset_with_progress(filter, options, &|_, _| {})
+            .await
+    }
+
+    /// [`Store::build_dataset`], calling `progress(done, total)` as each session's file has
+    /// been read (reading the files is most of the work).
+    pub async fn build_dataset_with_progress(
+        &self,
+        filter: &SessionFilter,
+        options: &DatasetOptions,
+        progress: &(dyn Fn(usize, usize) + Send + Sync),
+    ) -> Result<Dataset, StoreError> {
         let sessions: Vec<SessionRow> = self
             .sessions(filter)
             .await?
@@ -321,9 +333,11 @@ impl Store {
             })
             .collect();
         let mut recorded = Vec::new();
-        for session in &sessions {
+        progress(0, sessions.len());
+        for (k, session) in sessions.iter().enumerate() {
             let read = read_cycles(&session.mcap_path, ReadMode::for_status(session.status))?;
             recorded.push(read);
+            progress(k + 1, sessions.len());
         }
         let mut attributes: Vec<String> = TABLE2_ATTRIBUTES.iter().map(|s| s.to_string()).collect();
         let memory: Vec<String> = if options.with_memory {

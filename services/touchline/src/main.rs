@@ -1,6 +1,7 @@
 //! The `touchline` binary: a thin clap front end over the library crates.
 
 mod cmd;
+mod progress;
 
 use clap::{Parser, Subcommand};
 
@@ -13,6 +14,10 @@ struct Cli {
     /// ./touchline-data].
     #[arg(long, value_name = "DIR")]
     data_dir: Option<std::path::PathBuf>,
+    /// No progress on stderr (long commands otherwise draw a bar on a terminal, or write a
+    /// line every few seconds); accepted before or after any subcommand.
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -52,6 +57,7 @@ fn main() -> std::process::ExitCode {
     init_tracing();
     quiet_on_broken_pipe();
     let cli = Cli::parse();
+    progress::set_quiet(cli.quiet);
     if let Some(dir) = cli.data_dir {
         cmd::set_top_data_dir(dir);
     }

@@ -2,6 +2,7 @@
 //! or CSV, and import ARFF data sets as sessions.
 
 use super::sessions::{DataDirArg, KindArg, SelectArgs};
+use crate::progress::Progress;
 use anyhow::Context as _;
 use clap::{ArgAction, Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -100,7 +101,13 @@ pub fn run(args: DatasetArgs) -> anyhow::Result<()> {
                 play_on_only,
                 efference_copy: !no_efference_copy,
             };
-            let dataset = store.build_dataset(&filter, &options)?;
+            let progress = Progress::new("dataset build", 0, "sessions");
+            let dataset =
+                store.build_dataset_with_progress(&filter, &options, &|done, total| {
+                    progress.set_total(total as u64);
+                    progress.set(done as u64, "reading sessions");
+                })?;
+            progress.finish();
             let format = match format {
                 FormatArg::Arff => DatasetFormat::Arff,
                 FormatArg::Csv => DatasetFormat::Csv,

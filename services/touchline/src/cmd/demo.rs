@@ -2,9 +2,12 @@
 //! demonstration sessions, runs one retrain, and prints a table like the paper's Table 3.
 
 use crate::cmd::serve::{config_from, runtime};
+use crate::progress::Progress;
 use clap::Args;
 use std::path::PathBuf;
-use touchline_daemon::demo::{demo_request, record_synthetic, retrain_now, table3, SyntheticPlan};
+use touchline_daemon::demo::{
+    demo_request, record_synthetic_with_progress, retrain_now_with_progress, table3, SyntheticPlan,
+};
 use touchline_store::schema::SessionKind;
 use touchline_store::SessionFilter;
 
@@ -50,8 +53,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             };
             let handle = tokio::runtime::Handle::current();
             let s = store.clone();
-            let summary =
-                tokio::task::spawn_blocking(move || record_synthetic(&s, &handle, &plan)).await??;
+            let summary = tokio::task::spawn_blocking(move || {
+                let progress = Progress::new("recording", plan.target_instances, "cycles");
+                let summary = record_synthetic_with_progress(&s, &handle, &plan, &|cycles| {
+                    progress.set(cycles, "synthetic demonstrations")
+                });
+                progress.finish();
+                summary
+            })
+            .await??;
             eprintln!(
                 "recorded {} sessions, {} cycles",
                 summary.sessions.len(),
@@ -67,12 +77,16 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             "retraining: PART, then {} matches and {} dribble-static trials",
             args.matches, args.trials
         );
-        let result = retrain_now(
+        let progress = Progress::fraction("retrain");
+        let result = retrain_now_with_progress(
             &registry,
             &config.retrain,
             &demo_request(args.matches, args.trials),
+            &|fraction, what| progress.set_fraction(fraction, what),
         )
-        .await?;
+        .await;
+        progress.finish();
+        let result = result?;
         print!("{}", table3(&result));
         store.close().await;
         anyhow::Ok(())

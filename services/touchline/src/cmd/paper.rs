@@ -3,8 +3,8 @@
 
 use crate::cmd::serve::{config_from, runtime};
 use crate::cmd::sessions::DataDirArg;
+use crate::progress::Progress;
 use clap::{Args, Subcommand, ValueEnum};
-use std::io::{IsTerminal as _, Write as _};
 use touchline_daemon::paper::{render, run_table3, Demonstrations, PaperOptions};
 
 /// Arguments of `touchline paper`.
@@ -80,27 +80,11 @@ pub fn run(args: PaperArgs) -> anyhow::Result<()> {
         let handle = tokio::runtime::Handle::current();
         let s = store.clone();
         let table = tokio::task::spawn_blocking(move || {
-            let terminal = std::io::stderr().is_terminal();
-            let progress = move |fraction: f64, what: &str| {
-                let mut err = std::io::stderr();
-                if terminal {
-                    let filled = (fraction.clamp(0.0, 1.0) * 30.0).round() as usize;
-                    let _ = write!(
-                        err,
-                        "\r[{}{}] {:>3.0}% {:<70.70}",
-                        "#".repeat(filled),
-                        ".".repeat(30 - filled),
-                        100.0 * fraction,
-                        what
-                    );
-                    if fraction >= 1.0 {
-                        let _ = writeln!(err);
-                    }
-                } else {
-                    let _ = writeln!(err, "{:>3.0}% {what}", 100.0 * fraction);
-                }
-            };
-            run_table3(&s, &handle, &opts, &progress)
+            let bar = Progress::fraction("paper table3");
+            let progress = |fraction: f64, what: &str| bar.set_fraction(fraction, what);
+            let table = run_table3(&s, &handle, &opts, &progress);
+            bar.finish();
+            table
         })
         .await??;
         store.close().await;

@@ -3,9 +3,10 @@
 //! the data directory.
 
 use crate::cmd::serve::{config_from, runtime};
+use crate::progress::Progress;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
-use touchline_daemon::demo::{retrain_now, table3};
+use touchline_daemon::demo::{retrain_now_with_progress, table3};
 use touchline_daemon::jobs::enqueue_retrain;
 use touchline_daemon::lock::DataDirLock;
 use touchline_daemon::registry::Registry;
@@ -90,7 +91,16 @@ pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
             Some(lock) => {
                 drop(lock);
                 let (_lock, registry) = touchline_daemon::open_data_dir(&config).await?;
-                let result = retrain_now(&registry, &config.retrain, &request).await?;
+                let progress = Progress::fraction("retrain");
+                let result = retrain_now_with_progress(
+                    &registry,
+                    &config.retrain,
+                    &request,
+                    &|fraction, what| progress.set_fraction(fraction, what),
+                )
+                .await;
+                progress.finish();
+                let result = result?;
                 match args.format {
                     Format::Table => print!("{}", table3(&result)),
                     Format::Json => println!("{}", serde_json::to_string_pretty(&result)?),

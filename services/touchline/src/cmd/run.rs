@@ -3,6 +3,7 @@
 //! whose last line is `total: episodes=N cycles=C wall_s=W`.
 
 use crate::cmd::sessions::DataDirArg;
+use crate::progress::Progress;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::time::Instant;
@@ -242,12 +243,14 @@ fn run_embedded(
     recording: Option<&(tokio::runtime::Runtime, touchline_store::Store)>,
 ) -> anyhow::Result<Vec<EpisodeOutcome>> {
     let mut outcomes = Vec::with_capacity(args.episodes as usize);
+    let progress = Progress::new(args.scenario.name(), u64::from(args.episodes), "episodes");
     for i in 0..args.episodes {
         let seed = args.seed.wrapping_add(u64::from(i));
+        progress.set(u64::from(i), &format!("seed {seed}"));
         if let Some((runtime, store)) = recording {
             let (out, id) = record_episode(args, plan, perception, seed, runtime, store)
                 .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-            println!("{} session={id}", episode_line(i, seed, &out));
+            progress.println(&format!("{} session={id}", episode_line(i, seed, &out)));
             outcomes.push(out);
             continue;
         }
@@ -266,9 +269,10 @@ fn run_embedded(
         let opp_ref = opp.as_mut().map(|o| o.as_mut() as &mut dyn TeamPolicy);
         let out = run_episode(&spec, controller, opp_ref, &mut NoObserver)
             .with_context(|| format!("episode {} (seed {seed})", i + 1))?;
-        println!("{}", episode_line(i, seed, &out));
+        progress.println(&episode_line(i, seed, &out));
         outcomes.push(out);
     }
+    progress.finish();
     Ok(outcomes)
 }
 

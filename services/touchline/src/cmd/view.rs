@@ -3,6 +3,7 @@
 //! bridge to the viewer (`.rrd` downloads, streams that follow live sessions).
 
 use crate::cmd::sessions::DataDirArg;
+use crate::progress::Progress;
 use anyhow::Context as _;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -63,14 +64,23 @@ pub fn run_export(args: ExportRrdArgs) -> anyhow::Result<()> {
 }
 
 fn send(args: &SessionArgs, target: &ViewerTarget) -> anyhow::Result<()> {
+    let progress = Progress::fraction("export-rrd");
+    progress.set_fraction(0.0, "reading the session");
     let view = load(args)?;
     let options = ViewOptions {
         own_team: args.own_team.clone(),
         ghost_fade_cycles: args.ghost_fade_cycles,
         ..ViewOptions::default()
     };
+    // Reading the MCAP file is about half the work, building and writing the recording the
+    // other half.
+    progress.set_fraction(
+        0.5,
+        &format!("writing {} cycles to {target}", view.cycles.len()),
+    );
     let summary = export(&view, &options, target)
         .with_context(|| format!("sending session {} to {target}", args.session))?;
+    progress.finish();
     let rows: usize = summary.rows.values().sum();
     println!(
         "sent session {} ({} cycles, {} entities, {rows} rows, {} flaw windows) to {target}",
