@@ -1801,3 +1801,83 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     // about 50 cycles of a human session.
     assert!(max_lost <= 60, "{lost:?}");
 }
+
+/// Waits for `child` to exit, at most `bound`; None if it is still running then.
+fn wait_at_most(child: &mut Reaped, bound: Duration) -> Option<std::process::ExitStatus> {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        if start.elapsed() > bound {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// SIGTERM during a live human session whose rerun viewer was killed mid-stream: the daemon
+/// exits 0 within its bound and the session is `complete` (before, the catalogue was closed
+/// while the human session was still finishing its episode, and it was found `interrupted`).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigterm_finishes_a_live_human_session_whose_viewer_died_mid_stream() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let client = reqwest::Client::new();
+    let (mut daemon, base) = spawn_serve(&data);
+    let (mut sink, url) = spawn_rerun_sink(&dir.path().join("viewer-received.rrd"));
+    let addr = base.trim_start_matches("http://");
+    let ws_url =
+        format!("ws://{addr}/api/live/human?scenario=find-ball&seed=5&cycle_ms=20&episodes=5");
+    let (mut ws, _) = tokio_tungstenite::connect_async(ws_url).await.unwrap();
+    let Message::Text(hello) = ws.next().await.unwrap().unwrap() else {
+        panic!("expected hello");
+    };
+    let id = serde_json::from_str::<Value>(hello.as_str()).unwrap()["session_id"]
+        .as_i64()
+        .unwrap();
+    let r = client
+        .post(format!("{base}/api/sessions/{id}/view"))
+        .json(&json!({ "url": url }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    let n = r.json::<Value>().await.unwrap()["stream_id"]
+        .as_u64()
+        .unwrap();
+    // Play until the stream has sent a part, then kill the viewer and play on.
+    let start = Instant::now();
+    loop {
+        let cycle = next_percept(&mut ws).await["cycle"].as_u64().unwrap();
+        send_action(&mut ws, "turn10").await;
+        if cycle.is_multiple_of(25) {
+            let (_, s) = get(&client, &format!("{base}/api/viewer/streams/{n}")).await;
+            if s["sent"]["parts"].as_u64().unwrap_or(0) >= 1 {
+                break;
+            }
+        }
+        assert!(start.elapsed() < DEADLINE, "the stream never sent a part");
+    }
+    sink.kill().unwrap();
+    sink.wait().unwrap();
+    for _ in 0..100 {
+        next_percept(&mut ws).await;
+        send_action(&mut ws, "dash60").await;
+    }
+    let term = Command::new("kill")
+        .args(["-TERM", &daemon.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(term.success());
+    // The stated bound: live sessions and the job get 10 s each, viewer streams 5 s.
+    let status = wait_at_most(&mut daemon, Duration::from_secs(40));
+    assert!(
+        status.is_some_and(|s| s.success()),
+        "the daemon did not exit within 40 s of SIGTERM: {status:?}"
+    );
+    let store = Store::open(&data).await.unwrap();
+    let s = store.session(touchline_store::SessionId(id)).await.unwrap();
+    assert_eq!(s.status, SessionStatus::Complete);
+    store.close().await;
+}

@@ -67,6 +67,9 @@ pub struct LiveSessions {
     /// WebSocket, creating the recording). Changed only while `inner` is locked, except by a
     /// dropped reservation, which only lowers it.
     reserved: Arc<AtomicUsize>,
+    /// Woken whenever a session leaves the list (shutdown waits for the human sessions, whose
+    /// socket handlers hold no task here).
+    left: tokio::sync::Notify,
 }
 
 /// A slot among the daemon's live sessions, held from the capacity check until the session
@@ -164,6 +167,7 @@ impl LiveSessions {
         if let Ok(mut m) = self.inner.lock() {
             m.remove(&id);
         }
+        self.left.notify_waiters();
     }
 
     /// Asks one session to stop; false when it is not live.
@@ -195,6 +199,15 @@ impl LiveSessions {
         let all = async {
             for t in tasks {
                 let _ = t.await;
+            }
+            // Human sessions run in their socket's handler: they leave the list once their
+            // recording is finished and their flaws stored.
+            loop {
+                let left = self.left.notified();
+                if self.is_empty() {
+                    break;
+                }
+                left.await;
             }
         };
         if tokio::time::timeout(grace, all).await.is_err() {
@@ -723,6 +736,9 @@ pub async fn human_session(
         Ok(Err(e)) => tracing::error!(session = %id, error = %e, "human session failed"),
         Err(e) => tracing::error!(session = %id, error = %e, "human session panicked"),
     }
+    // Recorded and its flaws stored: no longer live (a shutdown waiting for it may go on
+    // while the socket says goodbye).
+    state.live.remove(id);
     if let Some(reason) = &close_reason {
         if reason.code != 1000 {
             tracing::warn!(session = %id, code = reason.code, reason = %reason.reason, "closing a human session's socket");
@@ -744,7 +760,6 @@ pub async fn human_session(
         // of 1006 (tungstenite queued the answer; the next read on the socket sends it).
         let _ = tokio::time::timeout(CLOSE_LINGER, socket.recv()).await;
     }
-    state.live.remove(id);
 }
 
 #[cfg(test)]

@@ -99,7 +99,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let mut config = config_from(args.bind, args.data_dir, args.token_file, args.config)?;
     config.viewer = Some(std::sync::Arc::new(crate::cmd::view::RerunBridge));
     let rt = runtime()?;
-    rt.block_on(async {
+    let result = rt.block_on(async {
         // Refuse a data directory that cannot be served before saying anything listens.
         touchline_daemon::preflight(&config).await?;
         let listeners = touchline_daemon::bind(&config).await?;
@@ -118,6 +118,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         drop(out);
         touchline_daemon::run(config, listeners, shutdown_signal()).await?;
         anyhow::Ok(())
-    })?;
-    Ok(())
+    });
+    // Everything recorded is finished and the catalogue closed by now; a blocking thread still
+    // streaming to a viewer that stopped answering must not keep the process alive (dropping
+    // the runtime would wait for it forever).
+    rt.shutdown_timeout(VIEWER_SHUTDOWN_BOUND);
+    result
 }
+
+/// How long the exiting daemon waits for viewer streams still running.
+const VIEWER_SHUTDOWN_BOUND: std::time::Duration = std::time::Duration::from_secs(5);
