@@ -20,4 +20,6 @@ pub use client::{
     run_agent, AgentConfig, AgentSummary, ClientCycle, ClientError, ClientObserver, EpisodePlan,
     NoClientObserver,
 };
-pub use server::{Server, ServerConfig, ServerError, ServerHandle, ServerStats, Timing, Truth};
+pub use server::{
+    param_lines_v19, Server, ServerConfig, ServerError, ServerHandle, ServerStats, Timing, Truth,
+};

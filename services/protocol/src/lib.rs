@@ -36,6 +36,7 @@ mod landmark;
 mod lexer;
 mod message;
 mod params;
+mod rcg;
 mod see;
 mod sense_body;
 mod types;
@@ -52,6 +53,10 @@ pub use landmark::{Landmark, Line, LANDMARK_COUNT};
 pub use lexer::Num;
 pub use message::{BallLocation, OkReply, ServerError, ServerMessage, ServerWarning};
 pub use params::{ParamList, ParamValue, PlayerParams, PlayerType, ServerParams};
+pub use rcg::{
+    parse_rcg, parse_rcg_line, write_rcg, RcgBall, RcgError, RcgLine, RcgPlayer, RcgShow,
+    RCG_HEADER, STATE_GOALIE, STATE_KICK, STATE_STAND,
+};
 pub use see::{
     ObjectName, See, SeenAction, SeenChange, SeenFacing, SeenObject, SeenPlayer, SeenValues,
 };

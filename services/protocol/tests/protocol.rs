@@ -9,6 +9,8 @@
 mod fullstate;
 #[path = "protocol/purity.rs"]
 mod purity;
+#[path = "protocol/rcg.rs"]
+mod rcg;
 #[path = "protocol/robustness.rs"]
 mod robustness;
 #[path = "protocol/roundtrip.rs"]

@@ -370,3 +370,123 @@ fn check_train_prints_weka_text_then_the_cv_lines() {
     assert!(text.contains("  0  5 45 |  c = Iris-virginica"), "{text}");
     assert_eq!(std::fs::read_to_string(&saved).unwrap(), golden);
 }
+
+#[test]
+fn check_a_match_exports_as_an_rcssserver_game_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    let run = touchline(&[
+        "run",
+        "match",
+        "--seed",
+        "3",
+        "--record",
+        "--quiet",
+        "--data-dir",
+        &data,
+    ]);
+    assert!(run.status.success(), "stderr: {}", stderr(&run));
+    let line = stdout(&run);
+    let episode = line.lines().find(|l| l.starts_with("episode 1 ")).unwrap();
+    let goals = |key: &str| -> u32 {
+        episode
+            .split_whitespace()
+            .find_map(|w| w.strip_prefix(key))
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let cycles: usize = goals("cycles=") as usize;
+    let rcg = dir.path().join("s1.rcg");
+    let rcg_s = rcg.to_string_lossy();
+    let out = touchline(&[
+        "sessions",
+        "export",
+        "1",
+        "--format",
+        "rcg",
+        "-o",
+        &rcg_s,
+        "--data-dir",
+        &data,
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    assert!(
+        stdout(&out).starts_with(&format!(
+            "exported session 1 to {rcg_s} as an rcssserver game log ({cycles} cycles, "
+        )),
+        "{}",
+        stdout(&out)
+    );
+    let text = std::fs::read_to_string(&rcg).unwrap();
+    let lines = touchline_protocol::parse_rcg(&text).unwrap();
+    use touchline_protocol::RcgLine;
+    assert_eq!(lines[0], RcgLine::Header(6));
+    // The header as rcssserver 19 writes it: server_param, player_param, 18 player types.
+    let params = lines
+        .iter()
+        .filter(|l| matches!(l, RcgLine::Params(_)))
+        .count();
+    assert_eq!(params, 20);
+    let shows: Vec<_> = lines
+        .iter()
+        .filter_map(|l| match l {
+            RcgLine::Show(s) => Some(s),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(shows.len(), cycles);
+    for s in &shows {
+        assert_eq!(s.players.len(), 22, "cycle {}", s.time);
+    }
+    // The striker and the zone team's four are in the game, the goalie flagged; the other
+    // 17 are parked off the pitch as rcssserver parks them.
+    let in_game = shows[0].players.iter().filter(|p| p.state != 0).count();
+    assert_eq!(in_game, 5);
+    let goalie = shows[0]
+        .players
+        .iter()
+        .find(|p| p.state & touchline_protocol::STATE_GOALIE != 0)
+        .unwrap();
+    assert_eq!(
+        (goalie.side, goalie.unum),
+        (touchline_protocol::Side::Right, 1)
+    );
+    // The score, ended at full time, and the striker's commands counted.
+    let Some(RcgLine::Team {
+        left,
+        right,
+        score_left,
+        score_right,
+        ..
+    }) = lines.last()
+    else {
+        panic!("the log ends with its team line");
+    };
+    assert_eq!((left.as_str(), right.as_str()), ("Touchline", "Opponents"));
+    assert_eq!(
+        (*score_left, *score_right),
+        (goals("goals_for="), goals("goals_against="))
+    );
+    assert!(lines
+        .iter()
+        .any(|l| matches!(l, RcgLine::PlayMode { mode, .. } if mode == "time_over")));
+    let striker = shows.last().unwrap().players[0];
+    let commands: u32 = striker.counts.iter().sum();
+    assert!(commands > 1000, "{:?}", striker.counts);
+    assert!(striker.counts[0] > 0 && striker.counts[1] > 0 && striker.counts[2] > 0);
+    // An unknown session is refused, naming it.
+    let bad = touchline(&[
+        "sessions",
+        "export",
+        "7",
+        "--format",
+        "rcg",
+        "-o",
+        &rcg_s,
+        "--data-dir",
+        &data,
+    ]);
+    check_fails_saying(&bad, &["7"]);
+}

@@ -14,6 +14,13 @@
 mod game;
 mod texts;
 
+/// The `server_param`, `player_param` and 18 `player_type` lines of rcssserver 19 (protocol
+/// 18+ layout, as the reference run sent them), in the order a `.rcg` game log's header holds
+/// them.
+pub fn param_lines_v19() -> Vec<String> {
+    texts::ParamTexts::new(true, false).messages
+}
+
 use crate::datagram::{spawn_reader, Received};
 use game::Game;
 use std::net::{SocketAddr, UdpSocket};

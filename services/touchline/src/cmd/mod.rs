@@ -5,6 +5,7 @@ pub mod dataset;
 pub mod demo;
 pub mod flaws;
 pub mod paper;
+pub mod rcg;
 pub mod retrain;
 pub mod run;
 pub mod serve;

@@ -113,6 +113,9 @@ pub enum ExportFormatArg {
     Mcap,
     /// One JSON object per message and line.
     Jsonl,
+    /// An rcssserver 19 game log (`.rcg`, text version 6) of the session's ground truth, for
+    /// rcssmonitor, soccerwindow2 and librcsc's log tools.
+    Rcg,
 }
 
 /// Arguments of `touchline sessions`.
@@ -150,7 +153,7 @@ enum SessionsCommand {
         /// Session id.
         id: String,
         /// Output file.
-        #[arg(long)]
+        #[arg(long, short = 'o')]
         out: PathBuf,
         /// Output format.
         #[arg(long, value_enum, default_value_t = ExportFormatArg::Mcap)]
@@ -339,6 +342,17 @@ pub fn run(args: SessionsArgs) -> anyhow::Result<()> {
             let format = match format {
                 ExportFormatArg::Mcap => ExportFormat::Mcap,
                 ExportFormatArg::Jsonl => ExportFormat::Jsonl,
+                ExportFormatArg::Rcg => {
+                    let row = store.session(id)?;
+                    anyhow::ensure!(!row.purged, "session {id}: its file was purged");
+                    let (bytes, shows) = crate::cmd::rcg::export(&row, &out)
+                        .with_context(|| format!("exporting session {id} to {}", display(&out)))?;
+                    println!(
+                        "exported session {id} to {} as an rcssserver game log ({shows} cycles, {bytes} bytes)",
+                        display(&out)
+                    );
+                    return Ok(());
+                }
             };
             let bytes = store
                 .export_session(id, &out, format)
