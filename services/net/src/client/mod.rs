@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use touchline_agent::action::{to_command, Command};
 use touchline_agent::geometry::Side;
 use touchline_agent::policy::{Decision, Policy};
-use touchline_agent::runner::EpisodeResult;
+use touchline_agent::runner::{EpisodeOutcome, EpisodeResult};
 use touchline_agent::scenario::{place, OwnTeam, Placement, ScenarioKind};
 use touchline_agent::sense::{BodySense, Sight};
 use touchline_agent::wire::{body_from_sense_body, sight_from_see, to_player_command};
@@ -141,8 +141,10 @@ pub trait ClientObserver {
     fn episode_start(&mut self, _episode: u32, _placement: &Placement) {}
     /// One decided cycle.
     fn cycle(&mut self, _cycle: &ClientCycle<'_>) {}
-    /// An episode ended.
-    fn episode_end(&mut self, _episode: u32, _result: EpisodeResult) {}
+    /// An episode ended: how, after how many decided cycles, and the goals each side scored
+    /// in it (counted from the referee's `goal_l_N` / `goal_r_N`; a match that reached its
+    /// budget ends `full-time`).
+    fn episode_end(&mut self, _episode: u32, _outcome: &EpisodeOutcome) {}
 }
 
 /// An observer that ignores everything.
@@ -235,6 +237,8 @@ struct Agent<'a> {
     decided: bool,
     episode: u32,
     episode_cycles: u32,
+    /// Goals for and against in the current episode.
+    episode_goals: (u32, u32),
     /// The trainer must place the next episode at the next decision.
     place_next: bool,
     finished: bool,
@@ -296,6 +300,7 @@ pub fn run_agent(
         decided: false,
         episode: 0,
         episode_cycles: 0,
+        episode_goals: (0, 0),
         finished: false,
     };
     let result = agent.play();
@@ -305,10 +310,10 @@ pub fn run_agent(
     }
     result?;
     if agent.trainer.is_some() && agent.episode_cycles > 0 {
+        // Cut short (the server stopped, or the cycle limit): a timeout, whatever the scenario.
+        let outcome = agent.outcome(EpisodeResult::Timeout);
         agent.summary.episodes.push(EpisodeResult::Timeout);
-        agent
-            .observer
-            .episode_end(agent.episode, EpisodeResult::Timeout);
+        agent.observer.episode_end(agent.episode, &outcome);
     }
     agent.summary.pose = agent.model.localised().then(|| {
         let p = agent.model.pos_server();
@@ -478,13 +483,23 @@ impl Agent<'_> {
         let Some(plan) = &self.cfg.episodes else {
             return;
         };
-        if !plan.scenario.is_trial() || self.place_next {
+        if self.place_next {
             return;
         }
         let ours = match self.side {
             Side::Left => proto::Side::Left,
             Side::Right => proto::Side::Right,
         };
+        if let proto::RefereeMessage::Goal { side, .. } = r {
+            if side == ours {
+                self.episode_goals.0 += 1;
+            } else {
+                self.episode_goals.1 += 1;
+            }
+        }
+        if !plan.scenario.is_trial() {
+            return;
+        }
         let result = match r {
             proto::RefereeMessage::Goal { side, .. } if side == ours => EpisodeResult::Goal,
             proto::RefereeMessage::Goal { .. } => EpisodeResult::Conceded,
@@ -498,12 +513,24 @@ impl Agent<'_> {
         self.end_episode(result);
     }
 
+    /// The current episode ending as `result`.
+    fn outcome(&self, result: EpisodeResult) -> EpisodeOutcome {
+        EpisodeOutcome {
+            result,
+            cycles: self.episode_cycles,
+            goals_for: self.episode_goals.0,
+            goals_against: self.episode_goals.1,
+        }
+    }
+
     fn end_episode(&mut self, result: EpisodeResult) {
         tracing::info!(episode = self.episode, result = %result, cycles = self.episode_cycles, "episode ended");
+        let outcome = self.outcome(result);
         self.summary.episodes.push(result);
-        self.observer.episode_end(self.episode, result);
+        self.observer.episode_end(self.episode, &outcome);
         self.episode += 1;
         self.episode_cycles = 0;
+        self.episode_goals = (0, 0);
         self.place_next = true;
         if let Some(plan) = &self.cfg.episodes {
             if plan.episodes.is_some_and(|n| self.episode >= n) {
@@ -560,7 +587,12 @@ impl Agent<'_> {
                 .episode_cycles
                 .unwrap_or_else(|| plan.scenario.max_cycles());
             if self.episode_cycles >= budget {
-                self.end_episode(EpisodeResult::Timeout);
+                // A match played to its length is over at full time; a trial ran out of time.
+                self.end_episode(if plan.scenario.is_trial() {
+                    EpisodeResult::Timeout
+                } else {
+                    EpisodeResult::FullTime
+                });
             }
         }
         Ok(())

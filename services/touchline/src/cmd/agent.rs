@@ -15,7 +15,7 @@ use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::Side as AgentSide;
 use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
-use touchline_agent::runner::EpisodeResult;
+use touchline_agent::runner::EpisodeOutcome;
 use touchline_agent::scenario::ScenarioKind;
 use touchline_net::{
     run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver, EpisodePlan,
@@ -358,24 +358,19 @@ impl ClientObserver for StoreObserver<'_> {
         }
     }
 
-    fn episode_end(&mut self, _episode: u32, result: EpisodeResult) {
+    fn episode_end(&mut self, _episode: u32, outcome: &EpisodeOutcome) {
         if !self.trainer {
             return;
         }
         let Some(rec) = self.recorder.as_mut() else {
             return;
         };
-        let (outcome, goals_for, goals_against) = match result {
-            EpisodeResult::Goal => (Outcome::Goal, 1, 0),
-            EpisodeResult::Conceded => (Outcome::BallLost, 0, 1),
-            EpisodeResult::Out => (Outcome::BallLost, 0, 0),
-            EpisodeResult::Timeout => (Outcome::Timeout, 0, 0),
-            EpisodeResult::FullTime => (Outcome::Draw, 0, 0),
-        };
+        // The same conversion as every embedded session's (a match at full time is a win, a
+        // draw or a loss by its score).
         if let Err(e) = rec.end_episode(EpisodeSummary {
-            outcome,
-            goals_for,
-            goals_against,
+            outcome: touchline_daemon::record::outcome_of(outcome),
+            goals_for: outcome.goals_for,
+            goals_against: outcome.goals_against,
         }) {
             self.recorder = None;
             self.fail(anyhow::Error::new(e).context("ending an episode"));
@@ -430,6 +425,54 @@ mod tests {
         let outcomes: Vec<Outcome> = episodes.iter().map(|e| e.outcome).collect();
         assert_eq!(outcomes, vec![Outcome::Timeout, Outcome::Timeout]);
         assert_eq!((episodes[0].first_cycle, episodes[0].last_cycle), (1, 25));
+        server.shutdown().unwrap();
+    }
+
+    /// A match over UDP played to its length is over at full time, and its episode row has
+    /// the goals the referee announced and the outcome by the score, as an embedded session's
+    /// (it was a `timeout` with no goals before, and a full time was always a draw).
+    #[test]
+    fn a_match_over_udp_records_its_score_and_full_time_outcome() {
+        let server = synch_server();
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let mut cfg = AgentConfig::new(server.player_addr(), TeamName::new("Touchline").unwrap());
+        cfg.episodes = Some(EpisodePlan {
+            trainer: server.trainer_addr(),
+            scenario: ScenarioKind::Match,
+            first_seed: 4,
+            episode_cycles: Some(900),
+            episodes: Some(1),
+        });
+        let meta = SessionMeta {
+            policy: Some("demonstrator".to_string()),
+            ..SessionMeta::new(SessionKind::Synthetic, "match", 4)
+        };
+        let mut demo = touchline_agent::demonstrator::Demonstrator::new(
+            touchline_agent::demonstrator::DemonstratorConfig::default(),
+        );
+        let (_, row) = play_and_record(&cfg, &mut demo, Some(&store), meta).unwrap();
+        let row = row.unwrap();
+        let episodes = store.episodes(row.id).unwrap();
+        assert_eq!(episodes.len(), 1);
+        // The goals the referee announced to the player, from the recorded hear messages.
+        let mut heard = (0u32, 0u32);
+        touchline_store::for_each_message(&row.mcap_path, touchline_store::ReadMode::Strict, |m| {
+            if m.topic == "/percept" {
+                let text = String::from_utf8_lossy(&m.data);
+                heard.0 += text.matches("referee goal_l_").count() as u32;
+                heard.1 += text.matches("referee goal_r_").count() as u32;
+            }
+            Ok(())
+        })
+        .unwrap();
+        let e = &episodes[0];
+        assert!(
+            heard.0 >= 1,
+            "the demonstrator scored no goal against an empty field"
+        );
+        assert_eq!((e.goals_for, e.goals_against), heard);
+        assert_eq!(e.outcome, Outcome::Win);
         server.shutdown().unwrap();
     }
 

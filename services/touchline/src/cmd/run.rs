@@ -279,7 +279,7 @@ fn run_embedded(
 /// Plays the episodes over UDP: the client places each with the trainer, and the referee's
 /// messages give each episode's goals. Prints the episode lines as they end.
 fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Vec<EpisodeOutcome>> {
-    use touchline_net::{run_agent, AgentConfig, ClientCycle, ClientObserver, EpisodePlan};
+    use touchline_net::{run_agent, AgentConfig, ClientObserver, EpisodePlan};
     let server_addr = crate::cmd::agent::resolve("--server", server)?;
     let trainer_addr = match &args.trainer {
         Some(t) => crate::cmd::agent::resolve("--trainer", t)?,
@@ -310,59 +310,20 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         episodes: Some(args.episodes),
     });
 
-    /// Counts each episode's cycles and goals from what the client reports.
+    /// Prints and keeps each episode's outcome as the client reports it.
     struct Tally {
         first_seed: u64,
-        ours: &'static str,
-        cycles: u32,
-        goals_for: u32,
-        goals_against: u32,
         outcomes: Vec<EpisodeOutcome>,
     }
     impl ClientObserver for Tally {
-        fn connected(&mut self, side: Side, _unum: u8) {
-            self.ours = match side {
-                Side::Left => "goal_l_",
-                Side::Right => "goal_r_",
-            };
-        }
-        fn cycle(&mut self, c: &ClientCycle<'_>) {
-            self.cycles += 1;
-            for r in c.referee {
-                if r.starts_with(self.ours) {
-                    self.goals_for += 1;
-                } else if r.starts_with("goal_") {
-                    self.goals_against += 1;
-                }
-            }
-        }
-        fn episode_end(&mut self, episode: u32, result: EpisodeResult) {
-            // A trial ends on the goal's referee message itself, before any cycle carries it.
-            match result {
-                EpisodeResult::Goal => self.goals_for = self.goals_for.max(1),
-                EpisodeResult::Conceded => self.goals_against = self.goals_against.max(1),
-                _ => {}
-            }
-            let out = EpisodeOutcome {
-                result,
-                cycles: self.cycles,
-                goals_for: self.goals_for,
-                goals_against: self.goals_against,
-            };
+        fn episode_end(&mut self, episode: u32, out: &EpisodeOutcome) {
             let seed = self.first_seed.wrapping_add(u64::from(episode));
-            println!("{}", episode_line(episode, seed, &out));
-            self.outcomes.push(out);
-            self.cycles = 0;
-            self.goals_for = 0;
-            self.goals_against = 0;
+            println!("{}", episode_line(episode, seed, out));
+            self.outcomes.push(*out);
         }
     }
     let mut tally = Tally {
         first_seed: args.seed,
-        ours: "goal_l_",
-        cycles: 0,
-        goals_for: 0,
-        goals_against: 0,
         outcomes: Vec::new(),
     };
     run_agent(&cfg, policy.as_mut(), &mut tally).with_context(|| format!("playing on {server}"))?;
