@@ -194,6 +194,82 @@ impl ServerParams {
     pub fn half_time_cycles(&self) -> u32 {
         self.half_time_s * 10
     }
+
+    /// Sets the parameter rcssserver calls `name` (`server::NAME=VALUE` on its command line)
+    /// to `value`. `Ok(false)` when the simulator does not model that parameter; an error
+    /// when a whole-number parameter gets a fraction or a negative value.
+    pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<bool, String> {
+        let whole = |v: f64| -> Result<u32, String> {
+            if v >= 0.0 && v.fract() == 0.0 && v <= f64::from(u32::MAX) {
+                Ok(v as u32)
+            } else {
+                Err(format!("{name} takes a whole number of 0 or more, not {v}"))
+            }
+        };
+        if !value.is_finite() {
+            return Err(format!("{name} takes a finite number, not {value}"));
+        }
+        match name {
+            "ball_size" => self.ball_size = value,
+            "ball_decay" => self.ball_decay = value,
+            "ball_speed_max" => self.ball_speed_max = value,
+            "ball_accel_max" => self.ball_accel_max = value,
+            "player_accel_max" => self.player_accel_max = value,
+            "maxpower" => self.max_power = value,
+            "minpower" => self.min_power = value,
+            "max_dash_power" => self.max_dash_power = value,
+            "min_dash_power" => self.min_dash_power = value,
+            "max_dash_angle" => self.max_dash_angle = value,
+            "min_dash_angle" => self.min_dash_angle = value,
+            "dash_angle_step" => self.dash_angle_step = value,
+            "side_dash_rate" => self.side_dash_rate = value,
+            "back_dash_rate" => self.back_dash_rate = value,
+            "maxmoment" => self.max_moment = value,
+            "minmoment" => self.min_moment = value,
+            "maxneckmoment" => self.max_neck_moment = value,
+            "minneckmoment" => self.min_neck_moment = value,
+            "maxneckang" => self.max_neck_ang = value,
+            "minneckang" => self.min_neck_ang = value,
+            "stamina_max" => self.stamina_max = value,
+            "stamina_capacity" => self.stamina_capacity = value,
+            "recover_init" => self.recover_init = value,
+            "recover_dec_thr" => self.recover_dec_thr = value,
+            "recover_dec" => self.recover_dec = value,
+            "recover_min" => self.recover_min = value,
+            "effort_init" => self.effort_init = value,
+            "effort_dec_thr" => self.effort_dec_thr = value,
+            "effort_dec" => self.effort_dec = value,
+            "effort_inc_thr" => self.effort_inc_thr = value,
+            "effort_inc" => self.effort_inc = value,
+            "catchable_area_l" => self.catchable_area_l = value,
+            "catchable_area_w" => self.catchable_area_w = value,
+            "catch_ban_cycle" => self.catch_ban_cycle = whole(value)?,
+            "goalie_max_moves" => self.goalie_max_moves = whole(value)?,
+            "max_catch_angle" => self.max_catch_angle = value,
+            "min_catch_angle" => self.min_catch_angle = value,
+            "tackle_dist" => self.tackle_dist = value,
+            "tackle_back_dist" => self.tackle_back_dist = value,
+            "tackle_width" => self.tackle_width = value,
+            "tackle_exponent" => self.tackle_exponent = value,
+            "tackle_cycles" => self.tackle_cycles = whole(value)?,
+            "tackle_power_rate" => self.tackle_power_rate = value,
+            "max_tackle_power" => self.max_tackle_power = value,
+            "max_back_tackle_power" => self.max_back_tackle_power = value,
+            "goal_width" => self.goal_width = value,
+            "slowness_on_top_for_left_team" => self.slowness_on_top_for_left_team = value,
+            "slowness_on_top_for_right_team" => self.slowness_on_top_for_right_team = value,
+            "visible_angle" => self.visible_angle = value,
+            "visible_distance" => self.visible_distance = value,
+            "quantize_step" => self.quantize_step = value,
+            "quantize_step_l" => self.quantize_step_l = value,
+            "half_time" => self.half_time_s = whole(value)?,
+            "nr_normal_halfs" => self.nr_normal_halfs = whole(value)?,
+            "drop_ball_time" => self.drop_ball_time = whole(value)?,
+            "ckick_margin" => self.ckick_margin = value,
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
 }
 
 /// A heterogeneous player type; [`PlayerType::default_type`] is type 0.
@@ -304,5 +380,27 @@ impl NoiseConfig {
             catch_probability: 1.0,
             tackle_rand_factor: 0.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_parameters_are_set_by_rcssservers_names() {
+        let mut p = ServerParams::v19();
+        assert_eq!(p.set_by_name("half_time", 30.0), Ok(true));
+        assert_eq!(p.half_time_cycles(), 300);
+        assert_eq!(p.set_by_name("maxpower", 80.0), Ok(true));
+        assert_eq!(p.max_power, 80.0);
+        assert_eq!(p.set_by_name("ball_decay", 0.9), Ok(true));
+        assert_eq!(p.ball_decay, 0.9);
+        assert_eq!(p.set_by_name("game_logging", 0.0), Ok(false));
+        assert!(p
+            .set_by_name("half_time", 2.5)
+            .unwrap_err()
+            .contains("whole number"));
+        assert!(p.set_by_name("ball_decay", f64::NAN).is_err());
     }
 }

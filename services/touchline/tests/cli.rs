@@ -490,3 +490,74 @@ fn check_a_match_exports_as_an_rcssserver_game_log() {
     ]);
     check_fails_saying(&bad, &["7"]);
 }
+
+/// A child process killed when the test lets go of it, pass or fail.
+struct Killed(std::process::Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Killed(
+        Command::new(env!("CARGO_BIN_EXE_touchline"))
+            .args([
+                "sim",
+                "serve",
+                "server::port=0",
+                "server::coach_port=0",
+                "server::synch_mode=true",
+                "server::half_time=30",
+                "server::game_logging=false",
+                "player::pt_max=1",
+            ])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let mut err = BufReader::new(child.0.stderr.take().unwrap());
+    let mut line = String::new();
+    err.read_line(&mut line).unwrap();
+    assert!(line.contains("(synch mode)"), "{line}");
+    let player = line
+        .split_whitespace()
+        .skip_while(|w| *w != "players")
+        .nth(1)
+        .unwrap()
+        .to_string();
+    let mut second = String::new();
+    err.read_line(&mut second).unwrap();
+    assert_eq!(
+        second.trim(),
+        "accepted, written into the parameter messages, not simulated: server::game_logging, player::pt_max"
+    );
+    let sock = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    sock.set_read_timeout(Some(std::time::Duration::from_secs(10)))
+        .unwrap();
+    sock.send_to(b"(init Script (version 19))\0", &player)
+        .unwrap();
+    let mut got = Vec::new();
+    let mut buf = [0u8; 16384];
+    while got.len() < 3 {
+        let (n, _) = sock.recv_from(&mut buf).unwrap();
+        got.push(
+            String::from_utf8_lossy(&buf[..n])
+                .trim_end_matches('\0')
+                .to_string(),
+        );
+    }
+    assert!(got[0].starts_with("(init l 1 "), "{}", got[0]);
+    assert!(got[1].starts_with("(server_param "), "{}", got[1]);
+    for expected in ["(half_time 30)", "(synch_mode 1)", "(game_logging 0)"] {
+        assert!(got[1].contains(expected), "{expected} not in {}", got[1]);
+    }
+    assert!(got[2].contains("(pt_max 1)"), "{}", got[2]);
+    // An option rcssserver does not have stops it before anything listens.
+    let bad = touchline(&["sim", "serve", "server::colour=3"]);
+    check_fails_saying(&bad, &["server::colour=3", "no server parameter `colour`"]);
+}

@@ -500,7 +500,10 @@ impl Game {
         let mode = self.world.play_mode().name();
         send_to(&p.socket, p.peer, &format!("(init {side} {unum} {mode})"));
         let v18 = p.protocol.synch_see();
-        for m in &ParamTexts::new(v18, self.config.timing.is_synch()).messages {
+        for m in
+            &ParamTexts::with_overrides(v18, self.config.timing.is_synch(), &self.config.params)
+                .messages
+        {
             send_to(&p.socket, p.peer, m);
         }
         if v18 {
@@ -770,7 +773,10 @@ impl Game {
         tracing::info!(%from, "trainer connected");
         send_to(&socket, from, "(init ok)");
         let v18 = version.is_none_or(|v| v.0 >= 18.0);
-        for m in &ParamTexts::new(v18, self.config.timing.is_synch()).messages {
+        for m in
+            &ParamTexts::with_overrides(v18, self.config.timing.is_synch(), &self.config.params)
+                .messages
+        {
             send_to(&socket, from, m);
         }
     }

@@ -14,6 +14,8 @@
 mod game;
 mod texts;
 
+pub use texts::ParamOverrides;
+
 /// The `server_param`, `player_param` and 18 `player_type` lines of rcssserver 19 (protocol
 /// 18+ layout, as the reference run sent them), in the order a `.rcg` game log's header holds
 /// them.
@@ -72,6 +74,8 @@ pub struct ServerConfig {
     /// Synch mode: the extra wait per cycle in `before_kick_off` (rcssserver sleeps 50 ms, a
     /// connecting phase of ~20 cycles/s).
     pub before_kick_off_pause: Duration,
+    /// Parameter values written into the `server_param` / `player_param` messages.
+    pub params: ParamOverrides,
 }
 
 impl Default for ServerConfig {
@@ -87,6 +91,7 @@ impl Default for ServerConfig {
             },
             think_timeout: Duration::from_millis(1250),
             before_kick_off_pause: Duration::from_millis(50),
+            params: ParamOverrides::default(),
         }
     }
 }
@@ -215,6 +220,20 @@ pub struct Server {
 }
 
 impl Server {
+    /// A server with its player and trainer ports where the caller says (rcssserver's
+    /// `server::port` and `server::coach_port`).
+    pub fn bind_ports(
+        player_addr: SocketAddr,
+        trainer_addr: SocketAddr,
+        config: ServerConfig,
+    ) -> Result<Server, ServerError> {
+        let player = UdpSocket::bind(player_addr)
+            .map_err(ServerError::socket(format!("bind {player_addr}")))?;
+        let trainer = UdpSocket::bind(trainer_addr)
+            .map_err(ServerError::socket(format!("bind {trainer_addr}")))?;
+        Ok(Server::from_sockets(player, trainer, config))
+    }
+
     /// Binds the player port at `addr` and the trainer port at `addr`'s port + 1 (port 0
     /// binds two ephemeral ports).
     pub fn bind(addr: SocketAddr, config: ServerConfig) -> Result<Server, ServerError> {

@@ -14,6 +14,54 @@ const SERVER_PARAM_V15: &str = include_str!("../../data/server_param_v15.txt");
 const PLAYER_PARAM_V15: &str = include_str!("../../data/player_param_v15.txt");
 const PLAYER_TYPES_V15: &str = include_str!("../../data/player_types_v15.txt");
 
+/// Parameter values a server was started with, by rcssserver's names (`server::half_time=300`
+/// is `("half_time", "300")`), as they are written in the parameter messages.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ParamOverrides {
+    /// `server::NAME=VALUE`.
+    pub server: Vec<(String, String)>,
+    /// `player::NAME=VALUE`.
+    pub player: Vec<(String, String)>,
+}
+
+impl ParamOverrides {
+    /// `text` with each `(NAME OLD)` of `values` replaced by `(NAME NEW)`.
+    fn apply(&self, text: &str, values: &[(String, String)]) -> String {
+        let mut out = text.to_string();
+        for (name, value) in values {
+            let key = format!("({name} ");
+            if let Some(start) = out.find(&key) {
+                let from = start + key.len();
+                if let Some(len) = out[from..].find(')') {
+                    out.replace_range(from..from + len, value);
+                }
+            }
+        }
+        out
+    }
+
+    /// Every parameter name of rcssserver 19's `server_param` and `player_param` messages,
+    /// with its value in the reference run (what `server::NAME=VALUE` may name).
+    pub fn known() -> ParamOverrides {
+        let pairs = |text: &str| -> Vec<(String, String)> {
+            let body = text.trim();
+            let body = body.strip_suffix(')').unwrap_or(body);
+            body.split('(')
+                .skip(2)
+                .filter_map(|item| {
+                    let item = item.trim().trim_end_matches(')');
+                    let (name, value) = item.split_once(' ')?;
+                    Some((name.to_string(), value.to_string()))
+                })
+                .collect()
+        };
+        ParamOverrides {
+            server: pairs(SERVER_PARAM_V19),
+            player: pairs(PLAYER_PARAM_V19),
+        }
+    }
+}
+
 /// The parameter messages, in the order the real server sends them.
 #[derive(Debug, Clone)]
 pub(crate) struct ParamTexts {
@@ -25,6 +73,12 @@ impl ParamTexts {
     /// The messages for a client of protocol `v18_plus` or older, with `synch_mode` as this
     /// server runs.
     pub(crate) fn new(v18_plus: bool, synch: bool) -> Self {
+        Self::with_overrides(v18_plus, synch, &ParamOverrides::default())
+    }
+
+    /// [`ParamTexts::new`] with `overrides` written over the captured values, so clients read
+    /// the values the server was started with (`server::NAME=VALUE`).
+    pub(crate) fn with_overrides(v18_plus: bool, synch: bool, overrides: &ParamOverrides) -> Self {
         let (server, player, types) = if v18_plus {
             (SERVER_PARAM_V19, PLAYER_PARAM_V19, PLAYER_TYPES_V19)
         } else {
@@ -36,7 +90,9 @@ impl ParamTexts {
         } else {
             server.trim().replace("(synch_mode 1)", "(synch_mode 0)")
         };
-        let mut messages = vec![server, player.trim().to_string()];
+        let server = overrides.apply(&server, &overrides.server);
+        let player = overrides.apply(player.trim(), &overrides.player);
+        let mut messages = vec![server, player];
         messages.extend(
             types
                 .lines()

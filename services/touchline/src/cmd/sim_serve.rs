@@ -1,10 +1,12 @@
 //! `touchline sim serve`: the embedded simulator served over the rcssserver protocol (player
 //! port, trainer port = port + 1), in real time or synch mode, until the process is stopped.
+//! It takes rcssserver's own `server::NAME=VALUE` / `player::NAME=VALUE` options, so scripts
+//! that start rcssserver can start it.
 
 use anyhow::Context;
 use clap::Args;
 use std::net::{IpAddr, SocketAddr};
-use touchline_net::{Server, ServerConfig, Timing};
+use touchline_net::{ParamOverrides, Server, ServerConfig, Timing};
 use touchline_sim::{NoiseConfig, RefereeMode, WorldConfig};
 
 /// Arguments of `touchline sim serve`.
@@ -30,20 +32,153 @@ pub struct ServeArgs {
     /// Movement, kick and turn noise: `on` (the server's) or `off`.
     #[arg(long, value_parser = ["on", "off"], default_value = "on")]
     noise: String,
+    /// rcssserver's options, as its command line takes them: `server::port=6000`,
+    /// `server::coach_port=6001`, `server::synch_mode=true`, `server::coach_w_referee=false`,
+    /// `server::half_time=300`, any physics parameter the simulator models
+    /// (`server::ball_decay=0.94`); every other rcssserver 19 parameter is accepted, written
+    /// into the `server_param` / `player_param` messages and listed as not simulated. A name
+    /// rcssserver 19 does not have, or a value of the wrong kind, is an error. They win over
+    /// the flags above.
+    #[arg(value_name = "server::NAME=VALUE")]
+    options: Vec<String>,
+}
+
+/// What rcssserver-style options asked for.
+#[derive(Debug, Default, PartialEq)]
+struct ServerOptions {
+    port: Option<u16>,
+    coach_port: Option<u16>,
+    synch: Option<bool>,
+    referee: Option<bool>,
+    /// Simulated parameters (rcssserver names) and their values.
+    simulated: Vec<(String, f64)>,
+    /// Every option, as the parameter messages write it.
+    overrides: ParamOverrides,
+    /// Names accepted but not simulated.
+    not_simulated: Vec<String>,
+}
+
+/// A value as rcssserver's command line takes it, written as its parameter messages write
+/// it: booleans as 0/1, numbers as given, strings quoted.
+fn option_value(option: &str, default: &str, value: &str) -> anyhow::Result<(String, Option<f64>)> {
+    if default.starts_with('"') {
+        let v = value.trim_matches('"');
+        anyhow::ensure!(!v.contains('"'), "{option}: a text value cannot hold `\"`");
+        return Ok((format!("\"{v}\""), None));
+    }
+    let boolean = match value {
+        "true" | "on" | "yes" => Some(1.0),
+        "false" | "off" | "no" => Some(0.0),
+        _ => None,
+    };
+    let n = match boolean {
+        Some(b) if default == "0" || default == "1" => b,
+        _ => value
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{option}: `{value}` is not a number (rcssserver's default is {default})"
+                )
+            })?,
+    };
+    // Whole-number parameters are checked where the simulator models them (rcssserver prints
+    // `ball_speed_max 3` as it prints `half_time 300`: the text does not tell them apart).
+    Ok((touchline_protocol::Num(n).to_string(), Some(n)))
+}
+
+fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
+    let known_params = ParamOverrides::known();
+    let mut out = ServerOptions::default();
+    let world = WorldConfig::default();
+    for option in options {
+        let (scope, rest) = option.split_once("::").ok_or_else(|| {
+            anyhow::anyhow!("`{option}`: expected server::NAME=VALUE or player::NAME=VALUE")
+        })?;
+        let (name, value) = rest.split_once('=').ok_or_else(|| {
+            anyhow::anyhow!("`{option}`: expected {scope}::NAME=VALUE (an `=` and the value)")
+        })?;
+        let known = match scope {
+            "server" => &known_params.server,
+            "player" => &known_params.player,
+            other => anyhow::bail!(
+                "`{option}`: unknown option group `{other}`: expected server or player"
+            ),
+        };
+        let Some((_, default)) = known.iter().find(|(n, _)| n == name) else {
+            anyhow::bail!("`{option}`: rcssserver 19 has no {scope} parameter `{name}`");
+        };
+        let (text, number) = option_value(option, default, value)?;
+        let on = number.map(|n| n != 0.0);
+        let port = || -> anyhow::Result<u16> {
+            number
+                .and_then(|n| (n >= 0.0 && n <= f64::from(u16::MAX)).then_some(n as u16))
+                .ok_or_else(|| anyhow::anyhow!("`{option}`: expected a port 0..=65535"))
+        };
+        let mut simulated = true;
+        match (scope, name) {
+            ("server", "port") => out.port = Some(port()?),
+            ("server", "coach_port") => out.coach_port = Some(port()?),
+            ("server", "synch_mode") => out.synch = on,
+            ("server", "coach_w_referee") => out.referee = on,
+            ("server", _) => {
+                let mut params = world.params.clone();
+                let n = number.unwrap_or(f64::NAN);
+                simulated = number.is_some()
+                    && params
+                        .set_by_name(name, n)
+                        .map_err(|e| anyhow::anyhow!("`{option}`: {e}"))?;
+                if simulated {
+                    out.simulated.push((name.to_string(), n));
+                }
+            }
+            _ => simulated = false,
+        }
+        if !simulated {
+            out.not_simulated.push(format!("{scope}::{name}"));
+        }
+        let list = if scope == "server" {
+            &mut out.overrides.server
+        } else {
+            &mut out.overrides.player
+        };
+        list.retain(|(n, _)| n != name);
+        list.push((name.to_string(), text));
+    }
+    Ok(out)
 }
 
 /// Runs `touchline sim serve`.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
-    let addr = SocketAddr::new(args.host, args.port);
+    let options = parse_options(&args.options)?;
+    let port = options.port.unwrap_or(args.port);
+    let addr = SocketAddr::new(args.host, port);
+    let trainer_addr = SocketAddr::new(
+        args.host,
+        options
+            .coach_port
+            .unwrap_or(if port == 0 { 0 } else { port.saturating_add(1) }),
+    );
+    let synch = options.synch.unwrap_or(args.synch);
+    let referee = options.referee.unwrap_or(args.referee == "on");
+    let mut params = WorldConfig::default().params;
+    for (name, value) in &options.simulated {
+        params
+            .set_by_name(name, *value)
+            .map_err(|e| anyhow::anyhow!("server::{name}: {e}"))?;
+    }
     let config = ServerConfig {
-        timing: if args.synch {
+        timing: if synch {
             Timing::Synch
         } else {
             Timing::REAL_TIME
         },
+        params: options.overrides.clone(),
         world: WorldConfig {
             seed: args.seed,
-            referee: if args.referee == "on" {
+            params,
+            referee: if referee {
                 RefereeMode::On
             } else {
                 RefereeMode::Off
@@ -57,16 +192,95 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         },
         ..ServerConfig::default()
     };
-    let server = Server::bind(addr, config)
-        .with_context(|| format!("binding the player port {addr} and the trainer port"))?;
+    let server = Server::bind_ports(addr, trainer_addr, config).with_context(|| {
+        format!("binding the player port {addr} and the trainer port {trainer_addr}")
+    })?;
     let handle = server.spawn().context("starting the server")?;
     eprintln!(
         "serving the embedded simulator: players {} trainer {} ({} mode); Ctrl-C stops",
         handle.player_addr(),
         handle.trainer_addr(),
-        if args.synch { "synch" } else { "real-time" }
+        if synch { "synch" } else { "real-time" }
     );
+    if !options.not_simulated.is_empty() {
+        eprintln!(
+            "accepted, written into the parameter messages, not simulated: {}",
+            options.not_simulated.join(", ")
+        );
+    }
     let stats = handle.wait().context("running the server")?;
     eprintln!("stopped after {} steps", stats.steps);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts(list: &[&str]) -> anyhow::Result<ServerOptions> {
+        parse_options(&list.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+    }
+
+    fn check_error(list: &[&str], says: &str) {
+        let e = opts(list).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+
+    #[test]
+    fn check_rcssserver_options_are_read_as_rcssserver_reads_them() {
+        let o = opts(&[
+            "server::port=7000",
+            "server::coach_port=7100",
+            "server::synch_mode=true",
+            "server::coach_w_referee=off",
+            "server::half_time=30",
+            "server::ball_decay=0.9",
+            "server::game_logging=false",
+            "server::game_log_dir=\"/tmp/logs\"",
+            "player::player_types=1",
+        ])
+        .unwrap();
+        assert_eq!(
+            (o.port, o.coach_port, o.synch, o.referee),
+            (Some(7000), Some(7100), Some(true), Some(false))
+        );
+        assert_eq!(
+            o.simulated,
+            vec![
+                ("half_time".to_string(), 30.0),
+                ("ball_decay".to_string(), 0.9)
+            ]
+        );
+        assert_eq!(
+            o.not_simulated,
+            [
+                "server::game_logging",
+                "server::game_log_dir",
+                "player::player_types"
+            ]
+        );
+        assert!(o
+            .overrides
+            .server
+            .contains(&("synch_mode".to_string(), "1".to_string())));
+        assert!(o
+            .overrides
+            .server
+            .contains(&("game_log_dir".to_string(), "\"/tmp/logs\"".to_string())));
+        assert!(o
+            .overrides
+            .player
+            .contains(&("player_types".to_string(), "1".to_string())));
+        check_error(
+            &["server::colour=3"],
+            "rcssserver 19 has no server parameter `colour`",
+        );
+        check_error(&["server::half_time=soon"], "`soon` is not a number");
+        check_error(&["server::half_time=2.5"], "takes a whole number");
+        assert!(opts(&["server::ball_speed_max=2.5"]).is_ok());
+        check_error(&["server::port=70000"], "expected a port");
+        check_error(&["server:port=1"], "expected server::NAME=VALUE");
+        check_error(&["server::port"], "an `=` and the value");
+        check_error(&["coach::port=1"], "unknown option group `coach`");
+    }
 }
