@@ -445,3 +445,82 @@ fn synch_see_schedules_follow_the_capture() {
         assert_eq!(w[0].1 + w[1].1, 0, "v19 cycles {v19_cycles:?}");
     }
 }
+
+/// rcssserver's auto mode (`server::auto_mode`, `Stadium::checkAutoMode`): with one player
+/// connected the kick-off comes after `connect_wait` cycles, each half after `kick_off_wait`,
+/// and the server stops by itself `game_over_wait` cycles after `time_over`.
+#[test]
+fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
+    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let value = |name: &str, v: &str| (name.to_string(), v.to_string());
+    let config = ServerConfig {
+        timing: Timing::Synch,
+        before_kick_off_pause: Duration::ZERO,
+        world: sim::WorldConfig {
+            seed: 7,
+            referee: sim::RefereeMode::On,
+            params: {
+                let mut p = sim::ServerParams::v19();
+                p.set_by_name("half_time", 3.0).unwrap();
+                p
+            },
+            ..sim::WorldConfig::default()
+        },
+        params: touchline_net::ParamOverrides {
+            server: vec![
+                value("auto_mode", "1"),
+                value("half_time", "3"),
+                value("connect_wait", "20"),
+                value("kick_off_wait", "10"),
+                value("game_over_wait", "5"),
+            ],
+            player: Vec::new(),
+        },
+        ..ServerConfig::default()
+    };
+    let server = Server::from_sockets(player, trainer, config)
+        .spawn()
+        .unwrap();
+    let mut c = RawClient::new(server.player_addr());
+    c.send("(init Auto (version 19))");
+    // Answer every (think) with (done) and keep the referee's messages, until the server
+    // stops talking.
+    let mut heard = Vec::new();
+    let mut thinks = 0;
+    while let Some(m) = c.try_recv() {
+        if m == "(think)" {
+            thinks += 1;
+            c.send("(done)");
+        } else if let Some(rest) = m.strip_prefix("(hear ") {
+            if rest.contains(" referee ") {
+                heard.push(rest.trim_end_matches(')').to_string());
+            }
+        }
+        if thinks > 400 {
+            panic!("the server never stopped: {heard:?}");
+        }
+    }
+    let stats = server.wait().unwrap();
+    let modes: Vec<&str> = heard
+        .iter()
+        .filter_map(|h| h.split(" referee ").nth(1))
+        .collect();
+    assert_eq!(
+        modes,
+        [
+            "kick_off_l",
+            "half_time",
+            "before_kick_off",
+            "kick_off_r",
+            "time_over",
+            "time_up"
+        ],
+        "{heard:?}"
+    );
+    let times: Vec<&str> = heard.iter().filter_map(|h| h.split(' ').next()).collect();
+    assert_eq!(times, ["0", "30", "30", "30", "60", "60"], "{heard:?}");
+    // 60 cycles of play and the waits in steps: about 20 to connect, 10 to kick off the
+    // second half, 5 after time_over (93 measured).
+    assert!((90..100).contains(&stats.steps), "{} steps", stats.steps);
+}

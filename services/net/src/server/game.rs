@@ -58,6 +58,51 @@ pub(crate) struct Game {
     text: String,
     /// The world's events generation and how many of its events were announced.
     announced: (u64, usize),
+    /// `server::auto_mode`: the kick-off and the end of the game without a trainer.
+    auto: Option<AutoMode>,
+    /// The game is over (auto mode, `game_over_wait` cycles after `time_over`): the server
+    /// stops, as rcssserver exits.
+    pub(crate) game_over: bool,
+}
+
+/// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
+/// as left.
+#[derive(Debug, Clone, Copy)]
+struct AutoMode {
+    kick_off_wait: u32,
+    connect_wait: u32,
+    game_over_wait: u32,
+    left: (u32, u32, u32),
+}
+
+impl AutoMode {
+    /// From the server's parameter values (`auto_mode`, `kick_off_wait`, `connect_wait`,
+    /// `game_over_wait`), when `auto_mode` is on.
+    fn from_params(params: &super::ParamOverrides) -> Option<AutoMode> {
+        let value = |name: &str, default: u32| -> u32 {
+            params
+                .server
+                .iter()
+                .find(|(n, _)| n == name)
+                .and_then(|(_, v)| v.parse::<f64>().ok())
+                .filter(|v| *v >= 0.0)
+                .map_or(default, |v| v as u32)
+        };
+        if value("auto_mode", 0) == 0 {
+            return None;
+        }
+        let waits = (
+            value("kick_off_wait", 100),
+            value("connect_wait", 300),
+            value("game_over_wait", 100),
+        );
+        Some(AutoMode {
+            kick_off_wait: waits.0,
+            connect_wait: waits.1,
+            game_over_wait: waits.2,
+            left: waits,
+        })
+    }
 }
 
 fn side_index(side: sim::Side) -> usize {
@@ -135,7 +180,10 @@ impl Game {
         let world = sim::World::new(config.world.clone());
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
         let draws = SimRng::new(config.world.seed).fork(0x5ee);
+        let auto = AutoMode::from_params(&config.params);
         let g = Self {
+            auto,
+            game_over: false,
             config,
             stats: ServerStats::default(),
             announced: (0, 0),
@@ -201,7 +249,48 @@ impl Game {
         self.world.step();
         self.stats.steps += 1;
         self.announce_new();
+        self.check_auto_mode();
         self.publish_truth();
+    }
+
+    /// rcssserver's `Stadium::checkAutoMode`, after every step: in `before_kick_off` before
+    /// the end of normal time, the kick-off comes once `kick_off_wait` cycles have passed with
+    /// all 22 players connected (or after time 0), or `connect_wait` cycles without; in
+    /// `time_over`, the game is over after `game_over_wait` cycles.
+    fn check_auto_mode(&mut self) {
+        let Some(mut auto) = self.auto else { return };
+        let params = self.world.params();
+        let normal = params
+            .half_time_cycles()
+            .saturating_mul(params.nr_normal_halfs);
+        let mode = self.world.play_mode();
+        if mode == sim::PlayMode::BeforeKickOff && self.world.time() < normal {
+            let connected = self.players.iter().filter(|p| p.connected).count();
+            if connected == 22 || self.world.time() > 0 {
+                auto.left.0 = auto.left.0.saturating_sub(1);
+            } else {
+                auto.left.1 = auto.left.1.saturating_sub(1);
+            }
+            if auto.left.0 == 0 || auto.left.1 == 0 {
+                self.with_events(|w| w.trainer_start());
+            }
+        } else {
+            auto.left.0 = auto.kick_off_wait;
+            auto.left.1 = auto.connect_wait;
+        }
+        if mode == sim::PlayMode::TimeOver {
+            auto.left.2 = auto.left.2.saturating_sub(1);
+            if auto.left.2 == 0 {
+                tracing::info!(
+                    time = self.world.time(),
+                    "game over: the server stops (auto mode)"
+                );
+                self.game_over = true;
+            }
+        } else {
+            auto.left.2 = auto.game_over_wait;
+        }
+        self.auto = Some(auto);
     }
 
     /// `(hear T referee MSG)` to every player, `(hear referee T MSG)` to a trainer with ear on.

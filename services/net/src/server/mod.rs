@@ -350,6 +350,9 @@ fn run_game(mut game: Game, rx: &Receiver<Event>, spawner: &mut Spawner) -> Serv
                 Event::Datagram(d) => game.handle_datagram(d, spawner),
                 Event::Tick => {
                     game.step();
+                    if game.game_over {
+                        break;
+                    }
                     game.send_sensors(false);
                     game.send_late_sees();
                 }
@@ -373,6 +376,9 @@ fn run_synch(game: &mut Game, rx: &Receiver<Event>, spawner: &mut Spawner) {
             continue;
         }
         game.step();
+        if game.game_over {
+            return;
+        }
         game.send_sensors(true);
         game.send_think();
         game.send_late_sees();
@@ -445,8 +451,9 @@ impl ServerHandle {
         self.stop_and_join()
     }
 
-    /// Blocks until the server stops by itself (it does not; used by `touchline sim serve`
-    /// until the process is interrupted).
+    /// Blocks until the server stops by itself: with `server::auto_mode`, `game_over_wait`
+    /// cycles after `time_over`, as rcssserver exits; otherwise never (`touchline sim serve`
+    /// runs until the process is interrupted).
     pub fn wait(mut self) -> Result<ServerStats, ServerError> {
         match self.thread.take() {
             Some(t) => t.join().map_err(|_| ServerError::Panicked),

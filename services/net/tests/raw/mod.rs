@@ -54,6 +54,16 @@ impl RawClient {
         String::from_utf8_lossy(&buf[..end]).to_string()
     }
 
+    /// The next datagram as text, or None when the server sends nothing within the timeout
+    /// (it stopped).
+    pub fn try_recv(&mut self) -> Option<String> {
+        let mut buf = vec![0u8; 9000];
+        let (n, from) = self.socket.recv_from(&mut buf).ok()?;
+        self.peer.get_or_insert(from);
+        let end = buf[..n].iter().position(|&b| b == 0).unwrap_or(n);
+        Some(String::from_utf8_lossy(&buf[..end]).trim_end().to_string())
+    }
+
     pub fn recv_n(&mut self, n: usize) -> Vec<String> {
         (0..n).map(|_| self.recv()).collect()
     }

@@ -122,6 +122,8 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
             ("server", "coach_port") => out.coach_port = Some(port()?),
             ("server", "synch_mode") => out.synch = on,
             ("server", "coach_w_referee") => out.referee = on,
+            // The server's auto mode reads these from the parameter values.
+            ("server", "auto_mode" | "kick_off_wait" | "connect_wait" | "game_over_wait") => {}
             ("server", _) => {
                 let mut params = world.params.clone();
                 let n = number.unwrap_or(f64::NAN);
