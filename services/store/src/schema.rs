@@ -369,6 +369,9 @@ pub enum SessionKind {
     Agent,
     /// Generated for tests and demonstrations; not real play.
     Synthetic,
+    /// A game played elsewhere, imported from its rcssserver game log (`.rcg`, with the
+    /// commands of its `.rcl` when given).
+    Imported,
 }
 
 impl SessionKind {
@@ -378,6 +381,7 @@ impl SessionKind {
             SessionKind::Human => "human",
             SessionKind::Agent => "agent",
             SessionKind::Synthetic => "synthetic",
+            SessionKind::Imported => "imported",
         }
     }
 
@@ -387,10 +391,11 @@ impl SessionKind {
             "human" => Ok(SessionKind::Human),
             "agent" => Ok(SessionKind::Agent),
             "synthetic" => Ok(SessionKind::Synthetic),
+            "imported" => Ok(SessionKind::Imported),
             _ => Err(crate::StoreError::BadName {
                 what: "session kind",
                 value: text.to_string(),
-                expected: "human, agent, synthetic",
+                expected: "human, agent, synthetic, imported",
             }),
         }
     }

@@ -561,3 +561,141 @@ fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
     let bad = touchline(&["sim", "serve", "server::colour=3"]);
     check_fails_saying(&bad, &["server::colour=3", "no server parameter `colour`"]);
 }
+
+/// rcssserver 19's own log of a short game and its text log (the reference run, kept in the
+/// protocol crate's test data).
+fn reference_game(ext: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../protocol/tests/data/v19")
+        .join(format!("demo_game.{ext}"))
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn check_a_real_game_log_imports_and_exports_to_rcg_and_rrd() {
+    use touchline_protocol::{parse_rcg, RcgLine};
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    let (rcg, rcl) = (reference_game("rcg"), reference_game("rcl"));
+    let out = touchline(&[
+        "sessions",
+        "import",
+        &rcg,
+        "--rcl",
+        &rcl,
+        "--data-dir",
+        &data,
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    assert_eq!(
+        stdout(&out).trim(),
+        format!("imported {rcg} as session 1 (kind imported, TestTeam vs null, 218 cycles, 289 commands of l:1, score 0-0)")
+    );
+    let list = touchline(&[
+        "sessions",
+        "list",
+        "--kind",
+        "imported",
+        "--format",
+        "json",
+        "--data-dir",
+        &data,
+    ]);
+    let rows: serde_json::Value = serde_json::from_str(&stdout(&list)).unwrap();
+    assert_eq!(rows[0]["kind"], "imported", "{rows}");
+    assert_eq!(rows[0]["cycles"], 218, "{rows}");
+    // Exported back as a game log, every show holds the original's ball and players.
+    let back = dir.path().join("back.rcg");
+    let back_s = back.to_string_lossy();
+    let out = touchline(&[
+        "sessions",
+        "export",
+        "1",
+        "--format",
+        "rcg",
+        "-o",
+        &back_s,
+        "--data-dir",
+        &data,
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let shows = |text: &str| -> Vec<touchline_protocol::RcgShow> {
+        parse_rcg(text)
+            .unwrap()
+            .into_iter()
+            .filter_map(|l| match l {
+                RcgLine::Show(s) => Some(s),
+                _ => None,
+            })
+            .collect()
+    };
+    let original = shows(&std::fs::read_to_string(&rcg).unwrap());
+    let exported = shows(&std::fs::read_to_string(&back).unwrap());
+    assert_eq!(original.len(), exported.len());
+    for (a, b) in original.iter().zip(&exported) {
+        assert_eq!(a.ball, b.ball);
+        for (p, q) in a.players.iter().zip(&b.players) {
+            assert_eq!(
+                (p.side, p.unum, p.state != 0),
+                (q.side, q.unum, q.state != 0)
+            );
+            if p.state != 0 {
+                assert_eq!(
+                    (p.x_m, p.y_m, p.body_deg, p.stamina),
+                    (q.x_m, q.y_m, q.body_deg, q.stamina)
+                );
+            }
+        }
+    }
+    // The player's commands from the .rcl give the server's own counts, which the original
+    // log carries, at its last cycle in the game: every dash and turn; one kick more (the
+    // server counts a kick only when the ball was kickable).
+    let last = original
+        .iter()
+        .rposition(|s| s.players[0].state != 0)
+        .unwrap();
+    let (a, b) = (
+        original[last].players[0].counts,
+        exported[last].players[0].counts,
+    );
+    assert_eq!((a[1], a[2]), (b[1], b[2]), "original {a:?}, imported {b:?}");
+    assert_eq!((a[0], b[0]), (1, 2), "original {a:?}, imported {b:?}");
+    // The stuck-loop detectors run over it, and it becomes a recording rerun verifies.
+    let out = touchline(&["flaws", "rescan", "--session", "1", "--data-dir", &data]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let rrd = dir.path().join("s1.rrd");
+    let rrd_s = rrd.to_string_lossy();
+    let out = touchline(&["export-rrd", "1", "--output", &rrd_s, "--data-dir", &data]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let verify = Command::new("rerun")
+        .args(["rrd", "verify", &rrd_s])
+        .output()
+        .expect("`rerun` on PATH (the README's test command installs it)");
+    assert!(
+        verify.status.success(),
+        "{}",
+        String::from_utf8_lossy(&verify.stderr)
+    );
+    // Damaged input is refused naming the file and the line; nothing is stored.
+    let cut = dir.path().join("cut.rcg");
+    let text = std::fs::read_to_string(&rcg).unwrap();
+    std::fs::write(&cut, &text[..text.len() / 2]).unwrap();
+    let cut_s = cut.to_string_lossy();
+    let out = touchline(&["sessions", "import", &cut_s, "--data-dir", &data]);
+    check_fails_saying(&out, &[&format!("importing {cut_s}"), "rcg line "]);
+    let out = touchline(&[
+        "sessions",
+        "import",
+        &rcg,
+        "--player",
+        "x:3",
+        "--data-dir",
+        &data,
+    ]);
+    check_fails_saying(&out, &["--player `x:3`", "SIDE:UNUM"]);
+    let list = touchline(&["sessions", "list", "--format", "json", "--data-dir", &data]);
+    let rows: serde_json::Value = serde_json::from_str(&stdout(&list)).unwrap();
+    assert_eq!(rows.as_array().unwrap().len(), 1, "{rows}");
+}

@@ -36,6 +36,33 @@ fn count_slot(command: &str) -> Option<usize> {
     })
 }
 
+/// The top-level `(...)` commands of a text.
+fn each_command(text: &str) -> impl Iterator<Item = &str> {
+    let mut depth = 0usize;
+    let mut start = None;
+    let mut out = Vec::new();
+    for (i, ch) in text.char_indices() {
+        match ch {
+            '(' => {
+                if depth == 0 {
+                    start = Some(i);
+                }
+                depth += 1;
+            }
+            ')' if depth > 0 => {
+                depth -= 1;
+                if depth == 0 {
+                    if let Some(s) = start.take() {
+                        out.push(&text[s..=i]);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    out.into_iter()
+}
+
 fn side_of(s: touchline_store::schema::Side) -> Side {
     match s {
         touchline_store::schema::Side::Left => Side::Left,
@@ -62,9 +89,10 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
             "/action" => {
                 if let Ok(v) = serde_json::from_slice::<serde_json::Value>(&m.data) {
                     let cycle = v["cycle"].as_u64().and_then(|c| u32::try_from(c).ok());
-                    let slot = v["command"].as_str().and_then(count_slot);
-                    if let (Some(c), Some(s)) = (cycle, slot) {
-                        commands.push((c, s));
+                    // A cycle's text may hold several commands (`(turn_neck 10)(dash 60)`).
+                    let text = v["command"].as_str().unwrap_or("");
+                    if let Some(c) = cycle {
+                        commands.extend(each_command(text).filter_map(count_slot).map(|s| (c, s)));
                     }
                 }
             }
@@ -257,5 +285,307 @@ mod tests {
         assert_eq!(count_slot("(kick 99 -35.2)"), Some(0));
         assert_eq!(count_slot("(dash 60)"), Some(1));
         assert_eq!(count_slot(""), None);
+        let all: Vec<&str> = each_command("(turn_neck 10)(dash 60)(say \"(x)\")").collect();
+        assert_eq!(all, ["(turn_neck 10)", "(dash 60)", "(say \"(x)\")"]);
     }
 }
+
+/// One command of an `.rcl` text log: `T,S<TAB>Recv TEAM_UNUM: COMMAND`.
+#[derive(Debug, Clone, PartialEq)]
+struct RclCommand {
+    time: u32,
+    stoppage: u32,
+    team: String,
+    unum: u8,
+    command: String,
+}
+
+/// Reads the player commands of an `.rcl` (coach, referee and other lines are skipped);
+/// an error names the line of a `Recv` line that does not read.
+fn parse_rcl(text: &str) -> anyhow::Result<Vec<RclCommand>> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let Some((stamp, rest)) = line.split_once('\t') else {
+            continue;
+        };
+        let Some(rest) = rest.strip_prefix("Recv ") else {
+            continue;
+        };
+        let Some((who, command)) = rest.split_once(": ") else {
+            continue;
+        };
+        let Some((team, unum)) = who.rsplit_once('_') else {
+            // `Recv Coach: ...`: not a player.
+            continue;
+        };
+        let bad = |what: &str| anyhow::anyhow!("rcl line {}: {what} in `{line}`", i + 1);
+        let (t, s) = stamp
+            .split_once(',')
+            .ok_or_else(|| bad("expected `TIME,STOPPAGE`"))?;
+        out.push(RclCommand {
+            time: t.parse().map_err(|_| bad("a time that is not a number"))?,
+            stoppage: s
+                .parse()
+                .map_err(|_| bad("a stoppage count that is not a number"))?,
+            team: team.to_string(),
+            unum: unum
+                .parse::<u8>()
+                .ok()
+                .filter(|u| (1..=11).contains(u))
+                .ok_or_else(|| bad("a uniform number that is not 1..=11"))?,
+            command: command.trim().to_string(),
+        });
+    }
+    Ok(out)
+}
+
+/// The nearest of the paper's six actions to a command a player sent (`none` for the others:
+/// the command text is kept beside it).
+fn label_of(command: &str) -> touchline_store::schema::ActionLabel {
+    use touchline_store::schema::ActionLabel as L;
+    let mut words = command
+        .trim_start_matches('(')
+        .trim_end_matches(')')
+        .split_whitespace();
+    let name = words.next().unwrap_or("");
+    let first = words.next().and_then(|w| w.parse::<f64>().ok());
+    match (name, first) {
+        ("kick", Some(p)) if p >= 80.0 => L::Kick99,
+        ("kick", Some(_)) => L::Kick60,
+        ("dash", Some(p)) if p >= 80.0 => L::Dash99,
+        ("dash", Some(p)) if p > 0.0 => L::Dash60,
+        // The server's moment is clockwise on screen; turn10 turns the view to the left.
+        ("turn", Some(m)) if m < 0.0 => L::Turn10,
+        ("turn", Some(m)) if m > 0.0 => L::TurnMinus10,
+        _ => L::None,
+    }
+}
+
+/// What `sessions import` stored.
+pub struct Imported {
+    /// The new session.
+    pub row: SessionRow,
+    /// Show lines (cycles) stored.
+    pub cycles: usize,
+    /// Commands of the chosen player found in the `.rcl`.
+    pub commands: usize,
+    /// Team names, left and right.
+    pub teams: (String, String),
+}
+
+/// Stores a game log as a session of kind `imported`: every show line a cycle of ground
+/// truth (numbered in order, since stopped cycles repeat the server's time), play modes as
+/// events, one episode with the final score, and the commands of player `controlled` from
+/// the `.rcl` as its actions.
+pub fn import(
+    store: &touchline_store::blocking::Store,
+    rcg_path: &Path,
+    rcl_path: Option<&Path>,
+    controlled: (Side, u8),
+) -> anyhow::Result<Imported> {
+    use touchline_store::schema::{
+        Action, BallState, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind, PlayerState,
+        SessionKind, Vec2,
+    };
+    use touchline_store::{EpisodeSummary, SessionMeta};
+    let text = crate::cmd::read_capped(rcg_path, RCG_MAX_BYTES, "game log")?;
+    let lines = touchline_protocol::parse_rcg(&text)
+        .with_context(|| format!("reading {}", rcg_path.display()))?;
+    let commands = match rcl_path {
+        Some(p) => parse_rcl(&crate::cmd::read_capped(p, RCG_MAX_BYTES, "text log")?)
+            .with_context(|| format!("reading {}", p.display()))?,
+        None => Vec::new(),
+    };
+    let mut teams = ("null".to_string(), "null".to_string());
+    for l in &lines {
+        if let RcgLine::Team { left, right, .. } = l {
+            teams = (left.clone(), right.clone());
+        }
+    }
+    let shows = lines
+        .iter()
+        .filter(|l| matches!(l, RcgLine::Show(_)))
+        .count();
+    anyhow::ensure!(
+        shows > 0,
+        "{}: a game log without a single show line",
+        rcg_path.display()
+    );
+    let team_of = |side: Side| {
+        if side == Side::Left {
+            &teams.0
+        } else {
+            &teams.1
+        }
+    };
+    let store_side = |s: Side| match s {
+        Side::Left => touchline_store::schema::Side::Left,
+        Side::Right => touchline_store::schema::Side::Right,
+    };
+    let mut meta = SessionMeta::new(SessionKind::Imported, "match", 0);
+    meta.policy = Some(format!(
+        "rcg:{}",
+        rcg_path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    ));
+    meta.server.mode = touchline_store::schema::ServerMode::External;
+    meta.controlled = touchline_store::schema::ControlledPlayer {
+        side: store_side(controlled.0),
+        unum: controlled.1,
+    };
+    meta.tags = vec!["imported".into()];
+    let mut rec = store
+        .begin_session(meta)
+        .context("beginning the imported session")?;
+    let mut mode = String::from("before_kick_off");
+    let mut score = (0u32, 0u32);
+    let mut cycle = 0u32;
+    let mut occurrence = (u32::MAX, 0u32);
+    let mut used = 0usize;
+    let mut events = Vec::new();
+    let mut ended_in_time = false;
+    for l in &lines {
+        match l {
+            RcgLine::PlayMode { mode: m, .. } => {
+                mode = m.clone();
+                ended_in_time |= m == "time_over";
+                events.push(m.clone());
+            }
+            RcgLine::Team {
+                score_left,
+                score_right,
+                ..
+            } => score = (*score_left, *score_right),
+            RcgLine::Show(show) => {
+                // Stopped cycles repeat the time: the k-th show of a time is its stoppage k.
+                occurrence = if occurrence.0 == show.time {
+                    (show.time, occurrence.1 + 1)
+                } else {
+                    (show.time, 0)
+                };
+                let players = show
+                    .players
+                    .iter()
+                    .filter(|p| p.state != 0)
+                    .map(|p| PlayerState {
+                        side: store_side(p.side),
+                        unum: p.unum,
+                        goalie: p.state & STATE_GOALIE != 0,
+                        pos_m: Vec2 { x: p.x_m, y: p.y_m },
+                        vel_m_per_cycle: Vec2 {
+                            x: p.vx_m,
+                            y: p.vy_m,
+                        },
+                        body_dir_deg: p.body_deg,
+                        neck_dir_deg: p.neck_deg,
+                        stamina: p.stamina,
+                    })
+                    .collect();
+                // Nothing is logged in before_kick_off: what the player sent before the first
+                // show line goes with the first cycle.
+                let first = cycle == 0;
+                let sent: Vec<&RclCommand> = commands
+                    .iter()
+                    .filter(|c| {
+                        let at = (c.time == occurrence.0 && c.stoppage == occurrence.1)
+                            || (first && c.time < occurrence.0);
+                        at && c.unum == controlled.1 && &c.team == team_of(controlled.0)
+                    })
+                    .collect();
+                used += sent.len();
+                // The body command of the cycle names the action; the rest stay in the text.
+                let body = sent
+                    .iter()
+                    .find(|c| {
+                        !matches!(
+                            label_of(&c.command),
+                            touchline_store::schema::ActionLabel::None
+                        )
+                    })
+                    .or(sent.first());
+                let record = CycleRecord {
+                    cycle,
+                    world: Some(WorldState {
+                        cycle,
+                        play_mode: mode.clone(),
+                        score_left: score.0,
+                        score_right: score.1,
+                        ball: BallState {
+                            pos_m: Vec2 {
+                                x: show.ball.x_m,
+                                y: show.ball.y_m,
+                            },
+                            vel_m_per_cycle: Vec2 {
+                                x: show.ball.vx_m,
+                                y: show.ball.vy_m,
+                            },
+                        },
+                        players,
+                    }),
+                    percept: Percept {
+                        cycle,
+                        ..Percept::default()
+                    },
+                    action: Action {
+                        cycle,
+                        label: body.map_or(touchline_store::schema::ActionLabel::None, |c| {
+                            label_of(&c.command)
+                        }),
+                        command: sent
+                            .iter()
+                            .map(|c| c.command.as_str())
+                            .collect::<Vec<_>>()
+                            .join(""),
+                    },
+                    rule: None,
+                    events: events
+                        .drain(..)
+                        .map(|text| PlayEvent {
+                            cycle,
+                            kind: PlayEventKind::PlayMode,
+                            text,
+                        })
+                        .collect(),
+                };
+                rec.record_cycle(&record)
+                    .with_context(|| format!("recording cycle {cycle}"))?;
+                cycle += 1;
+            }
+            _ => {}
+        }
+    }
+    let (goals_for, goals_against) = if controlled.0 == Side::Left {
+        score
+    } else {
+        (score.1, score.0)
+    };
+    let outcome = if !ended_in_time {
+        Outcome::Aborted
+    } else {
+        match goals_for.cmp(&goals_against) {
+            std::cmp::Ordering::Greater => Outcome::Win,
+            std::cmp::Ordering::Equal => Outcome::Draw,
+            std::cmp::Ordering::Less => Outcome::Loss,
+        }
+    };
+    rec.end_episode(EpisodeSummary {
+        outcome,
+        goals_for,
+        goals_against,
+    })
+    .context("ending the imported game's episode")?;
+    let row = rec
+        .finish(Some(outcome))
+        .context("finishing the imported session")?;
+    Ok(Imported {
+        row,
+        cycles: shows,
+        commands: used,
+        teams,
+    })
+}
+
+/// The largest game or text log `sessions import` reads (a full rcssserver game's `.rcg` is
+/// ~60 MB).
+pub const RCG_MAX_BYTES: u64 = 1 << 30;

@@ -45,6 +45,8 @@ pub enum KindArg {
     Agent,
     /// Generated for tests and demonstrations.
     Synthetic,
+    /// Imported from an rcssserver game log.
+    Imported,
 }
 
 impl From<KindArg> for SessionKind {
@@ -53,6 +55,7 @@ impl From<KindArg> for SessionKind {
             KindArg::Human => SessionKind::Human,
             KindArg::Agent => SessionKind::Agent,
             KindArg::Synthetic => SessionKind::Synthetic,
+            KindArg::Imported => SessionKind::Imported,
         }
     }
 }
@@ -171,6 +174,18 @@ enum SessionsCommand {
     Repair {
         /// Session id.
         id: String,
+    },
+    /// Store a game played anywhere from its rcssserver game log (kind `imported`): ground
+    /// truth from the `.rcg`, one player's commands from the `.rcl` when given.
+    Import {
+        /// The game log (`.rcg`, text version 6 as rcssserver 19 writes it).
+        rcg: PathBuf,
+        /// The server's text log of the same game (`.rcl`): the chosen player's commands.
+        #[arg(long)]
+        rcl: Option<PathBuf>,
+        /// The player the session follows, as SIDE:UNUM (`l:1`, `r:10`).
+        #[arg(long, default_value = "l:1")]
+        player: String,
     },
     /// Record a synthetic one-against-four session (kind `synthetic`: not real play).
     RecordSynthetic {
@@ -381,6 +396,37 @@ pub fn run(args: SessionsArgs) -> anyhow::Result<()> {
                     .stopped_early
                     .map(|s| format!(" (old file stopped at: {s})"))
                     .unwrap_or_default()
+            );
+        }
+        SessionsCommand::Import { rcg, rcl, player } => {
+            let (side, unum) = player
+                .split_once(':')
+                .and_then(|(s, u)| {
+                    let side = match s {
+                        "l" => touchline_protocol::Side::Left,
+                        "r" => touchline_protocol::Side::Right,
+                        _ => return None,
+                    };
+                    u.parse::<u8>()
+                        .ok()
+                        .filter(|u| (1..=11).contains(u))
+                        .map(|u| (side, u))
+                })
+                .ok_or_else(|| {
+                    anyhow::anyhow!("--player `{player}`: expected SIDE:UNUM, such as l:1 or r:10")
+                })?;
+            let imported = crate::cmd::rcg::import(&store, &rcg, rcl.as_deref(), (side, unum))
+                .with_context(|| format!("importing {}", display(&rcg)))?;
+            println!(
+                "imported {} as session {} (kind imported, {} vs {}, {} cycles, {} commands of {player}, score {}-{})",
+                display(&rcg),
+                imported.row.id,
+                imported.teams.0,
+                imported.teams.1,
+                imported.cycles,
+                imported.commands,
+                imported.row.goals_for,
+                imported.row.goals_against
             );
         }
         SessionsCommand::RecordSynthetic {
