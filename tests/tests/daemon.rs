@@ -480,7 +480,7 @@ async fn bad_input(client: &reqwest::Client, base: &str) {
         (
             "/api/sessions?kind=robot",
             400,
-            "bad session kind `robot`: expected one of human, agent, synthetic",
+            "bad session kind `robot`: expected one of human, agent, synthetic, imported",
         ),
         ("/api/sessions?limit=0", 400, "limit 0: expected 1..=500"),
         (

@@ -530,12 +530,6 @@ fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
         .nth(1)
         .unwrap()
         .to_string();
-    let mut second = String::new();
-    err.read_line(&mut second).unwrap();
-    assert_eq!(
-        second.trim(),
-        "accepted, written into the parameter messages, not simulated: server::game_logging, player::pt_max"
-    );
     let sock = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     sock.set_read_timeout(Some(std::time::Duration::from_secs(10)))
         .unwrap();
@@ -560,6 +554,8 @@ fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
     // An option rcssserver does not have stops it before anything listens.
     let bad = touchline(&["sim", "serve", "server::colour=3"]);
     check_fails_saying(&bad, &["server::colour=3", "no server parameter `colour`"]);
+    let bad = touchline(&["sim", "serve", "server::olcoach_port=6002"]);
+    check_fails_saying(&bad, &["does not model server::olcoach_port"]);
 }
 
 /// rcssserver 19's own log of a short game and its text log (the reference run, kept in the
@@ -631,6 +627,16 @@ fn check_a_real_game_log_imports_and_exports_to_rcg_and_rrd() {
             })
             .collect()
     };
+    let back_text = std::fs::read_to_string(&back).unwrap();
+    let teams = parse_rcg(&back_text)
+        .unwrap()
+        .into_iter()
+        .rev()
+        .find_map(|l| match l {
+            RcgLine::Team { left, right, .. } => Some((left, right)),
+            _ => None,
+        });
+    assert_eq!(teams, Some(("TestTeam".to_string(), "null".to_string())));
     let original = shows(&std::fs::read_to_string(&rcg).unwrap());
     let exported = shows(&std::fs::read_to_string(&back).unwrap());
     assert_eq!(original.len(), exported.len());

@@ -12,6 +12,11 @@ use touchline_protocol::{
 use touchline_store::schema::WorldState;
 use touchline_store::{for_each_message, ReadMode, SessionRow};
 
+/// The tags an imported session keeps its game's team names in.
+const TEAM_TAG_LEFT: &str = "team-l:";
+/// See [`TEAM_TAG_LEFT`].
+const TEAM_TAG_RIGHT: &str = "team-r:";
+
 /// The command counts' slots in a show line, by command name.
 fn count_slot(command: &str) -> Option<usize> {
     let name = command
@@ -124,7 +129,16 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
             OPPONENT_TEAM
         }
     };
-    let (left, right) = (team_name(Side::Left), team_name(Side::Right));
+    // An imported game keeps its own team names.
+    let tagged = |prefix: &str| {
+        row.tags
+            .iter()
+            .find_map(|t| t.strip_prefix(prefix))
+            .map(str::to_string)
+    };
+    let left = tagged(TEAM_TAG_LEFT).unwrap_or_else(|| team_name(Side::Left).to_string());
+    let right = tagged(TEAM_TAG_RIGHT).unwrap_or_else(|| team_name(Side::Right).to_string());
+    let (left, right) = (left.as_str(), right.as_str());
     let mut lines = vec![RcgLine::Header(6)];
     lines.extend(
         touchline_net::param_lines_v19()
@@ -434,7 +448,12 @@ pub fn import(
         side: store_side(controlled.0),
         unum: controlled.1,
     };
-    meta.tags = vec!["imported".into()];
+    // The game's team names, which an export writes back (`team-l:NAME`, `team-r:NAME`).
+    meta.tags = vec![
+        "imported".into(),
+        format!("{TEAM_TAG_LEFT}{}", teams.0),
+        format!("{TEAM_TAG_RIGHT}{}", teams.1),
+    ];
     let mut rec = store
         .begin_session(meta)
         .context("beginning the imported session")?;

@@ -35,13 +35,26 @@ pub struct ServeArgs {
     /// rcssserver's options, as its command line takes them: `server::port=6000`,
     /// `server::coach_port=6001`, `server::synch_mode=true`, `server::coach_w_referee=false`,
     /// `server::half_time=300`, any physics parameter the simulator models
-    /// (`server::ball_decay=0.94`); every other rcssserver 19 parameter is accepted, written
-    /// into the `server_param` / `player_param` messages and listed as not simulated. A name
-    /// rcssserver 19 does not have, or a value of the wrong kind, is an error. They win over
-    /// the flags above.
+    /// (`server::ball_decay=0.94`), `server::auto_mode` with its waits; a parameter it does
+    /// not model is accepted only with the value it behaves as (rcssserver's default, or
+    /// `game_logging`/`text_logging` false, no extra halves or penalties), else refused with
+    /// its name, as is a name rcssserver 19 does not have or a value of the wrong kind. Every
+    /// value is written into the `server_param` / `player_param` messages. They win over the
+    /// flags above.
     #[arg(value_name = "server::NAME=VALUE")]
     options: Vec<String>,
 }
+
+/// Parameters the embedded server does not take from its options, with the value its
+/// behaviour matches where that is not the reference run's (it writes no game or text log,
+/// plays no extra halves or penalty shoot-outs, has no online coach port).
+const OWN_VALUES: [(&str, &str); 5] = [
+    ("game_logging", "0"),
+    ("text_logging", "0"),
+    ("nr_extra_halfs", "0"),
+    ("penalty_shoot_outs", "0"),
+    ("olcoach_port", "none"),
+];
 
 /// What rcssserver-style options asked for.
 #[derive(Debug, Default, PartialEq)]
@@ -54,8 +67,6 @@ struct ServerOptions {
     simulated: Vec<(String, f64)>,
     /// Every option, as the parameter messages write it.
     overrides: ParamOverrides,
-    /// Names accepted but not simulated.
-    not_simulated: Vec<String>,
 }
 
 /// A value as rcssserver's command line takes it, written as its parameter messages write
@@ -138,7 +149,20 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
             _ => simulated = false,
         }
         if !simulated {
-            out.not_simulated.push(format!("{scope}::{name}"));
+            // Not modelled: accepted only where it asks for what this server does anyway.
+            let own = OWN_VALUES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(default.as_str(), |(_, v)| v);
+            let same = match (number, own.parse::<f64>().ok()) {
+                (Some(n), Some(o)) => n == o,
+                _ => text == own,
+            };
+            if !same {
+                anyhow::bail!(
+                    "`{option}`: the embedded server does not model {scope}::{name}; it runs as rcssserver does with {name} {own}"
+                );
+            }
         }
         let list = if scope == "server" {
             &mut out.overrides.server
@@ -204,12 +228,6 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         handle.trainer_addr(),
         if synch { "synch" } else { "real-time" }
     );
-    if !options.not_simulated.is_empty() {
-        eprintln!(
-            "accepted, written into the parameter messages, not simulated: {}",
-            options.not_simulated.join(", ")
-        );
-    }
     let stats = handle.wait().context("running the server")?;
     eprintln!("stopped after {} steps", stats.steps);
     Ok(())
@@ -237,9 +255,10 @@ mod tests {
             "server::coach_w_referee=off",
             "server::half_time=30",
             "server::ball_decay=0.9",
+            "server::auto_mode=on",
             "server::game_logging=false",
-            "server::game_log_dir=\"/tmp/logs\"",
-            "player::player_types=1",
+            "server::game_log_dir=\"./logs\"",
+            "player::pt_max=1",
         ])
         .unwrap();
         assert_eq!(
@@ -253,14 +272,6 @@ mod tests {
                 ("ball_decay".to_string(), 0.9)
             ]
         );
-        assert_eq!(
-            o.not_simulated,
-            [
-                "server::game_logging",
-                "server::game_log_dir",
-                "player::player_types"
-            ]
-        );
         assert!(o
             .overrides
             .server
@@ -268,11 +279,15 @@ mod tests {
         assert!(o
             .overrides
             .server
-            .contains(&("game_log_dir".to_string(), "\"/tmp/logs\"".to_string())));
+            .contains(&("auto_mode".to_string(), "1".to_string())));
+        assert!(o
+            .overrides
+            .server
+            .contains(&("game_logging".to_string(), "0".to_string())));
         assert!(o
             .overrides
             .player
-            .contains(&("player_types".to_string(), "1".to_string())));
+            .contains(&("pt_max".to_string(), "1".to_string())));
         check_error(
             &["server::colour=3"],
             "rcssserver 19 has no server parameter `colour`",
@@ -284,5 +299,26 @@ mod tests {
         check_error(&["server:port=1"], "expected server::NAME=VALUE");
         check_error(&["server::port"], "an `=` and the value");
         check_error(&["coach::port=1"], "unknown option group `coach`");
+        // What it does not model is refused with its name, unless asked for what it does.
+        check_error(
+            &["server::game_logging=true"],
+            "does not model server::game_logging",
+        );
+        check_error(
+            &["server::game_log_dir=\"/tmp/logs\""],
+            "does not model server::game_log_dir",
+        );
+        check_error(
+            &["server::olcoach_port=6002"],
+            "does not model server::olcoach_port",
+        );
+        check_error(
+            &["player::player_types=1"],
+            "does not model player::player_types",
+        );
+        check_error(
+            &["server::fullstate_l=1"],
+            "does not model server::fullstate_l",
+        );
     }
 }
