@@ -217,6 +217,55 @@ fn check_serve_refuses_a_data_dir_it_cannot_serve_before_saying_it_listens() {
     assert!(stderr(&out).contains("not-a-dir"), "{}", stderr(&out));
 }
 
+/// A catalogue the daemon's user can read but not write (the tests run as root, for whom no
+/// file is read-only: the daemon runs here as `nobody`, through `setpriv`): refused before it
+/// says it listens, naming the file (it used to serve, `/health` `ok`, every write a 500).
+#[test]
+fn check_serve_refuses_a_catalogue_it_can_read_but_not_write() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let made = touchline(&[
+        "sessions",
+        "record-synthetic",
+        "--cycles",
+        "20",
+        "--data-dir",
+        &data.to_string_lossy(),
+    ]);
+    assert!(made.status.success(), "stderr: {}", stderr(&made));
+    let mode =
+        |p: &Path, m: u32| std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
+    for d in [dir.path(), data.as_path(), data.join("mcap").as_path()] {
+        mode(d, 0o777);
+    }
+    let catalogue = data.join("touchline.sqlite");
+    mode(&catalogue, 0o644);
+    for side in ["-wal", "-shm"] {
+        let _ = std::fs::remove_file(data.join(format!("touchline.sqlite{side}")));
+    }
+    let out = Command::new("setpriv")
+        .args(["--reuid=65534", "--regid=65534", "--clear-groups"])
+        .arg(env!("CARGO_BIN_EXE_touchline"))
+        .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+        .arg(&data)
+        .env_remove("TOUCHLINE_DATA_DIR")
+        .output()
+        .expect("setpriv (util-linux) to run the daemon as another user");
+    assert_eq!(out.status.code(), Some(1), "stderr: {}", stderr(&out));
+    assert!(
+        !stdout(&out).contains("listening"),
+        "announced before failing: {}",
+        stdout(&out)
+    );
+    let err = stderr(&out);
+    assert!(
+        err.contains(&format!("{} is not writable", catalogue.display()))
+            && err.contains("readonly database"),
+        "{err}"
+    );
+}
+
 #[test]
 fn check_sessions_of_an_empty_store_and_an_unknown_id() {
     let dir = tempfile::tempdir().unwrap();
