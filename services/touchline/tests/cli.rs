@@ -525,6 +525,37 @@ fn check_a_match_exports_as_an_rcssserver_game_log() {
     let commands: u32 = striker.counts.iter().sum();
     assert!(commands > 1000, "{:?}", striker.counts);
     assert!(striker.counts[0] > 0 && striker.counts[1] > 0 && striker.counts[2] > 0);
+    // Imported back with `--player all`: one session per player in the game (the striker and
+    // the zone team's four), each with the match's ground truth and score.
+    let out = touchline(&[
+        "sessions",
+        "import",
+        &rcg_s,
+        "--player",
+        "all",
+        "--data-dir",
+        &data,
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let players: Vec<String> = stdout(&out)
+        .lines()
+        .map(|l| {
+            l.split(" commands of ")
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .next()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(players, ["l:1", "r:1", "r:2", "r:3", "r:4"]);
+    let score = format!("score {}-{})", goals("goals_for="), goals("goals_against="));
+    assert!(
+        stdout(&out).lines().next().unwrap().ends_with(&score),
+        "{}",
+        stdout(&out)
+    );
     // An unknown session is refused, naming it.
     let bad = touchline(&[
         "sessions",

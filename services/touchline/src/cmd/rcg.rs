@@ -387,14 +387,76 @@ pub struct Imported {
     pub teams: (String, String),
 }
 
+/// A game log read into memory, with its text log's player commands.
+pub struct GameLog {
+    lines: Vec<RcgLine>,
+    commands: Vec<RclCommand>,
+    /// Team names, left and right (`null` for a side nobody played).
+    pub teams: (String, String),
+    /// The log's file name, for the sessions' policy field.
+    name: String,
+}
+
+impl GameLog {
+    /// Reads `rcg` and, when given, `rcl`; errors name the file and the line.
+    pub fn load(rcg_path: &Path, rcl_path: Option<&Path>) -> anyhow::Result<GameLog> {
+        let text = crate::cmd::read_capped(rcg_path, RCG_MAX_BYTES, "game log")?;
+        let lines = touchline_protocol::parse_rcg(&text)
+            .with_context(|| format!("reading {}", rcg_path.display()))?;
+        let commands = match rcl_path {
+            Some(p) => parse_rcl(&crate::cmd::read_capped(p, RCG_MAX_BYTES, "text log")?)
+                .with_context(|| format!("reading {}", p.display()))?,
+            None => Vec::new(),
+        };
+        let mut teams = ("null".to_string(), "null".to_string());
+        for l in &lines {
+            if let RcgLine::Team { left, right, .. } = l {
+                teams = (left.clone(), right.clone());
+            }
+        }
+        let shows = lines
+            .iter()
+            .filter(|l| matches!(l, RcgLine::Show(_)))
+            .count();
+        anyhow::ensure!(
+            shows > 0,
+            "{}: a game log without a single show line",
+            rcg_path.display()
+        );
+        Ok(GameLog {
+            lines,
+            commands,
+            teams,
+            name: rcg_path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        })
+    }
+
+    /// Every player who was in the game at some cycle, left 1..11 then right 1..11.
+    pub fn players(&self) -> Vec<(Side, u8)> {
+        let mut seen = Vec::new();
+        for l in &self.lines {
+            if let RcgLine::Show(s) = l {
+                for p in s.players.iter().filter(|p| p.state != 0) {
+                    if !seen.contains(&(p.side, p.unum)) {
+                        seen.push((p.side, p.unum));
+                    }
+                }
+            }
+        }
+        seen.sort_by_key(|&(side, unum)| (side == Side::Right, unum));
+        seen
+    }
+}
+
 /// Stores a game log as a session of kind `imported`: every show line a cycle of ground
 /// truth (numbered in order, since stopped cycles repeat the server's time), play modes as
 /// events, one episode with the final score, and the commands of player `controlled` from
 /// the `.rcl` as its actions.
 pub fn import(
     store: &touchline_store::blocking::Store,
-    rcg_path: &Path,
-    rcl_path: Option<&Path>,
+    game: &GameLog,
     controlled: (Side, u8),
 ) -> anyhow::Result<Imported> {
     use touchline_store::schema::{
@@ -402,29 +464,13 @@ pub fn import(
         SessionKind, Vec2,
     };
     use touchline_store::{EpisodeSummary, SessionMeta};
-    let text = crate::cmd::read_capped(rcg_path, RCG_MAX_BYTES, "game log")?;
-    let lines = touchline_protocol::parse_rcg(&text)
-        .with_context(|| format!("reading {}", rcg_path.display()))?;
-    let commands = match rcl_path {
-        Some(p) => parse_rcl(&crate::cmd::read_capped(p, RCG_MAX_BYTES, "text log")?)
-            .with_context(|| format!("reading {}", p.display()))?,
-        None => Vec::new(),
-    };
-    let mut teams = ("null".to_string(), "null".to_string());
-    for l in &lines {
-        if let RcgLine::Team { left, right, .. } = l {
-            teams = (left.clone(), right.clone());
-        }
-    }
+    let lines = &game.lines;
+    let commands = &game.commands;
+    let teams = game.teams.clone();
     let shows = lines
         .iter()
         .filter(|l| matches!(l, RcgLine::Show(_)))
         .count();
-    anyhow::ensure!(
-        shows > 0,
-        "{}: a game log without a single show line",
-        rcg_path.display()
-    );
     let team_of = |side: Side| {
         if side == Side::Left {
             &teams.0
@@ -437,12 +483,7 @@ pub fn import(
         Side::Right => touchline_store::schema::Side::Right,
     };
     let mut meta = SessionMeta::new(SessionKind::Imported, "match", 0);
-    meta.policy = Some(format!(
-        "rcg:{}",
-        rcg_path
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-    ));
+    meta.policy = Some(format!("rcg:{}", game.name));
     meta.server.mode = touchline_store::schema::ServerMode::External;
     meta.controlled = touchline_store::schema::ControlledPlayer {
         side: store_side(controlled.0),
@@ -464,7 +505,7 @@ pub fn import(
     let mut used = 0usize;
     let mut events = Vec::new();
     let mut ended_in_time = false;
-    for l in &lines {
+    for l in lines {
         match l {
             RcgLine::PlayMode { mode: m, .. } => {
                 mode = m.clone();

@@ -109,6 +109,25 @@ pub enum ListFormat {
     Json,
 }
 
+/// `SIDE:UNUM` (`l:1`, `r:10`).
+fn parse_player(text: &str) -> anyhow::Result<(touchline_protocol::Side, u8)> {
+    text.split_once(':')
+        .and_then(|(s, u)| {
+            let side = match s {
+                "l" => touchline_protocol::Side::Left,
+                "r" => touchline_protocol::Side::Right,
+                _ => return None,
+            };
+            u.parse::<u8>()
+                .ok()
+                .filter(|u| (1..=11).contains(u))
+                .map(|u| (side, u))
+        })
+        .ok_or_else(|| {
+            anyhow::anyhow!("--player `{text}`: expected SIDE:UNUM, such as l:1 or r:10, or all")
+        })
+}
+
 /// Export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ExportFormatArg {
@@ -183,7 +202,8 @@ enum SessionsCommand {
         /// The server's text log of the same game (`.rcl`): the chosen player's commands.
         #[arg(long)]
         rcl: Option<PathBuf>,
-        /// The player the session follows, as SIDE:UNUM (`l:1`, `r:10`).
+        /// The player the session follows, as SIDE:UNUM (`l:1`, `r:10`), or `all`: one
+        /// session per player in the game, so the stuck-loop detectors judge each.
         #[arg(long, default_value = "l:1")]
         player: String,
     },
@@ -399,35 +419,29 @@ pub fn run(args: SessionsArgs) -> anyhow::Result<()> {
             );
         }
         SessionsCommand::Import { rcg, rcl, player } => {
-            let (side, unum) = player
-                .split_once(':')
-                .and_then(|(s, u)| {
-                    let side = match s {
-                        "l" => touchline_protocol::Side::Left,
-                        "r" => touchline_protocol::Side::Right,
-                        _ => return None,
-                    };
-                    u.parse::<u8>()
-                        .ok()
-                        .filter(|u| (1..=11).contains(u))
-                        .map(|u| (side, u))
-                })
-                .ok_or_else(|| {
-                    anyhow::anyhow!("--player `{player}`: expected SIDE:UNUM, such as l:1 or r:10")
-                })?;
-            let imported = crate::cmd::rcg::import(&store, &rcg, rcl.as_deref(), (side, unum))
+            let game = crate::cmd::rcg::GameLog::load(&rcg, rcl.as_deref())
                 .with_context(|| format!("importing {}", display(&rcg)))?;
-            println!(
-                "imported {} as session {} (kind imported, {} vs {}, {} cycles, {} commands of {player}, score {}-{})",
-                display(&rcg),
-                imported.row.id,
-                imported.teams.0,
-                imported.teams.1,
-                imported.cycles,
-                imported.commands,
-                imported.row.goals_for,
-                imported.row.goals_against
-            );
+            let players = if player == "all" {
+                game.players()
+            } else {
+                vec![parse_player(&player)?]
+            };
+            for (side, unum) in players {
+                let who = format!("{}:{unum}", side.letter());
+                let imported = crate::cmd::rcg::import(&store, &game, (side, unum))
+                    .with_context(|| format!("importing {} for {who}", display(&rcg)))?;
+                println!(
+                    "imported {} as session {} (kind imported, {} vs {}, {} cycles, {} commands of {who}, score {}-{})",
+                    display(&rcg),
+                    imported.row.id,
+                    imported.teams.0,
+                    imported.teams.1,
+                    imported.cycles,
+                    imported.commands,
+                    imported.row.goals_for,
+                    imported.row.goals_against
+                );
+            }
         }
         SessionsCommand::RecordSynthetic {
             cycles,
