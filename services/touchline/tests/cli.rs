@@ -785,3 +785,88 @@ fn check_a_real_game_log_imports_and_exports_to_rcg_and_rrd() {
     let rows: serde_json::Value = serde_json::from_str(&stdout(&list)).unwrap();
     assert_eq!(rows.as_array().unwrap().len(), 1, "{rows}");
 }
+
+#[test]
+fn check_agent_record_over_udp_runs_the_flaw_detectors() {
+    use std::io::{BufRead, BufReader};
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    // A rule set that kicks whatever happens: at a ball out of reach, the paper's kicking
+    // forever.
+    let rules = write(
+        dir.path(),
+        "kick.txt",
+        "PART decision list\n------------------\n\n: kick60 (3.0)\n\nNumber of Rules  : \t1\n",
+    );
+    let mut server = Killed(
+        Command::new(env!("CARGO_BIN_EXE_touchline"))
+            .args([
+                "sim",
+                "serve",
+                "--synch",
+                "server::port=0",
+                "server::coach_port=0",
+            ])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let mut line = String::new();
+    BufReader::new(server.0.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let word_after = |key: &str| {
+        line.split_whitespace()
+            .skip_while(|w| *w != key)
+            .nth(1)
+            .unwrap()
+            .to_string()
+    };
+    let (players, trainer) = (word_after("players"), word_after("trainer"));
+    let out = touchline(&[
+        "agent",
+        "--server",
+        &players,
+        "--trainer",
+        &trainer,
+        "--policy",
+        &format!("rules:{rules}"),
+        "--scenario",
+        "find-ball",
+        "--episode-cycles",
+        "150",
+        "--cycles",
+        "150",
+        "--record",
+        "--data-dir",
+        &data,
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let text = stdout(&out);
+    let id = text
+        .lines()
+        .find_map(|l| l.strip_prefix("recorded session "))
+        .unwrap()
+        .to_string();
+    assert!(
+        text.contains(&format!("flaws session={id} count=")),
+        "{text}"
+    );
+    let flaws = touchline(&["flaws", "list", "--session", &id, "--data-dir", &data]);
+    let list: serde_json::Value = serde_json::from_str(&stdout(&flaws)).unwrap();
+    // Without ground truth the kicks at nothing are judged by their effect on the percept:
+    // a `no-effect` loop over the whole episode, blamed on the one rule.
+    let f = &list[0];
+    assert_eq!(f["kind"], "no-effect", "{list}");
+    assert_eq!(
+        (f["first_cycle"].as_u64(), f["last_cycle"].as_u64()),
+        (Some(1), Some(150)),
+        "{list}"
+    );
+    assert_eq!(f["rules"][0]["rule_index"], 0, "{list}");
+    assert!(
+        text.contains(&format!("flaws session={id} count=1")),
+        "{text}"
+    );
+}

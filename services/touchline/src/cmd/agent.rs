@@ -219,6 +219,17 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
     }
     if let Some(row) = recorded {
         println!("recorded session {}", row.id);
+        if let Some(store) = store.as_ref() {
+            // The detectors an embedded session runs, over what this one recorded (with no
+            // ground truth over UDP, they judge by the percept and the commands).
+            let mut detector = crate::cmd::flaws::StoredCycleDetector::new(
+                touchline_flaws::FlawConfig::default(),
+            )?;
+            let report = store
+                .block_on(store.inner().rescan_session(row.id, &mut detector))
+                .with_context(|| format!("detecting the flaws of session {}", row.id))?;
+            println!("flaws session={} count={}", row.id, report.inserted);
+        }
     }
     Ok(())
 }
