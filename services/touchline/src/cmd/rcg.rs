@@ -482,6 +482,15 @@ pub fn import(
         Side::Left => touchline_store::schema::Side::Left,
         Side::Right => touchline_store::schema::Side::Right,
     };
+    // The player's commands by (time, stoppage), so each cycle finds its own at once.
+    let mut mine: std::collections::BTreeMap<(u32, u32), Vec<&RclCommand>> =
+        std::collections::BTreeMap::new();
+    for c in commands
+        .iter()
+        .filter(|c| c.unum == controlled.1 && &c.team == team_of(controlled.0))
+    {
+        mine.entry((c.time, c.stoppage)).or_default().push(c);
+    }
     let mut meta = SessionMeta::new(SessionKind::Imported, "match", 0);
     meta.policy = Some(format!("rcg:{}", game.name));
     meta.server.mode = touchline_store::schema::ServerMode::External;
@@ -544,15 +553,11 @@ pub fn import(
                     .collect();
                 // Nothing is logged in before_kick_off: what the player sent before the first
                 // show line goes with the first cycle.
-                let first = cycle == 0;
-                let sent: Vec<&RclCommand> = commands
-                    .iter()
-                    .filter(|c| {
-                        let at = (c.time == occurrence.0 && c.stoppage == occurrence.1)
-                            || (first && c.time < occurrence.0);
-                        at && c.unum == controlled.1 && &c.team == team_of(controlled.0)
-                    })
-                    .collect();
+                let sent: Vec<&RclCommand> = if cycle == 0 {
+                    mine.range(..=occurrence).flat_map(|(_, v)| v.iter().copied()).collect()
+                } else {
+                    mine.get(&occurrence).cloned().unwrap_or_default()
+                };
                 used += sent.len();
                 // The body command of the cycle names the action; the rest stay in the text.
                 let body = sent
