@@ -27,6 +27,9 @@ use touchline_store::{SessionFilter, Store};
 pub const SMALL_INSTANCES: usize = 16_124;
 /// The larger data set of Table 3 (§4.2).
 pub const LARGE_INSTANCES: usize = 24_594;
+/// The "more data" beyond row: three times the paper's larger set (synthetic demonstrations
+/// only; with human ones, as many as the store holds up to this).
+pub const MORE_INSTANCES: usize = 3 * LARGE_INSTANCES;
 /// The rule count the paper pruned its third classifier to (§4.2).
 pub const TARGET_RULES: u32 = 69;
 /// Matches per rule set (§4.2: six testing matches).
@@ -252,9 +255,14 @@ fn ensure_demonstrations(
     };
     let kind = kind_of(opts.demonstrations);
     let mut round = 0u64;
+    let target = if opts.demonstrations == Demonstrations::Human {
+        LARGE_INSTANCES
+    } else {
+        MORE_INSTANCES
+    };
     loop {
         let have = build(store, handle, kind, &probe)?.instances.len();
-        if have >= LARGE_INSTANCES {
+        if have >= target {
             return Ok(());
         }
         if opts.demonstrations == Demonstrations::Human {
@@ -270,11 +278,11 @@ fn ensure_demonstrations(
             )));
         }
         progress(
-            0.02 + 0.18 * have as f64 / LARGE_INSTANCES as f64,
-            &format!("recording demonstrations ({have} of {LARGE_INSTANCES} instances)"),
+            0.02 + 0.18 * have as f64 / target as f64,
+            &format!("recording demonstrations ({have} of {target} instances)"),
         );
         // Cycles include the ones play-on filtering drops, hence the margin.
-        let missing = (LARGE_INSTANCES - have) as u64;
+        let missing = (target - have) as u64;
         let plan = SyntheticPlan {
             target_instances: missing + missing / 2 + 500,
             first_seed: 1_000_000 + 1000 * opts.seed + 200 * round,
@@ -528,6 +536,23 @@ pub fn run_table3(
             paper: None,
         });
     }
+
+    // More data (the paper's own answer to its flaws, §5): the Table 2 attributes at the
+    // chosen lag from three times the demonstrations, with the escape mechanism.
+    let more = to_learner(&table2, MORE_INSTANCES)?;
+    progress(0.73, &format!("learning the beyond rules from {} instances", more.len()));
+    let (r, acc) = learn_with_cv(&more, &PartOptions::default(), 10, 1, threads)?;
+    candidates.push(Candidate {
+        label: "beyond: 3x data + lag + escape".into(),
+        instances: more.len(),
+        options: PartOptions::default(),
+        rules: r,
+        cv_accuracy: acc,
+        lag_cycles: lag,
+        memory: false,
+        escape: true,
+        paper: None,
+    });
 
     let mut files = Vec::new();
     for c in &candidates {
