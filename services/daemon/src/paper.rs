@@ -540,7 +540,10 @@ pub fn run_table3(
     // More data (the paper's own answer to its flaws, §5): the Table 2 attributes at the
     // chosen lag from three times the demonstrations, with the escape mechanism.
     let more = to_learner(&table2, MORE_INSTANCES)?;
-    progress(0.73, &format!("learning the beyond rules from {} instances", more.len()));
+    progress(
+        0.73,
+        &format!("learning the beyond rules from {} instances", more.len()),
+    );
     let (r, acc) = learn_with_cv(&more, &PartOptions::default(), 10, 1, threads)?;
     candidates.push(Candidate {
         label: "beyond: 3x data + lag + escape".into(),

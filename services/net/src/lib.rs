@@ -21,6 +21,6 @@ pub use client::{
     NoClientObserver,
 };
 pub use server::{
-    param_lines_v19, ParamOverrides, Server, ServerConfig, ServerError, ServerHandle, ServerStats,
-    Timing, Truth,
+    param_lines_v19, GameLogConfig, ParamOverrides, Server, ServerConfig, ServerError,
+    ServerHandle, ServerStats, Timing, Truth,
 };

@@ -448,9 +448,11 @@ fn synch_see_schedules_follow_the_capture() {
 
 /// rcssserver's auto mode (`server::auto_mode`, `Stadium::checkAutoMode`): with one player
 /// connected the kick-off comes after `connect_wait` cycles, each half after `kick_off_wait`,
-/// and the server stops by itself `game_over_wait` cycles after `time_over`.
+/// and the server stops by itself `game_over_wait` cycles after `time_over`, leaving its
+/// `.rcg` under rcssserver's dated name with the teams and the score.
 #[test]
 fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
+    let logs = tempfile::tempdir().unwrap();
     let player = UdpSocket::bind("127.0.0.1:0").unwrap();
     let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
     let value = |name: &str, v: &str| (name.to_string(), v.to_string());
@@ -477,6 +479,10 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
             ],
             player: Vec::new(),
         },
+        game_log: Some(touchline_net::GameLogConfig {
+            dir: logs.path().to_path_buf(),
+            fixed_name: None,
+        }),
         ..ServerConfig::default()
     };
     let server = Server::from_sockets(player, trainer, config)
@@ -523,4 +529,50 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     // 60 cycles of play and the waits in steps: about 20 to connect, 10 to kick off the
     // second half, 5 after time_over (93 measured).
     assert!((90..100).contains(&stats.steps), "{} steps", stats.steps);
+    // The game log: renamed at the end as rcssserver names it, read back line by line.
+    let files: Vec<String> = std::fs::read_dir(logs.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    assert!(
+        files[0].ends_with("-Auto_0-vs-null_0.rcg") && files[0].len() == 35,
+        "{files:?}"
+    );
+    let text = std::fs::read_to_string(logs.path().join(&files[0])).unwrap();
+    let lines = touchline_protocol::parse_rcg(&text).unwrap();
+    use touchline_protocol::RcgLine;
+    let logged_modes: Vec<&str> = lines
+        .iter()
+        .filter_map(|l| match l {
+            RcgLine::PlayMode { mode, .. } => Some(mode.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        logged_modes,
+        ["kick_off_l", "kick_off_r", "time_over"],
+        "an untaken kick-off lasts its half; nothing is logged in before_kick_off"
+    );
+    let shows: Vec<&touchline_protocol::RcgShow> = lines
+        .iter()
+        .filter_map(|l| match l {
+            RcgLine::Show(s) => Some(s),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(shows.first().map(|s| s.time), Some(0));
+    assert_eq!(shows.last().map(|s| s.time), Some(60));
+    let me = shows[10].players[0];
+    assert_eq!(
+        (
+            me.unum,
+            me.state & touchline_protocol::STATE_STAND,
+            me.view_width_deg
+        ),
+        (1, 1, 120.0)
+    );
+    assert!(
+        matches!(lines.last(), Some(RcgLine::Team { left, right, .. }) if left == "Auto" && right == "null")
+    );
 }

@@ -63,6 +63,8 @@ pub(crate) struct Game {
     /// The game is over (auto mode, `game_over_wait` cycles after `time_over`): the server
     /// stops, as rcssserver exits.
     pub(crate) game_over: bool,
+    /// The `.rcg` being written (`server::game_logging`).
+    game_log: Option<super::gamelog::GameLog>,
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -181,8 +183,16 @@ impl Game {
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
         let draws = SimRng::new(config.world.seed).fork(0x5ee);
         let auto = AutoMode::from_params(&config.params);
+        let game_log = config.game_log.as_ref().and_then(|c| {
+            let params =
+                ParamTexts::with_overrides(true, config.timing.is_synch(), &config.params).messages;
+            super::gamelog::GameLog::create(c, &params)
+                .map_err(|e| tracing::error!(dir = %c.dir.display(), error = %e, "no game log: cannot create it"))
+                .ok()
+        });
         let g = Self {
             auto,
+            game_log,
             game_over: false,
             config,
             stats: ServerStats::default(),
@@ -250,7 +260,23 @@ impl Game {
         self.stats.steps += 1;
         self.announce_new();
         self.check_auto_mode();
+        let players = &self.players;
+        if let Some(log) = self.game_log.as_mut() {
+            log.step(&self.world, &self.teams, |id| {
+                players.iter().any(|p| p.id == id && p.protocol.synch_see())
+            });
+        }
         self.publish_truth();
+    }
+
+    /// Finishes the game log, if one is written (when the server stops).
+    pub(crate) fn close_log(&mut self) {
+        if let Some(log) = self.game_log.take() {
+            let now_ms = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX));
+            log.finish(&proto::rcg_stamp(now_ms));
+        }
     }
 
     /// rcssserver's `Stadium::checkAutoMode`, after every step: in `before_kick_off` before

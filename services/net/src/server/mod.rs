@@ -12,8 +12,10 @@
 //! server.
 
 mod game;
+mod gamelog;
 mod texts;
 
+pub use gamelog::GameLogConfig;
 pub use texts::ParamOverrides;
 
 /// The `server_param`, `player_param` and 18 `player_type` lines of rcssserver 19 (protocol
@@ -76,6 +78,8 @@ pub struct ServerConfig {
     pub before_kick_off_pause: Duration,
     /// Parameter values written into the `server_param` / `player_param` messages.
     pub params: ParamOverrides,
+    /// `server::game_logging`: where the `.rcg` game log goes.
+    pub game_log: Option<GameLogConfig>,
 }
 
 impl Default for ServerConfig {
@@ -92,6 +96,7 @@ impl Default for ServerConfig {
             think_timeout: Duration::from_millis(1250),
             before_kick_off_pause: Duration::from_millis(50),
             params: ParamOverrides::default(),
+            game_log: None,
         }
     }
 }
@@ -360,6 +365,7 @@ fn run_game(mut game: Game, rx: &Receiver<Event>, spawner: &mut Spawner) -> Serv
             }
         }
     }
+    game.close_log();
     game.stats
 }
 

@@ -239,7 +239,7 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
             board: 1,
             text: format!(
                 "(result {} {left}_{}-vs-{right}_{})",
-                result_stamp(row.started_at_ms),
+                touchline_protocol::rcg_stamp(row.started_at_ms),
                 last.score_left,
                 last.score_right
             ),
@@ -253,28 +253,6 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
         });
     }
     Ok((write_rcg(&lines), shows))
-}
-
-/// `YYYYmmddHHMM` (UTC) of a Unix ms time, as in rcssserver's result message.
-fn result_stamp(ms: i64) -> String {
-    let secs = ms.div_euclid(1000);
-    let days = secs.div_euclid(86_400);
-    let rem = secs.rem_euclid(86_400);
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}{month:02}{day:02}{:02}{:02}",
-        rem / 3600,
-        (rem % 3600) / 60
-    )
 }
 
 /// Writes the log to `out` (through a temporary file: `out` is whole or untouched).
@@ -291,10 +269,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn check_result_stamps_and_command_slots() {
-        assert_eq!(result_stamp(0), "197001010000");
-        // 2026-12-12 07:02 UTC, the reference log's own result line.
-        assert_eq!(result_stamp(1_797_058_920_000), "202612120702");
+    fn check_command_slots() {
         assert_eq!(count_slot("(turn -10)"), Some(2));
         assert_eq!(count_slot("(kick 99 -35.2)"), Some(0));
         assert_eq!(count_slot("(dash 60)"), Some(1));
@@ -554,7 +529,9 @@ pub fn import(
                 // Nothing is logged in before_kick_off: what the player sent before the first
                 // show line goes with the first cycle.
                 let sent: Vec<&RclCommand> = if cycle == 0 {
-                    mine.range(..=occurrence).flat_map(|(_, v)| v.iter().copied()).collect()
+                    mine.range(..=occurrence)
+                        .flat_map(|(_, v)| v.iter().copied())
+                        .collect()
                 } else {
                     mine.get(&occurrence).cloned().unwrap_or_default()
                 };

@@ -6,7 +6,7 @@
 use anyhow::Context;
 use clap::Args;
 use std::net::{IpAddr, SocketAddr};
-use touchline_net::{ParamOverrides, Server, ServerConfig, Timing};
+use touchline_net::{GameLogConfig, ParamOverrides, Server, ServerConfig, Timing};
 use touchline_sim::{NoiseConfig, RefereeMode, WorldConfig};
 
 /// Arguments of `touchline sim serve`.
@@ -46,11 +46,13 @@ pub struct ServeArgs {
 }
 
 /// Parameters the embedded server does not take from its options, with the value its
-/// behaviour matches where that is not the reference run's (it writes no game or text log,
-/// plays no extra halves or penalty shoot-outs, has no online coach port).
-const OWN_VALUES: [(&str, &str); 5] = [
-    ("game_logging", "0"),
+/// behaviour matches where that is not the reference run's (it writes no text log, writes
+/// its game log as uncompressed version 6, plays no extra halves or penalty shoot-outs, has
+/// no online coach port).
+const OWN_VALUES: [(&str, &str); 6] = [
     ("text_logging", "0"),
+    ("game_log_version", "6"),
+    ("game_log_compression", "0"),
     ("nr_extra_halfs", "0"),
     ("penalty_shoot_outs", "0"),
     ("olcoach_port", "none"),
@@ -67,6 +69,11 @@ struct ServerOptions {
     simulated: Vec<(String, f64)>,
     /// Every option, as the parameter messages write it.
     overrides: ParamOverrides,
+    /// `game_logging`, `game_log_dir`, `game_log_fixed`, `game_log_fixed_name`.
+    game_logging: Option<bool>,
+    game_log_dir: Option<String>,
+    game_log_fixed: Option<bool>,
+    game_log_fixed_name: Option<String>,
 }
 
 /// A value as rcssserver's command line takes it, written as its parameter messages write
@@ -135,6 +142,14 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
             ("server", "coach_w_referee") => out.referee = on,
             // The server's auto mode reads these from the parameter values.
             ("server", "auto_mode" | "kick_off_wait" | "connect_wait" | "game_over_wait") => {}
+            ("server", "game_logging") => out.game_logging = on,
+            ("server", "game_log_fixed") => out.game_log_fixed = on,
+            ("server", "game_log_dir") => {
+                out.game_log_dir = Some(text.trim_matches('"').to_string())
+            }
+            ("server", "game_log_fixed_name") => {
+                out.game_log_fixed_name = Some(text.trim_matches('"').to_string())
+            }
             ("server", _) => {
                 let mut params = world.params.clone();
                 let n = number.unwrap_or(f64::NAN);
@@ -194,7 +209,36 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .set_by_name(name, *value)
             .map_err(|e| anyhow::anyhow!("server::{name}: {e}"))?;
     }
+    let known = ParamOverrides::known();
+    let default_text = |name: &str| {
+        known
+            .server
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.trim_matches('"').to_string())
+            .unwrap_or_default()
+    };
+    let game_log = options
+        .game_logging
+        .unwrap_or(false)
+        .then(|| GameLogConfig {
+            dir: options
+                .game_log_dir
+                .clone()
+                .unwrap_or_else(|| default_text("game_log_dir"))
+                .into(),
+            fixed_name: options
+                .game_log_fixed
+                .unwrap_or(default_text("game_log_fixed") == "1")
+                .then(|| {
+                    options
+                        .game_log_fixed_name
+                        .clone()
+                        .unwrap_or_else(|| default_text("game_log_fixed_name"))
+                }),
+        });
     let config = ServerConfig {
+        game_log,
         timing: if synch {
             Timing::Synch
         } else {
@@ -301,12 +345,21 @@ mod tests {
         check_error(&["coach::port=1"], "unknown option group `coach`");
         // What it does not model is refused with its name, unless asked for what it does.
         check_error(
-            &["server::game_logging=true"],
-            "does not model server::game_logging",
+            &["server::text_logging=true"],
+            "does not model server::text_logging",
         );
         check_error(
-            &["server::game_log_dir=\"/tmp/logs\""],
-            "does not model server::game_log_dir",
+            &["server::game_log_version=5"],
+            "does not model server::game_log_version",
+        );
+        let o = opts(&[
+            "server::game_logging=true",
+            "server::game_log_dir=\"/tmp/logs\"",
+        ])
+        .unwrap();
+        assert_eq!(
+            (o.game_logging, o.game_log_dir.as_deref()),
+            (Some(true), Some("/tmp/logs"))
         );
         check_error(
             &["server::olcoach_port=6002"],

@@ -1,0 +1,236 @@
+//! The server's `.rcg` game log (`server::game_logging`): what rcssserver 19 writes to
+//! `game_log_dir` as the game runs, text version 6 (`touchline_protocol::write_rcg`'s lines):
+//! the parameter lines, `playmode` and `team` when they change, a `show` per cycle outside
+//! `before_kick_off`, and the result message at the end. With `game_log_fixed` the file is
+//! `NAME.rcg`; otherwise it is renamed at the end as rcssserver names it,
+//! `YYYYmmddHHMMSS-LEFT_SL-vs-RIGHT_SR.rcg`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use touchline_protocol as proto;
+use touchline_protocol::{RcgBall, RcgLine, RcgPlayer, RcgShow};
+use touchline_sim as sim;
+
+/// Where and how the log is written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GameLogConfig {
+    /// `game_log_dir`.
+    pub dir: PathBuf,
+    /// `game_log_fixed_name` when `game_log_fixed` is on; `None`: a dated name at the end.
+    pub fixed_name: Option<String>,
+}
+
+/// An open game log.
+pub(crate) struct GameLog {
+    out: BufWriter<File>,
+    path: PathBuf,
+    dated: Option<PathBuf>,
+    mode: Option<String>,
+    team: Option<(String, String, u32, u32)>,
+    last_time: u32,
+    failed: bool,
+}
+
+fn state_bits(p: &sim::Player) -> u32 {
+    let f = &p.flags;
+    let mut s = proto::STATE_STAND;
+    for (on, bit) in [
+        (p.is_goalie(), proto::STATE_GOALIE),
+        (f.kick, proto::STATE_KICK),
+        (f.kick_fault, 0x4),
+        (f.catch, 0x10),
+        (f.catch_fault, 0x20),
+        (f.ball_collision, 0x400),
+        (f.player_collision, 0x800),
+        (f.tackle, 0x1000),
+        (f.tackle_fault, 0x2000),
+        (f.post_collision, 0x10000),
+    ] {
+        if on {
+            s |= bit;
+        }
+    }
+    s
+}
+
+impl GameLog {
+    /// Creates the file and writes the header (`ULG6` and the parameter lines).
+    pub(crate) fn create(config: &GameLogConfig, params: &[String]) -> std::io::Result<GameLog> {
+        std::fs::create_dir_all(&config.dir)?;
+        let (path, dated) = match &config.fixed_name {
+            Some(name) => (config.dir.join(format!("{name}.rcg")), None),
+            None => (config.dir.join("incomplete.rcg"), Some(config.dir.clone())),
+        };
+        let mut out = BufWriter::new(File::create(&path)?);
+        writeln!(out, "{}", proto::RCG_HEADER)?;
+        for p in params {
+            writeln!(out, "{p}")?;
+        }
+        Ok(GameLog {
+            out,
+            path,
+            dated,
+            mode: None,
+            team: None,
+            last_time: 0,
+            failed: false,
+        })
+    }
+
+    fn write(&mut self, line: &RcgLine) {
+        if self.failed {
+            return;
+        }
+        if let Err(e) = writeln!(self.out, "{line}") {
+            tracing::error!(path = %self.path.display(), error = %e, "the game log stopped: writing failed");
+            self.failed = true;
+        }
+    }
+
+    fn teams(teams: &[Option<proto::TeamName>; 2]) -> (String, String) {
+        let name = |t: &Option<proto::TeamName>| {
+            t.map_or_else(|| "null".to_string(), |t| t.as_str().to_string())
+        };
+        (name(&teams[0]), name(&teams[1]))
+    }
+
+    /// The lines of one step: play mode and team when they changed, then the show (nothing
+    /// in `before_kick_off`, as rcssserver logs nothing then). `wide_normal(id)` says whether
+    /// a player's normal view is 120° (protocol 18+) rather than 90°.
+    pub(crate) fn step(
+        &mut self,
+        world: &sim::World,
+        teams: &[Option<proto::TeamName>; 2],
+        wide_normal: impl Fn(sim::PlayerId) -> bool,
+    ) {
+        let mode = world.play_mode();
+        if mode == sim::PlayMode::BeforeKickOff {
+            return;
+        }
+        let time = world.time();
+        self.last_time = time;
+        let name = mode.name();
+        if self.mode.as_deref() != Some(name.as_str()) {
+            self.write(&RcgLine::PlayMode {
+                time,
+                mode: name.clone(),
+            });
+            self.mode = Some(name);
+        }
+        let (left, right) = Self::teams(teams);
+        let score = world.score();
+        let team = (left, right, score.left, score.right);
+        if self.team.as_ref() != Some(&team) {
+            self.write(&RcgLine::Team {
+                time,
+                left: team.0.clone(),
+                right: team.1.clone(),
+                score_left: team.2,
+                score_right: team.3,
+            });
+            self.team = Some(team);
+        }
+        let ball = world.ball();
+        let mut players = Vec::with_capacity(22);
+        for side in [proto::Side::Left, proto::Side::Right] {
+            for unum in 1..=11u8 {
+                let found = world.players().iter().find(|p| {
+                    p.id.unum.get() == unum
+                        && matches!(
+                            (p.id.side, side),
+                            (sim::Side::Left, proto::Side::Left)
+                                | (sim::Side::Right, proto::Side::Right)
+                        )
+                });
+                let Some(p) = found else {
+                    players.push(RcgPlayer::absent(side, unum));
+                    continue;
+                };
+                let normal = if wide_normal(p.id) { 120.0 } else { 90.0 };
+                let c = &p.counts;
+                players.push(RcgPlayer {
+                    state: state_bits(p),
+                    x_m: p.pos.x,
+                    y_m: p.pos.y,
+                    vx_m: p.vel.x,
+                    vy_m: p.vel.y,
+                    body_deg: p.body_dir_deg,
+                    neck_deg: p.neck_dir_deg,
+                    arm_m: p.point_to.map(|t| (t.x, t.y)),
+                    view_high: p.view_quality == sim::ViewQuality::High,
+                    view_width_deg: match p.view_width {
+                        sim::ViewWidth::Narrow => normal / 2.0,
+                        sim::ViewWidth::Normal => normal,
+                        sim::ViewWidth::Wide => normal * 2.0,
+                    },
+                    focus: (p.focus_dist_m, p.focus_dir_deg),
+                    stamina: p.stamina,
+                    effort: p.effort,
+                    recovery: p.recovery,
+                    capacity: p.capacity,
+                    counts: [
+                        c.kick,
+                        c.dash,
+                        c.turn,
+                        c.catch,
+                        c.moves,
+                        c.turn_neck,
+                        c.change_view,
+                        0,
+                        c.tackle,
+                        c.point_to,
+                        0,
+                        c.change_focus,
+                    ],
+                    ..RcgPlayer::absent(side, unum)
+                });
+            }
+        }
+        self.write(&RcgLine::Show(RcgShow {
+            time,
+            ball: RcgBall {
+                x_m: ball.pos.x,
+                y_m: ball.pos.y,
+                vx_m: ball.vel.x,
+                vy_m: ball.vel.y,
+            },
+            players,
+        }));
+    }
+
+    /// Ends the log as rcssserver does when it exits: the result message and the team line,
+    /// then the dated name when the name is not fixed. `stamp` is `YYYYmmddHHMM` (UTC).
+    pub(crate) fn finish(mut self, stamp: &str) {
+        if let Some((l, r, sl, sr)) = self.team.clone() {
+            let time = self.last_time;
+            self.write(&RcgLine::Msg {
+                time,
+                board: 1,
+                text: format!("(result {stamp} {l}_{sl}-vs-{r}_{sr})"),
+            });
+            self.write(&RcgLine::Team {
+                time,
+                left: l,
+                right: r,
+                score_left: sl,
+                score_right: sr,
+            });
+        }
+        if let Err(e) = self.out.flush() {
+            tracing::error!(path = %self.path.display(), error = %e, "the game log could not be finished");
+            return;
+        }
+        if let (Some(dir), Some((l, r, sl, sr))) = (&self.dated, &self.team) {
+            let named = dir.join(format!("{stamp}00-{l}_{sl}-vs-{r}_{sr}.rcg"));
+            match std::fs::rename(&self.path, &named) {
+                Ok(()) => tracing::info!(path = %named.display(), "game log written"),
+                Err(e) => {
+                    tracing::error!(path = %self.path.display(), error = %e, "the game log kept its temporary name")
+                }
+            }
+        } else {
+            tracing::info!(path = %self.path.display(), "game log written");
+        }
+    }
+}
