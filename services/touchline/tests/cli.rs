@@ -258,10 +258,11 @@ fn check_serve_refuses_a_catalogue_it_can_read_but_not_write() {
         "announced before failing: {}",
         stdout(&out)
     );
+    // Refused at the first write it tries: the writability probe, or the migrations when the
+    // last writer's WAL had not been checkpointed into the file yet.
     let err = stderr(&out);
     assert!(
-        err.contains(&format!("{} is not writable", catalogue.display()))
-            && err.contains("readonly database"),
+        err.contains(&catalogue.display().to_string()) && err.contains("readonly database"),
         "{err}"
     );
 }
