@@ -1113,17 +1113,13 @@ fn spawn_serve_with(dir: &Path, extra: &str) -> (Reaped, String) {
     (child, url)
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    seed_sessions(&data, 1500).await;
-    let client = reqwest::Client::new();
-    let (mut child, base) = spawn_serve(&data);
+/// Queues a retrain of the synthetic sessions with no CV and `trials` evaluation trials on one
+/// thread (quick enough for a test to kill the daemon in the middle of it); its job id.
+async fn queue_quick_retrain(client: &reqwest::Client, base: &str, trials: u32) -> i64 {
     let params = json!({
         "session_kind": "synthetic",
         "learner": { "cv_folds": 0 },
-        "evaluation": { "matches": 0, "trials": 8, "threads": 1 },
+        "evaluation": { "matches": 0, "trials": trials, "threads": 1 },
     });
     let r = client
         .post(format!("{base}/api/jobs"))
@@ -1132,7 +1128,17 @@ async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
         .await
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
-    let job_id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
+    r.json::<Value>().await.unwrap()["id"].as_i64().unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    seed_sessions(&data, 1500).await;
+    let client = reqwest::Client::new();
+    let (mut child, base) = spawn_serve(&data);
+    let job_id = queue_quick_retrain(&client, &base, 8).await;
     // Wait until some evaluation episodes are stored, then kill -9 the daemon.
     let start = Instant::now();
     let before = loop {
@@ -1641,19 +1647,7 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     for round in 0..KILLS {
         let (mut child, base) = spawn_serve_with(&data, JOBS);
         if round == 0 {
-            let params = json!({
-                "session_kind": "synthetic",
-                "learner": { "cv_folds": 0 },
-                "evaluation": { "matches": 0, "trials": 12, "threads": 1 },
-            });
-            let r = client
-                .post(format!("{base}/api/jobs"))
-                .json(&json!({ "kind": "retrain", "params": params }))
-                .send()
-                .await
-                .unwrap();
-            assert_eq!(r.status().as_u16(), 201);
-            job_id = r.json::<Value>().await.unwrap()["id"].as_i64();
+            job_id = Some(queue_quick_retrain(&client, &base, 12).await);
         }
         for a in 0..AGENTS {
             let r = client

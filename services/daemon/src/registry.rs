@@ -968,30 +968,35 @@ impl Registry {
         Ok(())
     }
 
-    /// Puts a running job back in the queue (shutdown): it resumes from its checkpoint.
+    /// Puts a running job back in the queue (after a crash): it resumes from its checkpoint.
     pub async fn requeue_job(&self, id: JobId, message: &str) -> Result<(), DaemonError> {
-        sqlx::query(
-            "UPDATE jobs SET status = 'queued', message = ?, updated_at_ms = ? \
-             WHERE id = ? AND status = 'running'",
-        )
-        .bind(message)
-        .bind(now_ms())
-        .bind(id.0)
-        .execute(self.pool())
-        .await
-        .map_err(db)?;
-        Ok(())
+        self.requeue(id, message, false).await
     }
 
     /// Queues a job the daemon's own clean shutdown stopped, giving back the attempt its start
     /// took: `jobs.max_attempts` counts the starts a crash cut short, and a daemon restarted
     /// cleanly during a long job must not fail it.
     pub async fn requeue_after_shutdown(&self, id: JobId) -> Result<(), DaemonError> {
+        self.requeue(
+            id,
+            "interrupted by shutdown: it resumes at the next start",
+            true,
+        )
+        .await
+    }
+
+    async fn requeue(
+        &self,
+        id: JobId,
+        message: &str,
+        give_back_attempt: bool,
+    ) -> Result<(), DaemonError> {
         sqlx::query(
-            "UPDATE jobs SET status = 'queued', attempts = MAX(attempts - 1, 0), message = ?, \
+            "UPDATE jobs SET status = 'queued', attempts = MAX(attempts - ?, 0), message = ?, \
              updated_at_ms = ? WHERE id = ? AND status = 'running'",
         )
-        .bind("interrupted by shutdown: it resumes at the next start")
+        .bind(i64::from(give_back_attempt))
+        .bind(message)
         .bind(now_ms())
         .bind(id.0)
         .execute(self.pool())

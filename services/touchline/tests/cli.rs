@@ -582,35 +582,46 @@ impl Drop for Killed {
     }
 }
 
-#[test]
-fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
+/// `touchline sim serve ARGS` running, and the line it starts with (`serving the embedded
+/// simulator: players ADDR trainer ADDR ...`).
+fn spawn_sim_serve(args: &[&str]) -> (Killed, String) {
     use std::io::{BufRead, BufReader};
     let mut child = Killed(
         Command::new(env!("CARGO_BIN_EXE_touchline"))
-            .args([
-                "sim",
-                "serve",
-                "server::port=0",
-                "server::coach_port=0",
-                "server::synch_mode=true",
-                "server::half_time=30",
-                "server::game_logging=false",
-                "player::pt_max=1",
-            ])
+            .args(["sim", "serve"])
+            .args(args)
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap(),
     );
-    let mut err = BufReader::new(child.0.stderr.take().unwrap());
     let mut line = String::new();
-    err.read_line(&mut line).unwrap();
-    assert!(line.contains("(synch mode)"), "{line}");
-    let player = line
-        .split_whitespace()
-        .skip_while(|w| *w != "players")
+    BufReader::new(child.0.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    (child, line)
+}
+
+/// The word after `key` in `line` (an address in sim serve's first line).
+fn word_after(line: &str, key: &str) -> String {
+    line.split_whitespace()
+        .skip_while(|w| *w != key)
         .nth(1)
         .unwrap()
-        .to_string();
+        .to_string()
+}
+
+#[test]
+fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
+    let (_child, line) = spawn_sim_serve(&[
+        "server::port=0",
+        "server::coach_port=0",
+        "server::synch_mode=true",
+        "server::half_time=30",
+        "server::game_logging=false",
+        "player::pt_max=1",
+    ]);
+    assert!(line.contains("(synch mode)"), "{line}");
+    let player = word_after(&line, "players");
     let sock = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     sock.set_read_timeout(Some(std::time::Duration::from_secs(10)))
         .unwrap();
@@ -789,7 +800,6 @@ fn check_a_real_game_log_imports_and_exports_to_rcg_and_rrd() {
 
 #[test]
 fn check_agent_record_over_udp_runs_the_flaw_detectors() {
-    use std::io::{BufRead, BufReader};
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     let data = data.to_string_lossy();
@@ -800,31 +810,8 @@ fn check_agent_record_over_udp_runs_the_flaw_detectors() {
         "kick.txt",
         "PART decision list\n------------------\n\n: kick60 (3.0)\n\nNumber of Rules  : \t1\n",
     );
-    let mut server = Killed(
-        Command::new(env!("CARGO_BIN_EXE_touchline"))
-            .args([
-                "sim",
-                "serve",
-                "--synch",
-                "server::port=0",
-                "server::coach_port=0",
-            ])
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap(),
-    );
-    let mut line = String::new();
-    BufReader::new(server.0.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let word_after = |key: &str| {
-        line.split_whitespace()
-            .skip_while(|w| *w != key)
-            .nth(1)
-            .unwrap()
-            .to_string()
-    };
-    let (players, trainer) = (word_after("players"), word_after("trainer"));
+    let (_server, line) = spawn_sim_serve(&["--synch", "server::port=0", "server::coach_port=0"]);
+    let (players, trainer) = (word_after(&line, "players"), word_after(&line, "trainer"));
     let out = touchline(&[
         "agent",
         "--server",

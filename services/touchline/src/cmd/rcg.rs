@@ -41,31 +41,12 @@ fn count_slot(command: &str) -> Option<usize> {
     })
 }
 
-/// The top-level `(...)` commands of a text.
+/// The top-level `(...)` commands of a text (the protocol's own splitter; a malformed rest
+/// is left out).
 fn each_command(text: &str) -> impl Iterator<Item = &str> {
-    let mut depth = 0usize;
-    let mut start = None;
-    let mut out = Vec::new();
-    for (i, ch) in text.char_indices() {
-        match ch {
-            '(' => {
-                if depth == 0 {
-                    start = Some(i);
-                }
-                depth += 1;
-            }
-            ')' if depth > 0 => {
-                depth -= 1;
-                if depth == 0 {
-                    if let Some(s) = start.take() {
-                        out.push(&text[s..=i]);
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-    out.into_iter()
+    touchline_protocol::split_commands(text.as_bytes())
+        .map_while(Result::ok)
+        .filter_map(|c| std::str::from_utf8(c).ok())
 }
 
 fn side_of(s: touchline_store::schema::Side) -> Side {
@@ -331,21 +312,16 @@ fn parse_rcl(text: &str) -> anyhow::Result<Vec<RclCommand>> {
 /// The nearest of the paper's six actions to a command a player sent (`none` for the others:
 /// the command text is kept beside it).
 fn label_of(command: &str) -> touchline_store::schema::ActionLabel {
+    use touchline_protocol::PlayerCommand as C;
     use touchline_store::schema::ActionLabel as L;
-    let mut words = command
-        .trim_start_matches('(')
-        .trim_end_matches(')')
-        .split_whitespace();
-    let name = words.next().unwrap_or("");
-    let first = words.next().and_then(|w| w.parse::<f64>().ok());
-    match (name, first) {
-        ("kick", Some(p)) if p >= 80.0 => L::Kick99,
-        ("kick", Some(_)) => L::Kick60,
-        ("dash", Some(p)) if p >= 80.0 => L::Dash99,
-        ("dash", Some(p)) if p > 0.0 => L::Dash60,
+    match C::parse(command.as_bytes()) {
+        Ok(C::Kick { power, .. }) if power >= 80.0 => L::Kick99,
+        Ok(C::Kick { .. }) => L::Kick60,
+        Ok(C::Dash { power, .. }) if power >= 80.0 => L::Dash99,
+        Ok(C::Dash { power, .. }) if power > 0.0 => L::Dash60,
         // The server's moment is clockwise on screen; turn10 turns the view to the left.
-        ("turn", Some(m)) if m < 0.0 => L::Turn10,
-        ("turn", Some(m)) if m > 0.0 => L::TurnMinus10,
+        Ok(C::Turn { moment_deg }) if moment_deg < 0.0 => L::Turn10,
+        Ok(C::Turn { moment_deg }) if moment_deg > 0.0 => L::TurnMinus10,
         _ => L::None,
     }
 }

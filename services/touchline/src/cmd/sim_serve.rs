@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::Args;
 use std::net::{IpAddr, SocketAddr};
 use touchline_net::{GameLogConfig, ParamOverrides, Server, ServerConfig, Timing};
-use touchline_sim::{NoiseConfig, RefereeMode, WorldConfig};
+use touchline_sim::{NoiseConfig, RefereeMode, ServerParams, WorldConfig};
 
 /// Arguments of `touchline sim serve`.
 #[derive(Debug, Args)]
@@ -67,6 +67,8 @@ struct ServerOptions {
     referee: Option<bool>,
     /// Simulated parameters (rcssserver names) and their values.
     simulated: Vec<(String, f64)>,
+    /// The simulator's parameters with those values set.
+    params: ServerParams,
     /// Every option, as the parameter messages write it.
     overrides: ParamOverrides,
     /// `game_logging`, `game_log_dir`, `game_log_fixed`, `game_log_fixed_name`.
@@ -109,7 +111,6 @@ fn option_value(option: &str, default: &str, value: &str) -> anyhow::Result<(Str
 fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
     let known_params = ParamOverrides::known();
     let mut out = ServerOptions::default();
-    let world = WorldConfig::default();
     for option in options {
         let (scope, rest) = option.split_once("::").ok_or_else(|| {
             anyhow::anyhow!("`{option}`: expected server::NAME=VALUE or player::NAME=VALUE")
@@ -151,10 +152,10 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
                 out.game_log_fixed_name = Some(text.trim_matches('"').to_string())
             }
             ("server", _) => {
-                let mut params = world.params.clone();
                 let n = number.unwrap_or(f64::NAN);
                 simulated = number.is_some()
-                    && params
+                    && out
+                        .params
                         .set_by_name(name, n)
                         .map_err(|e| anyhow::anyhow!("`{option}`: {e}"))?;
                 if simulated {
@@ -203,12 +204,6 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     );
     let synch = options.synch.unwrap_or(args.synch);
     let referee = options.referee.unwrap_or(args.referee == "on");
-    let mut params = WorldConfig::default().params;
-    for (name, value) in &options.simulated {
-        params
-            .set_by_name(name, *value)
-            .map_err(|e| anyhow::anyhow!("server::{name}: {e}"))?;
-    }
     let known = ParamOverrides::known();
     let default_text = |name: &str| {
         known
@@ -247,7 +242,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         params: options.overrides.clone(),
         world: WorldConfig {
             seed: args.seed,
-            params,
+            params: options.params.clone(),
             referee: if referee {
                 RefereeMode::On
             } else {
