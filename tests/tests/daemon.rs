@@ -1439,16 +1439,7 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
     let nobody = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let dead = format!("rerun+http://{}/proxy", nobody.local_addr().unwrap());
     drop(nobody);
-    let r = client
-        .post(format!("{base}/api/sessions/{id}/view"))
-        .json(&json!({ "url": dead }))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status().as_u16(), 202);
-    let n = r.json::<Value>().await.unwrap()["stream_id"]
-        .as_u64()
-        .unwrap();
+    let n = start_view_stream(&client, &base, id, &dead).await;
     let start = Instant::now();
     let failed = loop {
         let (_, s) = get(&client, &format!("{base}/api/viewer/streams/{n}")).await;
@@ -1796,6 +1787,20 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     assert!(max_lost <= 60, "{lost:?}");
 }
 
+/// `POST /api/sessions/{id}/view` to the viewer at `url`, accepted (202); the stream's number.
+async fn start_view_stream(client: &reqwest::Client, base: &str, id: i64, url: &str) -> u64 {
+    let r = client
+        .post(format!("{base}/api/sessions/{id}/view"))
+        .json(&json!({ "url": url }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 202);
+    r.json::<Value>().await.unwrap()["stream_id"]
+        .as_u64()
+        .unwrap()
+}
+
 /// Waits for `child` to exit, at most `bound`; None if it is still running then.
 fn wait_at_most(child: &mut Reaped, bound: Duration) -> Option<std::process::ExitStatus> {
     let start = Instant::now();
@@ -1830,16 +1835,7 @@ async fn sigterm_finishes_a_live_human_session_whose_viewer_died_mid_stream() {
     let id = serde_json::from_str::<Value>(hello.as_str()).unwrap()["session_id"]
         .as_i64()
         .unwrap();
-    let r = client
-        .post(format!("{base}/api/sessions/{id}/view"))
-        .json(&json!({ "url": url }))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status().as_u16(), 202);
-    let n = r.json::<Value>().await.unwrap()["stream_id"]
-        .as_u64()
-        .unwrap();
+    let n = start_view_stream(&client, &base, id, &url).await;
     // Play until the stream has sent a part, then kill the viewer and play on.
     let start = Instant::now();
     loop {
