@@ -24,10 +24,15 @@ pub struct DemonstratorConfig {
 }
 
 impl Default for DemonstratorConfig {
-    /// A fairly quick, fairly careful player: 2 cycles (200 ms) of delay, 3 % slips.
+    /// A quick, fairly careful player: 1 cycle (100 ms) of delay, 3 % slips. A person who
+    /// watches the ball anticipates its next moves, so in a tracking game the delay they play
+    /// with is shorter than a bare reaction time. At 2 cycles the demonstrator still beats the
+    /// zone team, but only with a goal-side defence of a carried ball (run in front of the
+    /// dribbler) that its clones cannot learn from Table 2's attributes; they half learn it,
+    /// turn away from the ball, and score about half as much (`--reaction-delay 2` keeps it).
     fn default() -> Self {
         Self {
-            reaction_delay_cycles: 2,
+            reaction_delay_cycles: 1,
             error_rate: 0.03,
             seed: 1,
         }
@@ -47,8 +52,12 @@ pub const DRIBBLE_CONE_DEG: f64 = 7.0;
 pub const CLEAR_CONE_DEG: f64 = 100.0;
 /// At the ball, an opponent this close to the player is about to take it.
 pub const PRESSED_DIST_M: f64 = 4.0;
-/// An opponent this close to the ball carries it.
-pub const CARRY_DIST_M: f64 = 2.0;
+/// An opponent this close to the ball carries it: it can kick it, as the player judges its own
+/// reach ([`KICK_DIST_M`]). Only then does the player give up the ball for the goal-side run;
+/// an opponent merely near a loose ball is raced to it. Wider, the goal-side runs fill the
+/// demonstrations with turns away from the ball that the clones copy wherever an opponent is
+/// near: at 1.25 m they conceded two to three times as much, at 2 m they scored half as much.
+pub const CARRY_DIST_M: f64 = KICK_DIST_M;
 /// The player counts as goal-side once the ball is this far in front of it (towards the
 /// opponent goal): far enough to turn round (18 `turn10`) before the dribbler arrives.
 pub const GOAL_SIDE_M: f64 = 8.0;

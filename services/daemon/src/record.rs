@@ -624,11 +624,13 @@ mod tests {
         let store = rt.block_on(Store::open(dir.path())).unwrap();
         let mut capture = Capture(Vec::new());
         let stop = AtomicBool::new(false);
-        // find-ball starts with the ball never seen; dribble-static's crowd loses it.
+        // find-ball starts with the ball never seen; dribble-static's crowd loses it (now and then:
+        // two sessions, so that it does not hang on one).
         let plays = [
             (ScenarioKind::FindBall, 1),
             (ScenarioKind::FindBall, 2),
-            (ScenarioKind::DribbleStatic, 3),
+            (ScenarioKind::DribbleStatic, 4),
+            (ScenarioKind::DribbleStatic, 5),
         ];
         for (scenario, seed) in plays {
             let meta = SessionMeta::new(
