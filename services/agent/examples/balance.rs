@@ -250,7 +250,10 @@ fn main() {
     let policy_name = args.get(1).map_or("demonstrator", String::as_str);
     let matches: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(6);
     let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let delay: u32 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(2);
+    let delay: u32 = args
+        .get(4)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DemonstratorConfig::default().reaction_delay_cycles);
     let rules = policy_name.strip_prefix("rules:").map(|path| {
         let text = std::fs::read_to_string(path).expect("reading the rule file");
         touchline_agent::rules::LearnedRules::from_text(&text).expect("loading the rule file")

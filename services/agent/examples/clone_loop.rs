@@ -88,9 +88,13 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize, d: &str| args.get(i).cloned().unwrap_or_else(|| d.to_string());
     let instances: usize = arg(1, "24594").parse().expect("INSTANCES");
-    let lag: usize = arg(2, "2").parse().expect("LAG");
+    // The demonstrator's delay is the natural lag (`paper table3` picks it by CV).
+    let default_delay = DemonstratorConfig::default()
+        .reaction_delay_cycles
+        .to_string();
+    let lag: usize = arg(2, &default_delay).parse().expect("LAG");
     let m = arg(3, "2");
-    let delay: u32 = arg(4, "2").parse().expect("DELAY");
+    let delay: u32 = arg(4, &default_delay).parse().expect("DELAY");
     let seed: u64 = arg(5, "1").parse().expect("SEED");
     let options = if m == "U" {
         PartOptions {
