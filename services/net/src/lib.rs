@@ -17,8 +17,8 @@ mod datagram;
 pub mod server;
 
 pub use client::{
-    run_agent, AgentConfig, AgentSummary, ClientCycle, ClientError, ClientObserver, EpisodePlan,
-    NoClientObserver,
+    run_agent, run_team, AgentConfig, AgentSummary, ClientCycle, ClientError, ClientObserver,
+    EpisodePlan, NoClientObserver, TeamClient, TeamConfig, TeamPlayer, TeamSummary,
 };
 pub use server::{
     param_lines_v19, GameLogConfig, ParamOverrides, Server, ServerConfig, ServerError,

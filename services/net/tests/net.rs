@@ -10,13 +10,16 @@ mod raw;
 
 use raw::RawClient;
 use std::net::UdpSocket;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::geometry::Side;
 use touchline_agent::policy::{IdlePolicy, Policy};
-use touchline_agent::scenario::{place, OwnTeam, ScenarioKind};
+use touchline_agent::scenario::{place, OwnTeam, ScenarioKind, OPPONENT_TEAM};
+use touchline_agent::team::{four_zone_formation, ZoneConfig, ZoneTeam};
 use touchline_net::{
     run_agent, AgentConfig, AgentSummary, ClientError, EpisodePlan, NoClientObserver, Server,
-    ServerConfig, ServerHandle, Timing,
+    ServerConfig, ServerHandle, TeamClient, TeamConfig, TeamPlayer, Timing,
 };
 use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_sim as sim;
@@ -575,4 +578,132 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     assert!(
         matches!(lines.last(), Some(RcgLine::Team { left, right, .. }) if left == "Auto" && right == "null")
     );
+}
+
+/// A synch-mode server whose `server::fullstate_l` is `fullstate_l` (as `sim serve` takes it).
+fn full_state_server(fullstate_l: bool) -> ServerHandle {
+    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let config = ServerConfig {
+        timing: Timing::Synch,
+        before_kick_off_pause: Duration::ZERO,
+        world: sim::WorldConfig {
+            seed: 7,
+            referee: sim::RefereeMode::On,
+            ..sim::WorldConfig::default()
+        },
+        params: touchline_net::ParamOverrides {
+            server: vec![(
+                "fullstate_l".to_string(),
+                if fullstate_l { "1" } else { "0" }.to_string(),
+            )],
+            player: Vec::new(),
+        },
+        ..ServerConfig::default()
+    };
+    Server::from_sockets(player, trainer, config)
+        .spawn()
+        .unwrap()
+}
+
+fn zone_team_config(server: &ServerHandle) -> TeamConfig {
+    TeamConfig {
+        server: server.player_addr(),
+        team: TeamName::new(OPPONENT_TEAM).unwrap(),
+        version: ProtocolVersion::V19,
+        side: Some(Side::Left),
+        players: TeamPlayer::from_placement(
+            &place(ScenarioKind::Match, 1, OwnTeam::Striker).opponents,
+        ),
+        silence_timeout: Duration::from_secs(3),
+    }
+}
+
+/// The zone team connects as four player clients and plays from the server's full state
+/// against a trainer-placed striker: it decides every cycle, moves every player, and its
+/// goalie stays in its zone (the goal area side of x = -36 on the left).
+#[test]
+fn the_zone_team_plays_as_clients_from_the_full_state() {
+    let server = full_state_server(true);
+    let team = TeamClient::connect(&zone_team_config(&server)).unwrap();
+    assert_eq!(team.side(), Side::Left);
+    let stop = AtomicBool::new(false);
+    let (agent, summary) = std::thread::scope(|scope| {
+        let zone = scope.spawn(|| {
+            team.play(
+                Box::new(ZoneTeam::new(
+                    Side::Left,
+                    four_zone_formation(),
+                    ZoneConfig::default(),
+                )),
+                &stop,
+            )
+        });
+        while !team.has_full_state() {
+            assert!(!zone.is_finished(), "the team ended before any full state");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let mut cfg = agent_config(&server, 19.0, 400, 3);
+        if let Some(plan) = cfg.episodes.as_mut() {
+            plan.scenario = ScenarioKind::Match;
+        }
+        let mut demo = Demonstrator::new(DemonstratorConfig::default());
+        let agent = run_agent(&cfg, &mut demo, &mut NoClientObserver).unwrap();
+        stop.store(true, Ordering::Relaxed);
+        (agent, zone.join().unwrap().unwrap())
+    });
+    assert_eq!(agent.side, Side::Right);
+    assert_eq!(summary.unums, [1, 2, 3, 4]);
+    // One decision per cycle the striker played (the team also decides before the kick-off).
+    assert!(
+        (390..=420).contains(&summary.cycles),
+        "{} decisions in {} striker cycles",
+        summary.cycles,
+        agent.cycles
+    );
+    assert!(summary.full_states >= 4 * 390, "{summary:?}");
+    assert!(summary.commands >= summary.cycles, "{summary:?}");
+    let truth = server.truth();
+    let zone: Vec<_> = truth
+        .players
+        .iter()
+        .filter(|p| p.side == sim::Side::Left)
+        .collect();
+    assert_eq!(zone.len(), 4);
+    let goalie = zone.iter().find(|p| p.unum == 1).unwrap();
+    assert!(
+        goalie.pos_m.x <= -36.0,
+        "goalie left its zone: {:?}",
+        goalie.pos_m
+    );
+    // Every field player moved off the spot the trainer put it on.
+    let placed = place(ScenarioKind::Match, 3, OwnTeam::Striker).opponents;
+    for p in zone.iter().filter(|p| p.unum != 1) {
+        let spot = placed.iter().find(|q| q.unum == p.unum).unwrap().pos_server;
+        let (sx, sy) = (-spot.x, -spot.y);
+        let moved = (p.pos_m.x - sx).hypot(p.pos_m.y - sy);
+        assert!(moved > 1.0, "player {} stayed at {:?}", p.unum, p.pos_m);
+    }
+}
+
+/// A team on a server that sends no full state for its side stops with an error that says
+/// which option to start the server with.
+#[test]
+fn a_team_without_full_state_is_told_the_option_it_needs() {
+    let server = full_state_server(false);
+    let team = TeamClient::connect(&zone_team_config(&server)).unwrap();
+    let stop = AtomicBool::new(false);
+    let err = team
+        .play(
+            Box::new(ZoneTeam::new(
+                Side::Left,
+                four_zone_formation(),
+                ZoneConfig::default(),
+            )),
+            &stop,
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("server::fullstate_l=1"), "{err}");
+    assert!(!team.has_full_state());
 }

@@ -47,6 +47,9 @@ enum Command {
     /// Play a policy as one player on an rcssserver-protocol server over UDP (a real
     /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
     Agent(cmd::agent::AgentArgs),
+    /// Connect a scenario's team (the zone defence or the static 11) to an rcssserver-protocol
+    /// server as player clients, deciding from the server's full state.
+    Team(cmd::team::TeamArgs),
     /// Open a recorded session in a rerun viewer (spawned, or one already running).
     View(cmd::view::ViewArgs),
     /// Write a recorded session as a rerun `.rrd` recording.
@@ -73,6 +76,7 @@ fn main() -> std::process::ExitCode {
         Command::Demo(args) => cmd::demo::run(args),
         Command::Paper(args) => cmd::paper::run(args),
         Command::Agent(args) => cmd::agent::run(args),
+        Command::Team(args) => cmd::team::run(args),
         Command::View(args) => cmd::view::run(args),
         Command::ExportRrd(args) => cmd::view::run_export(args),
     };

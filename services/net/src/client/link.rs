@@ -37,6 +37,19 @@ impl Link {
         })
     }
 
+    /// A second handle on the same socket and server port (for a receiving thread).
+    pub(crate) fn try_clone(&self) -> Result<Link, ClientError> {
+        Ok(Link {
+            socket: self.socket.try_clone().map_err(|source| ClientError::Io {
+                what: "cloning a UDP socket".to_string(),
+                source,
+            })?,
+            public: self.public,
+            peer: self.peer,
+            buf: vec![0u8; MAX_DATAGRAM],
+        })
+    }
+
     /// Where datagrams go now: the dedicated port once known, else the public port.
     pub(crate) fn target(&self) -> SocketAddr {
         self.peer.unwrap_or(self.public)

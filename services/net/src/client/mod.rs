@@ -10,7 +10,10 @@
 //! [`AgentConfig::silence_timeout`] ends the agent with [`ClientError::Silent`].
 
 mod link;
+mod team;
 mod trainer;
+
+pub use team::{run_team, truth_of, TeamClient, TeamConfig, TeamPlayer, TeamSummary};
 
 use crate::datagram::{show, text_of};
 use link::Link;
@@ -241,6 +244,8 @@ struct Agent<'a> {
     episode_goals: (u32, u32),
     /// The trainer must place the next episode at the next decision.
     place_next: bool,
+    /// Half time was called in a match: the trainer starts the second half.
+    start_half: bool,
     finished: bool,
 }
 
@@ -273,6 +278,7 @@ pub fn run_agent(
         cfg,
         link,
         place_next: trainer.is_some(),
+        start_half: false,
         trainer,
         policy,
         observer,
@@ -498,6 +504,16 @@ impl Agent<'_> {
             }
         }
         if !plan.scenario.is_trial() {
+            // rcssserver waits at half time for a kick-off (a trainer's `start`, or auto
+            // mode): the trainer starts the second half as the embedded runner does.
+            self.start_half |= matches!(r, proto::RefereeMessage::HalfTime);
+            // Full time is the referee's, as in the embedded runner.
+            if matches!(
+                r,
+                proto::RefereeMessage::PlayMode(proto::PlayMode::TimeOver)
+            ) {
+                self.end_episode(EpisodeResult::FullTime);
+            }
             return;
         }
         let result = match r {
@@ -552,6 +568,11 @@ impl Agent<'_> {
             self.referee.clear();
             return Ok(());
         }
+        if std::mem::take(&mut self.start_half) {
+            if let Some(trainer) = self.trainer.as_mut() {
+                trainer.command(&proto::TrainerCommand::Start)?;
+            }
+        }
         let percept = self.model.percept();
         let decision = self.policy.decide(&percept);
         let command = to_command(decision.action, &percept.action_context);
@@ -583,9 +604,17 @@ impl Agent<'_> {
             return Ok(());
         }
         if let Some(plan) = &self.cfg.episodes {
-            let budget = plan
+            let cycles = plan
                 .episode_cycles
                 .unwrap_or_else(|| plan.scenario.max_cycles());
+            // A match also runs the stopped cycles (after goals, before kick-offs) and ends at
+            // the referee's full time; its budget only bounds a game that never gets there,
+            // at twice its cycles as in the embedded runner.
+            let budget = if plan.scenario.is_trial() {
+                cycles
+            } else {
+                cycles.saturating_mul(2)
+            };
             if self.episode_cycles >= budget {
                 // A match played to its length is over at full time; a trial ran out of time.
                 self.end_episode(if plan.scenario.is_trial() {

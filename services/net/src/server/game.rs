@@ -65,6 +65,8 @@ pub(crate) struct Game {
     pub(crate) game_over: bool,
     /// The `.rcg` being written (`server::game_logging`).
     game_log: Option<super::gamelog::GameLog>,
+    /// `server::fullstate_l`, `fullstate_r`: the sides whose players get a full state.
+    fullstate: [bool; 2],
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -183,6 +185,7 @@ impl Game {
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
         let draws = SimRng::new(config.world.seed).fork(0x5ee);
         let auto = AutoMode::from_params(&config.params);
+        let fullstate = super::fullstate::sides_from_params(&config.params);
         let game_log = config.game_log.as_ref().and_then(|c| {
             let params =
                 ParamTexts::with_overrides(true, config.timing.is_synch(), &config.params).messages;
@@ -193,6 +196,7 @@ impl Game {
         let g = Self {
             auto,
             game_log,
+            fullstate,
             game_over: false,
             config,
             stats: ServerStats::default(),
@@ -380,6 +384,13 @@ impl Game {
             self.text.clear();
             vision::body::write_sense_body(&mut self.text, &body);
             send_to(&p.socket, p.peer, &self.text);
+            if self.fullstate[side_index(p.id.side)] {
+                if let Some(full) =
+                    super::fullstate::full_state(&self.world, p.id, p.protocol, &body)
+                {
+                    send_to(&p.socket, p.peer, &full.to_string());
+                }
+            }
             let Some(me) = self.world.player(p.id) else {
                 continue;
             };

@@ -11,6 +11,7 @@
 //! player commands of one think window are applied in the order they arrived, as on the real
 //! server.
 
+mod fullstate;
 mod game;
 mod gamelog;
 mod texts;

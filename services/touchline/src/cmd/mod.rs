@@ -12,6 +12,7 @@ pub mod serve;
 pub mod sessions;
 pub mod sim;
 pub mod sim_serve;
+pub mod team;
 #[cfg(test)]
 pub mod test_support;
 pub mod train;

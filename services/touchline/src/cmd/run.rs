@@ -3,6 +3,7 @@
 //! whose last line is `total: episodes=N cycles=C wall_s=W`.
 
 use crate::cmd::sessions::DataDirArg;
+use crate::cmd::team::TeamPolicyArg;
 use crate::progress::Progress;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -90,7 +91,8 @@ enum Own {
     Team(Box<dyn TeamPolicy>),
 }
 
-fn opponents_for(args: &RunArgs) -> Option<Box<dyn TeamPolicy>> {
+/// The opponents asked for, the scenario's own resolved.
+fn opponents_kind(args: &RunArgs) -> Option<TeamPolicyArg> {
     let kind = match args.opponents {
         OpponentsArg::Default => match args.scenario {
             ScenarioKind::FindBall => OpponentsArg::None,
@@ -100,14 +102,14 @@ fn opponents_for(args: &RunArgs) -> Option<Box<dyn TeamPolicy>> {
         other => other,
     };
     match kind {
-        OpponentsArg::Static => Some(Box::new(StaticTeam::new(Side::Right))),
-        OpponentsArg::Zone => Some(Box::new(ZoneTeam::new(
-            Side::Right,
-            four_zone_formation(),
-            ZoneConfig::default(),
-        ))),
+        OpponentsArg::Static => Some(TeamPolicyArg::Static),
+        OpponentsArg::Zone => Some(TeamPolicyArg::Zone),
         OpponentsArg::None | OpponentsArg::Default => None,
     }
+}
+
+fn opponents_for(args: &RunArgs) -> Option<Box<dyn TeamPolicy>> {
+    opponents_kind(args).map(|k| k.policy(Side::Right))
 }
 
 /// Validated, ready-to-run arguments.
@@ -279,7 +281,11 @@ fn run_embedded(
 /// Plays the episodes over UDP: the client places each with the trainer, and the referee's
 /// messages give each episode's goals. Prints the episode lines as they end.
 fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Vec<EpisodeOutcome>> {
-    use touchline_net::{run_agent, AgentConfig, ClientObserver, EpisodePlan};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use touchline_agent::scenario::OPPONENT_TEAM;
+    use touchline_net::{
+        run_agent, AgentConfig, ClientObserver, EpisodePlan, TeamClient, TeamConfig,
+    };
     let server_addr = crate::cmd::agent::resolve("--server", server)?;
     let trainer_addr = match &args.trainer {
         Some(t) => crate::cmd::agent::resolve("--trainer", t)?,
@@ -326,7 +332,51 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         first_seed: args.seed,
         outcomes: Vec::new(),
     };
-    run_agent(&cfg, policy.as_mut(), &mut tally).with_context(|| format!("playing on {server}"))?;
+    let Some(kind) = opponents_kind(args) else {
+        run_agent(&cfg, policy.as_mut(), &mut tally)
+            .with_context(|| format!("playing on {server}"))?;
+        return Ok(tally.outcomes);
+    };
+    // The opponents connect first, as clients of their own (they get the left side; the
+    // trainer mirrors the placement to the striker's side), so that the first episode's
+    // placement finds them; they leave when the striker's episodes are over.
+    let team_cfg = TeamConfig {
+        server: server_addr,
+        team: touchline_protocol::TeamName::new(OPPONENT_TEAM).context("opponent team name")?,
+        version: cfg.version,
+        side: None,
+        players: kind.players(args.seed),
+        silence_timeout: cfg.silence_timeout,
+    };
+    let team = TeamClient::connect(&team_cfg)
+        .with_context(|| format!("connecting the opponents to {server}"))?;
+    let stop = AtomicBool::new(false);
+    let (played, team_result) = std::thread::scope(|scope| {
+        let opponents = scope.spawn(|| team.play(kind.policy(team.side()), &stop));
+        // The striker starts once the opponents can decide, so that a server without full
+        // state for them fails at once, not after the striker's episodes.
+        while !team.has_full_state() && !opponents.is_finished() {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let played =
+            (!opponents.is_finished()).then(|| run_agent(&cfg, policy.as_mut(), &mut tally));
+        stop.store(true, Ordering::Relaxed);
+        (played, opponents.join())
+    });
+    match team_result {
+        Ok(Ok(summary)) => tracing::info!(
+            cycles = summary.cycles,
+            commands = summary.commands,
+            "the opponents left"
+        ),
+        Ok(Err(e)) => {
+            return Err(anyhow::Error::new(e)).with_context(|| format!("the opponents on {server}"))
+        }
+        Err(_) => anyhow::bail!("the opponents' thread panicked"),
+    }
+    if let Some(played) = played {
+        played.with_context(|| format!("playing on {server}"))?;
+    }
     Ok(tally.outcomes)
 }
 
@@ -501,6 +551,61 @@ mod tests {
             .collect();
         assert_eq!(versions, vec![Some(version), Some(version)]);
         store.close();
+    }
+
+    fn run_match_on(server: &touchline_net::ServerHandle) -> anyhow::Result<Vec<EpisodeOutcome>> {
+        let player = server.player_addr().to_string();
+        let trainer = server.trainer_addr().to_string();
+        let cli = Cli::try_parse_from([
+            "run",
+            "match",
+            "--episodes",
+            "1",
+            "--seed",
+            "2",
+            "--max-cycles",
+            "300",
+            "--server",
+            &player,
+            "--trainer",
+            &trainer,
+        ])?;
+        let plan = Plan {
+            rules: None,
+            rule_set_version: None,
+        };
+        run_on_server(&cli.run, &plan, &player)
+    }
+
+    /// `run match --server` connects the zone team as four clients of the server (the left
+    /// side, with `server::fullstate_l`), and the trainer places them with the striker.
+    #[test]
+    fn check_run_match_on_a_server_plays_against_the_zone_team_as_clients() {
+        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_l", "1")]);
+        let outcomes = run_match_on(&server).unwrap();
+        assert_eq!(outcomes.len(), 1, "{outcomes:?}");
+        assert_eq!(outcomes[0].result, EpisodeResult::FullTime);
+        // A match runs to the referee's full time, bounded at twice its cycles (as embedded).
+        assert_eq!(outcomes[0].cycles, 600);
+        let truth = server.truth();
+        let mut sides: Vec<(touchline_sim::Side, u8)> =
+            truth.players.iter().map(|p| (p.side, p.unum)).collect();
+        sides.sort_by_key(|(s, u)| (*s == touchline_sim::Side::Right, *u));
+        use touchline_sim::Side::{Left, Right};
+        assert_eq!(
+            sides,
+            [(Left, 1), (Left, 2), (Left, 3), (Left, 4), (Right, 1)]
+        );
+        server.shutdown().unwrap();
+    }
+
+    /// Without full state for the opponents' side the run stops at once and names the option.
+    #[test]
+    fn check_run_match_on_a_server_without_full_state_names_the_option() {
+        let server = crate::cmd::test_support::synch_server();
+        let err = format!("{:#}", run_match_on(&server).unwrap_err());
+        assert!(err.contains("server::fullstate_l=1"), "{err}");
+        server.shutdown().unwrap();
     }
 
     /// `--server` plays the asked number of trainer-placed episodes over real UDP (the embedded

@@ -35,7 +35,8 @@ pub struct ServeArgs {
     /// rcssserver's options, as its command line takes them: `server::port=6000`,
     /// `server::coach_port=6001`, `server::synch_mode=true`, `server::coach_w_referee=false`,
     /// `server::half_time=300`, any physics parameter the simulator models
-    /// (`server::ball_decay=0.94`), `server::auto_mode` with its waits; a parameter it does
+    /// (`server::ball_decay=0.94`), `server::auto_mode` with its waits, `server::fullstate_l` /
+    /// `fullstate_r` (the full state after each `sense_body`); a parameter it does
     /// not model is accepted only with the value it behaves as (rcssserver's default, or
     /// `game_logging`/`text_logging` false, no extra halves or penalties), else refused with
     /// its name, as is a name rcssserver 19 does not have or a value of the wrong kind. Every
@@ -141,8 +142,12 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
             ("server", "coach_port") => out.coach_port = Some(port()?),
             ("server", "synch_mode") => out.synch = on,
             ("server", "coach_w_referee") => out.referee = on,
-            // The server's auto mode reads these from the parameter values.
-            ("server", "auto_mode" | "kick_off_wait" | "connect_wait" | "game_over_wait") => {}
+            // The server's auto mode and full state read these from the parameter values.
+            (
+                "server",
+                "auto_mode" | "kick_off_wait" | "connect_wait" | "game_over_wait" | "fullstate_l"
+                | "fullstate_r",
+            ) => {}
             ("server", "game_logging") => out.game_logging = on,
             ("server", "game_log_fixed") => out.game_log_fixed = on,
             ("server", "game_log_dir") => {
@@ -365,8 +370,15 @@ mod tests {
             "does not model player::player_types",
         );
         check_error(
-            &["server::fullstate_l=1"],
-            "does not model server::fullstate_l",
+            &["server::nr_extra_halfs=2"],
+            "does not model server::nr_extra_halfs",
         );
+        // The full state is modelled: the option reaches the parameter messages, which the
+        // server reads it from.
+        let o = parse_options(&["server::fullstate_r=1".to_string()]).unwrap();
+        assert!(o
+            .overrides
+            .server
+            .contains(&("fullstate_r".to_string(), "1".to_string())));
     }
 }

@@ -5,11 +5,24 @@ use touchline_net::{Server, ServerConfig, ServerHandle, Timing};
 
 /// The embedded simulator served in synch mode on ephemeral loopback ports.
 pub fn synch_server() -> ServerHandle {
+    synch_server_with(&[])
+}
+
+/// [`synch_server`] started with rcssserver's `server::NAME=VALUE` options `options`
+/// (`("fullstate_l", "1")`).
+pub fn synch_server_with(options: &[(&str, &str)]) -> ServerHandle {
     Server::from_sockets(
         UdpSocket::bind("127.0.0.1:0").expect("player socket"),
         UdpSocket::bind("127.0.0.1:0").expect("trainer socket"),
         ServerConfig {
             timing: Timing::Synch,
+            params: touchline_net::ParamOverrides {
+                server: options
+                    .iter()
+                    .map(|(n, v)| (n.to_string(), v.to_string()))
+                    .collect(),
+                player: Vec::new(),
+            },
             ..ServerConfig::default()
         },
     )

@@ -1,0 +1,146 @@
+//! `touchline team --server HOST:PORT --policy zone|static [--side l|r]`: connects one of the
+//! scenarios' ground-truth teams to an rcssserver-protocol server as ordinary player clients,
+//! deciding from the full state the server sends (`server::fullstate_l=1` / `fullstate_r=1`),
+//! to play against a person, an agent, or someone else's team.
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use std::sync::atomic::AtomicBool;
+use touchline_agent::geometry::Side;
+use touchline_agent::scenario::{place, OwnTeam, ScenarioKind, OPPONENT_TEAM};
+use touchline_agent::team::{four_zone_formation, StaticTeam, TeamPolicy, ZoneConfig, ZoneTeam};
+use touchline_net::{TeamClient, TeamConfig, TeamPlayer};
+use touchline_protocol::{ProtocolVersion, TeamName};
+
+/// A team the scenarios play against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TeamPolicyArg {
+    /// The zone defence of §3.4 (a goalie and three defenders), `match`'s opponents.
+    Zone,
+    /// Eleven static players that only kick the ball away, `dribble-static`'s opponents.
+    Static,
+}
+
+impl TeamPolicyArg {
+    /// The scenario whose trainer placement gives the players and their spots.
+    fn scenario(self) -> ScenarioKind {
+        match self {
+            TeamPolicyArg::Zone => ScenarioKind::Match,
+            TeamPolicyArg::Static => ScenarioKind::DribbleStatic,
+        }
+    }
+
+    /// The policy, for the side the server gave.
+    pub fn policy(self, side: Side) -> Box<dyn TeamPolicy> {
+        match self {
+            TeamPolicyArg::Zone => Box::new(ZoneTeam::new(
+                side,
+                four_zone_formation(),
+                ZoneConfig::default(),
+            )),
+            TeamPolicyArg::Static => Box::new(StaticTeam::new(side)),
+        }
+    }
+
+    /// The players and where each stands before the kick-off: the scenario's placement for
+    /// `seed` (the zone team at its formation, the static 11 where `dribble-static` puts them).
+    pub fn players(self, seed: u64) -> Vec<TeamPlayer> {
+        TeamPlayer::from_placement(&place(self.scenario(), seed, OwnTeam::Striker).opponents)
+    }
+}
+
+/// A side letter on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SideArg {
+    /// Left.
+    L,
+    /// Right.
+    R,
+}
+
+/// Arguments of `touchline team`.
+#[derive(Debug, Args)]
+pub struct TeamArgs {
+    /// The server's player port (a real rcssserver, or `touchline sim serve`), started with
+    /// `server::fullstate_l=1` or `server::fullstate_r=1` for the side this team gets.
+    #[arg(long, value_name = "HOST:PORT")]
+    server: String,
+    /// Which team.
+    #[arg(long, value_enum)]
+    policy: TeamPolicyArg,
+    /// The side it must get (the server gives the first team to connect the left); refused
+    /// with the side it got otherwise. Default: whichever it gets.
+    #[arg(long, value_enum)]
+    side: Option<SideArg>,
+    /// Team name.
+    #[arg(long, default_value = OPPONENT_TEAM)]
+    team: String,
+    /// Seed of the static players' spots (`dribble-static`'s placement for this seed).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Protocol version sent at init.
+    #[arg(long = "version", value_parser = ["15", "19"], default_value = "19")]
+    protocol: String,
+    /// Seconds of silence after which the server is taken for gone and the team leaves.
+    #[arg(long, default_value_t = 5.0)]
+    silence_s: f64,
+}
+
+/// Runs `touchline team`.
+pub fn run(args: TeamArgs) -> anyhow::Result<()> {
+    let server = crate::cmd::agent::resolve("--server", &args.server)?;
+    let team = TeamName::new(&args.team).with_context(|| {
+        format!(
+            "--team `{}`: a team name is 1-15 of letters, digits, `-` and `_`",
+            args.team
+        )
+    })?;
+    anyhow::ensure!(
+        args.silence_s.is_finite() && args.silence_s > 0.0 && args.silence_s <= 3600.0,
+        "--silence-s {}: expected seconds in (0, 3600]",
+        args.silence_s
+    );
+    let version: u32 = args.protocol.parse().context("--version")?;
+    let cfg = TeamConfig {
+        server,
+        team,
+        version: ProtocolVersion(f64::from(version)),
+        side: args.side.map(|s| match s {
+            SideArg::L => Side::Left,
+            SideArg::R => Side::Right,
+        }),
+        players: args.policy.players(args.seed),
+        silence_timeout: std::time::Duration::from_secs_f64(args.silence_s),
+    };
+    let client = TeamClient::connect(&cfg)
+        .with_context(|| format!("connecting team {} to {}", args.team, args.server))?;
+    println!(
+        "team {} connected: {} players on side {}",
+        args.team,
+        cfg.players.len(),
+        side_letter(client.side())
+    );
+    let stop = AtomicBool::new(false);
+    let summary = client
+        .play(args.policy.policy(client.side()), &stop)
+        .with_context(|| format!("playing team {} on {}", args.team, args.server))?;
+    println!(
+        "team {} left: cycles={} commands={} full_states={} score={}-{} last_time={}",
+        args.team,
+        summary.cycles,
+        summary.commands,
+        summary.full_states,
+        summary.score.0,
+        summary.score.1,
+        summary.last_time
+    );
+    Ok(())
+}
+
+/// `l` or `r`.
+pub fn side_letter(side: Side) -> char {
+    match side {
+        Side::Left => 'l',
+        Side::Right => 'r',
+    }
+}
