@@ -5,8 +5,8 @@
 //! without noise.
 //!
 //! One receiving thread per player feeds one channel; the policy decides once per server
-//! cycle, on the first player's full state of that cycle, and each player's command goes out on
-//! its own port. In synch mode every player answers its `(think)` with `(done)` after its command.
+//! cycle, on the first full state of the cycle's round (one per player), and each player's
+//! command goes out on its own port. In synch mode every player answers its `(think)` with `(done)` after its command.
 
 use super::link::Link;
 use super::{handshake, AgentConfig, ClientError};
@@ -301,6 +301,8 @@ impl TeamClient {
     ) -> Result<(), ClientError> {
         let mut last_message = Instant::now();
         let mut bodies_without_full_state = 0u32;
+        // Full states received per player.
+        let mut rounds = vec![0u32; self.links.len()];
         while !stop.load(Ordering::Relaxed) {
             let left = self
                 .cfg
@@ -333,11 +335,16 @@ impl TeamClient {
                     summary.full_states += 1;
                     self.full_state_seen.store(true, Ordering::Relaxed);
                     summary.last_time = full.cycle;
-                    // Every player gets the same state each cycle: the first player's copy
-                    // paces the decisions. Not the cycle number: it stands still in the
-                    // stopped modes (after a goal, before a kick-off), where the team must
-                    // still act (take its kick-off) every cycle.
-                    if i != 0 {
+                    // Every player gets the same state each cycle: the first copy of a round
+                    // (one per player) decides. Not the cycle number, which stands still in
+                    // the stopped modes (after a goal, before a kick-off) where the team must
+                    // still act every cycle; and not one player's copy, since another's
+                    // `(think)` may come first, and its `(done)` must follow its command.
+                    let Some(seen) = rounds.get_mut(i) else {
+                        continue;
+                    };
+                    *seen += 1;
+                    if *seen <= summary.cycles {
                         continue;
                     }
                     summary.score = (full.our_score, full.opp_score);
