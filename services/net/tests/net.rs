@@ -456,41 +456,19 @@ fn synch_see_schedules_follow_the_capture() {
 #[test]
 fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     let logs = tempfile::tempdir().unwrap();
-    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let value = |name: &str, v: &str| (name.to_string(), v.to_string());
-    let config = ServerConfig {
-        timing: Timing::Synch,
-        before_kick_off_pause: Duration::ZERO,
-        world: sim::WorldConfig {
-            seed: 7,
-            referee: sim::RefereeMode::On,
-            params: {
-                let mut p = sim::ServerParams::v19();
-                p.set_by_name("half_time", 3.0).unwrap();
-                p
-            },
-            ..sim::WorldConfig::default()
-        },
-        params: touchline_net::ParamOverrides {
-            server: vec![
-                value("auto_mode", "1"),
-                value("half_time", "3"),
-                value("connect_wait", "20"),
-                value("kick_off_wait", "10"),
-                value("game_over_wait", "5"),
-            ],
-            player: Vec::new(),
-        },
-        game_log: Some(touchline_net::GameLogConfig {
-            dir: logs.path().to_path_buf(),
-            fixed_name: None,
-        }),
-        ..ServerConfig::default()
-    };
-    let server = Server::from_sockets(player, trainer, config)
-        .spawn()
-        .unwrap();
+    let mut config = synch_config(&[
+        ("auto_mode", "1"),
+        ("half_time", "3"),
+        ("connect_wait", "20"),
+        ("kick_off_wait", "10"),
+        ("game_over_wait", "5"),
+    ]);
+    config.world.params.set_by_name("half_time", 3.0).unwrap();
+    config.game_log = Some(touchline_net::GameLogConfig {
+        dir: logs.path().to_path_buf(),
+        fixed_name: None,
+    });
+    let server = spawn_server(config);
     let mut c = RawClient::new(server.player_addr());
     c.send("(init Auto (version 19))");
     // Answer every (think) with (done) and keep the referee's messages, until the server
@@ -580,11 +558,10 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     );
 }
 
-/// A synch-mode server whose `server::fullstate_l` is `fullstate_l` (as `sim serve` takes it).
-fn full_state_server(fullstate_l: bool) -> ServerHandle {
-    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let config = ServerConfig {
+/// A synch-mode server (seed 7, referee on, no pause before the kick-off) started with
+/// rcssserver's `server::NAME=VALUE` options `options`, as `sim serve` takes them.
+fn synch_config(options: &[(&str, &str)]) -> ServerConfig {
+    ServerConfig {
         timing: Timing::Synch,
         before_kick_off_pause: Duration::ZERO,
         world: sim::WorldConfig {
@@ -593,17 +570,30 @@ fn full_state_server(fullstate_l: bool) -> ServerHandle {
             ..sim::WorldConfig::default()
         },
         params: touchline_net::ParamOverrides {
-            server: vec![(
-                "fullstate_l".to_string(),
-                if fullstate_l { "1" } else { "0" }.to_string(),
-            )],
+            server: options
+                .iter()
+                .map(|(n, v)| (n.to_string(), v.to_string()))
+                .collect(),
             player: Vec::new(),
         },
         ..ServerConfig::default()
-    };
+    }
+}
+
+fn spawn_server(config: ServerConfig) -> ServerHandle {
+    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
     Server::from_sockets(player, trainer, config)
         .spawn()
         .unwrap()
+}
+
+/// A synch-mode server whose `server::fullstate_l` is `fullstate_l`.
+fn full_state_server(fullstate_l: bool) -> ServerHandle {
+    spawn_server(synch_config(&[(
+        "fullstate_l",
+        if fullstate_l { "1" } else { "0" },
+    )]))
 }
 
 fn zone_team_config(server: &ServerHandle) -> TeamConfig {
