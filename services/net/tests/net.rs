@@ -697,3 +697,75 @@ fn a_team_without_full_state_is_told_the_option_it_needs() {
     assert!(err.contains("server::fullstate_l=1"), "{err}");
     assert!(!team.has_full_state());
 }
+
+/// A monitor (`dispinit version 5`, as rcssmonitor and soccerwindow2 send it) gets the
+/// parameters, the play mode, the score and rcssserver's monitor `show` every cycle, which
+/// reads as an `.rcg` show once its `(pm N) (tm ...)` are taken out; `(dispstart)` kicks off,
+/// `(dispbye)` stops the shows, and the binary versions are refused as rcssserver refuses an
+/// unknown one.
+#[test]
+fn a_monitor_watches_the_game_and_kicks_it_off() {
+    let server = start_server(Timing::Manual);
+    let mut mon = RawClient::new(server.player_addr());
+    mon.send("(dispinit version 5)");
+    let init = mon.recv_n(23);
+    assert!(init[0].starts_with("(server_param "), "{}", init[0]);
+    assert!(init[1].starts_with("(player_param "));
+    for (k, m) in init[2..20].iter().enumerate() {
+        assert!(m.starts_with(&format!("(player_type (id {k})")), "{m}");
+    }
+    assert_eq!(init[20], "(playmode 0 before_kick_off)");
+    assert_eq!(init[21], "(team 0 null null 0 0)");
+    assert!(
+        init[22].starts_with("(show 0 (pm 1) (tm null null 0 0) ((b) 0 0 0 0) ((l 1) "),
+        "{}",
+        init[22]
+    );
+    assert_ne!(mon.peer(), server.player_addr(), "a dedicated port");
+    let mut player = RawClient::new(server.player_addr());
+    player.send("(init Alpha (version 19))");
+    player.recv_until("(ok synch_see)");
+    mon.send("(dispstart)");
+    // Steps until the monitor shows the kick-off (the start and the ticks race through the
+    // server's one channel).
+    let mut kicked_off = None;
+    for _ in 0..20 {
+        server.tick();
+        let show = mon.recv_until("(show ");
+        if show.contains("(pm 4) (tm Alpha null 0 0)") {
+            kicked_off = Some(show);
+            break;
+        }
+    }
+    let show = kicked_off.expect("the monitor saw kick_off_l");
+    let as_rcg = show.replacen(" (pm 4) (tm Alpha null 0 0)", "", 1);
+    let Ok(touchline_protocol::RcgLine::Show(s)) = touchline_protocol::parse_rcg_line(&as_rcg)
+    else {
+        panic!("not an rcg show: {as_rcg}");
+    };
+    // The connected player (state 0x1) where the server has it; the others absent (state 0).
+    let truth = server.truth();
+    let me = &s.players[0];
+    let want = truth.players[0].pos_m;
+    assert_eq!(me.state, 1, "{as_rcg}");
+    assert!(
+        (me.x_m - want.x).abs() < 1e-3 && (me.y_m - want.y).abs() < 1e-3,
+        "{as_rcg} vs {want:?}"
+    );
+    assert!(s.players[1..].iter().all(|p| p.state == 0), "{as_rcg}");
+    mon.send("(dispbye)");
+    // After the bye at most the shows already under way arrive, then none.
+    let mut after = 0;
+    for _ in 0..5 {
+        server.tick();
+    }
+    while mon.try_recv().is_some() {
+        after += 1;
+    }
+    // (The loop ends on a receive timeout: nothing more came.)
+    assert!(after <= 5, "{after} shows after the bye");
+    let mut old = RawClient::new(server.player_addr());
+    old.send("(dispinit version 2)");
+    assert_eq!(old.recv(), "(error illegal_client_version)");
+    server.shutdown().unwrap();
+}

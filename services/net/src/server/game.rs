@@ -67,6 +67,8 @@ pub(crate) struct Game {
     game_log: Option<super::gamelog::GameLog>,
     /// `server::fullstate_l`, `fullstate_r`: the sides whose players get a full state.
     fullstate: [bool; 2],
+    /// Monitors (`dispinit`), in connection order; a departed one stays, disconnected.
+    monitors: Vec<super::monitor::MonitorConn>,
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -197,6 +199,7 @@ impl Game {
             auto,
             game_log,
             fullstate,
+            monitors: Vec::new(),
             game_over: false,
             config,
             stats: ServerStats::default(),
@@ -270,7 +273,117 @@ impl Game {
                 players.iter().any(|p| p.id == id && p.protocol.synch_see())
             });
         }
+        self.send_monitors();
         self.publish_truth();
+    }
+
+    /// The teams' names as the logs and monitors write them (`null` for a side nobody took).
+    fn team_names(&self) -> (String, String) {
+        let name = |t: &Option<proto::TeamName>| {
+            t.map_or_else(|| "null".to_string(), |t| t.as_str().to_string())
+        };
+        (name(&self.teams[0]), name(&self.teams[1]))
+    }
+
+    /// This cycle's monitor `show` to every connected monitor.
+    fn send_monitors(&self) {
+        if !self.monitors.iter().any(|m| m.connected) {
+            return;
+        }
+        let players = &self.players;
+        let show = super::gamelog::show_of(&self.world, |id| {
+            players.iter().any(|p| p.id == id && p.protocol.synch_see())
+        });
+        let (left, right) = self.team_names();
+        let score = self.world.score();
+        let text = super::monitor::monitor_show(
+            &show,
+            &self.world.play_mode().name(),
+            (&left, &right),
+            (score.left, score.right),
+        );
+        for m in self.monitors.iter().filter(|m| m.connected) {
+            send_to(&m.socket, m.peer, &text);
+        }
+    }
+
+    /// A monitor's `dispinit`: a dedicated port, the parameter messages, the play mode, the
+    /// score and the current `show` (rcssserver's `Monitor::sendInit` and first display).
+    fn connect_monitor(
+        &mut self,
+        from: SocketAddr,
+        init: super::monitor::DispInit,
+        spawner: &mut Spawner,
+    ) {
+        if init != super::monitor::DispInit::Text {
+            // rcssserver's binary versions 1 and 2 and its JSON monitors are not spoken here.
+            self.stats.errors_sent += 1;
+            send_to(&self.main_player, from, "(error illegal_client_version)");
+            return;
+        }
+        let index = self.monitors.len();
+        let socket = match spawner.open(Port::Monitor(index)) {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!(error = %e, "cannot open a monitor socket");
+                return;
+            }
+        };
+        tracing::info!(%from, "monitor connected");
+        for m in
+            &ParamTexts::with_overrides(true, self.config.timing.is_synch(), &self.config.params)
+                .messages
+        {
+            send_to(&socket, from, m);
+        }
+        let time = self.world.time();
+        let (left, right) = self.team_names();
+        let score = self.world.score();
+        let mode = proto::RcgLine::PlayMode {
+            time,
+            mode: self.world.play_mode().name(),
+        };
+        let team = proto::RcgLine::Team {
+            time,
+            left,
+            right,
+            score_left: score.left,
+            score_right: score.right,
+        };
+        send_to(&socket, from, &mode.to_string());
+        send_to(&socket, from, &team.to_string());
+        self.monitors.push(super::monitor::MonitorConn {
+            socket,
+            peer: from,
+            connected: true,
+        });
+        self.send_monitors();
+    }
+
+    /// A datagram on monitor `i`'s port: `(dispstart)` kicks off as the trainer's `start`
+    /// does, `(dispbye)` leaves; the other monitor commands (`dispfoul`, `dispplayer`,
+    /// `dispdiscard`) are not modelled and only logged.
+    fn handle_monitor(&mut self, i: usize, from: SocketAddr, bytes: &[u8]) {
+        if self
+            .monitors
+            .get(i)
+            .is_none_or(|m| m.peer != from || !m.connected)
+        {
+            return;
+        }
+        let text = String::from_utf8_lossy(text_of(bytes)).trim().to_string();
+        match text.as_str() {
+            "(dispstart)" => {
+                self.with_events(|w| w.trainer_start());
+            }
+            "(dispbye)" => {
+                if let Some(m) = self.monitors.get_mut(i) {
+                    m.connected = false;
+                }
+                tracing::info!(%from, "monitor left");
+            }
+            other => tracing::debug!(%from, text = other, "monitor command not modelled: ignored"),
+        }
     }
 
     /// Finishes the game log, if one is written (when the server stops).
@@ -485,6 +598,7 @@ impl Game {
                     }
                 }
             }
+            Port::Monitor(i) => self.handle_monitor(i, d.from, &d.bytes),
         }
     }
 
@@ -503,6 +617,11 @@ impl Game {
     /// `(init ...)` / `(reconnect ...)` on the public player port.
     fn handle_player_main(&mut self, from: SocketAddr, bytes: &[u8], spawner: &mut Spawner) {
         let main = Arc::clone(&self.main_player);
+        if let Some(init) = super::monitor::parse_dispinit(&String::from_utf8_lossy(text_of(bytes)))
+        {
+            self.connect_monitor(from, init, spawner);
+            return;
+        }
         let cmds = proto::PlayerCommand::parse_datagram(text_of(bytes));
         let Some(first) = cmds.into_iter().next() else {
             return;

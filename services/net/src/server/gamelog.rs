@@ -131,72 +131,7 @@ impl GameLog {
             });
             self.team = Some(team);
         }
-        let ball = world.ball();
-        let mut players = Vec::with_capacity(22);
-        for side in [proto::Side::Left, proto::Side::Right] {
-            for unum in 1..=11u8 {
-                let found = world.players().iter().find(|p| {
-                    p.id.unum.get() == unum
-                        && matches!(
-                            (p.id.side, side),
-                            (sim::Side::Left, proto::Side::Left)
-                                | (sim::Side::Right, proto::Side::Right)
-                        )
-                });
-                let Some(p) = found else {
-                    players.push(RcgPlayer::absent(side, unum));
-                    continue;
-                };
-                let normal = if wide_normal(p.id) { 120.0 } else { 90.0 };
-                let c = &p.counts;
-                players.push(RcgPlayer {
-                    state: state_bits(p),
-                    x_m: p.pos.x,
-                    y_m: p.pos.y,
-                    vx_m: p.vel.x,
-                    vy_m: p.vel.y,
-                    body_deg: p.body_dir_deg,
-                    neck_deg: p.neck_dir_deg,
-                    arm_m: p.point_to.map(|t| (t.x, t.y)),
-                    view_high: p.view_quality == sim::ViewQuality::High,
-                    view_width_deg: match p.view_width {
-                        sim::ViewWidth::Narrow => normal / 2.0,
-                        sim::ViewWidth::Normal => normal,
-                        sim::ViewWidth::Wide => normal * 2.0,
-                    },
-                    focus: (p.focus_dist_m, p.focus_dir_deg),
-                    stamina: p.stamina,
-                    effort: p.effort,
-                    recovery: p.recovery,
-                    capacity: p.capacity,
-                    counts: [
-                        c.kick,
-                        c.dash,
-                        c.turn,
-                        c.catch,
-                        c.moves,
-                        c.turn_neck,
-                        c.change_view,
-                        0,
-                        c.tackle,
-                        c.point_to,
-                        0,
-                        c.change_focus,
-                    ],
-                    ..RcgPlayer::absent(side, unum)
-                });
-            }
-        }
-        self.write(&RcgLine::Show(RcgShow {
-            time,
-            ball: RcgBall {
-                x_m: ball.pos.x,
-                y_m: ball.pos.y,
-                vx_m: ball.vel.x,
-                vy_m: ball.vel.y,
-            },
-            players,
-        }));
+        self.write(&RcgLine::Show(show_of(world, wide_normal)));
     }
 
     /// Ends the log as rcssserver does when it exits: the result message and the team line,
@@ -232,5 +167,77 @@ impl GameLog {
         } else {
             tracing::info!(path = %self.path.display(), "game log written");
         }
+    }
+}
+
+/// The `show` of the world's current cycle, every player of both sides in number order (an
+/// absent one as rcssserver writes it); `wide_normal` says whose normal view is 120 degrees.
+pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) -> bool) -> RcgShow {
+    let time = world.time();
+    let ball = world.ball();
+    let mut players = Vec::with_capacity(22);
+    for side in [proto::Side::Left, proto::Side::Right] {
+        for unum in 1..=11u8 {
+            let found = world.players().iter().find(|p| {
+                p.id.unum.get() == unum
+                    && matches!(
+                        (p.id.side, side),
+                        (sim::Side::Left, proto::Side::Left)
+                            | (sim::Side::Right, proto::Side::Right)
+                    )
+            });
+            let Some(p) = found else {
+                players.push(RcgPlayer::absent(side, unum));
+                continue;
+            };
+            let normal = if wide_normal(p.id) { 120.0 } else { 90.0 };
+            let c = &p.counts;
+            players.push(RcgPlayer {
+                state: state_bits(p),
+                x_m: p.pos.x,
+                y_m: p.pos.y,
+                vx_m: p.vel.x,
+                vy_m: p.vel.y,
+                body_deg: p.body_dir_deg,
+                neck_deg: p.neck_dir_deg,
+                arm_m: p.point_to.map(|t| (t.x, t.y)),
+                view_high: p.view_quality == sim::ViewQuality::High,
+                view_width_deg: match p.view_width {
+                    sim::ViewWidth::Narrow => normal / 2.0,
+                    sim::ViewWidth::Normal => normal,
+                    sim::ViewWidth::Wide => normal * 2.0,
+                },
+                focus: (p.focus_dist_m, p.focus_dir_deg),
+                stamina: p.stamina,
+                effort: p.effort,
+                recovery: p.recovery,
+                capacity: p.capacity,
+                counts: [
+                    c.kick,
+                    c.dash,
+                    c.turn,
+                    c.catch,
+                    c.moves,
+                    c.turn_neck,
+                    c.change_view,
+                    0,
+                    c.tackle,
+                    c.point_to,
+                    0,
+                    c.change_focus,
+                ],
+                ..RcgPlayer::absent(side, unum)
+            });
+        }
+    }
+    RcgShow {
+        time,
+        ball: RcgBall {
+            x_m: ball.pos.x,
+            y_m: ball.pos.y,
+            vx_m: ball.vel.x,
+            vy_m: ball.vel.y,
+        },
+        players,
     }
 }

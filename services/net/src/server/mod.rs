@@ -14,6 +14,7 @@
 mod fullstate;
 mod game;
 mod gamelog;
+mod monitor;
 mod texts;
 
 pub use gamelog::GameLogConfig;
@@ -179,6 +180,8 @@ pub(crate) enum Port {
     Player(usize),
     /// The dedicated socket of the trainer.
     Trainer,
+    /// The dedicated socket of monitor `index`.
+    Monitor(usize),
 }
 
 /// What the game thread reacts to.
