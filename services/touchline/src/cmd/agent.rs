@@ -90,7 +90,7 @@ pub(crate) fn resolve(what: &str, addr: &str) -> anyhow::Result<SocketAddr> {
 
 /// Registers the rule file at `path` in `store`'s registry (the existing version when the
 /// same rules are registered already).
-fn register_rule_file(
+pub(crate) fn register_rule_file(
     store: &Store,
     path: &str,
     rules: &touchline_learner::RuleSet,
@@ -217,20 +217,23 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
     for (i, r) in summary.episodes.iter().enumerate() {
         println!("episode {} result={r}", i + 1);
     }
-    if let Some(row) = recorded {
-        println!("recorded session {}", row.id);
-        if let Some(store) = store.as_ref() {
-            // The detectors an embedded session runs, over what this one recorded (with no
-            // ground truth over UDP, they judge by the percept and the commands).
-            let mut detector = crate::cmd::flaws::StoredCycleDetector::new(
-                touchline_flaws::FlawConfig::default(),
-            )?;
-            let report = store
-                .block_on(store.inner().rescan_session(row.id, &mut detector))
-                .with_context(|| format!("detecting the flaws of session {}", row.id))?;
-            println!("flaws session={} count={}", row.id, report.inserted);
-        }
+    if let (Some(row), Some(store)) = (recorded, store.as_ref()) {
+        report_recorded(store, &row)?;
     }
+    Ok(())
+}
+
+/// Prints `recorded session N`, runs the detectors an embedded session runs over what the
+/// session recorded (with no ground truth over UDP they judge by the percept and the
+/// commands) and prints `flaws session=N count=M`.
+pub(crate) fn report_recorded(store: &Store, row: &SessionRow) -> anyhow::Result<()> {
+    println!("recorded session {}", row.id);
+    let mut detector =
+        crate::cmd::flaws::StoredCycleDetector::new(touchline_flaws::FlawConfig::default())?;
+    let report = store
+        .block_on(store.inner().rescan_session(row.id, &mut detector))
+        .with_context(|| format!("detecting the flaws of session {}", row.id))?;
+    println!("flaws session={} count={}", row.id, report.inserted);
     Ok(())
 }
 
@@ -242,6 +245,23 @@ fn play_and_record(
     store: Option<&Store>,
     meta: SessionMeta,
 ) -> anyhow::Result<(AgentSummary, Option<SessionRow>)> {
+    play_and_record_with(
+        cfg,
+        policy,
+        store,
+        meta,
+        &mut touchline_net::NoClientObserver,
+    )
+}
+
+/// [`play_and_record`] that also tells `also` everything the agent does.
+pub(crate) fn play_and_record_with(
+    cfg: &AgentConfig,
+    policy: &mut dyn Policy,
+    store: Option<&Store>,
+    meta: SessionMeta,
+    also: &mut dyn ClientObserver,
+) -> anyhow::Result<(AgentSummary, Option<SessionRow>)> {
     let mut observer = StoreObserver {
         store,
         meta,
@@ -249,7 +269,14 @@ fn play_and_record(
         failed: None,
         trainer: cfg.episodes.is_some(),
     };
-    let result = run_agent(cfg, policy, &mut observer);
+    let result = run_agent(
+        cfg,
+        policy,
+        &mut Both {
+            first: &mut observer,
+            second: also,
+        },
+    );
     let outcome = match &result {
         Ok(_) => None,
         Err(_) => Some(Outcome::Aborted),
@@ -265,6 +292,31 @@ fn play_and_record(
         return Err(e);
     }
     Ok((result?, recorded))
+}
+
+/// Tells two observers everything, the first first.
+struct Both<'a, 'b> {
+    first: &'a mut dyn ClientObserver,
+    second: &'b mut dyn ClientObserver,
+}
+
+impl ClientObserver for Both<'_, '_> {
+    fn connected(&mut self, side: AgentSide, unum: u8) {
+        self.first.connected(side, unum);
+        self.second.connected(side, unum);
+    }
+    fn episode_start(&mut self, episode: u32, placement: &touchline_agent::scenario::Placement) {
+        self.first.episode_start(episode, placement);
+        self.second.episode_start(episode, placement);
+    }
+    fn cycle(&mut self, cycle: &ClientCycle<'_>) {
+        self.first.cycle(cycle);
+        self.second.cycle(cycle);
+    }
+    fn episode_end(&mut self, episode: u32, outcome: &EpisodeOutcome) {
+        self.first.episode_end(episode, outcome);
+        self.second.episode_end(episode, outcome);
+    }
 }
 
 /// Records every decided cycle; the session begins once the server has assigned the player.

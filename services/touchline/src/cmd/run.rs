@@ -69,13 +69,15 @@ pub struct RunArgs {
     /// Demonstrator: probability of a random slip per cycle.
     #[arg(long, default_value_t = DemonstratorConfig::default().error_rate)]
     error_rate: f64,
-    /// Store each episode as a session (embedded server), with its flaws: kind `agent` for
-    /// rules:PATH, `synthetic` for the demonstrator and idle.
-    #[arg(long, conflicts_with = "server")]
+    /// Store each episode as a session, with its flaws: kind `agent` for rules:PATH,
+    /// `synthetic` for the demonstrator and idle. With `--server`, the whole run is one
+    /// session (as `touchline agent --record`: the server's address, every episode, the flaw
+    /// detectors after it).
+    #[arg(long)]
     record: bool,
     /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
-    /// serve`) instead of the embedded simulator; its trainer places every episode. To record
-    /// such a session use `touchline agent --record`.
+    /// serve`) instead of the embedded simulator; its trainer places every episode, and the
+    /// scenario's opponents connect as clients (the server needs `server::fullstate_l=1`).
     #[arg(long, value_name = "HOST:PORT")]
     server: Option<String>,
     /// The server's trainer port (default: the player port + 1, as rcssserver has it).
@@ -187,21 +189,26 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
              demonstrator, idle or rules:PATH",
             args.policy
         );
-        let runtime = crate::cmd::serve::runtime()?;
-        let dir = args.data_dir.resolve();
-        let store = runtime
-            .block_on(touchline_store::Store::open(&dir))
-            .with_context(|| format!("opening the session store in {}", dir.display()))?;
-        // A rule file is registered by content hash on first use (the same rules again get
-        // the same version), so its sessions record the rule that fired every cycle.
-        if let (PolicySpec::Rules(path), Some(rules)) = (&args.policy, &plan.rules) {
-            let registry = touchline_daemon::registry::Registry::new(store.clone());
-            let v = runtime
-                .block_on(registry.register_rule_file(rules.rule_set(), path))
-                .with_context(|| format!("registering rule set {path}"))?;
-            plan.rule_set_version = Some(v);
+        if args.server.is_some() {
+            // Over UDP the client records the session (`run_on_server`).
+            None
+        } else {
+            let runtime = crate::cmd::serve::runtime()?;
+            let dir = args.data_dir.resolve();
+            let store = runtime
+                .block_on(touchline_store::Store::open(&dir))
+                .with_context(|| format!("opening the session store in {}", dir.display()))?;
+            // A rule file is registered by content hash on first use (the same rules again get
+            // the same version), so its sessions record the rule that fired every cycle.
+            if let (PolicySpec::Rules(path), Some(rules)) = (&args.policy, &plan.rules) {
+                let registry = touchline_daemon::registry::Registry::new(store.clone());
+                let v = runtime
+                    .block_on(registry.register_rule_file(rules.rule_set(), path))
+                    .with_context(|| format!("registering rule set {path}"))?;
+                plan.rule_set_version = Some(v);
+            }
+            Some((runtime, store))
         }
-        Some((runtime, store))
     } else {
         None
     };
@@ -283,9 +290,9 @@ fn run_embedded(
 fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Vec<EpisodeOutcome>> {
     use std::sync::atomic::{AtomicBool, Ordering};
     use touchline_agent::scenario::OPPONENT_TEAM;
-    use touchline_net::{
-        run_agent, AgentConfig, ClientObserver, EpisodePlan, TeamClient, TeamConfig,
-    };
+    use touchline_net::{AgentConfig, ClientObserver, EpisodePlan, TeamClient, TeamConfig};
+    use touchline_store::schema::{ServerInfo, ServerMode};
+    use touchline_store::SessionMeta;
     let server_addr = crate::cmd::agent::resolve("--server", server)?;
     let trainer_addr = match &args.trainer {
         Some(t) => crate::cmd::agent::resolve("--trainer", t)?,
@@ -332,9 +339,46 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         first_seed: args.seed,
         outcomes: Vec::new(),
     };
+    // `--record`: the session goes through `touchline agent --record`'s recorder, with the
+    // server's address and protocol, the rule that fired, and the flaw detectors after it.
+    let store = if args.record {
+        Some(args.data_dir.open()?)
+    } else {
+        None
+    };
+    let rule_set_version = match (&args.policy, &plan.rules, &store) {
+        (PolicySpec::Rules(path), Some(r), Some(store)) => Some(
+            crate::cmd::agent::register_rule_file(store, path, r.rule_set())?,
+        ),
+        _ => None,
+    };
+    let meta = SessionMeta {
+        policy: Some(policy.name()),
+        server: ServerInfo {
+            mode: ServerMode::External,
+            address: Some(server_addr.to_string()),
+            protocol_version: 19,
+        },
+        tags: vec!["udp".to_string()],
+        rule_set_version,
+        ..SessionMeta::new(stored_kind(&policy.name()), args.scenario.name(), args.seed)
+    };
+    let mut play = |tally: &mut Tally| -> anyhow::Result<()> {
+        let (_, recorded) = crate::cmd::agent::play_and_record_with(
+            &cfg,
+            policy.as_mut(),
+            store.as_ref(),
+            meta.clone(),
+            tally,
+        )
+        .with_context(|| format!("playing on {server}"))?;
+        if let (Some(row), Some(store)) = (recorded, store.as_ref()) {
+            crate::cmd::agent::report_recorded(store, &row)?;
+        }
+        Ok(())
+    };
     let Some(kind) = opponents_kind(args) else {
-        run_agent(&cfg, policy.as_mut(), &mut tally)
-            .with_context(|| format!("playing on {server}"))?;
+        play(&mut tally)?;
         return Ok(tally.outcomes);
     };
     // The opponents connect first, as clients of their own (they get the left side; the
@@ -358,8 +402,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         while !team.has_full_state() && !opponents.is_finished() {
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
-        let played =
-            (!opponents.is_finished()).then(|| run_agent(&cfg, policy.as_mut(), &mut tally));
+        let played = (!opponents.is_finished()).then(|| play(&mut tally));
         stop.store(true, Ordering::Relaxed);
         (played, opponents.join())
     });
@@ -375,7 +418,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         Err(_) => anyhow::bail!("the opponents' thread panicked"),
     }
     if let Some(played) = played {
-        played.with_context(|| format!("playing on {server}"))?;
+        played?;
     }
     Ok(tally.outcomes)
 }
@@ -596,6 +639,56 @@ mod tests {
             sides,
             [(Left, 1), (Left, 2), (Left, 3), (Left, 4), (Right, 1)]
         );
+        server.shutdown().unwrap();
+    }
+
+    /// `run dribble-static --server --record` (the static 11 as clients) files the run as one
+    /// session over UDP: the striker's kind, the server's address, its episodes' cycles and
+    /// goals.
+    #[test]
+    fn check_run_on_a_server_records_the_session() {
+        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_l", "1")]);
+        let dir = tempfile::tempdir().unwrap();
+        let data = dir.path().to_string_lossy().to_string();
+        let player = server.player_addr().to_string();
+        let trainer = server.trainer_addr().to_string();
+        let cli = Cli::try_parse_from([
+            "run",
+            "dribble-static",
+            "--episodes",
+            "2",
+            "--seed",
+            "2",
+            "--server",
+            &player,
+            "--trainer",
+            &trainer,
+            "--record",
+            "--data-dir",
+            &data,
+        ])
+        .unwrap();
+        let plan = Plan {
+            rules: None,
+            rule_set_version: None,
+        };
+        let outcomes = run_on_server(&cli.run, &plan, &player).unwrap();
+        assert_eq!(outcomes.len(), 2);
+        let store = touchline_store::blocking::Store::open(dir.path()).unwrap();
+        let rows = store
+            .sessions(&touchline_store::SessionFilter::default())
+            .unwrap();
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        let row = &rows[0];
+        assert_eq!(row.kind, touchline_store::schema::SessionKind::Synthetic);
+        assert_eq!(row.server.mode, touchline_store::schema::ServerMode::External);
+        assert_eq!(row.server.address.as_deref(), Some(player.as_str()));
+        assert!(row.tags.iter().any(|t| t == "udp"), "{:?}", row.tags);
+        let cycles: u64 = outcomes.iter().map(|o| u64::from(o.cycles)).sum();
+        assert!(row.cycles >= cycles, "{row:?} {outcomes:?}");
+        let goals: u32 = outcomes.iter().map(|o| o.goals_for).sum();
+        assert_eq!(row.goals_for, goals, "{row:?} {outcomes:?}");
+        store.close();
         server.shutdown().unwrap();
     }
 
