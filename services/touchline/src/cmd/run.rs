@@ -681,7 +681,10 @@ mod tests {
         assert_eq!(rows.len(), 1, "{rows:?}");
         let row = &rows[0];
         assert_eq!(row.kind, touchline_store::schema::SessionKind::Synthetic);
-        assert_eq!(row.server.mode, touchline_store::schema::ServerMode::External);
+        assert_eq!(
+            row.server.mode,
+            touchline_store::schema::ServerMode::External
+        );
         assert_eq!(row.server.address.as_deref(), Some(player.as_str()));
         assert!(row.tags.iter().any(|t| t == "udp"), "{:?}", row.tags);
         let cycles: u64 = outcomes.iter().map(|o| u64::from(o.cycles)).sum();
