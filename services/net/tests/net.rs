@@ -701,8 +701,7 @@ fn a_team_without_full_state_is_told_the_option_it_needs() {
 /// A monitor (`dispinit version 5`, as rcssmonitor and soccerwindow2 send it) gets the
 /// parameters, the play mode, the score and rcssserver's monitor `show` every cycle, which
 /// reads as an `.rcg` show once its `(pm N) (tm ...)` are taken out; `(dispstart)` kicks off,
-/// `(dispbye)` stops the shows, and the binary versions are refused as rcssserver refuses an
-/// unknown one.
+/// `(dispbye)` stops the shows; the binary versions are refused, and so is a ninth monitor.
 #[test]
 fn a_monitor_watches_the_game_and_kicks_it_off() {
     let server = start_server(Timing::Manual);
@@ -767,5 +766,16 @@ fn a_monitor_watches_the_game_and_kicks_it_off() {
     let mut old = RawClient::new(server.player_addr());
     old.send("(dispinit version 2)");
     assert_eq!(old.recv(), "(error illegal_client_version)");
+    // Eight monitor ports at most (the departed one's is reused): the ninth is refused.
+    let mut more: Vec<RawClient> = (0..8)
+        .map(|_| RawClient::new(server.player_addr()))
+        .collect();
+    for m in &mut more {
+        m.send("(dispinit version 4)");
+        assert!(m.recv().starts_with("(server_param "));
+    }
+    let mut ninth = RawClient::new(server.player_addr());
+    ninth.send("(dispinit version 4)");
+    assert_eq!(ninth.recv(), "(error no_more_monitor)");
     server.shutdown().unwrap();
 }

@@ -507,10 +507,13 @@ impl Agent<'_> {
             // rcssserver waits at half time for a kick-off (a trainer's `start`, or auto
             // mode): the trainer starts the second half as the embedded runner does.
             self.start_half |= matches!(r, proto::RefereeMessage::HalfTime);
-            // Full time is the referee's, as in the embedded runner.
+            // Full time is the referee's, as in the embedded runner: `time_over`, or
+            // `time_extended` when rcssserver (with its default `nr_extra_halfs` 2) sends a
+            // drawn game into extra time: the paper's match is two halves.
             if matches!(
                 r,
                 proto::RefereeMessage::PlayMode(proto::PlayMode::TimeOver)
+                    | proto::RefereeMessage::TimeExtended
             ) {
                 self.end_episode(EpisodeResult::FullTime);
             }

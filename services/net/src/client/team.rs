@@ -5,8 +5,8 @@
 //! without noise.
 //!
 //! One receiving thread per player feeds one channel; the policy decides once per server
-//! cycle, on the first full state of the cycle's round (one per player), and each player's
-//! command goes out on its own port. In synch mode every player answers its `(think)` with `(done)` after its command.
+//! cycle ([`Pace`]), and each player's command goes out on its own port. In synch mode every
+//! player answers its `(think)` with `(done)` after its command.
 
 use super::link::Link;
 use super::{handshake, AgentConfig, ClientError};
@@ -223,9 +223,14 @@ impl TeamClient {
         };
         let (tx, rx) = mpsc::channel();
         let done = AtomicBool::new(false);
+        // Cloned before any reader starts: a failure then leaves no thread behind.
+        let readers = self
+            .links
+            .iter()
+            .map(Link::try_clone)
+            .collect::<Result<Vec<_>, _>>()?;
         std::thread::scope(|scope| -> Result<(), ClientError> {
-            for (i, link) in self.links.iter().enumerate() {
-                let mut reader = link.try_clone()?;
+            for (i, mut reader) in readers.into_iter().enumerate() {
                 let tx = tx.clone();
                 let done = &done;
                 scope.spawn(move || {
@@ -285,6 +290,68 @@ fn side_letter(side: Side) -> char {
     }
 }
 
+/// When the team decides: once per server cycle, also in the stopped modes where the cycle
+/// number stands still. In synch mode on the cycle's first `(think)` (every player's full state
+/// of the cycle came before its own `think`, and no state of the next cycle can come before
+/// every `(done)` of this one), so each player's command goes out before its `(done)`; a
+/// player's second `think` before the round is complete starts the next cycle (a lost datagram,
+/// or the states buffered while the others connected). In real time (no `think` yet) on the
+/// first full state of a new cycle number, or the first one half a cycle after the last
+/// decision (the server sends a cycle's messages in one burst, 100 ms apart).
+struct Pace {
+    synch: bool,
+    decided: bool,
+    answered: Vec<bool>,
+    last: Option<(u32, Instant)>,
+}
+
+/// Real time: a full state this long after the last decision belongs to a new cycle.
+const HALF_CYCLE: Duration = Duration::from_millis(50);
+
+impl Pace {
+    fn new(players: usize) -> Pace {
+        Pace {
+            synch: false,
+            decided: false,
+            answered: vec![false; players],
+            last: None,
+        }
+    }
+
+    /// A full state of `cycle` arrived at `now`: whether to decide on it.
+    fn on_full_state(&mut self, cycle: u32, now: Instant) -> bool {
+        if self.synch {
+            return false;
+        }
+        let due = self
+            .last
+            .is_none_or(|(c, at)| c != cycle || now.duration_since(at) >= HALF_CYCLE);
+        if due {
+            self.last = Some((cycle, now));
+        }
+        due
+    }
+
+    /// Player `i`'s `(think)` arrived: whether to decide before its `(done)`.
+    fn on_think(&mut self, i: usize) -> bool {
+        self.synch = true;
+        if self.answered.get(i).copied().unwrap_or(false) {
+            self.answered.iter_mut().for_each(|a| *a = false);
+            self.decided = false;
+        }
+        let due = !self.decided;
+        self.decided = true;
+        if let Some(a) = self.answered.get_mut(i) {
+            *a = true;
+        }
+        if self.answered.iter().all(|a| *a) {
+            self.answered.iter_mut().for_each(|a| *a = false);
+            self.decided = false;
+        }
+        due
+    }
+}
+
 /// What a receiving thread passes on.
 enum Incoming {
     Datagram(usize, Vec<u8>),
@@ -301,8 +368,8 @@ impl TeamClient {
     ) -> Result<(), ClientError> {
         let mut last_message = Instant::now();
         let mut bodies_without_full_state = 0u32;
-        // Full states received per player.
-        let mut rounds = vec![0u32; self.links.len()];
+        let mut pace = Pace::new(self.links.len());
+        let mut latest: Option<Box<proto::FullState>> = None;
         while !stop.load(Ordering::Relaxed) {
             let left = self
                 .cfg
@@ -335,27 +402,10 @@ impl TeamClient {
                     summary.full_states += 1;
                     self.full_state_seen.store(true, Ordering::Relaxed);
                     summary.last_time = full.cycle;
-                    // Every player gets the same state each cycle: the first copy of a round
-                    // (one per player) decides. Not the cycle number, which stands still in
-                    // the stopped modes (after a goal, before a kick-off) where the team must
-                    // still act every cycle; and not one player's copy, since another's
-                    // `(think)` may come first, and its `(done)` must follow its command.
-                    let Some(seen) = rounds.get_mut(i) else {
-                        continue;
-                    };
-                    *seen += 1;
-                    if *seen <= summary.cycles {
-                        continue;
-                    }
-                    summary.score = (full.our_score, full.opp_score);
-                    let truth = truth_of(&full);
-                    summary.cycles += 1;
-                    for (unum, command) in policy.decide(&truth) {
-                        let Some(k) = self.cfg.players.iter().position(|p| p.unum == unum) else {
-                            continue;
-                        };
-                        self.links[k].send(&command.to_text())?;
-                        summary.commands += 1;
+                    let due = pace.on_full_state(full.cycle, Instant::now());
+                    latest = Some(full);
+                    if due {
+                        self.decide(policy, latest.as_deref(), summary)?;
                     }
                 }
                 proto::ServerMessage::SenseBody(sb) => {
@@ -373,10 +423,73 @@ impl TeamClient {
                         }
                     }
                 }
-                proto::ServerMessage::Think => self.links[i].send("(done)")?,
+                proto::ServerMessage::Think => {
+                    if pace.on_think(i) {
+                        self.decide(policy, latest.as_deref(), summary)?;
+                    }
+                    self.links[i].send("(done)")?;
+                }
                 _ => {}
             }
         }
         Ok(())
+    }
+
+    /// One decision of the whole team on `full`, each player's command on its own port.
+    fn decide(
+        &self,
+        policy: &mut dyn TeamPolicy,
+        full: Option<&proto::FullState>,
+        summary: &mut TeamSummary,
+    ) -> Result<(), ClientError> {
+        let Some(full) = full else {
+            return Ok(());
+        };
+        summary.score = (full.our_score, full.opp_score);
+        summary.cycles += 1;
+        for (unum, command) in policy.decide(&truth_of(full)) {
+            let Some(k) = self.cfg.players.iter().position(|p| p.unum == unum) else {
+                continue;
+            };
+            self.links[k].send(&command.to_text())?;
+            summary.commands += 1;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn synch_decides_on_each_cycles_first_think() {
+        let mut p = Pace::new(3);
+        // Player 0 connected first: one think of an earlier cycle is still buffered.
+        assert!(p.on_think(0));
+        // Its second think starts the next cycle, which the others then join.
+        assert!(p.on_think(0));
+        assert!(!p.on_think(2));
+        assert!(!p.on_think(1));
+        // The round is complete: the next think, whoever's, is a new cycle.
+        assert!(p.on_think(1));
+        assert!(!p.on_think(0));
+        assert!(!p.on_think(2));
+        // Full states never decide in synch mode.
+        assert!(!p.on_full_state(7, Instant::now()));
+    }
+
+    #[test]
+    fn real_time_decides_once_per_cycle_also_when_the_time_stands_still() {
+        let mut p = Pace::new(2);
+        let t0 = Instant::now();
+        let ms = |n: u64| t0 + Duration::from_millis(n);
+        assert!(p.on_full_state(10, ms(0)));
+        assert!(!p.on_full_state(10, ms(1)));
+        assert!(p.on_full_state(11, ms(100)));
+        assert!(!p.on_full_state(11, ms(101)));
+        // A stopped mode: the same cycle number, 100 ms later.
+        assert!(p.on_full_state(11, ms(200)));
+        assert!(!p.on_full_state(11, ms(201)));
     }
 }

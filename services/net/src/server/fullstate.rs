@@ -1,7 +1,8 @@
 //! The `(fullstate T ...)` message rcssserver sends, after `sense_body`, to each player of a
 //! side started with `server::fullstate_l` / `fullstate_r`: the true ball and players, without
 //! noise, in the v19 layout for protocol 18+ clients and the v15 one for older ones
-//! (rcssserver's `FullStateSenderPlayerV18` / `V13`; the protocol crate writes the text).
+//! (rcssserver's `FullStateSenderPlayerV18` / `V13`; the protocol crate writes the text). This
+//! server speaks protocols 14 to 19 only, so rcssserver's older layouts never arise.
 
 use touchline_protocol as proto;
 use touchline_sim as sim;
@@ -38,6 +39,13 @@ pub(crate) fn full_state(
 ) -> Option<proto::FullState> {
     let v18 = protocol.synch_see();
     let play_mode = proto::PlayMode::from_wire(world.play_mode().name().as_bytes())?;
+    // rcssserver names a free kick whose goalie holds the ball `goalie_catch_ball_SIDE`.
+    let full_mode = match (play_mode, world.ball_holder()) {
+        (proto::PlayMode::FreeKick(side), Some(_)) => {
+            proto::FullStatePlayMode::GoalieCatchBall(side)
+        }
+        (mode, _) => proto::FullStatePlayMode::Mode(mode),
+    };
     let score = world.score();
     let (ours, theirs) = match receiver.side {
         sim::Side::Left => (score.left, score.right),
@@ -91,7 +99,7 @@ pub(crate) fn full_state(
         .collect();
     Some(proto::FullState {
         cycle: world.time(),
-        play_mode: proto::FullStatePlayMode::Mode(play_mode),
+        play_mode: full_mode,
         view_quality: match body.view_quality {
             sim::ViewQuality::High => proto::ViewQuality::High,
             sim::ViewQuality::Low => proto::ViewQuality::Low,

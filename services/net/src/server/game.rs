@@ -321,13 +321,28 @@ impl Game {
             send_to(&self.main_player, from, "(error illegal_client_version)");
             return;
         }
-        let index = self.monitors.len();
-        let socket = match spawner.open(Port::Monitor(index)) {
-            Ok(s) => s,
-            Err(e) => {
-                tracing::warn!(error = %e, "cannot open a monitor socket");
+        // The same monitor again (a lost reply, a restart) keeps its port; a departed one's
+        // port is reused; past the cap a new one is refused as rcssserver refuses one past
+        // `max_monitors`, so that no sender can open sockets without end.
+        let again = self
+            .monitors
+            .iter()
+            .position(|m| m.peer == from)
+            .or_else(|| self.monitors.iter().position(|m| !m.connected));
+        let (index, socket) = match again {
+            Some(i) => (i, Arc::clone(&self.monitors[i].socket)),
+            None if self.monitors.len() >= super::monitor::MAX_MONITORS => {
+                self.stats.errors_sent += 1;
+                send_to(&self.main_player, from, "(error no_more_monitor)");
                 return;
             }
+            None => match spawner.open(Port::Monitor(self.monitors.len())) {
+                Ok(s) => (self.monitors.len(), s),
+                Err(e) => {
+                    tracing::warn!(error = %e, "cannot open a monitor socket");
+                    return;
+                }
+            },
         };
         tracing::info!(%from, "monitor connected");
         for m in
@@ -352,11 +367,15 @@ impl Game {
         };
         send_to(&socket, from, &mode.to_string());
         send_to(&socket, from, &team.to_string());
-        self.monitors.push(super::monitor::MonitorConn {
+        let conn = super::monitor::MonitorConn {
             socket,
             peer: from,
             connected: true,
-        });
+        };
+        match self.monitors.get_mut(index) {
+            Some(m) => *m = conn,
+            None => self.monitors.push(conn),
+        }
         self.send_monitors();
     }
 

@@ -73,6 +73,10 @@ pub(crate) fn playmode_id(name: &str) -> usize {
         .unwrap_or(0)
 }
 
+/// Monitor ports this server opens at most (rcssserver's `max_monitors` is unlimited by
+/// default; a bound keeps a stream of `dispinit`s from opening sockets without end).
+pub(crate) const MAX_MONITORS: usize = 8;
+
 /// What a monitor's `dispinit` asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum DispInit {

@@ -77,7 +77,8 @@ pub struct RunArgs {
     record: bool,
     /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
     /// serve`) instead of the embedded simulator; its trainer places every episode, and the
-    /// scenario's opponents connect as clients (the server needs `server::fullstate_l=1`).
+    /// scenario's opponents connect as clients (then the server needs
+    /// `server::fullstate_l=1`; `--opponents none` plays without them).
     #[arg(long, value_name = "HOST:PORT")]
     server: Option<String>,
     /// The server's trainer port (default: the player port + 1, as rcssserver has it).
@@ -357,7 +358,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         server: ServerInfo {
             mode: ServerMode::External,
             address: Some(server_addr.to_string()),
-            protocol_version: 19,
+            protocol_version: cfg.version.0.round() as u32,
         },
         tags: vec!["udp".to_string()],
         rule_set_version,
@@ -396,7 +397,14 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         .with_context(|| format!("connecting the opponents to {server}"))?;
     let stop = AtomicBool::new(false);
     let (played, team_result) = std::thread::scope(|scope| {
-        let opponents = scope.spawn(|| team.play(kind.policy(team.side()), &stop));
+        let opponents = scope.spawn(|| {
+            let played = team.play(kind.policy(team.side()), &stop);
+            // Said at once: the striker plays on without them until its episodes end.
+            if let Err(e) = &played {
+                tracing::error!(error = %e, "the opponents stopped; the striker plays on alone");
+            }
+            played
+        });
         // The striker starts once the opponents can decide, so that a server without full
         // state for them fails at once, not after the striker's episodes.
         while !team.has_full_state() && !opponents.is_finished() {
@@ -417,8 +425,13 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         }
         Err(_) => anyhow::bail!("the opponents' thread panicked"),
     }
-    if let Some(played) = played {
-        played?;
+    match played {
+        Some(played) => played?,
+        None => anyhow::bail!(
+            "the opponents left {server} before the striker started: no full state came within \
+             {:.1} s of silence",
+            team_cfg.silence_timeout.as_secs_f64()
+        ),
     }
     Ok(tally.outcomes)
 }
