@@ -43,10 +43,10 @@ pub fn config_from(
     Ok(Config::from_args(&args, env)?)
 }
 
-/// A multi-threaded runtime on two workers (the machine's two cores).
+/// A multi-threaded runtime with one worker per core (tokio's default), not a fixed count
+/// that fits one machine.
 pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
     tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
         .enable_all()
         .build()
         .context("starting the async runtime")
