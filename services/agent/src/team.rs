@@ -7,6 +7,7 @@
 
 use crate::action::Command;
 use crate::geometry::{norm_deg, AttackFrame, Side, Vec2};
+use crate::scenario::ScenarioKind;
 
 /// Ground truth of one player, server frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +90,46 @@ pub trait TeamPolicy {
     fn side(&self) -> Side;
     /// Commands for this cycle, as `(unum, command)`.
     fn decide(&mut self, truth: &FieldTruth) -> Vec<(u8, Command)>;
+}
+
+/// The scenarios' opponent teams, as one place builds them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TeamKind {
+    /// Static players that only kick the ball away (`dribble-static`'s opponents).
+    Static,
+    /// The zone defence of §3.4 (`match`'s opponents).
+    Zone,
+}
+
+impl TeamKind {
+    /// The team `scenario` plays against: none in `find-ball`.
+    pub fn of_scenario(scenario: ScenarioKind) -> Option<TeamKind> {
+        match scenario {
+            ScenarioKind::FindBall => None,
+            ScenarioKind::DribbleStatic => Some(TeamKind::Static),
+            ScenarioKind::Match => Some(TeamKind::Zone),
+        }
+    }
+
+    /// The scenario whose trainer placement puts this team's players on the field.
+    pub fn scenario(self) -> ScenarioKind {
+        match self {
+            TeamKind::Static => ScenarioKind::DribbleStatic,
+            TeamKind::Zone => ScenarioKind::Match,
+        }
+    }
+
+    /// The policy, playing `side`.
+    pub fn policy(self, side: Side) -> Box<dyn TeamPolicy> {
+        match self {
+            TeamKind::Static => Box::new(StaticTeam::new(side)),
+            TeamKind::Zone => Box::new(ZoneTeam::new(
+                side,
+                four_zone_formation(),
+                ZoneConfig::default(),
+            )),
+        }
+    }
 }
 
 /// A kick that gives the ball a velocity of `speed` along global `dir_deg`, if kickable.

@@ -18,7 +18,7 @@ use touchline_agent::runner::{
     EpisodeSpec, RunError,
 };
 use touchline_agent::scenario::ScenarioKind;
-use touchline_agent::team::{four_zone_formation, StaticTeam, TeamPolicy, ZoneConfig, ZoneTeam};
+use touchline_agent::team::{TeamKind, TeamPolicy};
 use touchline_agent::world::Percept;
 use touchline_sim::rng::SimRng;
 
@@ -176,15 +176,7 @@ impl CycleObserver for FlawObserver {
 /// The opponents a scenario plays against: none in `find-ball`, the static team in
 /// `dribble-static`, the zone team in `match`.
 pub fn scenario_opponents(scenario: ScenarioKind) -> Option<Box<dyn TeamPolicy>> {
-    match scenario {
-        ScenarioKind::FindBall => None,
-        ScenarioKind::DribbleStatic => Some(Box::new(StaticTeam::new(Side::Right))),
-        ScenarioKind::Match => Some(Box::new(ZoneTeam::new(
-            Side::Right,
-            four_zone_formation(),
-            ZoneConfig::default(),
-        ))),
-    }
+    TeamKind::of_scenario(scenario).map(|k| k.policy(Side::Right))
 }
 
 /// One judged episode.

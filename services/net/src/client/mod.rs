@@ -262,7 +262,12 @@ pub fn run_agent(
         version: Some(cfg.version),
         goalie: cfg.goalie,
     });
-    let (side, unum) = handshake(&mut link, &init.to_string(), cfg)?;
+    let (side, unum) = handshake(
+        &mut link,
+        &init.to_string(),
+        cfg.server,
+        cfg.silence_timeout,
+    )?;
     tracing::info!(server = %cfg.server, dedicated = %link.target(), side = ?side, unum = unum.get(), "player connected");
     observer.connected(side, unum.get());
     let trainer = match &cfg.episodes {
@@ -328,11 +333,20 @@ pub fn run_agent(
     Ok(agent.summary)
 }
 
+/// The side as the agent crate names it.
+fn agent_side(side: proto::Side) -> Side {
+    match side {
+        proto::Side::Left => Side::Left,
+        proto::Side::Right => Side::Right,
+    }
+}
+
 /// Sends the init (again every second while unanswered) until the server assigns a player.
 fn handshake(
     link: &mut Link,
     init: &str,
-    cfg: &AgentConfig,
+    server: SocketAddr,
+    silence_timeout: Duration,
 ) -> Result<(Side, proto::Unum), ClientError> {
     const RESEND: Duration = Duration::from_secs(1);
     let start = Instant::now();
@@ -340,25 +354,21 @@ fn handshake(
         link.send(init)?;
         let resend_at = Instant::now() + RESEND;
         while Instant::now() < resend_at {
-            if start.elapsed() >= cfg.silence_timeout {
+            if start.elapsed() >= silence_timeout {
                 return Err(ClientError::Silent {
-                    what: format!("the server at {} (no answer to `{init}`)", cfg.server),
-                    secs: cfg.silence_timeout.as_secs_f64(),
+                    what: format!("the server at {server} (no answer to `{init}`)"),
+                    secs: silence_timeout.as_secs_f64(),
                 });
             }
             let left = resend_at
                 .saturating_duration_since(Instant::now())
-                .min(cfg.silence_timeout.saturating_sub(start.elapsed()));
+                .min(silence_timeout.saturating_sub(start.elapsed()));
             let Some(bytes) = link.recv(left)? else {
                 continue;
             };
             match proto::ServerMessage::parse(text_of(&bytes)) {
                 Ok(proto::ServerMessage::Init { side, unum, .. }) => {
-                    let side = match side {
-                        proto::Side::Left => Side::Left,
-                        proto::Side::Right => Side::Right,
-                    };
-                    return Ok((side, unum));
+                    return Ok((agent_side(side), unum));
                 }
                 Ok(proto::ServerMessage::Error(e)) => {
                     return Err(ClientError::Refused {

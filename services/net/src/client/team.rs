@@ -9,7 +9,7 @@
 //! player answers its `(think)` with `(done)` after its command.
 
 use super::link::Link;
-use super::{handshake, AgentConfig, ClientError};
+use super::{handshake, ClientError};
 use crate::datagram::{show, text_of};
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -89,14 +89,6 @@ pub struct TeamSummary {
     pub score: (u32, u32),
 }
 
-/// The side as the agent crate names it.
-fn agent_side(side: proto::Side) -> Side {
-    match side {
-        proto::Side::Left => Side::Left,
-        proto::Side::Right => Side::Right,
-    }
-}
-
 /// The ground truth a full state carries, in the policies' terms (server frame).
 pub fn truth_of(full: &proto::FullState) -> FieldTruth {
     FieldTruth {
@@ -107,7 +99,7 @@ pub fn truth_of(full: &proto::FullState) -> FieldTruth {
             .players
             .iter()
             .map(|p| PlayerTruth {
-                side: agent_side(p.side),
+                side: super::agent_side(p.side),
                 unum: p.unum.get(),
                 goalie: p.goalie,
                 pos: Vec2::new(p.x_m, p.y_m),
@@ -145,9 +137,6 @@ impl TeamClient {
             side: Side::Left,
             full_state_seen: AtomicBool::new(false),
         };
-        let mut agent = AgentConfig::new(cfg.server, cfg.team);
-        agent.version = cfg.version;
-        agent.silence_timeout = cfg.silence_timeout;
         for (k, p) in cfg.players.iter().enumerate() {
             let mut link = Link::open(cfg.server)?;
             let init = proto::PlayerCommand::Init(proto::PlayerInit {
@@ -155,15 +144,20 @@ impl TeamClient {
                 version: Some(cfg.version),
                 goalie: p.goalie,
             });
-            let (got_side, unum) = handshake(&mut link, &init.to_string(), &agent)?;
+            let (got_side, unum) = handshake(
+                &mut link,
+                &init.to_string(),
+                cfg.server,
+                cfg.silence_timeout,
+            )?;
             // Pushed first, so that a refusal below still says bye for it.
             team.links.push(link);
             if let Some(want) = cfg.side.filter(|w| *w != got_side) {
                 return Err(ClientError::Refused {
-                    what: format!("team {} on side {}", cfg.team.as_str(), side_letter(want)),
+                    what: format!("team {} on side {}", cfg.team.as_str(), want.letter()),
                     reply: format!(
                         "the server gave side {} (the first team to connect plays left)",
-                        side_letter(got_side)
+                        got_side.letter()
                     ),
                 });
             }
@@ -172,7 +166,7 @@ impl TeamClient {
                     what: format!("team {} player {}", cfg.team.as_str(), p.unum),
                     reply: format!(
                         "the server gave {} {} (is another client of team {} connected?)",
-                        side_letter(got_side),
+                        got_side.letter(),
                         unum.get(),
                         cfg.team.as_str()
                     ),
@@ -282,13 +276,6 @@ pub fn run_team(
 /// A player that got this many `sense_body`s and no full state is on a server that sends
 /// none.
 const NO_FULL_STATE_LIMIT: u32 = 20;
-
-fn side_letter(side: Side) -> char {
-    match side {
-        Side::Left => 'l',
-        Side::Right => 'r',
-    }
-}
 
 /// When the team decides: once per server cycle, also in the stopped modes where the cycle
 /// number stands still. In synch mode on the cycle's first `(think)` (every player's full state
@@ -417,7 +404,7 @@ impl TeamClient {
                             what: format!("team {} at {}", self.cfg.team.as_str(), self.cfg.server),
                             reply: format!(
                                 "{NO_FULL_STATE_LIMIT} sense_body messages and no full state: the team decides from the full state, start the server with server::fullstate_{}=1",
-                                side_letter(summary.side)
+                                summary.side.letter()
                             ),
                         });
                         }

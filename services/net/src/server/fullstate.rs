@@ -11,14 +11,7 @@ use touchline_sim::vision::{self, body::BodyState};
 /// Which sides get a full state, from the server's parameter values (rcssserver's
 /// `fullstate_l`, `fullstate_r`: 0 or 1).
 pub(crate) fn sides_from_params(params: &super::ParamOverrides) -> [bool; 2] {
-    let on = |name: &str| {
-        params
-            .server
-            .iter()
-            .find(|(n, _)| n == name)
-            .and_then(|(_, v)| v.parse::<f64>().ok())
-            .is_some_and(|v| v != 0.0)
-    };
+    let on = |name: &str| params.server_number(name).is_some_and(|v| v != 0.0);
     [on("fullstate_l"), on("fullstate_r")]
 }
 

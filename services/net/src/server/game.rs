@@ -87,10 +87,7 @@ impl AutoMode {
     fn from_params(params: &super::ParamOverrides) -> Option<AutoMode> {
         let value = |name: &str, default: u32| -> u32 {
             params
-                .server
-                .iter()
-                .find(|(n, _)| n == name)
-                .and_then(|(_, v)| v.parse::<f64>().ok())
+                .server_number(name)
                 .filter(|v| *v >= 0.0)
                 .map_or(default, |v| v as u32)
         };
@@ -267,37 +264,35 @@ impl Game {
         self.stats.steps += 1;
         self.announce_new();
         self.check_auto_mode();
-        let players = &self.players;
-        if let Some(log) = self.game_log.as_mut() {
-            log.step(&self.world, &self.teams, |id| {
-                players.iter().any(|p| p.id == id && p.protocol.synch_see())
-            });
+        // One show for the log and the monitors (the log writes none before the kick-off).
+        let logged = self.game_log.is_some() && !self.in_before_kick_off();
+        let watched = self.monitors.iter().any(|m| m.connected);
+        if logged || watched {
+            let show = self.show();
+            if watched {
+                self.send_monitors(&show);
+            }
+            if let Some(log) = self.game_log.as_mut() {
+                log.step(&self.world, &self.teams, show);
+            }
         }
-        self.send_monitors();
         self.publish_truth();
     }
 
-    /// The teams' names as the logs and monitors write them (`null` for a side nobody took).
-    fn team_names(&self) -> (String, String) {
-        let name = |t: &Option<proto::TeamName>| {
-            t.map_or_else(|| "null".to_string(), |t| t.as_str().to_string())
-        };
-        (name(&self.teams[0]), name(&self.teams[1]))
+    /// The current cycle's `.rcg` show (protocol 18+ players see 120° with a normal view).
+    fn show(&self) -> proto::RcgShow {
+        let players = &self.players;
+        super::gamelog::show_of(&self.world, |id| {
+            players.iter().any(|p| p.id == id && p.protocol.synch_see())
+        })
     }
 
-    /// This cycle's monitor `show` to every connected monitor.
-    fn send_monitors(&self) {
-        if !self.monitors.iter().any(|m| m.connected) {
-            return;
-        }
-        let players = &self.players;
-        let show = super::gamelog::show_of(&self.world, |id| {
-            players.iter().any(|p| p.id == id && p.protocol.synch_see())
-        });
-        let (left, right) = self.team_names();
+    /// This cycle's monitor `show` (of `show`) to every connected monitor.
+    fn send_monitors(&self, show: &proto::RcgShow) {
+        let (left, right) = super::gamelog::team_names(&self.teams);
         let score = self.world.score();
         let text = super::monitor::monitor_show(
-            &show,
+            show,
             &self.world.play_mode().name(),
             (&left, &right),
             (score.left, score.right),
@@ -352,7 +347,7 @@ impl Game {
             send_to(&socket, from, m);
         }
         let time = self.world.time();
-        let (left, right) = self.team_names();
+        let (left, right) = super::gamelog::team_names(&self.teams);
         let score = self.world.score();
         let mode = proto::RcgLine::PlayMode {
             time,
@@ -376,7 +371,7 @@ impl Game {
             Some(m) => *m = conn,
             None => self.monitors.push(conn),
         }
-        self.send_monitors();
+        self.send_monitors(&self.show());
     }
 
     /// A datagram on monitor `i`'s port: `(dispstart)` kicks off as the trainer's `start`

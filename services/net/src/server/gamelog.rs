@@ -88,21 +88,13 @@ impl GameLog {
         }
     }
 
-    fn teams(teams: &[Option<proto::TeamName>; 2]) -> (String, String) {
-        let name = |t: &Option<proto::TeamName>| {
-            t.map_or_else(|| "null".to_string(), |t| t.as_str().to_string())
-        };
-        (name(&teams[0]), name(&teams[1]))
-    }
-
-    /// The lines of one step: play mode and team when they changed, then the show (nothing
-    /// in `before_kick_off`, as rcssserver logs nothing then). `wide_normal(id)` says whether
-    /// a player's normal view is 120° (protocol 18+) rather than 90°.
+    /// The lines of one step: play mode and team when they changed, then `show`, the step's
+    /// [`show_of`] (nothing in `before_kick_off`, as rcssserver logs nothing then).
     pub(crate) fn step(
         &mut self,
         world: &sim::World,
         teams: &[Option<proto::TeamName>; 2],
-        wide_normal: impl Fn(sim::PlayerId) -> bool,
+        show: RcgShow,
     ) {
         let mode = world.play_mode();
         if mode == sim::PlayMode::BeforeKickOff {
@@ -118,7 +110,7 @@ impl GameLog {
             });
             self.mode = Some(name);
         }
-        let (left, right) = Self::teams(teams);
+        let (left, right) = team_names(teams);
         let score = world.score();
         let team = (left, right, score.left, score.right);
         if self.team.as_ref() != Some(&team) {
@@ -131,7 +123,7 @@ impl GameLog {
             });
             self.team = Some(team);
         }
-        self.write(&RcgLine::Show(show_of(world, wide_normal)));
+        self.write(&RcgLine::Show(show));
     }
 
     /// Ends the log as rcssserver does when it exits: the result message and the team line,
@@ -168,6 +160,14 @@ impl GameLog {
             tracing::info!(path = %self.path.display(), "game log written");
         }
     }
+}
+
+/// The teams' names as the logs and monitors write them (`null` for a side nobody took).
+pub(crate) fn team_names(teams: &[Option<proto::TeamName>; 2]) -> (String, String) {
+    let name = |t: &Option<proto::TeamName>| {
+        t.map_or_else(|| "null".to_string(), |t| t.as_str().to_string())
+    };
+    (name(&teams[0]), name(&teams[1]))
 }
 
 /// The `show` of the world's current cycle, every player of both sides in number order (an

@@ -25,6 +25,14 @@ pub struct ParamOverrides {
 }
 
 impl ParamOverrides {
+    /// The number `server::NAME` was started with, if it was given one.
+    pub(crate) fn server_number(&self, name: &str) -> Option<f64> {
+        self.server
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, v)| v.parse::<f64>().ok())
+    }
+
     /// `text` with each `(NAME OLD)` of `values` replaced by `(NAME NEW)`.
     fn apply(&self, text: &str, values: &[(String, String)]) -> String {
         let mut out = text.to_string();

@@ -3,7 +3,6 @@
 //! whose last line is `total: episodes=N cycles=C wall_s=W`.
 
 use crate::cmd::sessions::DataDirArg;
-use crate::cmd::team::TeamPolicyArg;
 use crate::progress::Progress;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -16,7 +15,7 @@ use touchline_agent::runner::{
     run_episode, Controller, EpisodeOutcome, EpisodeResult, EpisodeSpec, NoObserver, PerceptionPath,
 };
 use touchline_agent::scenario::ScenarioKind;
-use touchline_agent::team::{four_zone_formation, StaticTeam, TeamPolicy, ZoneConfig, ZoneTeam};
+use touchline_agent::team::{TeamKind, TeamPolicy};
 
 /// Who plays against the controlled side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -95,19 +94,12 @@ enum Own {
 }
 
 /// The opponents asked for, the scenario's own resolved.
-fn opponents_kind(args: &RunArgs) -> Option<TeamPolicyArg> {
-    let kind = match args.opponents {
-        OpponentsArg::Default => match args.scenario {
-            ScenarioKind::FindBall => OpponentsArg::None,
-            ScenarioKind::DribbleStatic => OpponentsArg::Static,
-            ScenarioKind::Match => OpponentsArg::Zone,
-        },
-        other => other,
-    };
-    match kind {
-        OpponentsArg::Static => Some(TeamPolicyArg::Static),
-        OpponentsArg::Zone => Some(TeamPolicyArg::Zone),
-        OpponentsArg::None | OpponentsArg::Default => None,
+fn opponents_kind(args: &RunArgs) -> Option<TeamKind> {
+    match args.opponents {
+        OpponentsArg::Default => TeamKind::of_scenario(args.scenario),
+        OpponentsArg::Static => Some(TeamKind::Static),
+        OpponentsArg::Zone => Some(TeamKind::Zone),
+        OpponentsArg::None => None,
     }
 }
 
@@ -137,12 +129,8 @@ fn own_for(args: &RunArgs, plan: &Plan, seed: u64) -> Own {
             ))),
             None => Own::Agent(Box::new(IdlePolicy)),
         },
-        PolicySpec::Static => Own::Team(Box::new(StaticTeam::new(Side::Left))),
-        PolicySpec::Zone => Own::Team(Box::new(ZoneTeam::new(
-            Side::Left,
-            four_zone_formation(),
-            ZoneConfig::default(),
-        ))),
+        PolicySpec::Static => Own::Team(TeamKind::Static.policy(Side::Left)),
+        PolicySpec::Zone => Own::Team(TeamKind::Zone.policy(Side::Left)),
     }
 }
 
@@ -390,7 +378,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         team: touchline_protocol::TeamName::new(OPPONENT_TEAM).context("opponent team name")?,
         version: cfg.version,
         side: None,
-        players: kind.players(args.seed),
+        players: crate::cmd::team::team_players(kind, args.seed),
         silence_timeout: cfg.silence_timeout,
     };
     let team = TeamClient::connect(&team_cfg)

@@ -7,8 +7,8 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::sync::atomic::AtomicBool;
 use touchline_agent::geometry::Side;
-use touchline_agent::scenario::{place, OwnTeam, ScenarioKind, OPPONENT_TEAM};
-use touchline_agent::team::{four_zone_formation, StaticTeam, TeamPolicy, ZoneConfig, ZoneTeam};
+use touchline_agent::scenario::{place, OwnTeam, OPPONENT_TEAM};
+use touchline_agent::team::TeamKind;
 use touchline_net::{TeamClient, TeamConfig, TeamPlayer};
 use touchline_protocol::{ProtocolVersion, TeamName};
 
@@ -22,31 +22,19 @@ pub enum TeamPolicyArg {
 }
 
 impl TeamPolicyArg {
-    /// The scenario whose trainer placement gives the players and their spots.
-    fn scenario(self) -> ScenarioKind {
+    /// The team.
+    pub fn kind(self) -> TeamKind {
         match self {
-            TeamPolicyArg::Zone => ScenarioKind::Match,
-            TeamPolicyArg::Static => ScenarioKind::DribbleStatic,
+            TeamPolicyArg::Zone => TeamKind::Zone,
+            TeamPolicyArg::Static => TeamKind::Static,
         }
     }
+}
 
-    /// The policy, for the side the server gave.
-    pub fn policy(self, side: Side) -> Box<dyn TeamPolicy> {
-        match self {
-            TeamPolicyArg::Zone => Box::new(ZoneTeam::new(
-                side,
-                four_zone_formation(),
-                ZoneConfig::default(),
-            )),
-            TeamPolicyArg::Static => Box::new(StaticTeam::new(side)),
-        }
-    }
-
-    /// The players and where each stands before the kick-off: the scenario's placement for
-    /// `seed` (the zone team at its formation, the static 11 where `dribble-static` puts them).
-    pub fn players(self, seed: u64) -> Vec<TeamPlayer> {
-        TeamPlayer::from_placement(&place(self.scenario(), seed, OwnTeam::Striker).opponents)
-    }
+/// The players of `kind` and where each stands before the kick-off: its scenario's placement
+/// for `seed` (the zone team at its formation, the static 11 where `dribble-static` puts them).
+pub fn team_players(kind: TeamKind, seed: u64) -> Vec<TeamPlayer> {
+    TeamPlayer::from_placement(&place(kind.scenario(), seed, OwnTeam::Striker).opponents)
 }
 
 /// A side letter on the command line.
@@ -109,7 +97,7 @@ pub fn run(args: TeamArgs) -> anyhow::Result<()> {
             SideArg::L => Side::Left,
             SideArg::R => Side::Right,
         }),
-        players: args.policy.players(args.seed),
+        players: team_players(args.policy.kind(), args.seed),
         silence_timeout: std::time::Duration::from_secs_f64(args.silence_s),
     };
     let client = TeamClient::connect(&cfg)
@@ -118,11 +106,11 @@ pub fn run(args: TeamArgs) -> anyhow::Result<()> {
         "team {} connected: {} players on side {}",
         args.team,
         cfg.players.len(),
-        side_letter(client.side())
+        client.side().letter()
     );
     let stop = AtomicBool::new(false);
     let summary = client
-        .play(args.policy.policy(client.side()), &stop)
+        .play(args.policy.kind().policy(client.side()), &stop)
         .with_context(|| format!("playing team {} on {}", args.team, args.server))?;
     println!(
         "team {} left: cycles={} commands={} full_states={} score={}-{} last_time={}",
@@ -135,12 +123,4 @@ pub fn run(args: TeamArgs) -> anyhow::Result<()> {
         summary.last_time
     );
     Ok(())
-}
-
-/// `l` or `r`.
-pub fn side_letter(side: Side) -> char {
-    match side {
-        Side::Left => 'l',
-        Side::Right => 'r',
-    }
 }
