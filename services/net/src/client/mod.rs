@@ -50,6 +50,15 @@ pub enum ClientError {
         /// The silence timeout.
         secs: f64,
     },
+    /// What the server does (or does not send) leaves the client unable to play as asked: a
+    /// side or number other than asked, no full state for a team.
+    #[error("{what}: {why}")]
+    Unplayable {
+        /// What was asked.
+        what: String,
+        /// Why it cannot be.
+        why: String,
+    },
     /// The server refused a request.
     #[error("{what} refused: the server answered `{reply}`")]
     Refused {

@@ -126,9 +126,9 @@ impl TeamClient {
     /// moves each to its spot.
     pub fn connect(cfg: &TeamConfig) -> Result<TeamClient, ClientError> {
         if cfg.players.is_empty() {
-            return Err(ClientError::Refused {
+            return Err(ClientError::Unplayable {
                 what: "a team client".to_string(),
-                reply: "no players to connect".to_string(),
+                why: "no players to connect".to_string(),
             });
         }
         let mut team = TeamClient {
@@ -153,18 +153,18 @@ impl TeamClient {
             // Pushed first, so that a refusal below still says bye for it.
             team.links.push(link);
             if let Some(want) = cfg.side.filter(|w| *w != got_side) {
-                return Err(ClientError::Refused {
+                return Err(ClientError::Unplayable {
                     what: format!("team {} on side {}", cfg.team.as_str(), want.letter()),
-                    reply: format!(
+                    why: format!(
                         "the server gave side {} (the first team to connect plays left)",
                         got_side.letter()
                     ),
                 });
             }
             if (k > 0 && got_side != team.side) || unum.get() != p.unum {
-                return Err(ClientError::Refused {
+                return Err(ClientError::Unplayable {
                     what: format!("team {} player {}", cfg.team.as_str(), p.unum),
-                    reply: format!(
+                    why: format!(
                         "the server gave {} {} (is another client of team {} connected?)",
                         got_side.letter(),
                         unum.get(),
@@ -400,9 +400,9 @@ impl TeamClient {
                     if i == 0 && summary.full_states == 0 {
                         bodies_without_full_state += 1;
                         if bodies_without_full_state >= NO_FULL_STATE_LIMIT {
-                            return Err(ClientError::Refused {
+                            return Err(ClientError::Unplayable {
                             what: format!("team {} at {}", self.cfg.team.as_str(), self.cfg.server),
-                            reply: format!(
+                            why: format!(
                                 "{NO_FULL_STATE_LIMIT} sense_body messages and no full state: the team decides from the full state, start the server with server::fullstate_{}=1",
                                 summary.side.letter()
                             ),

@@ -387,9 +387,9 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
     let (played, team_result) = std::thread::scope(|scope| {
         let opponents = scope.spawn(|| {
             let played = team.play(kind.policy(team.side()), &stop);
-            // Said at once: the striker plays on without them until its episodes end.
+            // Said at once: a striker already playing goes on without them until its episodes end.
             if let Err(e) = &played {
-                tracing::error!(error = %e, "the opponents stopped; the striker plays on alone");
+                tracing::error!(error = %e, "the opponents stopped");
             }
             played
         });
