@@ -197,7 +197,7 @@ impl World {
             1.0
         };
         let moment = moment_deg.clamp(self.params.min_moment, self.params.max_moment);
-        let inertia = self.ptype.inertia_moment;
+        let inertia = self.players[i].ptype.inertia_moment;
         let p = &mut self.players[i];
         // The speed is the post-decay speed of the previous step (sim-script.md 6.8).
         p.pending_body_deg =
@@ -227,7 +227,7 @@ impl World {
         let p = &mut self.players[i];
         p.command_done = true;
         p.flags.kick = true;
-        let kickable = self.ptype.kickable_area(prm);
+        let kickable = p.ptype.kickable_area(prm);
         let from_hands = self.ball_catcher == Some(i);
         let rel = self.ball.pos - p.pos;
         if self.mode.forbids_kick() || (!from_hands && rel.length() > kickable) {
@@ -240,15 +240,15 @@ impl World {
         } else {
             (
                 norm_deg(rel.dir_deg() - p.body_dir_deg).abs(),
-                rel.length() - self.ptype.player_size - prm.ball_size,
+                rel.length() - p.ptype.player_size - prm.ball_size,
             )
         };
-        let margin = self.ptype.kickable_margin;
+        let margin = p.ptype.kickable_margin;
         let eff_power = power
-            * self.ptype.kick_power_rate
+            * p.ptype.kick_power_rate
             * (1.0 - 0.25 * dir_diff_deg / 180.0 - 0.25 * dist_ball / margin);
         let mut accel = Vec2::polar_deg(eff_power, p.body_dir_deg + dir);
-        let kick_rand = self.ptype.kick_rand * self.noise.kick_rand_factor;
+        let kick_rand = p.ptype.kick_rand * self.noise.kick_rand_factor;
         if kick_rand > 0.0 {
             let pos_rate = 0.5 + 0.25 * (dir_diff_deg / 180.0 + dist_ball / margin);
             let speed_rate =
@@ -281,7 +281,7 @@ impl World {
         p.catch_ban_cycles = prm.catch_ban_cycle;
         p.counts.catch += 1;
         p.goalie_moves_since_catch = 0;
-        let stretch = self.ptype.catchable_area_l_stretch;
+        let stretch = p.ptype.catchable_area_l_stretch;
         let delta = prm.catchable_area_l * (stretch - 1.0);
         let l_max = prm.catchable_area_l + delta;
         let l_min = prm.catchable_area_l - delta;
@@ -304,13 +304,13 @@ impl World {
             // The goalie jumps so that it touches the ball, facing it; both stop.
             let to_ball = self.ball.pos - p.pos;
             let step =
-                to_ball.with_length(to_ball.length() - prm.ball_size - self.ptype.player_size);
+                to_ball.with_length(to_ball.length() - prm.ball_size - p.ptype.player_size);
             p.pos += step;
             p.pending_body_deg = step.dir_deg();
             p.vel = Vec2::ZERO;
             // The server flags a ball collision in the catch step: after the jump the centres
             // are ball_size + player_size apart minus rounding (sim-script.md 6.4).
-            let touch = prm.ball_size + self.ptype.player_size;
+            let touch = prm.ball_size + p.ptype.player_size;
             if p.pos.dist(self.ball.pos) < touch {
                 p.flags.ball_collision = true;
             }
@@ -394,7 +394,7 @@ impl World {
             * prm.tackle_power_rate;
         eff_power *= 1.0 - 0.5 * (rel.dir_deg().abs() / 180.0);
         let mut accel = Vec2::polar_deg(eff_power, angle + p.body_dir_deg);
-        let rand = self.ptype.kick_rand * self.noise.tackle_rand_factor;
+        let rand = p.ptype.kick_rand * self.noise.tackle_rand_factor;
         if rand > 0.0 {
             let pos_rate = 0.5 + 0.5 * (1.0 - fail_prob);
             let speed_rate =
@@ -443,12 +443,12 @@ impl World {
     /// (sim-script.md 6.1).
     pub(crate) fn apply_dashes(&mut self) {
         let prm = &self.params;
-        let pt = &self.ptype;
         let rand = self.noise.player_rand;
         for p in &mut self.players {
             let Some(DashOrder { left, right }) = p.dash.take() else {
                 continue;
             };
+            let pt = &p.ptype;
             let need = |leg: LegDash| {
                 if leg.power < 0.0 {
                     -leg.power

@@ -7,6 +7,7 @@ pub mod command;
 pub mod episode;
 pub mod field;
 pub mod geom;
+pub mod hetero;
 pub mod ids;
 pub mod landmarks;
 pub mod params;

@@ -301,6 +301,8 @@ pub struct PlayerType {
     pub effort_min: f64,
     /// Acceleration per unit of kick power.
     pub kick_power_rate: f64,
+    /// Probability that a foul by this player is detected.
+    pub foul_detect_probability: f64,
     /// Stretch of the goalie catch rectangle.
     pub catchable_area_l_stretch: f64,
 }
@@ -328,6 +330,7 @@ impl PlayerType {
             effort_max: 1.0,
             effort_min: 0.6,
             kick_power_rate: 0.027,
+            foul_detect_probability: 0.5,
             catchable_area_l_stretch: 1.0,
         }
     }

@@ -95,14 +95,14 @@ impl World {
         self.ball.pos = pos;
         self.ball.vel = vel;
         self.ball.accel = Vec2::ZERO;
-        let player_mover = Mover {
-            accel_max: self.params.player_accel_max,
-            speed_max: self.ptype.player_speed_max,
-            rand: self.noise.player_rand,
-            decay: self.ptype.player_decay,
-            radius: self.ptype.player_size,
-        };
         for p in &mut self.players {
+            let player_mover = Mover {
+                accel_max: self.params.player_accel_max,
+                speed_max: p.ptype.player_speed_max,
+                rand: self.noise.player_rand,
+                decay: p.ptype.player_decay,
+                radius: p.ptype.player_size,
+            };
             p.body_dir_deg = p.pending_body_deg;
             p.neck_dir_deg = p.pending_neck_deg;
             let (pos, vel, hit_post) = move_one(
@@ -126,6 +126,8 @@ impl World {
     /// object that collided by -0.1. Positions only, no momentum transfer (sim-script.md 6.3).
     pub(crate) fn resolve_collisions(&mut self) {
         let ball_r = self.params.ball_size;
+        // Every generated type has the default size (player_size_delta range 0); collisions
+        // use one radius, as the types' sizes only differ with non-default player params.
         let player_r = self.ptype.player_size;
         let push_ball = self.mode == PlayMode::PlayOn;
         let n = self.players.len();
@@ -214,7 +216,7 @@ impl World {
     pub(crate) fn place_held_ball(&mut self) {
         if let Some(i) = self.ball_catcher {
             let g = &self.players[i];
-            let r = self.ptype.player_size + self.params.ball_size;
+            let r = g.ptype.player_size + self.params.ball_size;
             self.ball.pos = g.pos + Vec2::polar_deg(r, g.body_dir_deg);
             self.ball.vel = Vec2::ZERO;
             self.ball.accel = Vec2::ZERO;
@@ -225,11 +227,11 @@ impl World {
     /// thresholds are inclusive, sim-script.md 6.7).
     fn update_stamina(&mut self) {
         let prm = &self.params;
-        let pt = &self.ptype;
         let dec_thr = prm.recover_dec_thr * prm.stamina_max;
         let eff_dec_thr = prm.effort_dec_thr * prm.stamina_max;
         let eff_inc_thr = prm.effort_inc_thr * prm.stamina_max;
         for p in &mut self.players {
+            let pt = p.ptype.clone();
             if p.stamina <= dec_thr && p.recovery > prm.recover_min {
                 p.recovery = (p.recovery - prm.recover_dec).max(prm.recover_min);
             }

@@ -205,6 +205,11 @@ pub struct Player {
     pub flags: PlayerFlags,
     /// Cumulative command counts.
     pub counts: CommandCounts,
+    /// Its heterogeneous type (type 0 until a coach or the first kick-off changes it).
+    pub ptype: PlayerType,
+    /// Whether a coach (or the kick-off assignment) has set its type (rcssserver's
+    /// `substituted`).
+    pub substituted: bool,
     pub(crate) accel: Vec2,
     pub(crate) pending_body_deg: f64,
     pub(crate) pending_neck_deg: f64,
@@ -252,6 +257,8 @@ impl Player {
             catch_ban_cycles: 0,
             flags: PlayerFlags::default(),
             counts: CommandCounts::default(),
+            ptype: ptype.clone(),
+            substituted: false,
             accel: Vec2::ZERO,
             pending_body_deg: body,
             pending_neck_deg: 0.0,
@@ -262,9 +269,9 @@ impl Player {
         }
     }
 
-    pub(crate) fn recover(&mut self, params: &ServerParams, ptype: &PlayerType) {
+    pub(crate) fn recover(&mut self, params: &ServerParams) {
         self.stamina = params.stamina_max;
-        self.effort = ptype.effort_max;
+        self.effort = self.ptype.effort_max;
         self.recovery = params.recover_init;
         self.capacity = params.stamina_capacity;
     }
@@ -298,6 +305,9 @@ pub enum WorldError {
     /// The player was never added.
     #[error("player {0} is not on the field")]
     UnknownPlayer(PlayerId),
+    /// No player type has this id.
+    #[error("no player type {0}")]
+    UnknownPlayerType(u32),
 }
 
 /// Independent random streams, one per noise source, so that switching one off does not
@@ -350,6 +360,8 @@ impl Rngs {
 pub struct World {
     pub(crate) params: ServerParams,
     pub(crate) ptype: PlayerType,
+    /// The types a player may be given (index = id); `[ptype]` until set.
+    pub(crate) types: Vec<PlayerType>,
     pub(crate) noise: NoiseConfig,
     pub(crate) referee_mode: RefereeMode,
     pub(crate) rng: Rngs,
@@ -377,6 +389,7 @@ impl World {
         Self {
             rng: Rngs::new(config.seed),
             params: config.params,
+            types: vec![config.player_type.clone()],
             ptype: config.player_type,
             noise: config.noise,
             referee_mode: config.referee,
@@ -436,9 +449,42 @@ impl World {
         &self.params
     }
 
-    /// The player type every player has.
+    /// The default player type (type 0), which every player has until its type changes.
     pub fn player_type(&self) -> &PlayerType {
         &self.ptype
+    }
+
+    /// The heterogeneous types players may be given (`types[0]` is the default type):
+    /// rcssserver's generated types, see [`crate::hetero::generate`].
+    pub fn set_player_types(&mut self, types: Vec<PlayerType>) {
+        if let Some(first) = types.first() {
+            self.ptype = first.clone();
+        }
+        self.types = types;
+    }
+
+    /// The types players may be given; index = type id.
+    pub fn player_types(&self) -> &[PlayerType] {
+        &self.types
+    }
+
+    /// Gives player `id` type `type_id` (rcssserver's `Player::substitute`): the type's
+    /// physics from now on, stamina, effort, recovery and capacity restored, cards and
+    /// tackle state cleared.
+    pub fn substitute(&mut self, id: PlayerId, type_id: u32) -> Result<(), WorldError> {
+        let i = self.require(id)?;
+        let ptype = self
+            .types
+            .get(type_id as usize)
+            .cloned()
+            .ok_or(WorldError::UnknownPlayerType(type_id))?;
+        let params = &self.params;
+        let p = &mut self.players[i];
+        p.ptype = ptype;
+        p.substituted = true;
+        p.recover(params);
+        p.tackle_cycles_left = 0;
+        Ok(())
     }
 
     /// The noise configuration.
@@ -565,9 +611,9 @@ impl World {
 
     /// Trainer `(recover)`: stamina, effort, recovery and capacity of every player restored.
     pub fn trainer_recover(&mut self) {
-        let (params, ptype) = (&self.params, &self.ptype);
+        let params = &self.params;
         for p in &mut self.players {
-            p.recover(params, ptype);
+            p.recover(params);
         }
     }
 

@@ -69,6 +69,8 @@ pub(crate) struct Game {
     fullstate: [bool; 2],
     /// Monitors (`dispinit`), in connection order; a departed one stays, disconnected.
     monitors: Vec<super::monitor::MonitorConn>,
+    /// The parameter messages after an init: `[older than v18, v18+]`.
+    param_texts: [Vec<String>; 2],
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -180,19 +182,29 @@ impl Game {
         main_trainer: Arc<UdpSocket>,
         truth: Arc<Mutex<Truth>>,
     ) -> Self {
-        let world = sim::World::new(config.world.clone());
+        let mut world = sim::World::new(config.world.clone());
+        let types = sim::hetero::generate(world.player_type(), world.params(), &config.hetero);
+        world.set_player_types(types.clone());
+        // The player_param names the seed the types came from, as rcssserver's does.
+        let mut overrides = config.params.clone();
+        overrides.player.retain(|(n, _)| n != "random_seed");
+        overrides
+            .player
+            .push(("random_seed".to_string(), config.hetero.random_seed.to_string()));
+        let param_texts = [false, true].map(|v18| {
+            ParamTexts::with_overrides(v18, config.timing.is_synch(), &overrides, &types).messages
+        });
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
         let draws = SimRng::new(config.world.seed).fork(0x5ee);
         let auto = AutoMode::from_params(&config.params);
         let fullstate = super::fullstate::sides_from_params(&config.params);
         let game_log = config.game_log.as_ref().and_then(|c| {
-            let params =
-                ParamTexts::with_overrides(true, config.timing.is_synch(), &config.params).messages;
-            super::gamelog::GameLog::create(c, &params)
+            super::gamelog::GameLog::create(c, &param_texts[1])
                 .map_err(|e| tracing::error!(dir = %c.dir.display(), error = %e, "no game log: cannot create it"))
                 .ok()
         });
         let g = Self {
+            param_texts,
             auto,
             game_log,
             fullstate,
@@ -341,8 +353,7 @@ impl Game {
         };
         tracing::info!(%from, "monitor connected");
         for m in
-            &ParamTexts::with_overrides(true, self.config.timing.is_synch(), &self.config.params)
-                .messages
+            &self.param_texts[1]
         {
             send_to(&socket, from, m);
         }
@@ -760,8 +771,7 @@ impl Game {
         send_to(&p.socket, p.peer, &format!("(init {side} {unum} {mode})"));
         let v18 = p.protocol.synch_see();
         for m in
-            &ParamTexts::with_overrides(v18, self.config.timing.is_synch(), &self.config.params)
-                .messages
+            &self.param_texts[usize::from(v18)]
         {
             send_to(&p.socket, p.peer, m);
         }
@@ -1033,8 +1043,7 @@ impl Game {
         send_to(&socket, from, "(init ok)");
         let v18 = version.is_none_or(|v| v.0 >= 18.0);
         for m in
-            &ParamTexts::with_overrides(v18, self.config.timing.is_synch(), &self.config.params)
-                .messages
+            &self.param_texts[usize::from(v18)]
         {
             send_to(&socket, from, m);
         }

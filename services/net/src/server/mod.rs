@@ -82,6 +82,8 @@ pub struct ServerConfig {
     pub params: ParamOverrides,
     /// `server::game_logging`: where the `.rcg` game log goes.
     pub game_log: Option<GameLogConfig>,
+    /// `player::` parameters of the heterogeneous types (count, ranges, seed, limits).
+    pub hetero: sim::hetero::HeteroParams,
 }
 
 impl Default for ServerConfig {
@@ -99,6 +101,7 @@ impl Default for ServerConfig {
             before_kick_off_pause: Duration::from_millis(50),
             params: ParamOverrides::default(),
             game_log: None,
+            hetero: sim::hetero::HeteroParams::default(),
         }
     }
 }
