@@ -661,7 +661,11 @@ pub fn run_episode(
                     ended = ended.or(Some(EpisodeResult::Out));
                 }
                 sim::RefereeEvent::HalfTime => pending_start = true,
-                sim::RefereeEvent::TimeUp => ended = Some(EpisodeResult::FullTime),
+                // A match is the normal halves: a draw ends at full time, as over UDP
+                // (rcssserver's extra halves are not part of the paper's protocol).
+                sim::RefereeEvent::TimeUp | sim::RefereeEvent::TimeExtended => {
+                    ended = Some(EpisodeResult::FullTime)
+                }
                 _ => {}
             }
         }

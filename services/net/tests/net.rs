@@ -462,8 +462,14 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
         ("connect_wait", "20"),
         ("kick_off_wait", "10"),
         ("game_over_wait", "5"),
+        ("extra_half_time", "1"),
     ]);
     config.world.params.set_by_name("half_time", 3.0).unwrap();
+    config
+        .world
+        .params
+        .set_by_name("extra_half_time", 1.0)
+        .unwrap();
     config.game_log = Some(touchline_net::GameLogConfig {
         dir: logs.path().to_path_buf(),
         fixed_name: None,
@@ -500,16 +506,27 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
             "half_time",
             "before_kick_off",
             "kick_off_r",
+            // A drawn game goes into rcssserver's two extra halves (extra_half_time 1 s).
+            "time_extended",
+            "before_kick_off",
+            "kick_off_l",
+            "time_extended",
+            "before_kick_off",
+            "kick_off_r",
             "time_over",
             "time_up"
         ],
         "{heard:?}"
     );
     let times: Vec<&str> = heard.iter().filter_map(|h| h.split(' ').next()).collect();
-    assert_eq!(times, ["0", "30", "30", "30", "60", "60"], "{heard:?}");
-    // 60 cycles of play and the waits in steps: about 20 to connect, 10 to kick off the
-    // second half, 5 after time_over (93 measured).
-    assert!((90..100).contains(&stats.steps), "{} steps", stats.steps);
+    assert_eq!(
+        times,
+        ["0", "30", "30", "30", "60", "60", "60", "70", "70", "70", "80", "80"],
+        "{heard:?}"
+    );
+    // 80 cycles of play and the waits in steps: about 20 to connect, 10 to kick off each
+    // later half, 5 after time_over (133 measured).
+    assert!((130..140).contains(&stats.steps), "{} steps", stats.steps);
     // The game log: renamed at the end as rcssserver names it, read back line by line.
     let files: Vec<String> = std::fs::read_dir(logs.path())
         .unwrap()
@@ -532,7 +549,13 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
         .collect();
     assert_eq!(
         logged_modes,
-        ["kick_off_l", "kick_off_r", "time_over"],
+        [
+            "kick_off_l",
+            "kick_off_r",
+            "kick_off_l",
+            "kick_off_r",
+            "time_over"
+        ],
         "an untaken kick-off lasts its half; nothing is logged in before_kick_off"
     );
     let shows: Vec<&touchline_protocol::RcgShow> = lines
@@ -543,7 +566,7 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
         })
         .collect();
     assert_eq!(shows.first().map(|s| s.time), Some(0));
-    assert_eq!(shows.last().map(|s| s.time), Some(60));
+    assert_eq!(shows.last().map(|s| s.time), Some(80));
     let me = shows[10].players[0];
     assert_eq!(
         (
@@ -777,5 +800,166 @@ fn a_monitor_watches_the_game_and_kicks_it_off() {
     let mut ninth = RawClient::new(server.player_addr());
     ninth.send("(dispinit version 4)");
     assert_eq!(ninth.recv(), "(error no_more_monitor)");
+    server.shutdown().unwrap();
+}
+
+/// `(hear 35 ...`, `(ok look 49 ...`, `(see_global 0 ...` with the time replaced: the
+/// capture ran in real time, the replay on a manual clock.
+fn without_time(text: &str) -> String {
+    for head in ["(hear ", "(ok look ", "(see_global "] {
+        if let Some(rest) = text.strip_prefix(head) {
+            if let Some((t, tail)) = rest.split_once(' ') {
+                if t.parse::<u32>().is_ok() {
+                    return format!("{head}T {tail}");
+                }
+            }
+        }
+    }
+    text.to_string()
+}
+
+/// Messages a client gets every cycle or after an init, which the transcript leaves out.
+fn periodic(text: &str) -> bool {
+    [
+        "(sense_body",
+        "(see ",
+        "(see_global",
+        "(server_param",
+        "(player_param",
+        "(player_type",
+        "(think)",
+        "(ok start)",
+        "(ok change_mode)",
+        "(init ok)",
+    ]
+    .iter()
+    .any(|p| text.starts_with(p))
+}
+
+/// The online coach transcript of rcssserver 19 (`tests/data/olcoach_transcript_v19.txt`:
+/// init and its errors, team_names, check_ball, look, eye, free-form say and who hears it,
+/// clang versions, every substitution refusal, the kick-off's type assignment with a
+/// coach's choices kept, the limits after kick-off) replayed against this server: every
+/// client gets the same replies, and the coach the same 18 player types for seed 42.
+#[test]
+fn check_online_coach_replays_the_real_servers_transcript() {
+    let transcript = include_str!("data/olcoach_transcript_v19.txt");
+    let player = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let trainer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let olcoach = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let config = ServerConfig {
+        timing: Timing::Manual,
+        world: sim::WorldConfig {
+            seed: 7,
+            referee: sim::RefereeMode::On,
+            ..sim::WorldConfig::default()
+        },
+        hetero: sim::hetero::HeteroParams {
+            random_seed: 42,
+            ..sim::hetero::HeteroParams::default()
+        },
+        ..ServerConfig::default()
+    };
+    let server = Server::from_sockets(player, trainer, config)
+        .with_online_coach(olcoach)
+        .spawn()
+        .unwrap();
+    let coach_addr = server.online_coach_addr().unwrap();
+    let mut clients: std::collections::BTreeMap<String, RawClient> = Default::default();
+    // The players connect as in the capture: A1 the goalie, A2, the other nine, then B1.
+    for u in 1..=11 {
+        let c = RawClient::new(server.player_addr());
+        c.send(if u == 1 {
+            "(init TeamA (version 19) (goalie))"
+        } else {
+            "(init TeamA (version 19))"
+        });
+        clients.insert(format!("A{u}"), c);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let b1 = RawClient::new(server.player_addr());
+    b1.send("(init TeamB (version 19))");
+    clients.insert("B1".to_string(), b1);
+    clients.insert("X".to_string(), RawClient::new(coach_addr));
+    clients.insert("coach".to_string(), RawClient::new(coach_addr));
+    clients.insert("trainer".to_string(), RawClient::new(server.trainer_addr()));
+    // Blocks: one command sent, then what each client got (`<`) and saw among the
+    // periodic messages (`=`).
+    let mut blocks: Vec<(String, String, Vec<(String, String)>, Vec<(String, String)>)> =
+        Vec::new();
+    for line in transcript.lines() {
+        let Some((kind, rest)) = line.split_once(' ') else {
+            continue;
+        };
+        let Some((who, text)) = rest.split_once(' ') else {
+            continue;
+        };
+        let text = text.replace("\\n", "\n");
+        match kind {
+            ">" => blocks.push((who.to_string(), text, Vec::new(), Vec::new())),
+            "<" => blocks.last_mut().unwrap().2.push((who.to_string(), text)),
+            "=" => blocks.last_mut().unwrap().3.push((who.to_string(), text)),
+            _ => {}
+        }
+    }
+    assert!(blocks.len() > 40, "{} commands", blocks.len());
+    let watched = ["A2", "B1", "X", "coach"];
+    // The players' inits were sent above, all before any other command.
+    let (inits, blocks): (Vec<_>, Vec<_>) = blocks
+        .into_iter()
+        .partition(|(who, text, ..)| who != "X" && who != "coach" && text.starts_with("(init T"));
+    for (who, _, got_back, _) in &inits {
+        let got: Vec<String> = clients
+            .get_mut(who.as_str())
+            .unwrap()
+            .drain(Duration::from_millis(100))
+            .into_iter()
+            .filter(|m| !periodic(m))
+            .collect();
+        let want: Vec<String> = got_back.iter().map(|(_, t)| t.clone()).collect();
+        assert_eq!(got, want, "{who}'s init");
+    }
+    for (i, (who, text, got_back, seen)) in blocks.iter().enumerate() {
+        clients[who.as_str()].send(text);
+        // One cycle after each command, as the capture's pauses gave (free-form text is
+        // heard at the next step).
+        std::thread::sleep(Duration::from_millis(20));
+        server.tick();
+        let mut received: std::collections::BTreeMap<&str, Vec<String>> = Default::default();
+        for (k, name) in watched.iter().enumerate() {
+            let wait = if k == 0 { 40 } else { 5 };
+            let msgs = clients
+                .get_mut(*name)
+                .unwrap()
+                .drain(Duration::from_millis(wait));
+            received.insert(name, msgs);
+        }
+        for name in watched {
+            let mut want: Vec<String> = got_back
+                .iter()
+                .filter(|(w, _)| w == name)
+                .map(|(_, t)| without_time(t))
+                .collect();
+            if text.starts_with("(compression") && name == "coach" {
+                // Not offered here: the reply of an rcssserver built without zlib (the real
+                // one answers `(ok compression N)` and compresses both ways from then on).
+                want = vec!["(warning compression_unsupported)".to_string()];
+            }
+            let got: Vec<String> = received[name]
+                .iter()
+                .filter(|m| !periodic(m))
+                .map(|m| without_time(m))
+                .collect();
+            assert_eq!(got, want, "block {i} `{who} {text}`: replies to {name}");
+            for (w, t) in seen.iter().filter(|(w, _)| w == name) {
+                assert!(
+                    received[name]
+                        .iter()
+                        .any(|m| without_time(m) == without_time(t)),
+                    "block {i} `{who} {text}`: {w} never got {t}"
+                );
+            }
+        }
+    }
     server.shutdown().unwrap();
 }

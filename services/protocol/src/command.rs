@@ -240,6 +240,131 @@ pub enum TrainerCommand {
     Bye,
 }
 
+/// An online coach's command (port 6002, reference §9's last note), as rcssserver 19 reads
+/// them (`OnlineCoach::parse_command`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum OnlineCoachCommand {
+    /// `(init TEAM [NAME] [(version V)])`, on the public port.
+    Init {
+        /// The team it coaches.
+        team: TeamName,
+        /// The coach's own name.
+        name: Option<String>,
+        /// Protocol version.
+        version: Option<ProtocolVersion>,
+    },
+    /// `(check_ball)`.
+    CheckBall,
+    /// `(look)`.
+    Look,
+    /// `(team_names)`.
+    TeamNames,
+    /// `(say (freeform "TEXT"))`: the coach language's free-form message.
+    SayFreeform(String),
+    /// `(say MSG)` with any other coach-language message, kept verbatim.
+    SayClang(String),
+    /// `(eye on|off)`.
+    Eye(bool),
+    /// `(change_player_type UNUM TYPE)`.
+    ChangePlayerType {
+        /// Teammate's number (any number: the server answers `no_such_player` for one it
+        /// does not have).
+        unum: u32,
+        /// New type.
+        player_type: PlayerTypeId,
+    },
+    /// `(compression LEVEL)`.
+    Compression(u32),
+    /// `(team_graphic (X Y "XPM" ...))`: one 8x8 tile of the team's logo.
+    TeamGraphic {
+        /// Tile column.
+        x: u32,
+        /// Tile row.
+        y: u32,
+    },
+    /// `(done)`: synch-mode acknowledgement.
+    Done,
+    /// `(bye)`.
+    Bye,
+}
+
+impl OnlineCoachCommand {
+    /// Parses one command. Errors are those the real server names: an unknown head is
+    /// [`ParseError::UnknownCommand`], anything else malformed a syntax error.
+    pub fn parse(input: &[u8]) -> Result<OnlineCoachCommand, ParseError> {
+        let mut c = Cursor::new(input);
+        c.open("`(` starting a command")?;
+        let head = c.atom("a command name")?;
+        let cmd = match head {
+            b"init" => {
+                let name = c.atom("a team name")?;
+                let team =
+                    TeamName::from_bytes(name).ok_or_else(|| ParseError::IllegalTeamName {
+                        name: String::from_utf8_lossy(name).into_owned(),
+                    })?;
+                let coach = if c.at_atom() {
+                    Some(String::from_utf8_lossy(c.atom("a coach name")?).into_owned())
+                } else {
+                    None
+                };
+                let version = if c.try_open() {
+                    Some(read_version(&mut c)?)
+                } else {
+                    None
+                };
+                OnlineCoachCommand::Init {
+                    team,
+                    name: coach,
+                    version,
+                }
+            }
+            b"check_ball" => OnlineCoachCommand::CheckBall,
+            b"look" => OnlineCoachCommand::Look,
+            b"team_names" => OnlineCoachCommand::TeamNames,
+            b"eye" => OnlineCoachCommand::Eye(on_off(&mut c)?),
+            b"change_player_type" => OnlineCoachCommand::ChangePlayerType {
+                unum: c.uint("a uniform number")?,
+                player_type: PlayerTypeId(c.uint("a player type id")?),
+            },
+            b"compression" => OnlineCoachCommand::Compression(c.uint("a compression level")?),
+            b"done" => OnlineCoachCommand::Done,
+            b"bye" => OnlineCoachCommand::Bye,
+            b"say" => {
+                let start = c.pos();
+                c.open("a coach-language message `(...)`")?;
+                if c.try_keyword(b"freeform") {
+                    let text = c.quoted("the free-form text in quotes")?;
+                    c.close("`)` after the free-form text")?;
+                    OnlineCoachCommand::SayFreeform(String::from_utf8_lossy(text).into_owned())
+                } else {
+                    c.set_pos(start);
+                    c.skip_element("a coach-language message `(...)`")?;
+                    let raw = c.slice(start, c.pos());
+                    OnlineCoachCommand::SayClang(String::from_utf8_lossy(raw).trim().to_string())
+                }
+            }
+            b"team_graphic" => {
+                c.open("`(X Y \"XPM\" ...)`")?;
+                let x = c.uint("the tile column")?;
+                let y = c.uint("the tile row")?;
+                while c.at_quote() {
+                    c.quoted("an XPM line")?;
+                }
+                c.close("`)` after the XPM lines")?;
+                OnlineCoachCommand::TeamGraphic { x, y }
+            }
+            other => {
+                return Err(ParseError::UnknownCommand {
+                    name: String::from_utf8_lossy(other).into_owned(),
+                })
+            }
+        };
+        c.close("`)` ending the command")?;
+        c.finish()?;
+        Ok(cmd)
+    }
+}
+
 /// Splits a datagram into its top-level expressions (`(turn 30)(done)` -> two), respecting
 /// quotes. A stray byte outside parentheses or an unbalanced expression is yielded as an
 /// error and ends the iteration.

@@ -42,8 +42,8 @@ mod sense_body;
 mod types;
 
 pub use command::{
-    split_commands, AttentionTeam, MoveExtra, MoveTarget, PlayerCommand, PlayerInit, PointTo,
-    SplitCommands, TrainerCommand, TrainerMove,
+    split_commands, AttentionTeam, MoveExtra, MoveTarget, OnlineCoachCommand, PlayerCommand,
+    PlayerInit, PointTo, SplitCommands, TrainerCommand, TrainerMove,
 };
 pub use error::ParseError;
 pub use fullstate::{ArmPointing, FullState, FullStateBall, FullStatePlayMode, FullStatePlayer};

@@ -303,8 +303,7 @@ impl World {
         if success {
             // The goalie jumps so that it touches the ball, facing it; both stop.
             let to_ball = self.ball.pos - p.pos;
-            let step =
-                to_ball.with_length(to_ball.length() - prm.ball_size - p.ptype.player_size);
+            let step = to_ball.with_length(to_ball.length() - prm.ball_size - p.ptype.player_size);
             p.pos += step;
             p.pending_body_deg = step.dir_deg();
             p.vel = Vec2::ZERO;

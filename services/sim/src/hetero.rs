@@ -8,6 +8,7 @@
 //! range is empty.
 
 use crate::params::{PlayerType, ServerParams};
+use std::collections::BTreeMap;
 
 /// The `player_param` values that shape the types, named as rcssserver names them.
 #[derive(Debug, Clone, PartialEq)]
@@ -236,10 +237,7 @@ fn draw_type(
     hp: &HeteroParams,
 ) -> PlayerType {
     for _ in 0..MAX_TRIAL {
-        let mut t = PlayerType {
-            id,
-            ..base.clone()
-        };
+        let mut t = PlayerType { id, ..base.clone() };
         let d = delta(rng, hp.player_speed_max_delta);
         t.player_speed_max = base.player_speed_max + d;
         if t.player_speed_max <= 0.0 {
@@ -307,10 +305,7 @@ fn draw_type(
             return t;
         }
     }
-    PlayerType {
-        id,
-        ..base.clone()
-    }
+    PlayerType { id, ..base.clone() }
 }
 
 /// The types `0..player_types` rcssserver generates from `hp.random_seed`: type 0 is `base`,
@@ -340,46 +335,56 @@ pub struct TeamSlot {
     pub substituted: Option<u32>,
 }
 
-/// The types `Team::assignPlayerTypes` gives a team at the first kick-off, as (unum, type)
-/// for each player whose type changes from what it has: the goalie first, then in order,
-/// each player without a coach's type (or with one used more than `pt_max` times) takes the
-/// lowest type still free. Nothing when `allow_mult_default_type` is on or the game has no
-/// halves.
+/// What `Team::assignPlayerTypes` does at the first kick-off.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct KickOffAssignment {
+    /// (unum, type) for each player whose type changes.
+    pub changes: Vec<(u8, u32)>,
+    /// Players per type afterwards (key -1: never substituted), the team's counters from now.
+    pub counts: BTreeMap<i64, i64>,
+}
+
+/// The types `Team::assignPlayerTypes` gives a team at the first kick-off: the goalie first,
+/// then in order, each player without a coach's type (or with one used more than `pt_max`
+/// times) takes the lowest type still free. No change when `allow_mult_default_type` is on
+/// or the game has no halves (`halves` = normal, extra).
 pub fn assign_at_kick_off(
     slots: &[TeamSlot],
     hp: &HeteroParams,
     halves: (u32, u32),
-) -> Vec<(u8, u32)> {
-    if hp.allow_mult_default_type || halves == (0, 0) {
-        return Vec::new();
-    }
-    let n = hp.player_types as usize;
-    // Index 0 counts the never-substituted players (rcssserver's type -1).
-    let mut used = vec![0u32; n + 1];
-    let slot_of = |t: Option<u32>| t.map_or(0, |t| t as usize + 1);
+) -> KickOffAssignment {
+    let mut counts: BTreeMap<i64, i64> = (-1..i64::from(hp.player_types)).map(|t| (t, 0)).collect();
+    let key = |t: Option<u32>| t.map_or(-1, i64::from);
     for s in slots {
-        if let Some(c) = used.get_mut(slot_of(s.substituted)) {
-            *c += 1;
-        }
+        *counts.entry(key(s.substituted)).or_default() += 1;
     }
+    let mut out = KickOffAssignment {
+        changes: Vec::new(),
+        counts,
+    };
+    if hp.allow_mult_default_type || halves == (0, 0) {
+        return out;
+    }
+    let pt_max = i64::from(hp.pt_max);
     let mut order: Vec<&TeamSlot> = slots.iter().filter(|s| s.goalie).collect();
     order.extend(slots.iter().filter(|s| !s.goalie));
-    let mut changes = Vec::new();
     for s in order {
-        let old = slot_of(s.substituted);
-        if s.substituted.is_some() && used.get(old).copied().unwrap_or(0) <= hp.pt_max {
+        let old = key(s.substituted);
+        if old >= 0 && out.counts.get(&old).copied().unwrap_or(0) <= pt_max {
             continue;
         }
         let current = s.substituted.unwrap_or(0);
-        if let Some(t) = (0..n).find(|&t| used[t + 1] < hp.pt_max) {
-            used[t + 1] += 1;
-            used[old] = used[old].saturating_sub(1);
-            if current != t as u32 {
-                changes.push((s.unum, t as u32));
+        let free = (0..hp.player_types)
+            .find(|&t| out.counts.get(&i64::from(t)).copied().unwrap_or(0) < pt_max);
+        if let Some(t) = free {
+            *out.counts.entry(i64::from(t)).or_default() += 1;
+            *out.counts.entry(old).or_default() -= 1;
+            if current != t {
+                out.changes.push((s.unum, t));
             }
         }
     }
-    changes
+    out
 }
 
 #[cfg(test)]
@@ -406,7 +411,7 @@ mod tests {
                 substituted: None,
             })
             .collect();
-        let changes = assign_at_kick_off(&slots, &HeteroParams::default(), (2, 2));
+        let changes = assign_at_kick_off(&slots, &HeteroParams::default(), (2, 2)).changes;
         // The goalie keeps type 0 (no message); 2..11 take 1..10.
         let want: Vec<(u8, u32)> = (2..=11).map(|u| (u, u32::from(u) - 1)).collect();
         assert_eq!(changes, want);
@@ -422,12 +427,12 @@ mod tests {
             })
             .collect();
         slots[2].substituted = Some(1);
-        let changes = assign_at_kick_off(&slots, &HeteroParams::default(), (2, 2));
+        let changes = assign_at_kick_off(&slots, &HeteroParams::default(), (2, 2)).changes;
         assert_eq!(changes, vec![(2, 2)]);
         let mult = HeteroParams {
             allow_mult_default_type: true,
             ..HeteroParams::default()
         };
-        assert!(assign_at_kick_off(&slots, &mult, (2, 2)).is_empty());
+        assert!(assign_at_kick_off(&slots, &mult, (2, 2)).changes.is_empty());
     }
 }

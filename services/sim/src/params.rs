@@ -115,6 +115,10 @@ pub struct ServerParams {
     pub half_time_s: u32,
     /// Number of normal halves.
     pub nr_normal_halfs: u32,
+    /// Extra halves a game drawn after the normal halves goes into.
+    pub nr_extra_halfs: u32,
+    /// Length of an extra half in seconds.
+    pub extra_half_time_s: u32,
     /// Unclaimed set plays become a drop ball after this many cycles.
     pub drop_ball_time: u32,
     /// Distance of a corner kick from the corner flag (metres).
@@ -185,6 +189,8 @@ impl ServerParams {
             quantize_step_l: 0.01,
             half_time_s: 300,
             nr_normal_halfs: 2,
+            nr_extra_halfs: 2,
+            extra_half_time_s: 100,
             drop_ball_time: 100,
             ckick_margin: 1.0,
         }
@@ -193,6 +199,11 @@ impl ServerParams {
     /// Cycles in one half (`half_time` seconds at 10 cycles per second).
     pub fn half_time_cycles(&self) -> u32 {
         self.half_time_s * 10
+    }
+
+    /// Cycles in one extra half.
+    pub fn extra_half_time_cycles(&self) -> u32 {
+        self.extra_half_time_s * 10
     }
 
     /// Sets the parameter rcssserver calls `name` (`server::NAME=VALUE` on its command line)
@@ -264,6 +275,8 @@ impl ServerParams {
             "quantize_step_l" => self.quantize_step_l = value,
             "half_time" => self.half_time_s = whole(value)?,
             "nr_normal_halfs" => self.nr_normal_halfs = whole(value)?,
+            "nr_extra_halfs" => self.nr_extra_halfs = whole(value)?,
+            "extra_half_time" => self.extra_half_time_s = whole(value)?,
             "drop_ball_time" => self.drop_ball_time = whole(value)?,
             "ckick_margin" => self.ckick_margin = value,
             _ => return Ok(false),

@@ -38,6 +38,8 @@ pub enum RefereeEvent {
     HalfTime,
     /// The game ended: `time_up`.
     TimeUp,
+    /// A drawn game goes into (another) extra half: `time_extended`.
+    TimeExtended,
 }
 
 impl RefereeEvent {
@@ -48,6 +50,7 @@ impl RefereeEvent {
             RefereeEvent::Goal { side, count } => format!("goal_{}_{count}", side.letter()),
             RefereeEvent::HalfTime => "half_time".to_string(),
             RefereeEvent::TimeUp => "time_up".to_string(),
+            RefereeEvent::TimeExtended => "time_extended".to_string(),
         }
     }
 }
@@ -153,23 +156,67 @@ impl World {
         true
     }
 
+    /// rcssserver's `TimeRef::analyse`: half time after each normal half; at the end of the
+    /// normal halves a decided game is over and a drawn one goes into extra time
+    /// (`time_extended`, `nr_extra_halfs` halves of `extra_half_time`, played to the end
+    /// whatever the score, `golden_goal` off); after the last one the game is over
+    /// (penalty shoot-outs are not played here).
     fn judge_time(&mut self) {
         let half = self.params.half_time_cycles();
-        if half == 0 || self.time == 0 || !self.time.is_multiple_of(half) {
+        if half == 0 || self.time == 0 {
             return;
         }
         if matches!(self.mode, PlayMode::TimeOver | PlayMode::BeforeKickOff) {
             return;
         }
-        if self.time >= half * self.params.nr_normal_halfs {
+        let normal = half * self.params.nr_normal_halfs;
+        let extra = self.params.extra_half_time_cycles();
+        let maximum = normal + extra * self.params.nr_extra_halfs;
+        if self.time >= maximum {
             self.announce_mode(PlayMode::TimeOver);
             self.events.push(RefereeEvent::TimeUp);
-        } else {
+        } else if self.time >= normal {
+            if !(self.time - normal).is_multiple_of(extra.max(1)) {
+                return;
+            }
+            if self.time == normal && self.score.left != self.score.right {
+                self.announce_mode(PlayMode::TimeOver);
+                self.events.push(RefereeEvent::TimeUp);
+            } else {
+                self.events.push(RefereeEvent::TimeExtended);
+                self.reset_for_kick_off();
+                self.announce_mode(PlayMode::BeforeKickOff);
+                self.place_players_in_their_field();
+            }
+        } else if self.time.is_multiple_of(half) {
             self.events.push(RefereeEvent::HalfTime);
             self.reset_for_kick_off();
             self.announce_mode(PlayMode::BeforeKickOff);
             self.place_players_in_their_field();
         }
+    }
+
+    /// The side that kicks off the half starting at `time`, if a half (normal or extra)
+    /// starts there: left, then alternating, counting extra halves on from the normal ones.
+    pub(crate) fn half_starting_at(&self, time: u32) -> Option<Side> {
+        let half = self.params.half_time_cycles().max(1);
+        let normal = half * self.params.nr_normal_halfs;
+        let extra = self.params.extra_half_time_cycles();
+        let index = if time < normal {
+            time.is_multiple_of(half).then_some(time / half)
+        } else if extra > 0
+            && time < normal + extra * self.params.nr_extra_halfs
+            && (time - normal).is_multiple_of(extra)
+        {
+            Some(self.params.nr_normal_halfs + (time - normal) / extra)
+        } else {
+            None
+        }?;
+        Some(if index.is_multiple_of(2) {
+            Side::Left
+        } else {
+            Side::Right
+        })
     }
 
     /// Goals, and balls over the goal lines or touchlines, in play_on.
@@ -340,14 +387,7 @@ impl World {
     fn kick_off_side(&self) -> Side {
         match self.mode {
             PlayMode::KickOff(s) => s,
-            _ => {
-                let half = self.params.half_time_cycles().max(1);
-                if (self.time / half).is_multiple_of(2) {
-                    Side::Left
-                } else {
-                    Side::Right
-                }
-            }
+            _ => self.half_starting_at(self.time).unwrap_or(Side::Left),
         }
     }
 

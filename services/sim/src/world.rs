@@ -232,11 +232,9 @@ impl Player {
 
     fn new(id: PlayerId, role: Role, params: &ServerParams, ptype: &PlayerType) -> Self {
         let s = id.side.sign();
-        // Unplaced players wait off the pitch at (-3 * unum * s, -37), facing the opponents.
-        let body = match id.side {
-            Side::Left => 0.0,
-            Side::Right => 180.0,
-        };
+        // Unplaced players wait off the pitch at (-3 * unum * s, -37), body 0 on both sides
+        // (rcssserver's `look` shows a right player there at 0; olcoach_transcript_v19.txt).
+        let body = 0.0;
         Self {
             id,
             role,
@@ -620,17 +618,11 @@ impl World {
     /// Trainer `(start)`: kick-off for the left team, effective only at a half boundary in
     /// `before_kick_off`; stamina is restored as at every half start. Returns whether it did.
     pub fn trainer_start(&mut self) -> bool {
-        if self.mode != PlayMode::BeforeKickOff
-            || !self
-                .time
-                .is_multiple_of(self.params.half_time_cycles().max(1))
-        {
+        if self.mode != PlayMode::BeforeKickOff {
             return false;
         }
-        let side = if (self.time / self.params.half_time_cycles().max(1)).is_multiple_of(2) {
-            Side::Left
-        } else {
-            Side::Right
+        let Some(side) = self.half_starting_at(self.time) else {
+            return false;
         };
         self.trainer_recover();
         self.trainer_change_mode(PlayMode::KickOff(side));

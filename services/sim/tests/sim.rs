@@ -14,4 +14,6 @@ mod physics;
 mod referee;
 #[path = "sim/script.rs"]
 mod script;
+#[path = "sim/types.rs"]
+mod types;
 mod vision;

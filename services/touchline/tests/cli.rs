@@ -646,8 +646,8 @@ fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
     // An option rcssserver does not have stops it before anything listens.
     let bad = touchline(&["sim", "serve", "server::colour=3"]);
     check_fails_saying(&bad, &["server::colour=3", "no server parameter `colour`"]);
-    let bad = touchline(&["sim", "serve", "server::olcoach_port=6002"]);
-    check_fails_saying(&bad, &["does not model server::olcoach_port"]);
+    let bad = touchline(&["sim", "serve", "server::penalty_shoot_outs=true"]);
+    check_fails_saying(&bad, &["does not model server::penalty_shoot_outs"]);
 }
 
 /// rcssserver 19's own log of a short game and its text log (the reference run, kept in the

@@ -54,8 +54,7 @@ pub(crate) fn full_state(
                 side: proto_side(p.id.side),
                 unum: proto::Unum::new(u32::from(p.id.unum.get()))?,
                 goalie: p.is_goalie(),
-                // Every player of this server is the default type.
-                player_type: proto::PlayerTypeId(0),
+                player_type: proto::PlayerTypeId(p.ptype.id),
                 x_m: p.pos.x,
                 y_m: p.pos.y,
                 vx_m_per_cycle: p.vel.x,

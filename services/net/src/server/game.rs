@@ -1,6 +1,9 @@
 //! The game thread's state: the simulator's `World`, the connected players and the trainer,
 //! and what each incoming datagram does (reference §8, §9), with the real server's replies.
 
+#[path = "coach.rs"]
+mod coach;
+
 use super::texts::ParamTexts;
 use super::{Port, ServerConfig, ServerStats, Spawner, Truth, TruthPlayer};
 use crate::datagram::{show, text_of, Received};
@@ -15,10 +18,10 @@ use touchline_sim::vision::{self, schedule, text as see_text};
 /// Protocol versions this server speaks: the sim prints v14..v17 sees and sense_bodies in
 /// the v15 layout and v18+ in the v19 layout.
 const MIN_VERSION: f64 = 14.0;
-const MAX_VERSION: f64 = 19.0;
+pub(crate) const MAX_VERSION: f64 = 19.0;
 
 /// Half width of the goal mouth (`goal_width / 2`).
-const GOAL_HALF_WIDTH_M: f64 = 7.01;
+pub(crate) const GOAL_HALF_WIDTH_M: f64 = 7.01;
 
 struct PlayerConn {
     id: sim::PlayerId,
@@ -32,6 +35,8 @@ struct PlayerConn {
     late_sees: usize,
     done: bool,
     connected: bool,
+    /// The coach-language versions it understands (`(clang (ver MIN MAX))`).
+    clang: Option<(u32, u32)>,
 }
 
 struct TrainerConn {
@@ -71,6 +76,14 @@ pub(crate) struct Game {
     monitors: Vec<super::monitor::MonitorConn>,
     /// The parameter messages after an init: `[older than v18, v18+]`.
     param_texts: [Vec<String>; 2],
+    /// The public online-coach port (`server::olcoach_port`), when there is one.
+    main_olcoach: Option<Arc<UdpSocket>>,
+    /// The online coaches, `[left, right]`.
+    olcoaches: [Option<coach::CoachConn>; 2],
+    /// Each team's type counters.
+    type_books: [coach::TypeBook; 2],
+    /// When play_on last began (free-form windows).
+    last_play_on_start: u32,
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -180,6 +193,7 @@ impl Game {
         config: ServerConfig,
         main_player: Arc<UdpSocket>,
         main_trainer: Arc<UdpSocket>,
+        main_olcoach: Option<Arc<UdpSocket>>,
         truth: Arc<Mutex<Truth>>,
     ) -> Self {
         let mut world = sim::World::new(config.world.clone());
@@ -188,9 +202,20 @@ impl Game {
         // The player_param names the seed the types came from, as rcssserver's does.
         let mut overrides = config.params.clone();
         overrides.player.retain(|(n, _)| n != "random_seed");
-        overrides
-            .player
-            .push(("random_seed".to_string(), config.hetero.random_seed.to_string()));
+        overrides.player.push((
+            "random_seed".to_string(),
+            config.hetero.random_seed.to_string(),
+        ));
+        // No penalty shoot-outs are played here: the parameters say so.
+        if !overrides
+            .server
+            .iter()
+            .any(|(n, _)| n == "penalty_shoot_outs")
+        {
+            overrides
+                .server
+                .push(("penalty_shoot_outs".to_string(), "0".to_string()));
+        }
         let param_texts = [false, true].map(|v18| {
             ParamTexts::with_overrides(v18, config.timing.is_synch(), &overrides, &types).messages
         });
@@ -205,6 +230,10 @@ impl Game {
         });
         let g = Self {
             param_texts,
+            main_olcoach,
+            olcoaches: [None, None],
+            type_books: Default::default(),
+            last_play_on_start: 0,
             auto,
             game_log,
             fullstate,
@@ -239,12 +268,15 @@ impl Game {
 
     /// Whether synch mode has anyone whose `(done)` it waits for.
     pub(crate) fn anyone_to_wait_for(&self) -> bool {
-        self.players.iter().any(|p| p.connected) || self.trainer.as_ref().is_some_and(|t| t.eye)
+        self.players.iter().any(|p| p.connected)
+            || self.trainer.as_ref().is_some_and(|t| t.eye)
+            || self.olcoaches.iter().flatten().any(|c| c.eye)
     }
 
     pub(crate) fn all_done(&self) -> bool {
         self.players.iter().all(|p| !p.connected || p.done)
             && self.trainer.as_ref().is_none_or(|t| !t.eye || t.done)
+            && self.coaches_done()
     }
 
     fn publish_truth(&self) {
@@ -275,6 +307,7 @@ impl Game {
         self.world.step();
         self.stats.steps += 1;
         self.announce_new();
+        self.deliver_coach_messages();
         self.check_auto_mode();
         // One show for the log and the monitors (the log writes none before the kick-off).
         let logged = self.game_log.is_some() && !self.in_before_kick_off();
@@ -352,9 +385,7 @@ impl Game {
             },
         };
         tracing::info!(%from, "monitor connected");
-        for m in
-            &self.param_texts[1]
-        {
+        for m in &self.param_texts[1] {
             send_to(&socket, from, m);
         }
         let time = self.world.time();
@@ -422,17 +453,23 @@ impl Game {
     }
 
     /// rcssserver's `Stadium::checkAutoMode`, after every step: in `before_kick_off` before
-    /// the end of normal time, the kick-off comes once `kick_off_wait` cycles have passed with
+    /// the end of the last extra half, the kick-off comes once `kick_off_wait` cycles have passed with
     /// all 22 players connected (or after time 0), or `connect_wait` cycles without; in
     /// `time_over`, the game is over after `game_over_wait` cycles.
     fn check_auto_mode(&mut self) {
         let Some(mut auto) = self.auto else { return };
         let params = self.world.params();
-        let normal = params
+        // Kick-offs are due until the end of the last extra half.
+        let last = params
             .half_time_cycles()
-            .saturating_mul(params.nr_normal_halfs);
+            .saturating_mul(params.nr_normal_halfs)
+            .saturating_add(
+                params
+                    .extra_half_time_cycles()
+                    .saturating_mul(params.nr_extra_halfs),
+            );
         let mode = self.world.play_mode();
-        if mode == sim::PlayMode::BeforeKickOff && self.world.time() < normal {
+        if mode == sim::PlayMode::BeforeKickOff && self.world.time() < last {
             let connected = self.players.iter().filter(|p| p.connected).count();
             if connected == 22 || self.world.time() > 0 {
                 auto.left.0 = auto.left.0.saturating_sub(1);
@@ -440,7 +477,7 @@ impl Game {
                 auto.left.1 = auto.left.1.saturating_sub(1);
             }
             if auto.left.0 == 0 || auto.left.1 == 0 {
-                self.with_events(|w| w.trainer_start());
+                self.kick_off();
             }
         } else {
             auto.left.0 = auto.kick_off_wait;
@@ -461,13 +498,32 @@ impl Game {
         self.auto = Some(auto);
     }
 
-    /// `(hear T referee MSG)` to every player, `(hear referee T MSG)` to a trainer with ear on.
+    /// The kick-off of a half (trainer `(start)`, auto mode); at time 0 the heterogeneous
+    /// types are handed out first, as rcssserver's `Stadium::_start` does.
+    fn kick_off(&mut self) -> bool {
+        let at_start = self.world.time() == 0 && self.in_before_kick_off();
+        if at_start {
+            self.assign_player_types();
+        }
+        self.with_events(|w| w.trainer_start())
+    }
+
+    /// `(hear T referee MSG)` to every player and online coach, `(hear referee T MSG)` to a
+    /// trainer with ear on.
     fn announce(&mut self, event: &sim::RefereeEvent) {
         let msg = event.message();
         let t = self.world.time();
         let to_players = format!("(hear {t} referee {msg})");
         for p in self.players.iter().filter(|p| p.connected) {
             send_to(&p.socket, p.peer, &to_players);
+        }
+        self.coaches_hear(&to_players);
+        match event {
+            sim::RefereeEvent::Mode(sim::PlayMode::PlayOn) => self.last_play_on_start = t,
+            sim::RefereeEvent::HalfTime | sim::RefereeEvent::TimeExtended => {
+                self.award_freeform_counts()
+            }
+            _ => {}
         }
         if let Some(tr) = self.trainer.as_ref().filter(|t| t.ear) {
             send_to(&tr.socket, tr.peer, &format!("(hear referee {t} {msg})"));
@@ -550,11 +606,16 @@ impl Game {
         if let Some(tr) = self.trainer.as_mut() {
             tr.done = false;
         }
-        if self.trainer.as_ref().is_some_and(|t| t.eye) {
+        let trainer_eye = self.trainer.as_ref().is_some_and(|t| t.eye);
+        let coach_eye = self.olcoaches.iter().flatten().any(|c| c.eye);
+        if trainer_eye || coach_eye {
             let text = format!("(see_global{})", self.global_body());
-            if let Some(tr) = &self.trainer {
+            if let Some(tr) = self.trainer.as_ref().filter(|t| t.eye) {
                 send_to(&tr.socket, tr.peer, &text);
             }
+            self.send_coach_sensors(&text);
+        } else {
+            self.send_coach_sensors("");
         }
     }
 
@@ -587,6 +648,7 @@ impl Game {
         if let Some(tr) = self.trainer.as_ref().filter(|t| t.eye) {
             send_to(&tr.socket, tr.peer, "(think)");
         }
+        self.send_coach_think();
     }
 
     /// The v<18 sees of this cycle that the server's visual clock sends after `(think)`.
@@ -624,6 +686,8 @@ impl Game {
                 }
             }
             Port::Monitor(i) => self.handle_monitor(i, d.from, &d.bytes),
+            Port::OnlineCoachMain => self.handle_olcoach_main(d.from, &d.bytes, spawner),
+            Port::OnlineCoach(side) => self.handle_olcoach(side, d.from, &d.bytes),
         }
     }
 
@@ -756,7 +820,9 @@ impl Game {
             // for until the next cycle's `(think)`.
             done: true,
             connected: true,
+            clang: None,
         });
+        self.type_books[side_index(side)].player_joined();
         self.stats.players_connected += 1;
         tracing::info!(%from, team = %init.team, side = ?side, unum, version, "player connected");
         self.send_init_messages(index);
@@ -770,9 +836,7 @@ impl Game {
         let mode = self.world.play_mode().name();
         send_to(&p.socket, p.peer, &format!("(init {side} {unum} {mode})"));
         let v18 = p.protocol.synch_see();
-        for m in
-            &self.param_texts[usize::from(v18)]
-        {
+        for m in &self.param_texts[usize::from(v18)] {
             send_to(&p.socket, p.peer, m);
         }
         if v18 {
@@ -861,6 +925,7 @@ impl Game {
                 );
             }
             P::SynchSee => send_to(&socket, peer, "(ok synch_see)"),
+            P::Clang { min_ver, max_ver } => self.player_clang(i, *min_ver, *max_ver),
             P::Compression(_) => send_to(
                 &socket,
                 peer,
@@ -949,7 +1014,7 @@ impl Game {
                 None => self.send_error(socket, from, proto::ServerError::IllegalMode),
             },
             T::Start => {
-                self.with_events(|w| w.trainer_start());
+                self.kick_off();
                 ok(Ok::Start);
             }
             T::Recover => {
@@ -998,9 +1063,32 @@ impl Game {
                 }
                 ok(Ok::Say);
             }
-            // The simulator has type 0 only: substitutions are not modelled.
-            T::ChangePlayerType { .. } => {
-                self.send_error(socket, from, proto::ServerError::IllegalCommandForm)
+            // Coach::change_player_type: no limits for the trainer.
+            T::ChangePlayerType {
+                team,
+                unum,
+                player_type,
+            } => {
+                let side = match self.teams {
+                    [Some(l), _] if l == *team => Some(sim::Side::Left),
+                    [_, Some(r)] if r == *team => Some(sim::Side::Right),
+                    _ => None,
+                };
+                let (u, t) = (unum.get(), player_type.0);
+                match side {
+                    None => send_to(socket, from, "(warning no_team_found)"),
+                    Some(_) if t >= self.config.hetero.player_types => {
+                        send_to(socket, from, "(error out_of_range_player_type)")
+                    }
+                    Some(s) if self.world.find(s, u).is_none() => {
+                        send_to(socket, from, "(warning no_such_player)")
+                    }
+                    Some(s) => {
+                        self.substitute(s, u, t);
+                        let reply = format!("(ok change_player_type {team} {u} {t})");
+                        send_to(socket, from, &reply);
+                    }
+                }
             }
             T::Done => {
                 if let Some(t) = self.trainer.as_mut() {
@@ -1042,9 +1130,7 @@ impl Game {
         tracing::info!(%from, "trainer connected");
         send_to(&socket, from, "(init ok)");
         let v18 = version.is_none_or(|v| v.0 >= 18.0);
-        for m in
-            &self.param_texts[usize::from(v18)]
-        {
+        for m in &self.param_texts[usize::from(v18)] {
             send_to(&socket, from, m);
         }
     }

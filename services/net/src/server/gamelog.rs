@@ -193,6 +193,7 @@ pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) ->
             let normal = if wide_normal(p.id) { 120.0 } else { 90.0 };
             let c = &p.counts;
             players.push(RcgPlayer {
+                player_type: u8::try_from(p.ptype.id).unwrap_or(u8::MAX),
                 state: state_bits(p),
                 x_m: p.pos.x,
                 y_m: p.pos.y,

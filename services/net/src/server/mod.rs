@@ -185,6 +185,10 @@ pub(crate) enum Port {
     Trainer,
     /// The dedicated socket of monitor `index`.
     Monitor(usize),
+    /// The public online-coach port.
+    OnlineCoachMain,
+    /// The dedicated socket of the online coach of side `index` (0 left, 1 right).
+    OnlineCoach(usize),
 }
 
 /// What the game thread reacts to.
@@ -228,6 +232,7 @@ impl Spawner {
 pub struct Server {
     player: Arc<UdpSocket>,
     trainer: Arc<UdpSocket>,
+    olcoach: Option<Arc<UdpSocket>>,
     config: ServerConfig,
 }
 
@@ -264,8 +269,15 @@ impl Server {
         Server {
             player: Arc::new(player),
             trainer: Arc::new(trainer),
+            olcoach: None,
             config,
         }
+    }
+
+    /// Also serves online coaches (`server::olcoach_port`) on `socket`.
+    pub fn with_online_coach(mut self, socket: UdpSocket) -> Server {
+        self.olcoach = Some(Arc::new(socket));
+        self
     }
 
     /// Runs the server on a new thread.
@@ -292,6 +304,18 @@ impl Server {
         spawner
             .start(Arc::clone(&self.trainer), Port::TrainerMain)
             .map_err(ServerError::socket("trainer port reader"))?;
+        let olcoach_addr = match &self.olcoach {
+            Some(s) => {
+                spawner
+                    .start(Arc::clone(s), Port::OnlineCoachMain)
+                    .map_err(ServerError::socket("online coach port reader"))?;
+                Some(
+                    s.local_addr()
+                        .map_err(ServerError::socket("online coach port address"))?,
+                )
+            }
+            None => None,
+        };
         let ticker = match self.config.timing {
             Timing::RealTime { step } => Some(spawn_ticker(step, tx.clone(), Arc::clone(&stop))),
             Timing::Manual | Timing::Synch => None,
@@ -301,6 +325,7 @@ impl Server {
             self.config.clone(),
             Arc::clone(&self.player),
             Arc::clone(&self.trainer),
+            self.olcoach.clone(),
             Arc::clone(&truth),
         );
         let thread_stop = Arc::clone(&stop);
@@ -325,6 +350,7 @@ impl Server {
             thread: Some(thread),
             player_addr,
             trainer_addr,
+            olcoach_addr,
             truth,
         })
     }
@@ -379,8 +405,9 @@ fn run_game(mut game: Game, rx: &Receiver<Event>, spawner: &mut Spawner) -> Serv
 fn run_synch(game: &mut Game, rx: &Receiver<Event>, spawner: &mut Spawner) {
     const IDLE_WAIT: Duration = Duration::from_millis(50);
     loop {
-        if !game.anyone_to_wait_for() {
-            // Nobody connected: nothing to simulate, wait for an init.
+        if !game.anyone_to_wait_for() && game.in_before_kick_off() {
+            // Nobody connected before a kick-off: nothing to simulate, wait for an init
+            // (once a game has begun it runs on, as rcssserver's does, to its end).
             match rx.recv_timeout(IDLE_WAIT) {
                 Ok(Event::Datagram(d)) => game.handle_datagram(d, spawner),
                 Ok(Event::Tick) | Err(RecvTimeoutError::Timeout) => {}
@@ -432,6 +459,7 @@ pub struct ServerHandle {
     thread: Option<JoinHandle<ServerStats>>,
     player_addr: SocketAddr,
     trainer_addr: SocketAddr,
+    olcoach_addr: Option<SocketAddr>,
     truth: Arc<Mutex<Truth>>,
 }
 
@@ -444,6 +472,11 @@ impl ServerHandle {
     /// The trainer port.
     pub fn trainer_addr(&self) -> SocketAddr {
         self.trainer_addr
+    }
+
+    /// The online coach port, when the server has one ([`Server::with_online_coach`]).
+    pub fn online_coach_addr(&self) -> Option<SocketAddr> {
+        self.olcoach_addr
     }
 
     /// [`Timing::Manual`]: run one step now (ignored by the other timings' loops).

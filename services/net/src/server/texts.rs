@@ -133,7 +133,11 @@ impl ParamTexts {
 /// run's types of that protocol): the generated values of the 14 drawn parameters, then the
 /// observation parameters every type shares, as type 0 of the capture has them.
 fn player_type_texts(captured: &str, generated: &[sim::PlayerType]) -> Vec<String> {
-    let first = captured.lines().map(str::trim).find(|l| !l.is_empty()).unwrap_or("");
+    let first = captured
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty())
+        .unwrap_or("");
     let marker = "(catchable_area_l_stretch ";
     let shared = first
         .find(marker)
@@ -186,7 +190,11 @@ mod tests {
             &sim::ServerParams::v19(),
             &hetero,
         );
-        let want: Vec<&str> = captured.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let want: Vec<&str> = captured
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
         let got = player_type_texts(captured, &types);
         assert_eq!(got.len(), want.len());
         for (g, w) in got.iter().zip(&want) {

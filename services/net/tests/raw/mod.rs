@@ -78,4 +78,19 @@ impl RawClient {
         }
         panic!("no message starting with {prefix}");
     }
+
+    /// Every datagram that arrives within `wait` of the previous one (or of the call), as
+    /// sent (newline kept).
+    pub fn drain(&mut self, wait: Duration) -> Vec<String> {
+        self.socket.set_read_timeout(Some(wait)).unwrap();
+        let mut out = Vec::new();
+        let mut buf = vec![0u8; 9000];
+        while let Ok((n, from)) = self.socket.recv_from(&mut buf) {
+            self.peer.get_or_insert(from);
+            let end = buf[..n].iter().position(|&b| b == 0).unwrap_or(n);
+            out.push(String::from_utf8_lossy(&buf[..end]).to_string());
+        }
+        self.socket.set_read_timeout(Some(REPLY_TIMEOUT)).unwrap();
+        out
+    }
 }

@@ -48,15 +48,13 @@ pub struct ServeArgs {
 
 /// Parameters the embedded server does not take from its options, with the value its
 /// behaviour matches where that is not the reference run's (it writes no text log, writes
-/// its game log as uncompressed version 6, plays no extra halves or penalty shoot-outs, has
-/// no online coach port).
-const OWN_VALUES: [(&str, &str); 6] = [
+/// its game log as uncompressed version 6, plays no penalty shoot-outs: a game still drawn
+/// after extra time is over).
+const OWN_VALUES: [(&str, &str); 4] = [
     ("text_logging", "0"),
     ("game_log_version", "6"),
     ("game_log_compression", "0"),
-    ("nr_extra_halfs", "0"),
     ("penalty_shoot_outs", "0"),
-    ("olcoach_port", "none"),
 ];
 
 /// What rcssserver-style options asked for.
@@ -64,6 +62,11 @@ const OWN_VALUES: [(&str, &str); 6] = [
 struct ServerOptions {
     port: Option<u16>,
     coach_port: Option<u16>,
+    olcoach_port: Option<u16>,
+    /// `player::` parameters of the heterogeneous types.
+    hetero: touchline_sim::hetero::HeteroParams,
+    /// Whether `player::random_seed` was given.
+    hetero_seed_given: bool,
     synch: Option<bool>,
     referee: Option<bool>,
     /// Simulated parameters (rcssserver names) and their values.
@@ -140,6 +143,7 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
         match (scope, name) {
             ("server", "port") => out.port = Some(port()?),
             ("server", "coach_port") => out.coach_port = Some(port()?),
+            ("server", "olcoach_port") => out.olcoach_port = Some(port()?),
             ("server", "synch_mode") => out.synch = on,
             ("server", "coach_w_referee") => out.referee = on,
             // The server's auto mode and full state read these from the parameter values.
@@ -165,6 +169,17 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
                         .map_err(|e| anyhow::anyhow!("`{option}`: {e}"))?;
                 if simulated {
                     out.simulated.push((name.to_string(), n));
+                }
+            }
+            ("player", _) => {
+                let n = number.unwrap_or(f64::NAN);
+                simulated = number.is_some()
+                    && out
+                        .hetero
+                        .set_by_name(name, n)
+                        .map_err(|e| anyhow::anyhow!("`{option}`: {e}"))?;
+                if name == "random_seed" {
+                    out.hetero_seed_given = true;
                 }
             }
             _ => simulated = false,
@@ -260,16 +275,37 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             },
             ..WorldConfig::default()
         },
+        hetero: {
+            let mut h = options.hetero.clone();
+            if !options.hetero_seed_given {
+                // rcssserver draws an unseeded run's seed; here the run's seed decides it.
+                h.random_seed = i64::from((args.seed & 0x7fff_ffff) as u32);
+            }
+            h
+        },
         ..ServerConfig::default()
     };
-    let server = Server::bind_ports(addr, trainer_addr, config).with_context(|| {
-        format!("binding the player port {addr} and the trainer port {trainer_addr}")
-    })?;
+    let olcoach_addr = SocketAddr::new(
+        args.host,
+        options
+            .olcoach_port
+            .unwrap_or(if port == 0 { 0 } else { port.saturating_add(2) }),
+    );
+    let olcoach = std::net::UdpSocket::bind(olcoach_addr)
+        .with_context(|| format!("binding the online coach port {olcoach_addr}"))?;
+    let server = Server::bind_ports(addr, trainer_addr, config)
+        .with_context(|| {
+            format!("binding the player port {addr} and the trainer port {trainer_addr}")
+        })?
+        .with_online_coach(olcoach);
     let handle = server.spawn().context("starting the server")?;
     eprintln!(
-        "serving the embedded simulator: players {} trainer {} ({} mode); Ctrl-C stops",
+        "serving the embedded simulator: players {} trainer {} online coach {} ({} mode); Ctrl-C stops",
         handle.player_addr(),
         handle.trainer_addr(),
+        handle
+            .online_coach_addr()
+            .map_or_else(|| "-".to_string(), |a| a.to_string()),
         if synch { "synch" } else { "real-time" }
     );
     let stats = handle.wait().context("running the server")?;
@@ -361,18 +397,26 @@ mod tests {
             (o.game_logging, o.game_log_dir.as_deref()),
             (Some(true), Some("/tmp/logs"))
         );
+        // The online coach port, the types' parameters and extra halves are modelled now.
+        let o = opts(&[
+            "server::olcoach_port=7102",
+            "player::player_types=5",
+            "player::random_seed=42",
+            "server::nr_extra_halfs=1",
+        ])
+        .unwrap();
+        assert_eq!(o.olcoach_port, Some(7102));
+        assert_eq!((o.hetero.player_types, o.hetero.random_seed), (5, 42));
+        assert!(o.hetero_seed_given);
+        assert_eq!(o.params.nr_extra_halfs, 1);
+        check_error(&["player::player_types=0"], "at least 1");
+        check_error(&["player::random_seed=1.5"], "whole number");
+        // Penalty shoot-outs are not played: only `false` is accepted.
         check_error(
-            &["server::olcoach_port=6002"],
-            "does not model server::olcoach_port",
+            &["server::penalty_shoot_outs=true"],
+            "does not model server::penalty_shoot_outs",
         );
-        check_error(
-            &["player::player_types=1"],
-            "does not model player::player_types",
-        );
-        check_error(
-            &["server::nr_extra_halfs=2"],
-            "does not model server::nr_extra_halfs",
-        );
+        assert!(opts(&["server::penalty_shoot_outs=false"]).is_ok());
         // The full state is modelled: the option reaches the parameter messages, which the
         // server reads it from.
         let o = parse_options(&["server::fullstate_r=1".to_string()]).unwrap();
