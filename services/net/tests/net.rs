@@ -473,6 +473,7 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     config.game_log = Some(touchline_net::GameLogConfig {
         dir: logs.path().to_path_buf(),
         fixed_name: None,
+        text_log: true,
     });
     let server = spawn_server(config);
     let mut c = RawClient::new(server.player_addr());
@@ -803,6 +804,9 @@ fn a_monitor_watches_the_game_and_kicks_it_off() {
     server.shutdown().unwrap();
 }
 
+/// Who got what in a transcript: (client, text).
+type Said = (String, String);
+
 /// `(hear 35 ...`, `(ok look 49 ...`, `(see_global 0 ...` with the time replaced: the
 /// capture ran in real time, the replay on a manual clock.
 fn without_time(text: &str) -> String {
@@ -885,8 +889,7 @@ fn check_online_coach_replays_the_real_servers_transcript() {
     clients.insert("trainer".to_string(), RawClient::new(server.trainer_addr()));
     // Blocks: one command sent, then what each client got (`<`) and saw among the
     // periodic messages (`=`).
-    let mut blocks: Vec<(String, String, Vec<(String, String)>, Vec<(String, String)>)> =
-        Vec::new();
+    let mut blocks: Vec<(String, String, Vec<Said>, Vec<Said>)> = Vec::new();
     for line in transcript.lines() {
         let Some((kind, rest)) = line.split_once(' ') else {
             continue;

@@ -344,6 +344,7 @@ pub fn read_cycles(path: &Path, mode: ReadMode) -> Result<Vec<RecordedCycle>, St
                             referee_modes.insert(e.cycle, m);
                         }
                     }
+                    PlayEventKind::Command => {}
                 }
             }
             Some(Channel::Episode) => {

@@ -279,9 +279,12 @@ pub enum PlayEventKind {
     PlayMode,
     /// The referee said something; the text is the message as heard.
     Referee,
+    /// A client sent a command (a game served to several clients): the text is
+    /// `WHO: COMMAND` as a text log writes it (`TeamA_3: (dash 100)`, `TeamA_Coach: (look)`).
+    Command,
 }
 
-/// Channel `/events`: a referee message or a play-mode change.
+/// Channel `/events`: a referee message, a play-mode change or a client's command.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlayEvent {
     /// Server cycle.

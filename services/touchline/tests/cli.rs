@@ -858,3 +858,126 @@ fn check_agent_record_over_udp_runs_the_flaw_detectors() {
         "{text}"
     );
 }
+
+/// `sim serve --record`: two clients of two teams play a short game in auto mode; when the
+/// server ends it, the game is one session of every player's ground truth, the first left
+/// player's commands as its actions and the other client's as `command` events, with the
+/// game and text logs kept.
+#[test]
+fn check_sim_serve_records_the_game_as_a_session_when_it_ends() {
+    use std::io::{BufRead, BufReader};
+    let data = tempfile::tempdir().unwrap();
+    let data_dir = data.path().to_string_lossy().into_owned();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(["sim", "serve", "--record", "--data-dir", &data_dir])
+        .args([
+            "server::port=0",
+            "server::coach_port=0",
+            "server::olcoach_port=0",
+            "server::synch_mode=true",
+            "server::auto_mode=true",
+            "server::half_time=2",
+            "server::nr_extra_halfs=0",
+            "server::connect_wait=5",
+            "server::kick_off_wait=3",
+            "server::game_over_wait=3",
+        ])
+        .env_remove("TOUCHLINE_DATA_DIR")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    err.read_line(&mut line).unwrap();
+    // The rest of stderr is read on, so the server's last lines find an open pipe.
+    let rest = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut err, &mut s);
+        s
+    });
+    let player: std::net::SocketAddr = word_after(&line, "players").parse().unwrap();
+    let clients: Vec<std::net::UdpSocket> = ["TeamA", "TeamB"]
+        .iter()
+        .map(|team| {
+            let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+            s.set_read_timeout(Some(std::time::Duration::from_millis(500)))
+                .unwrap();
+            s.send_to(format!("(init {team} (version 19))\0").as_bytes(), player)
+                .unwrap();
+            s
+        })
+        .collect();
+    // Each client answers every (think): TeamA turns, TeamB dashes; until the server stops.
+    let mut peers = [None, None];
+    let mut buf = [0u8; 16384];
+    let mut silent = [false, false];
+    while !(silent[0] && silent[1]) {
+        for (i, s) in clients.iter().enumerate() {
+            match s.recv_from(&mut buf) {
+                Ok((n, from)) => {
+                    silent[i] = false;
+                    let peer = *peers[i].get_or_insert(from);
+                    if &buf[..n.min(7)] == b"(think)" {
+                        let cmd = if i == 0 { "(turn 10)" } else { "(dash 30)" };
+                        s.send_to(format!("{cmd}\0").as_bytes(), peer).unwrap();
+                        s.send_to(b"(done)\0", peer).unwrap();
+                    }
+                }
+                Err(_) => silent[i] = true,
+            }
+        }
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let err = rest.join().unwrap();
+    assert!(out.status.success(), "{text}{err}");
+    assert!(
+        text.contains("recorded the game TeamA vs TeamB as session 1 ("),
+        "{text}"
+    );
+    assert!(text.contains("recorded session 1"), "{text}");
+    assert!(text.contains("flaws session=1 count="), "{text}");
+    // 40 cycles of play (two halves of 20), each a show line: 41 cycles at least.
+    let cycles: usize = text
+        .split("session 1 (")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!((41..=50).contains(&cycles), "{cycles} cycles: {text}");
+    let jsonl = data.path().join("s1.jsonl");
+    let export = touchline(&[
+        "sessions",
+        "export",
+        "1",
+        "-o",
+        &jsonl.to_string_lossy(),
+        "--format",
+        "jsonl",
+        "--data-dir",
+        &data_dir,
+    ]);
+    assert!(export.status.success(), "{}", stderr(&export));
+    let messages = std::fs::read_to_string(&jsonl).unwrap();
+    let commands = messages
+        .lines()
+        .filter(|l| l.contains("\"kind\":\"command\""))
+        .count();
+    let dashes = messages
+        .lines()
+        .filter(|l| l.contains("TeamB_1: (dash 30)"))
+        .count();
+    assert!(
+        dashes >= 38,
+        "{dashes} dashes of TeamB_1 among {commands} command events"
+    );
+    assert!(
+        !messages.lines().any(|l| l.contains("TeamA_1: (turn 10)")),
+        "the recorded player's own commands are its actions, not events"
+    );
+    assert!(
+        messages.contains("(turn 10)"),
+        "TeamA_1's turns as its actions"
+    );
+}

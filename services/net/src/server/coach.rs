@@ -152,6 +152,9 @@ impl Game {
         } else {
             sim::Side::Right
         };
+        if let Some(team) = self.teams[side_i] {
+            self.log_received(&format!("{team}_Coach"), bytes);
+        }
         let text = crate::datagram::text_of(bytes);
         for part in proto::split_commands(text) {
             match part.and_then(proto::OnlineCoachCommand::parse) {

@@ -518,6 +518,9 @@ impl Game {
             send_to(&p.socket, p.peer, &to_players);
         }
         self.coaches_hear(&to_players);
+        if let Some(log) = self.game_log.as_mut() {
+            log.text_line(&self.world, &format!("(referee {msg})"));
+        }
         match event {
             sim::RefereeEvent::Mode(sim::PlayMode::PlayOn) => self.last_play_on_start = t,
             sim::RefereeEvent::HalfTime | sim::RefereeEvent::TimeExtended => {
@@ -879,6 +882,8 @@ impl Game {
                     .to_string(),
             );
         }
+        let who = format!("{}_{}", p.team, p.id.unum.get());
+        self.log_received(&who, bytes);
         let mut cmds = Vec::new();
         for r in proto::PlayerCommand::parse_datagram(text_of(bytes)) {
             match r {
@@ -888,6 +893,17 @@ impl Game {
         }
         for c in &cmds {
             self.player_command(i, c);
+        }
+    }
+
+    /// The text log's `Recv WHO: COMMAND` line for each command of a datagram.
+    pub(crate) fn log_received(&mut self, who: &str, bytes: &[u8]) {
+        let Some(log) = self.game_log.as_mut() else {
+            return;
+        };
+        for part in proto::split_commands(text_of(bytes)).flatten() {
+            let text = String::from_utf8_lossy(part);
+            log.text_line(&self.world, &format!("Recv {who}: {}", text.trim()));
         }
     }
 
@@ -969,6 +985,7 @@ impl Game {
         bytes: &[u8],
         spawner: &mut Spawner,
     ) {
+        self.log_received("Coach", bytes);
         let mut cmds = Vec::new();
         for r in proto::TrainerCommand::parse_datagram(text_of(bytes)) {
             match r {

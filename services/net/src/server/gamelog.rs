@@ -19,10 +19,21 @@ pub struct GameLogConfig {
     pub dir: PathBuf,
     /// `game_log_fixed_name` when `game_log_fixed` is on; `None`: a dated name at the end.
     pub fixed_name: Option<String>,
+    /// `server::text_logging`: also the `.rcl` text log beside it (every command received,
+    /// `T,S<TAB>Recv TEAM_UNUM: COMMAND`, and the referee's messages), named as the `.rcg`.
+    pub text_log: bool,
+}
+
+/// An open `.rcl` text log.
+struct TextLog {
+    out: BufWriter<File>,
+    path: PathBuf,
+    failed: bool,
 }
 
 /// An open game log.
 pub(crate) struct GameLog {
+    text: Option<TextLog>,
     out: BufWriter<File>,
     path: PathBuf,
     dated: Option<PathBuf>,
@@ -67,7 +78,18 @@ impl GameLog {
         for p in params {
             writeln!(out, "{p}")?;
         }
+        let text = if config.text_log {
+            let path = path.with_extension("rcl");
+            Some(TextLog {
+                out: BufWriter::new(File::create(&path)?),
+                path,
+                failed: false,
+            })
+        } else {
+            None
+        };
         Ok(GameLog {
+            text,
             out,
             path,
             dated,
@@ -126,6 +148,18 @@ impl GameLog {
         self.write(&RcgLine::Show(show));
     }
 
+    /// One line of the text log: `TIME,STOPPAGE<TAB>TEXT` (`Recv TEAM_3: (dash 100)`,
+    /// `Recv Coach: (look)`, `(referee play_on)`).
+    pub(crate) fn text_line(&mut self, world: &sim::World, text: &str) {
+        let Some(t) = self.text.as_mut().filter(|t| !t.failed) else {
+            return;
+        };
+        if let Err(e) = writeln!(t.out, "{},{}\t{text}", world.time(), world.stoppage()) {
+            tracing::error!(path = %t.path.display(), error = %e, "the text log stopped: writing failed");
+            t.failed = true;
+        }
+    }
+
     /// Ends the log as rcssserver does when it exits: the result message and the team line,
     /// then the dated name when the name is not fixed. `stamp` is `YYYYmmddHHMM` (UTC).
     pub(crate) fn finish(mut self, stamp: &str) {
@@ -148,12 +182,25 @@ impl GameLog {
             tracing::error!(path = %self.path.display(), error = %e, "the game log could not be finished");
             return;
         }
-        if let (Some(dir), Some((l, r, sl, sr))) = (&self.dated, &self.team) {
-            let named = dir.join(format!("{stamp}00-{l}_{sl}-vs-{r}_{sr}.rcg"));
-            match std::fs::rename(&self.path, &named) {
-                Ok(()) => tracing::info!(path = %named.display(), "game log written"),
+        let mut text_path = None;
+        if let Some(mut t) = self.text.take() {
+            match t.out.flush() {
+                Ok(()) => text_path = Some(t.path),
                 Err(e) => {
-                    tracing::error!(path = %self.path.display(), error = %e, "the game log kept its temporary name")
+                    tracing::error!(path = %t.path.display(), error = %e, "the text log could not be finished")
+                }
+            }
+        }
+        if let (Some(dir), Some((l, r, sl, sr))) = (&self.dated, &self.team) {
+            let base = format!("{stamp}00-{l}_{sl}-vs-{r}_{sr}");
+            let moves = std::iter::once((self.path.clone(), dir.join(format!("{base}.rcg"))))
+                .chain(text_path.map(|p| (p, dir.join(format!("{base}.rcl")))));
+            for (from, to) in moves {
+                match std::fs::rename(&from, &to) {
+                    Ok(()) => tracing::info!(path = %to.display(), "log written"),
+                    Err(e) => {
+                        tracing::error!(path = %from.display(), error = %e, "the log kept its temporary name")
+                    }
                 }
             }
         } else {

@@ -359,11 +359,50 @@ fn time_up_ends_the_game() {
     for _ in 0..3000 {
         w.step();
     }
+    // Drawn at full time: rcssserver's two extra halves of 1000 cycles, kicked off left then
+    // right (the halves alternate on), then time up whatever the score.
     assert_eq!(w.time(), 6000);
+    assert_eq!(w.play_mode(), PlayMode::BeforeKickOff);
+    assert!(w.events().contains(&RefereeEvent::TimeExtended));
+    assert!(w.trainer_start());
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Left));
+    for _ in 0..1000 {
+        w.step();
+    }
+    assert_eq!((w.time(), w.play_mode()), (7000, PlayMode::BeforeKickOff));
+    assert!(w.events().contains(&RefereeEvent::TimeExtended));
+    assert!(w.trainer_start());
+    assert_eq!(w.play_mode(), PlayMode::KickOff(Side::Right));
+    for _ in 0..1000 {
+        w.step();
+    }
+    assert_eq!(w.time(), 8000);
     assert_eq!(w.play_mode(), PlayMode::TimeOver);
     assert!(w.events().contains(&RefereeEvent::TimeUp));
     w.step();
-    assert_eq!(w.time(), 6000, "nothing moves after time up");
+    assert_eq!(w.time(), 8000, "nothing moves after time up");
+}
+
+#[test]
+fn without_extra_halves_time_up_comes_at_full_time() {
+    let mut params = touchline_sim::ServerParams::v19();
+    params.nr_extra_halfs = 0;
+    let mut w = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        params,
+        ..WorldConfig::noiseless()
+    });
+    w.add_player(id(Side::Left, 1), Role::FieldPlayer).unwrap();
+    w.trainer_change_mode(PlayMode::PlayOn);
+    for _ in 0..3000 {
+        w.step();
+    }
+    assert!(w.trainer_start());
+    for _ in 0..3000 {
+        w.step();
+    }
+    assert_eq!((w.time(), w.play_mode()), (6000, PlayMode::TimeOver));
+    assert!(w.events().contains(&RefereeEvent::TimeUp));
 }
 
 #[test]

@@ -288,6 +288,10 @@ fn parse_rcl(text: &str) -> anyhow::Result<Vec<RclCommand>> {
             // `Recv Coach: ...`: not a player.
             continue;
         };
+        if unum == "Coach" {
+            // `Recv TEAM_Coach: ...`: an online coach.
+            continue;
+        }
         let bad = |what: &str| anyhow::anyhow!("rcl line {}: {what} in `{line}`", i + 1);
         let (t, s) = stamp
             .split_once(',')
@@ -410,6 +414,18 @@ pub fn import(
     game: &GameLog,
     controlled: (Side, u8),
 ) -> anyhow::Result<Imported> {
+    import_with(store, game, controlled, &[])
+}
+
+/// [`import`], with every other player's commands as `command` events of their cycle and
+/// `tags` added (`sim serve --record`: a game of several clients as one session).
+pub fn import_with(
+    store: &touchline_store::blocking::Store,
+    game: &GameLog,
+    controlled: (Side, u8),
+    tags: &[String],
+) -> anyhow::Result<Imported> {
+    let all_commands = !tags.is_empty();
     use touchline_store::schema::{
         Action, BallState, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind, PlayerState,
         SessionKind, Vec2,
@@ -442,6 +458,16 @@ pub fn import(
     {
         mine.entry((c.time, c.stoppage)).or_default().push(c);
     }
+    let mut others: std::collections::BTreeMap<(u32, u32), Vec<&RclCommand>> =
+        std::collections::BTreeMap::new();
+    if all_commands {
+        for c in commands
+            .iter()
+            .filter(|c| !(c.unum == controlled.1 && &c.team == team_of(controlled.0)))
+        {
+            others.entry((c.time, c.stoppage)).or_default().push(c);
+        }
+    }
     let mut meta = SessionMeta::new(SessionKind::Imported, "match", 0);
     meta.policy = Some(format!("rcg:{}", game.name));
     meta.server.mode = touchline_store::schema::ServerMode::External;
@@ -455,6 +481,7 @@ pub fn import(
         format!("{TEAM_TAG_LEFT}{}", teams.0),
         format!("{TEAM_TAG_RIGHT}{}", teams.1),
     ];
+    meta.tags.extend(tags.iter().cloned());
     let mut rec = store
         .begin_session(meta)
         .context("beginning the imported session")?;
@@ -512,6 +539,14 @@ pub fn import(
                     mine.get(&occurrence).cloned().unwrap_or_default()
                 };
                 used += sent.len();
+                let heard: Vec<&RclCommand> = if cycle == 0 {
+                    others
+                        .range(..=occurrence)
+                        .flat_map(|(_, v)| v.iter().copied())
+                        .collect()
+                } else {
+                    others.get(&occurrence).cloned().unwrap_or_default()
+                };
                 // The body command of the cycle names the action; the rest stay in the text.
                 let body = sent
                     .iter()
@@ -564,6 +599,11 @@ pub fn import(
                             kind: PlayEventKind::PlayMode,
                             text,
                         })
+                        .chain(heard.iter().map(|c| PlayEvent {
+                            cycle,
+                            kind: PlayEventKind::Command,
+                            text: format!("{}_{}: {}", c.team, c.unum, c.command),
+                        }))
                         .collect(),
                 };
                 rec.record_cycle(&record)

@@ -110,7 +110,7 @@ pub enum ListFormat {
 }
 
 /// `SIDE:UNUM` (`l:1`, `r:10`).
-fn parse_player(text: &str) -> anyhow::Result<(touchline_protocol::Side, u8)> {
+pub(crate) fn parse_player(text: &str) -> anyhow::Result<(touchline_protocol::Side, u8)> {
     text.split_once(':')
         .and_then(|(s, u)| {
             let side = match s {

@@ -44,14 +44,24 @@ pub struct ServeArgs {
     /// flags above.
     #[arg(value_name = "server::NAME=VALUE")]
     options: Vec<String>,
+    /// Store the game as a session when it ends (it must end by itself:
+    /// `server::auto_mode=true`): every player's ground truth each cycle, `--player`'s
+    /// commands as its actions and every other player's as `command` events, from the game
+    /// and text logs the server writes (in `game_log_dir`, else `DATA_DIR/gamelogs`).
+    #[arg(long)]
+    record: bool,
+    /// With `--record`: the player whose commands are the session's actions (`l:1`, `r:4`).
+    #[arg(long, default_value = "l:1", requires = "record")]
+    player: String,
+    #[command(flatten)]
+    data_dir: super::sessions::DataDirArg,
 }
 
 /// Parameters the embedded server does not take from its options, with the value its
 /// behaviour matches where that is not the reference run's (it writes no text log, writes
 /// its game log as uncompressed version 6, plays no penalty shoot-outs: a game still drawn
 /// after extra time is over).
-const OWN_VALUES: [(&str, &str); 4] = [
-    ("text_logging", "0"),
+const OWN_VALUES: [(&str, &str); 3] = [
     ("game_log_version", "6"),
     ("game_log_compression", "0"),
     ("penalty_shoot_outs", "0"),
@@ -80,6 +90,7 @@ struct ServerOptions {
     game_log_dir: Option<String>,
     game_log_fixed: Option<bool>,
     game_log_fixed_name: Option<String>,
+    text_logging: Option<bool>,
 }
 
 /// A value as rcssserver's command line takes it, written as its parameter messages write
@@ -153,6 +164,7 @@ fn parse_options(options: &[String]) -> anyhow::Result<ServerOptions> {
                 | "fullstate_r",
             ) => {}
             ("server", "game_logging") => out.game_logging = on,
+            ("server", "text_logging") => out.text_logging = on,
             ("server", "game_log_fixed") => out.game_log_fixed = on,
             ("server", "game_log_dir") => {
                 out.game_log_dir = Some(text.trim_matches('"').to_string())
@@ -233,25 +245,64 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .map(|(_, v)| v.trim_matches('"').to_string())
             .unwrap_or_default()
     };
-    let game_log = options
-        .game_logging
-        .unwrap_or(false)
-        .then(|| GameLogConfig {
-            dir: options
+    let text_log = options.text_logging.unwrap_or(false);
+    anyhow::ensure!(
+        !text_log || options.game_logging == Some(true) || args.record,
+        "server::text_logging=true: the text log is written beside the game log here; add server::game_logging=true"
+    );
+    let auto_mode = options
+        .overrides
+        .server
+        .iter()
+        .any(|(n, v)| n == "auto_mode" && v == "1");
+    anyhow::ensure!(
+        !args.record || auto_mode,
+        "--record stores the game when it ends, and only a game in auto mode ends by itself: add server::auto_mode=true"
+    );
+    let record_player = if args.record {
+        Some(super::sessions::parse_player(&args.player)?)
+    } else {
+        None
+    };
+    // A recorded game's logs go to a folder of their own, so the pair is found at the end.
+    let record_dir = if args.record {
+        let base = match &options.game_log_dir {
+            Some(d) => std::path::PathBuf::from(d),
+            None => args.data_dir.resolve().join("gamelogs"),
+        };
+        let dir = base.join(format!(
+            "serve-{}-{}",
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs()),
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("creating the game log folder {}", dir.display()))?;
+        Some(dir)
+    } else {
+        None
+    };
+    let game_log = (options.game_logging.unwrap_or(false) || args.record).then(|| GameLogConfig {
+        text_log: text_log || args.record,
+        dir: record_dir.clone().unwrap_or_else(|| {
+            options
                 .game_log_dir
                 .clone()
                 .unwrap_or_else(|| default_text("game_log_dir"))
-                .into(),
-            fixed_name: options
-                .game_log_fixed
-                .unwrap_or(default_text("game_log_fixed") == "1")
-                .then(|| {
-                    options
-                        .game_log_fixed_name
-                        .clone()
-                        .unwrap_or_else(|| default_text("game_log_fixed_name"))
-                }),
-        });
+                .into()
+        }),
+        fixed_name: options
+            .game_log_fixed
+            // rcssserver's default (GAME_LOG_FIXED false), not the reference run's 1.
+            .unwrap_or(false)
+            .then(|| {
+                options
+                    .game_log_fixed_name
+                    .clone()
+                    .unwrap_or_else(|| default_text("game_log_fixed_name"))
+            }),
+    });
     let config = ServerConfig {
         game_log,
         timing: if synch {
@@ -259,7 +310,14 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         } else {
             Timing::REAL_TIME
         },
-        params: options.overrides.clone(),
+        params: {
+            let mut o = options.overrides.clone();
+            if options.game_log_fixed.is_none() {
+                o.server
+                    .push(("game_log_fixed".to_string(), "0".to_string()));
+            }
+            o
+        },
         world: WorldConfig {
             seed: args.seed,
             params: options.params.clone(),
@@ -310,6 +368,51 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     );
     let stats = handle.wait().context("running the server")?;
     eprintln!("stopped after {} steps", stats.steps);
+    if let (Some(dir), Some(player)) = (record_dir, record_player) {
+        record_game(&dir, player, &args.data_dir)?;
+    }
+    Ok(())
+}
+
+/// Stores the game whose `.rcg` and `.rcl` the server left in `dir` as one session, and runs
+/// the flaw detectors over it.
+fn record_game(
+    dir: &std::path::Path,
+    player: (touchline_protocol::Side, u8),
+    data_dir: &super::sessions::DataDirArg,
+) -> anyhow::Result<()> {
+    let find = |ext: &str| -> anyhow::Result<std::path::PathBuf> {
+        std::fs::read_dir(dir)
+            .with_context(|| format!("reading {}", dir.display()))?
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .find(|p| p.extension().is_some_and(|x| x == ext))
+            .ok_or_else(|| {
+                anyhow::anyhow!("no .{ext} in {}: the game was not logged", dir.display())
+            })
+    };
+    let (rcg, rcl) = (find("rcg")?, find("rcl")?);
+    let game = super::rcg::GameLog::load(&rcg, Some(&rcl))?;
+    let store = data_dir.open()?;
+    let imported = super::rcg::import_with(&store, &game, player, &["served".to_string()])
+        .with_context(|| format!("recording {}", rcg.display()))?;
+    let (gf, ga) = (imported.row.goals_for, imported.row.goals_against);
+    let (left, right) = if player.0 == touchline_protocol::Side::Left {
+        (gf, ga)
+    } else {
+        (ga, gf)
+    };
+    println!(
+        "recorded the game {} vs {} as session {} ({} cycles, score {left}-{right}; logs {} and {})",
+        imported.teams.0,
+        imported.teams.1,
+        imported.row.id,
+        imported.cycles,
+        rcg.display(),
+        rcl.display()
+    );
+    super::agent::report_recorded(&store, &imported.row)?;
+    store.close();
     Ok(())
 }
 
