@@ -1,5 +1,6 @@
 //! `touchline sim serve`: the embedded simulator served over the rcssserver protocol (player
-//! port, trainer port = port + 1), in real time or synch mode, until the process is stopped.
+//! port, trainer port = port + 1, online coach port = port + 2), in real time or synch mode,
+//! until the process is stopped or, in auto mode, the game is over (then `--record` stores it).
 //! It takes rcssserver's own `server::NAME=VALUE` / `player::NAME=VALUE` options, so scripts
 //! that start rcssserver can start it.
 
@@ -33,15 +34,17 @@ pub struct ServeArgs {
     #[arg(long, value_parser = ["on", "off"], default_value = "on")]
     noise: String,
     /// rcssserver's options, as its command line takes them: `server::port=6000`,
-    /// `server::coach_port=6001`, `server::synch_mode=true`, `server::coach_w_referee=false`,
-    /// `server::half_time=300`, any physics parameter the simulator models
+    /// `server::coach_port=6001`, `server::olcoach_port=6002` (the online coaches),
+    /// `server::synch_mode=true`, `server::coach_w_referee=false`, `server::half_time=300`,
+    /// `server::nr_extra_halfs=2`, any physics parameter the simulator models
     /// (`server::ball_decay=0.94`), `server::auto_mode` with its waits, `server::fullstate_l` /
-    /// `fullstate_r` (the full state after each `sense_body`); a parameter it does
-    /// not model is accepted only with the value it behaves as (rcssserver's default, or
-    /// `game_logging`/`text_logging` false, no extra halves or penalties), else refused with
-    /// its name, as is a name rcssserver 19 does not have or a value of the wrong kind. Every
-    /// value is written into the `server_param` / `player_param` messages. They win over the
-    /// flags above.
+    /// `fullstate_r` (the full state after each `sense_body`), `server::game_logging` and
+    /// `server::text_logging` (the `.rcg` and `.rcl`), the heterogeneous types'
+    /// `player::player_types`, `player::random_seed`, `player::pt_max`, ... ; a parameter it
+    /// does not model is accepted only with the value it behaves as (rcssserver's default,
+    /// `penalty_shoot_outs` false), else refused with its name, as is a name rcssserver 19
+    /// does not have or a value of the wrong kind. Every value is written into the
+    /// `server_param` / `player_param` messages. They win over the flags above.
     #[arg(value_name = "server::NAME=VALUE")]
     options: Vec<String>,
     /// Store the game as a session when it ends (it must end by itself:
@@ -483,9 +486,9 @@ mod tests {
         check_error(&["server::port"], "an `=` and the value");
         check_error(&["coach::port=1"], "unknown option group `coach`");
         // What it does not model is refused with its name, unless asked for what it does.
-        check_error(
-            &["server::text_logging=true"],
-            "does not model server::text_logging",
+        assert_eq!(
+            opts(&["server::text_logging=true"]).unwrap().text_logging,
+            Some(true)
         );
         check_error(
             &["server::game_log_version=5"],
