@@ -529,15 +529,31 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
     // later half, 5 after time_over (133 measured).
     assert!((130..140).contains(&stats.steps), "{} steps", stats.steps);
     // The game log: renamed at the end as rcssserver names it, read back line by line.
-    let files: Vec<String> = std::fs::read_dir(logs.path())
+    let mut files: Vec<String> = std::fs::read_dir(logs.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(files.len(), 1, "{files:?}");
+    files.sort();
+    assert_eq!(files.len(), 2, "{files:?}");
     assert!(
         files[0].ends_with("-Auto_0-vs-null_0.rcg") && files[0].len() == 35,
         "{files:?}"
     );
+    // The text log beside it, renamed with it: every command and the referee's calls.
+    assert_eq!(files[1], files[0].replace(".rcg", ".rcl"));
+    let rcl = std::fs::read_to_string(logs.path().join(&files[1])).unwrap();
+    let dones = rcl
+        .lines()
+        .filter(|l| l.ends_with("\tRecv Auto_1: (done)"))
+        .count();
+    assert!(dones >= 80, "{dones} dones in the text log");
+    // Time stands at 0 before the kick-off while the stoppage count runs, as in rcssserver's.
+    assert!(
+        rcl.lines()
+            .any(|l| l.starts_with("0,") && l.ends_with("\t(referee kick_off_l)")),
+        "{rcl:.300}"
+    );
+    assert!(rcl.contains("\t(referee time_extended)"));
     let text = std::fs::read_to_string(logs.path().join(&files[0])).unwrap();
     let lines = touchline_protocol::parse_rcg(&text).unwrap();
     use touchline_protocol::RcgLine;

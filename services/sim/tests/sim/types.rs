@@ -2,7 +2,9 @@
 //! with the movement noise off as the real server moved them (`data/types/types_v19.txt`,
 //! captured by `data/types/capture.py`): positions, velocities, body, stamina, effort and
 //! capacity every cycle, through substitution, recovery and the types' own speed, decay,
-//! dash rate, stamina increase, effort and inertia.
+//! dash rate, stamina increase, effort and inertia; and each type's kicks
+//! (`data/types/kicks_v19.txt`): a ball 0.02 m inside its kickable area flies as on the real
+//! server, one 0.02 m outside it stays.
 
 use super::common::id;
 use touchline_sim::hetero::{generate, HeteroParams};
@@ -105,4 +107,73 @@ fn every_generated_type_moves_as_on_rcssserver() {
     }
     assert_eq!(types_seen.len(), 18);
     assert!(checked > 800, "{checked} cycles compared");
+}
+
+#[test]
+fn every_generated_type_kicks_as_on_rcssserver() {
+    let data = include_str!("../data/types/kicks_v19.txt");
+    let params = ServerParams::v19();
+    let hetero = HeteroParams {
+        random_seed: 42,
+        ..HeteroParams::default()
+    };
+    let mut w = World::new(WorldConfig {
+        noise: NoiseConfig {
+            player_rand: 0.0,
+            ball_rand: 0.0,
+            kick_rand_factor: 0.0,
+            ..NoiseConfig::server()
+        },
+        referee: RefereeMode::Off,
+        ..WorldConfig::default()
+    });
+    w.set_player_types(generate(&PlayerType::default_type(), &params, &hetero));
+    let me = id(Side::Left, 1);
+    w.add_player(me, Role::FieldPlayer).unwrap();
+    w.trainer_change_mode(PlayMode::PlayOn);
+    let (mut flying, mut checked) = (0, 0);
+    for line in data.lines().filter(|l| !l.starts_with('#')) {
+        let (kind, rest) = line.split_once(' ').unwrap();
+        let (t, rest) = rest.split_once(' ').unwrap();
+        let t: u32 = t.parse().unwrap();
+        while w.time() < t {
+            w.step();
+        }
+        let v = numbers(rest);
+        match kind {
+            "B" => {
+                let b = w.ball();
+                check_close("ball x", t, b.pos.x, v[0]);
+                check_close("ball y", t, b.pos.y, v[1]);
+                check_close("ball vx", t, b.vel.x, v[2]);
+                check_close("ball vy", t, b.vel.y, v[3]);
+                if v[2] != 0.0 {
+                    flying += 1;
+                }
+                checked += 1;
+            }
+            "T" if rest.starts_with("(move (ball)") => {
+                w.trainer_move_ball(Vec2::new(v[0], v[1]), Vec2::ZERO)
+            }
+            "T" if rest.starts_with("(change_player_type") => {
+                w.substitute(me, v[1] as u32).unwrap()
+            }
+            "T" => w
+                .trainer_move_player(me, Vec2::new(v[1], v[2]), Some(v[3]), Some(Vec2::ZERO))
+                .unwrap(),
+            _ => {
+                w.apply_command(
+                    me,
+                    &Command::Kick {
+                        power: v[0],
+                        dir_deg: v[1],
+                    },
+                )
+                .unwrap();
+            }
+        }
+    }
+    // Every type's kick from inside flew (5 cycles each), none from outside.
+    assert_eq!(flying, 18 * 5);
+    assert!(checked > 180, "{checked} cycles compared");
 }
