@@ -1,7 +1,9 @@
-//! A line diff of two rule-set texts (longest common subsequence), printed in unified style
-//! with every line as context, for the API's diff of two versions.
+//! A line diff of two rule-set texts for the API's diff of two versions: `similar`'s Myers
+//! diff, printed as a unified diff with hunks (three lines of context), removals before
+//! additions as `diff -u` prints them.
 
 use serde::Serialize;
+use similar::{ChangeTag, TextDiff};
 
 /// One line of a diff.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -24,64 +26,50 @@ pub struct LineDiff {
     pub added: usize,
     /// Lines only in the old text.
     pub removed: usize,
+    #[serde(skip)]
+    old: String,
+    #[serde(skip)]
+    new: String,
 }
 
 impl LineDiff {
-    /// `--- from` / `+++ to` then every line prefixed by ` `, `-` or `+`.
+    /// `--- from` / `+++ to` then the hunks (`@@ -a,b +c,d @@`) with three lines of context.
     pub fn unified(&self, from: &str, to: &str) -> String {
-        let mut out = format!("--- {from}\n+++ {to}\n");
-        for l in &self.lines {
-            let (p, t) = match l {
-                DiffLine::Same(t) => (' ', t),
-                DiffLine::Removed(t) => ('-', t),
-                DiffLine::Added(t) => ('+', t),
-            };
-            out.push(p);
-            out.push_str(t);
-            out.push('\n');
-        }
-        out
+        TextDiff::from_lines(&self.old, &self.new)
+            .unified_diff()
+            .context_radius(3)
+            .header(from, to)
+            .to_string()
     }
 }
 
 /// Diffs `old` against `new` line by line.
 pub fn line_diff(old: &str, new: &str) -> LineDiff {
-    let a: Vec<&str> = old.lines().collect();
-    let b: Vec<&str> = new.lines().collect();
-    let (n, m) = (a.len(), b.len());
-    // lcs[i][j]: length of the LCS of a[i..] and b[j..].
-    let mut lcs = vec![vec![0u32; m + 1]; n + 1];
-    for i in (0..n).rev() {
-        for j in (0..m).rev() {
-            lcs[i][j] = if a[i] == b[j] {
-                lcs[i + 1][j + 1] + 1
-            } else {
-                lcs[i + 1][j].max(lcs[i][j + 1])
-            };
-        }
-    }
-    let (mut i, mut j) = (0, 0);
-    let mut lines = Vec::with_capacity(n.max(m));
+    let diff = TextDiff::from_lines(old, new);
     let (mut added, mut removed) = (0, 0);
-    while i < n || j < m {
-        if i < n && j < m && a[i] == b[j] {
-            lines.push(DiffLine::Same(a[i].to_string()));
-            i += 1;
-            j += 1;
-        } else if j < m && (i == n || lcs[i][j + 1] >= lcs[i + 1][j]) {
-            lines.push(DiffLine::Added(b[j].to_string()));
-            added += 1;
-            j += 1;
-        } else {
-            lines.push(DiffLine::Removed(a[i].to_string()));
-            removed += 1;
-            i += 1;
-        }
-    }
+    let lines = diff
+        .iter_all_changes()
+        .map(|c| {
+            let text = c.value().trim_end_matches(['\n', '\r']).to_string();
+            match c.tag() {
+                ChangeTag::Equal => DiffLine::Same(text),
+                ChangeTag::Delete => {
+                    removed += 1;
+                    DiffLine::Removed(text)
+                }
+                ChangeTag::Insert => {
+                    added += 1;
+                    DiffLine::Added(text)
+                }
+            }
+        })
+        .collect();
     LineDiff {
         lines,
         added,
         removed,
+        old: old.to_string(),
+        new: new.to_string(),
     }
 }
 
@@ -94,9 +82,26 @@ mod tests {
         let d = line_diff("a\nb\nc\n", "a\nx\nc\nd\n");
         assert_eq!(
             d.unified("v1", "v2"),
-            "--- v1\n+++ v2\n a\n+x\n-b\n c\n+d\n"
+            "--- v1\n+++ v2\n@@ -1,3 +1,4 @@\n a\n-b\n+x\n c\n+d\n"
         );
         assert_eq!((d.added, d.removed), (2, 1));
+        assert_eq!(
+            d.lines[1..3],
+            [DiffLine::Removed("b".into()), DiffLine::Added("x".into())]
+        );
         assert_eq!(line_diff("same\n", "same\n").added, 0);
+    }
+
+    #[test]
+    fn far_apart_changes_make_two_hunks() {
+        let old: String = (1..=20).map(|i| format!("r{i}\n")).collect();
+        let new = old.replace("r2\n", "r2b\n").replace("r18\n", "r18b\n");
+        let u = line_diff(&old, &new).unified("a", "b");
+        assert_eq!(u.matches("@@ ").count(), 2, "{u}");
+        assert!(u.contains("@@ -1,5 +1,5 @@"), "{u}");
+        assert!(
+            !u.contains(" r10\n"),
+            "lines far from a change are left out: {u}"
+        );
     }
 }

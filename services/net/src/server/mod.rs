@@ -75,7 +75,7 @@ pub struct ServerConfig {
     /// Synch mode: how long the server waits for all `(done)`s before it moves on (rcssserver
     /// prints "Someone missed a cycle" after 1250 ms).
     pub think_timeout: Duration,
-    /// Synch mode: the extra wait per cycle in `before_kick_off` (rcssserver sleeps 50 ms, a
+    /// Synch mode: the extra wait per cycle while the time is 0 (rcssserver sleeps 50 ms, a
     /// connecting phase of ~20 cycles/s).
     pub before_kick_off_pause: Duration,
     /// Parameter values written into the `server_param` / `player_param` messages.
@@ -424,7 +424,9 @@ fn run_synch(game: &mut Game, rx: &Receiver<Event>, spawner: &mut Spawner) {
         game.send_late_sees();
         let started = Instant::now();
         let deadline = started + game.config.think_timeout;
-        let pause_end = if game.in_before_kick_off() {
+        // rcssserver's `doSendThink` sleeps while the time is 0 (the connecting phase), not
+        // in the before_kick_off of a later half.
+        let pause_end = if game.time() == 0 {
             started + game.config.before_kick_off_pause
         } else {
             started
