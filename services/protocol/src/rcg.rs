@@ -152,6 +152,9 @@ pub enum RcgLine {
         score_left: u32,
         /// Right score.
         score_right: u32,
+        /// After a penalty shoot-out has begun: left scored, left missed, right scored, right
+        /// missed (rcssserver writes them once a penalty has been taken).
+        penalties: Option<[u32; 4]>,
     },
     /// `(show T ...)`.
     Show(RcgShow),
@@ -290,7 +293,14 @@ impl fmt::Display for RcgLine {
                 right,
                 score_left,
                 score_right,
-            } => write!(f, "(team {time} {left} {right} {score_left} {score_right})"),
+                penalties,
+            } => {
+                write!(f, "(team {time} {left} {right} {score_left} {score_right}")?;
+                if let Some([a, b, c, d]) = penalties {
+                    write!(f, " {a} {b} {c} {d}")?;
+                }
+                f.write_str(")")
+            }
             RcgLine::Show(s) => s.fmt(f),
             RcgLine::Msg { time, board, text } => {
                 let mut quoted = String::with_capacity(text.len() + 2);
@@ -553,6 +563,16 @@ pub fn parse_rcg_line(text: &str) -> Result<RcgLine, String> {
             right: atom(items.get(3), "the right team")?.to_string(),
             score_left: unsigned(items.get(4), "the left score")?,
             score_right: unsigned(items.get(5), "the right score")?,
+            penalties: if items.len() > 6 {
+                Some([
+                    unsigned(items.get(6), "the left penalties scored")?,
+                    unsigned(items.get(7), "the left penalties missed")?,
+                    unsigned(items.get(8), "the right penalties scored")?,
+                    unsigned(items.get(9), "the right penalties missed")?,
+                ])
+            } else {
+                None
+            },
         }),
         "show" => parse_show(items).map(RcgLine::Show),
         "msg" => Ok(RcgLine::Msg {

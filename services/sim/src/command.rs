@@ -274,7 +274,10 @@ impl World {
         let p = &mut self.players[i];
         p.command_done = true;
         p.flags.catch = true;
-        if p.role != Role::Goalie || p.catch_ban_cycles > 0 || self.mode != PlayMode::PlayOn {
+        if p.role != Role::Goalie
+            || p.catch_ban_cycles > 0
+            || (self.mode != PlayMode::PlayOn && !self.mode.is_penalty_shootout())
+        {
             p.flags.catch_fault = true;
             return CommandOutcome::Executed;
         }

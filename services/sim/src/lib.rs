@@ -11,6 +11,7 @@ pub mod hetero;
 pub mod ids;
 pub mod landmarks;
 pub mod params;
+pub mod penalty;
 pub mod playmode;
 pub mod quantize;
 pub mod referee;

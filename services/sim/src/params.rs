@@ -119,6 +119,8 @@ pub struct ServerParams {
     pub nr_extra_halfs: u32,
     /// Length of an extra half in seconds.
     pub extra_half_time_s: u32,
+    /// The penalty shoot-out after a drawn extra time.
+    pub penalty: crate::penalty::PenaltyParams,
     /// Unclaimed set plays become a drop ball after this many cycles.
     pub drop_ball_time: u32,
     /// Distance of a corner kick from the corner flag (metres).
@@ -191,6 +193,7 @@ impl ServerParams {
             nr_normal_halfs: 2,
             nr_extra_halfs: 2,
             extra_half_time_s: 100,
+            penalty: crate::penalty::PenaltyParams::default(),
             drop_ball_time: 100,
             ckick_margin: 1.0,
         }
@@ -277,6 +280,15 @@ impl ServerParams {
             "nr_normal_halfs" => self.nr_normal_halfs = whole(value)?,
             "nr_extra_halfs" => self.nr_extra_halfs = whole(value)?,
             "extra_half_time" => self.extra_half_time_s = whole(value)?,
+            "penalty_shoot_outs" => self.penalty.penalty_shoot_outs = value != 0.0,
+            "pen_dist_x" => self.penalty.pen_dist_x = value,
+            "pen_max_goalie_dist_x" => self.penalty.pen_max_goalie_dist_x = value,
+            "pen_nr_kicks" => self.penalty.pen_nr_kicks = whole(value)?,
+            "pen_max_extra_kicks" => self.penalty.pen_max_extra_kicks = whole(value)?,
+            "pen_setup_wait" => self.penalty.pen_setup_wait = whole(value)?,
+            "pen_ready_wait" => self.penalty.pen_ready_wait = whole(value)?,
+            "pen_taken_wait" => self.penalty.pen_taken_wait = whole(value)?,
+            "pen_before_setup_wait" => self.penalty.pen_before_setup_wait = whole(value)?,
             "drop_ball_time" => self.drop_ball_time = whole(value)?,
             "ckick_margin" => self.ckick_margin = value,
             _ => return Ok(false),

@@ -199,6 +199,15 @@ impl PlayMode {
         }
     }
 
+    /// The penalty shoot-out's modes (rcssserver's `Referee::isPenaltyShootOut`).
+    pub fn is_penalty_shootout(self) -> bool {
+        use PlayMode::*;
+        matches!(
+            self,
+            PenaltySetup(_) | PenaltyReady(_) | PenaltyTaken(_) | PenaltyMiss(_) | PenaltyScore(_)
+        )
+    }
+
     /// Whether a kick in this mode fails (kick fault) whatever the ball's distance.
     pub fn forbids_kick(self) -> bool {
         use PlayMode::*;

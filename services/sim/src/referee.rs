@@ -40,6 +40,9 @@ pub enum RefereeEvent {
     TimeUp,
     /// A drawn game goes into (another) extra half: `time_extended`.
     TimeExtended,
+    /// A call of the penalty shoot-out (`penalty_onfield_l`, `penalty_foul_r`,
+    /// `penalty_winner_l`, `penalty_draw`).
+    Call(&'static str),
 }
 
 impl RefereeEvent {
@@ -51,6 +54,7 @@ impl RefereeEvent {
             RefereeEvent::HalfTime => "half_time".to_string(),
             RefereeEvent::TimeUp => "time_up".to_string(),
             RefereeEvent::TimeExtended => "time_extended".to_string(),
+            RefereeEvent::Call(c) => (*c).to_string(),
         }
     }
 }
@@ -75,7 +79,9 @@ impl World {
 
     pub(crate) fn on_ball_kicked(&mut self, by: PlayerId) {
         self.referee.last_touch = Some(by);
-        if self.mode.is_set_play() || self.mode == PlayMode::DropBall {
+        if self.mode.is_penalty_shootout() {
+            self.penalty_kick(by);
+        } else if self.mode.is_set_play() || self.mode == PlayMode::DropBall {
             self.announce_mode(PlayMode::PlayOn);
         }
     }
@@ -83,7 +89,9 @@ impl World {
     pub(crate) fn on_ball_caught(&mut self, by: PlayerId) {
         self.referee.last_touch = Some(by);
         let ball = self.ball.pos;
-        if self.referee_mode == RefereeMode::On
+        if self.mode.is_penalty_shootout() {
+            self.penalty_catch(by);
+        } else if self.referee_mode == RefereeMode::On
             && !ball_in_penalty_area(ball, -by.side.sign(), self.params.ball_size)
         {
             self.announce_mode(PlayMode::CatchFault(by.side));
@@ -99,6 +107,9 @@ impl World {
             return;
         }
         self.keep_players_in_area();
+        if self.penalty_analyse(ball_before) {
+            return;
+        }
         if self.judge_held_ball() {
             return;
         }
@@ -159,8 +170,8 @@ impl World {
     /// rcssserver's `TimeRef::analyse`: half time after each normal half; at the end of the
     /// normal halves a decided game is over and a drawn one goes into extra time
     /// (`time_extended`, `nr_extra_halfs` halves of `extra_half_time`, played to the end
-    /// whatever the score, `golden_goal` off); after the last one the game is over
-    /// (penalty shoot-outs are not played here).
+    /// whatever the score, `golden_goal` off); after the last one a drawn game goes to the
+    /// penalty shoot-out (`penalty_shoot_outs`, `crate::penalty`), any other is over.
     fn judge_time(&mut self) {
         let half = self.params.half_time_cycles();
         if half == 0 || self.time == 0 {
@@ -173,8 +184,15 @@ impl World {
         let extra = self.params.extra_half_time_cycles();
         let maximum = normal + extra * self.params.nr_extra_halfs;
         if self.time >= maximum {
-            self.announce_mode(PlayMode::TimeOver);
-            self.events.push(RefereeEvent::TimeUp);
+            if self.penalties_due() {
+                self.start_shootout();
+                // rcssserver's PenaltyRef starts it and judges its first cycle in one call.
+                let ball = self.ball.pos;
+                self.penalty_analyse(ball);
+            } else {
+                self.announce_mode(PlayMode::TimeOver);
+                self.events.push(RefereeEvent::TimeUp);
+            }
         } else if self.time >= normal {
             if !(self.time - normal).is_multiple_of(extra.max(1)) {
                 return;

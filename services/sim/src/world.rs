@@ -376,6 +376,8 @@ pub struct World {
     /// The flags of the last step are still shown; the next command or step clears them.
     pub(crate) flags_stale: bool,
     pub(crate) events: Vec<RefereeEvent>,
+    /// The penalty shoot-out, once one has begun.
+    pub(crate) shootout: Option<crate::penalty::Shootout>,
     /// How many times `events` was cleared: a listener that remembers the generation and
     /// how many events it has passed on knows which ones are new.
     pub(crate) events_generation: u64,
@@ -407,6 +409,7 @@ impl World {
             flags_stale: false,
             events: Vec::new(),
             events_generation: 0,
+            shootout: None,
         }
     }
 

@@ -8,6 +8,8 @@
 mod common;
 #[path = "sim/determinism.rs"]
 mod determinism;
+#[path = "sim/penalty.rs"]
+mod penalty;
 #[path = "sim/physics.rs"]
 mod physics;
 #[path = "sim/referee.rs"]

@@ -646,8 +646,8 @@ fn check_sim_serve_takes_rcssservers_options_and_tells_its_clients() {
     // An option rcssserver does not have stops it before anything listens.
     let bad = touchline(&["sim", "serve", "server::colour=3"]);
     check_fails_saying(&bad, &["server::colour=3", "no server parameter `colour`"]);
-    let bad = touchline(&["sim", "serve", "server::penalty_shoot_outs=true"]);
-    check_fails_saying(&bad, &["does not model server::penalty_shoot_outs"]);
+    let bad = touchline(&["sim", "serve", "server::pen_coach_moves_players=false"]);
+    check_fails_saying(&bad, &["does not model server::pen_coach_moves_players"]);
 }
 
 /// rcssserver 19's own log of a short game and its text log (the reference run, kept in the
@@ -878,6 +878,7 @@ fn check_sim_serve_records_the_game_as_a_session_when_it_ends() {
             "server::auto_mode=true",
             "server::half_time=2",
             "server::nr_extra_halfs=0",
+            "server::penalty_shoot_outs=false",
             "server::connect_wait=5",
             "server::kick_off_wait=3",
             "server::game_over_wait=3",

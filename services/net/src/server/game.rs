@@ -206,16 +206,6 @@ impl Game {
             "random_seed".to_string(),
             config.hetero.random_seed.to_string(),
         ));
-        // No penalty shoot-outs are played here: the parameters say so.
-        if !overrides
-            .server
-            .iter()
-            .any(|(n, _)| n == "penalty_shoot_outs")
-        {
-            overrides
-                .server
-                .push(("penalty_shoot_outs".to_string(), "0".to_string()));
-        }
         let param_texts = [false, true].map(|v18| {
             ParamTexts::with_overrides(v18, config.timing.is_synch(), &overrides, &types).messages
         });
@@ -401,6 +391,7 @@ impl Game {
             right,
             score_left: score.left,
             score_right: score.right,
+            penalties: super::gamelog::penalties_of(&self.world),
         };
         send_to(&socket, from, &mode.to_string());
         send_to(&socket, from, &team.to_string());

@@ -24,6 +24,9 @@ pub struct GameLogConfig {
     pub text_log: bool,
 }
 
+/// What a team line says: names, score, the shoot-out's score.
+type TeamLine = (String, String, u32, u32, Option<[u32; 4]>);
+
 /// An open `.rcl` text log.
 struct TextLog {
     out: BufWriter<File>,
@@ -38,7 +41,7 @@ pub(crate) struct GameLog {
     path: PathBuf,
     dated: Option<PathBuf>,
     mode: Option<String>,
-    team: Option<(String, String, u32, u32)>,
+    team: Option<TeamLine>,
     last_time: u32,
     failed: bool,
 }
@@ -134,7 +137,7 @@ impl GameLog {
         }
         let (left, right) = team_names(teams);
         let score = world.score();
-        let team = (left, right, score.left, score.right);
+        let team = (left, right, score.left, score.right, penalties_of(world));
         if self.team.as_ref() != Some(&team) {
             self.write(&RcgLine::Team {
                 time,
@@ -142,6 +145,7 @@ impl GameLog {
                 right: team.1.clone(),
                 score_left: team.2,
                 score_right: team.3,
+                penalties: team.4,
             });
             self.team = Some(team);
         }
@@ -163,7 +167,7 @@ impl GameLog {
     /// Ends the log as rcssserver does when it exits: the result message and the team line,
     /// then the dated name when the name is not fixed. `stamp` is `YYYYmmddHHMM` (UTC).
     pub(crate) fn finish(mut self, stamp: &str) {
-        if let Some((l, r, sl, sr)) = self.team.clone() {
+        if let Some((l, r, sl, sr, penalties)) = self.team.clone() {
             let time = self.last_time;
             self.write(&RcgLine::Msg {
                 time,
@@ -176,6 +180,7 @@ impl GameLog {
                 right: r,
                 score_left: sl,
                 score_right: sr,
+                penalties,
             });
         }
         if let Err(e) = self.out.flush() {
@@ -191,7 +196,7 @@ impl GameLog {
                 }
             }
         }
-        if let (Some(dir), Some((l, r, sl, sr))) = (&self.dated, &self.team) {
+        if let (Some(dir), Some((l, r, sl, sr, _))) = (&self.dated, &self.team) {
             let base = format!("{stamp}00-{l}_{sl}-vs-{r}_{sr}");
             let moves = std::iter::once((self.path.clone(), dir.join(format!("{base}.rcg"))))
                 .chain(text_path.map(|p| (p, dir.join(format!("{base}.rcl")))));
@@ -207,6 +212,15 @@ impl GameLog {
             tracing::info!(path = %self.path.display(), "game log written");
         }
     }
+}
+
+/// The penalty shoot-out's score as the team line writes it (left scored, missed, right
+/// scored, missed), once a penalty has been taken.
+pub(crate) fn penalties_of(world: &sim::World) -> Option<[u32; 4]> {
+    world
+        .penalty_score()
+        .map(|s| [s.left_scored, s.left_missed, s.right_scored, s.right_missed])
+        .filter(|p| p.iter().any(|&n| n > 0))
 }
 
 /// The teams' names as the logs and monitors write them (`null` for a side nobody took).

@@ -157,6 +157,7 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
                 right: right.into(),
                 score_left: w.score_left,
                 score_right: w.score_right,
+                penalties: None,
             });
             score = Some((w.score_left, w.score_right));
         }
@@ -231,6 +232,7 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
             right: right.into(),
             score_left: last.score_left,
             score_right: last.score_right,
+            penalties: None,
         });
     }
     Ok((write_rcg(&lines), shows))

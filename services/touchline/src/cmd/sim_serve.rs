@@ -61,14 +61,9 @@ pub struct ServeArgs {
 }
 
 /// Parameters the embedded server does not take from its options, with the value its
-/// behaviour matches where that is not the reference run's (it writes no text log, writes
-/// its game log as uncompressed version 6, plays no penalty shoot-outs: a game still drawn
-/// after extra time is over).
-const OWN_VALUES: [(&str, &str); 3] = [
-    ("game_log_version", "6"),
-    ("game_log_compression", "0"),
-    ("penalty_shoot_outs", "0"),
-];
+/// behaviour matches where that is not the reference run's (it writes its game log as
+/// uncompressed version 6).
+const OWN_VALUES: [(&str, &str); 2] = [("game_log_version", "6"), ("game_log_compression", "0")];
 
 /// What rcssserver-style options asked for.
 #[derive(Debug, Default, PartialEq)]
@@ -517,12 +512,14 @@ mod tests {
         assert_eq!(o.params.nr_extra_halfs, 1);
         check_error(&["player::player_types=0"], "at least 1");
         check_error(&["player::random_seed=1.5"], "whole number");
-        // Penalty shoot-outs are not played: only `false` is accepted.
+        // The shoot-out is played as rcssserver plays it, the referee placing the players.
+        let o = opts(&["server::penalty_shoot_outs=false", "server::pen_nr_kicks=3"]).unwrap();
+        assert!(!o.params.penalty.penalty_shoot_outs);
+        assert_eq!(o.params.penalty.pen_nr_kicks, 3);
         check_error(
-            &["server::penalty_shoot_outs=true"],
-            "does not model server::penalty_shoot_outs",
+            &["server::pen_coach_moves_players=false"],
+            "does not model server::pen_coach_moves_players",
         );
-        assert!(opts(&["server::penalty_shoot_outs=false"]).is_ok());
         // The full state is modelled: the option reaches the parameter messages, which the
         // server reads it from.
         let o = parse_options(&["server::fullstate_r=1".to_string()]).unwrap();
