@@ -463,13 +463,15 @@ fn check_auto_mode_kicks_off_plays_both_halves_and_stops_the_server() {
         ("kick_off_wait", "10"),
         ("game_over_wait", "5"),
         ("extra_half_time", "1"),
+        ("penalty_shoot_outs", "0"),
     ]);
-    config.world.params.set_by_name("half_time", 3.0).unwrap();
-    config
-        .world
-        .params
-        .set_by_name("extra_half_time", 1.0)
-        .unwrap();
+    for (name, value) in [
+        ("half_time", 3.0),
+        ("extra_half_time", 1.0),
+        ("penalty_shoot_outs", 0.0),
+    ] {
+        config.world.params.set_by_name(name, value).unwrap();
+    }
     config.game_log = Some(touchline_net::GameLogConfig {
         dir: logs.path().to_path_buf(),
         fixed_name: None,

@@ -155,6 +155,25 @@ fn refereed(players: &[(Side, u8, Vec2)], ball: Vec2, ball_vel: Vec2) -> World {
     w
 }
 
+/// The world `refereed` built, with `params` instead (same players, ball and mode).
+fn rebuilt(w: World, params: touchline_sim::ServerParams) -> World {
+    let mut out = World::new(WorldConfig {
+        referee: RefereeMode::On,
+        params,
+        ..WorldConfig::noiseless()
+    });
+    for p in w.players() {
+        out.add_player(p.id, p.role).unwrap();
+    }
+    out.trainer_change_mode(PlayMode::PlayOn);
+    for p in w.players() {
+        out.trainer_move_player(p.id, p.pos, Some(p.body_dir_deg), Some(Vec2::ZERO))
+            .unwrap();
+    }
+    out.trainer_move_ball(w.ball().pos, w.ball().vel);
+    out
+}
+
 #[test]
 fn goal_scores_pauses_and_restarts_with_a_kick_off() {
     let mut w = refereed(
@@ -346,6 +365,10 @@ fn time_up_ends_the_game() {
         Vec2::new(10.0, 0.0),
         Vec2::ZERO,
     );
+    // The shoot-out that follows a drawn extra time has its own tests (penalty.rs).
+    let mut params = w.params().clone();
+    params.penalty.penalty_shoot_outs = false;
+    w = rebuilt(w, params);
     for _ in 0..2999 {
         w.step();
     }
@@ -387,6 +410,7 @@ fn time_up_ends_the_game() {
 fn without_extra_halves_time_up_comes_at_full_time() {
     let mut params = touchline_sim::ServerParams::v19();
     params.nr_extra_halfs = 0;
+    params.penalty.penalty_shoot_outs = false;
     let mut w = World::new(WorldConfig {
         referee: RefereeMode::On,
         params,
