@@ -297,11 +297,7 @@ impl OnlineCoachCommand {
         let head = c.atom("a command name")?;
         let cmd = match head {
             b"init" => {
-                let name = c.atom("a team name")?;
-                let team =
-                    TeamName::from_bytes(name).ok_or_else(|| ParseError::IllegalTeamName {
-                        name: String::from_utf8_lossy(name).into_owned(),
-                    })?;
+                let team = TeamName::read_init(&mut c)?;
                 let coach = if c.at_atom() {
                     Some(String::from_utf8_lossy(c.atom("a coach name")?).into_owned())
                 } else {
@@ -451,11 +447,7 @@ impl PlayerCommand {
         let head = c.atom("a command name")?;
         let cmd = match head {
             b"init" => {
-                let name = c.atom("a team name")?;
-                let team =
-                    TeamName::from_bytes(name).ok_or_else(|| ParseError::IllegalTeamName {
-                        name: String::from_utf8_lossy(name).into_owned(),
-                    })?;
+                let team = TeamName::read_init(&mut c)?;
                 let mut init = PlayerInit {
                     team,
                     version: None,

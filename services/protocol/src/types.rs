@@ -135,6 +135,15 @@ impl TeamName {
         TeamName::from_bytes(a).ok_or_else(|| c.err_at(start, WHAT))
     }
 
+    /// An init's team name: a bad one is [`ParseError::IllegalTeamName`], which the server
+    /// answers `(error illegal_teamname)`.
+    pub(crate) fn read_init(c: &mut Cursor<'_>) -> Result<TeamName, ParseError> {
+        let name = c.atom("a team name")?;
+        TeamName::from_bytes(name).ok_or_else(|| ParseError::IllegalTeamName {
+            name: String::from_utf8_lossy(name).into_owned(),
+        })
+    }
+
     /// A quoted (`"Team"`) or, as older servers write it, bare team name.
     pub(crate) fn read_maybe_quoted(c: &mut Cursor<'_>) -> Result<TeamName, ParseError> {
         const WHAT: &str = "a team name (1 to 15 of [-+_a-zA-Z0-9])";

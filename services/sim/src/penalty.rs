@@ -111,6 +111,12 @@ fn nearest_on_circle(centre: Vec2, radius: f64, p: Vec2) -> Vec2 {
     centre + d.with_length(radius)
 }
 
+/// Where a field player outside the centre circle goes: its nearest point inside it.
+fn into_centre_circle(p: &crate::world::Player) -> Option<Vec2> {
+    let r = CENTER_CIRCLE_R - p.ptype.player_size;
+    (p.pos.length() > r).then(|| nearest_on_circle(Vec2::ZERO, r, p.pos))
+}
+
 impl World {
     /// The shoot-out's score, once one has begun.
     pub fn penalty_score(&self) -> Option<PenaltyScore> {
@@ -398,8 +404,7 @@ impl World {
                     let spot = Vec2::new(wait_x, if p.pos.y > 0.0 { 25.0 } else { -25.0 });
                     (p.pos.dist(spot) > 2.0).then(|| nearest_on_circle(spot, 2.0, p.pos))
                 } else {
-                    let r = CENTER_CIRCLE_R - p.ptype.player_size;
-                    (p.pos.length() > r).then(|| nearest_on_circle(Vec2::ZERO, r, p.pos))
+                    into_centre_circle(p)
                 };
                 if let Some(to) = to {
                     p.pos = to;
@@ -417,8 +422,7 @@ impl World {
                     };
                     (!taken && in_front).then(|| Vec2::new(line + goal.sign() * -1.5, 0.0))
                 } else {
-                    let r = CENTER_CIRCLE_R - p.ptype.player_size;
-                    (p.pos.length() > r).then(|| nearest_on_circle(Vec2::ZERO, r, p.pos))
+                    into_centre_circle(p)
                 };
                 if let Some(to) = to {
                     p.pos = to;
@@ -426,6 +430,17 @@ impl World {
                 }
             }
         }
+    }
+
+    /// The referee places the side or sides out of position; both are right afterwards.
+    fn penalty_place_wrong(&mut self, ok_l: bool, ok_r: bool) -> (bool, bool) {
+        if !ok_l {
+            self.penalty_place(Side::Left);
+        }
+        if !ok_r {
+            self.penalty_place(Side::Right);
+        }
+        (true, true)
     }
 
     /// `Referee::crossGoalLine` for the shoot-out's goal.
@@ -467,14 +482,7 @@ impl World {
             self.mode,
             PlayMode::PenaltyReady(_) | PlayMode::PenaltyTaken(_)
         ) {
-            if !ok_l {
-                self.penalty_place(Side::Left);
-            }
-            if !ok_r {
-                self.penalty_place(Side::Right);
-            }
-            ok_l = true;
-            ok_r = true;
+            (ok_l, ok_r) = self.penalty_place_wrong(ok_l, ok_r);
         }
         let timer = self.shootout.as_ref().map_or(0, |s| s.timer);
         if timer == 0 {
@@ -491,14 +499,7 @@ impl World {
     fn penalty_timeout(&mut self, mut ok_l: bool, mut ok_r: bool) {
         let mode = self.mode;
         if let PlayMode::PenaltySetup(_) = mode {
-            if !ok_l {
-                self.penalty_place(Side::Left);
-            }
-            if !ok_r {
-                self.penalty_place(Side::Right);
-            }
-            ok_l = true;
-            ok_r = true;
+            (ok_l, ok_r) = self.penalty_place_wrong(ok_l, ok_r);
         }
         let taker = self.shootout.as_ref().map_or(Side::Left, |s| s.taker_side);
         match mode {

@@ -331,6 +331,7 @@ impl Game {
             &self.world.play_mode().name(),
             (&left, &right),
             (score.left, score.right),
+            super::gamelog::penalties_of(&self.world),
         );
         for m in self.monitors.iter().filter(|m| m.connected) {
             send_to(&m.socket, m.peer, &text);

@@ -113,12 +113,15 @@ pub(crate) fn monitor_show(
     mode: &str,
     teams: (&str, &str),
     score: (u32, u32),
+    penalties: Option<[u32; 4]>,
 ) -> String {
     let text = show.to_string();
     let head = format!("(show {}", show.time);
     let rest = text.strip_prefix(&head).unwrap_or(&text);
+    // The shoot-out's score follows once a penalty is taken (`serializeScore`).
+    let pens = penalties.map_or_else(String::new, |[a, b, c, d]| format!(" {a} {b} {c} {d}"));
     format!(
-        "{head} (pm {}) (tm {} {} {} {}){rest}",
+        "{head} (pm {}) (tm {} {} {} {}{pens}){rest}",
         playmode_id(mode),
         teams.0,
         teams.1,

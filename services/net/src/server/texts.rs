@@ -85,15 +85,7 @@ impl ParamTexts {
     /// The messages for a client of protocol `v18_plus` or older, with `synch_mode` as this
     /// server runs, and the reference run's player types (its seed, the default ranges).
     pub(crate) fn new(v18_plus: bool, synch: bool) -> Self {
-        let hetero = sim::hetero::HeteroParams {
-            random_seed: REFERENCE_SEED_V19,
-            ..sim::hetero::HeteroParams::default()
-        };
-        let types = sim::hetero::generate(
-            &sim::PlayerType::default_type(),
-            &sim::ServerParams::v19(),
-            &hetero,
-        );
+        let types = default_types(REFERENCE_SEED_V19);
         let overrides = ParamOverrides {
             server: Vec::new(),
             player: vec![("random_seed".to_string(), REFERENCE_SEED_V19.to_string())],
@@ -127,6 +119,19 @@ impl ParamTexts {
         messages.extend(player_type_texts(captured_types, types));
         Self { messages }
     }
+}
+
+/// rcssserver 19's types for `seed` with the default ranges and parameters.
+fn default_types(seed: i64) -> Vec<sim::PlayerType> {
+    let hetero = sim::hetero::HeteroParams {
+        random_seed: seed,
+        ..sim::hetero::HeteroParams::default()
+    };
+    sim::hetero::generate(
+        &sim::PlayerType::default_type(),
+        &sim::ServerParams::v19(),
+        &hetero,
+    )
 }
 
 /// The `(player_type ...)` texts of `generated`, in the layout of `captured` (the reference
@@ -181,15 +186,7 @@ mod tests {
     use touchline_protocol::ServerMessage;
 
     fn check_generated_types_match_capture(captured: &str, seed: i64) {
-        let hetero = sim::hetero::HeteroParams {
-            random_seed: seed,
-            ..sim::hetero::HeteroParams::default()
-        };
-        let types = sim::hetero::generate(
-            &sim::PlayerType::default_type(),
-            &sim::ServerParams::v19(),
-            &hetero,
-        );
+        let types = default_types(seed);
         let want: Vec<&str> = captured
             .lines()
             .map(str::trim)
