@@ -3,7 +3,7 @@
 //!
 //! The syntax is POSIX crontab's (`*`, `N`, `A-B`, `*/S`, `A-B/S`, comma lists; day of week
 //! 0–7 with 0 and 7 both Sunday). As in Vixie cron, when both day fields are restricted a day
-//! matches if either does. Calendar arithmetic is Howard Hinnant's `civil_from_days`.
+//! matches if either does. Calendar dates come from `jiff` (UTC).
 
 use std::fmt;
 
@@ -186,18 +186,17 @@ impl CronSchedule {
     }
 }
 
-/// Year, month (1–12) and day (1–31) of a day count since 1970-01-01.
+/// Year, month (1–12) and day (1–31) of a day count since 1970-01-01 (UTC); days outside
+/// `jiff`'s years (-9999..=9999) are 1970-01-01's.
 fn civil_from_days(days: i64) -> (i64, u32, u32) {
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    (year, month, day)
+    let date = jiff::Timestamp::from_second(days.saturating_mul(86_400))
+        .map(|t| t.to_zoned(jiff::tz::TimeZone::UTC).date())
+        .unwrap_or(jiff::civil::date(1970, 1, 1));
+    (
+        i64::from(date.year()),
+        u32::try_from(date.month()).unwrap_or(1),
+        u32::try_from(date.day()).unwrap_or(1),
+    )
 }
 
 #[cfg(test)]

@@ -21,6 +21,6 @@ pub use client::{
     EpisodePlan, NoClientObserver, TeamClient, TeamConfig, TeamPlayer, TeamSummary,
 };
 pub use server::{
-    param_lines_v19, GameLogConfig, ParamOverrides, Server, ServerConfig, ServerError,
+    param_lines_v19, rcg_stamp, GameLogConfig, ParamOverrides, Server, ServerConfig, ServerError,
     ServerHandle, ServerStats, Timing, Truth,
 };

@@ -54,8 +54,8 @@ pub use lexer::Num;
 pub use message::{BallLocation, OkReply, ServerError, ServerMessage, ServerWarning};
 pub use params::{ParamList, ParamValue, PlayerParams, PlayerType, ServerParams};
 pub use rcg::{
-    parse_rcg, parse_rcg_line, rcg_stamp, write_rcg, RcgBall, RcgError, RcgLine, RcgPlayer,
-    RcgShow, RCG_HEADER, STATE_GOALIE, STATE_KICK, STATE_STAND,
+    parse_rcg, parse_rcg_line, write_rcg, RcgBall, RcgError, RcgLine, RcgPlayer, RcgShow,
+    RCG_HEADER, STATE_GOALIE, STATE_KICK, STATE_STAND,
 };
 pub use see::{
     ObjectName, See, SeenAction, SeenChange, SeenFacing, SeenObject, SeenPlayer, SeenValues,

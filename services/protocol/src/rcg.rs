@@ -631,29 +631,6 @@ fn clip(s: &str) -> String {
     out
 }
 
-/// `YYYYmmddHHMM` (UTC) of a Unix time in milliseconds, as rcssserver's result message and
-/// dated log names write it.
-pub fn rcg_stamp(unix_ms: i64) -> String {
-    let secs = unix_ms.div_euclid(1000);
-    let days = secs.div_euclid(86_400);
-    let rem = secs.rem_euclid(86_400);
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}{month:02}{day:02}{:02}{:02}",
-        rem / 3600,
-        (rem % 3600) / 60
-    )
-}
-
 /// Writes `lines` as a log (a newline after each).
 pub fn write_rcg(lines: &[RcgLine]) -> String {
     let mut out = String::new();
@@ -683,9 +660,6 @@ mod tests {
             assert_eq!(G6(v).to_string(), text, "{v}");
         }
         assert_eq!(q4(-36.93004).to_string(), "-36.93");
-        assert_eq!(rcg_stamp(0), "197001010000");
-        // 2026-12-12 07:02 UTC, the reference log's own result line.
-        assert_eq!(rcg_stamp(1_797_058_920_000), "202612120702");
         assert_eq!(q3(90.3564).to_string(), "90.356");
     }
 }

@@ -437,10 +437,8 @@ impl Game {
     /// Finishes the game log, if one is written (when the server stops).
     pub(crate) fn close_log(&mut self) {
         if let Some(log) = self.game_log.take() {
-            let now_ms = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX));
-            log.finish(&proto::rcg_stamp(now_ms));
+            let now_ms = jiff::Timestamp::now().as_millisecond();
+            log.finish(&super::gamelog::rcg_stamp(now_ms));
         }
     }
 

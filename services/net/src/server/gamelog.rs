@@ -214,6 +214,15 @@ impl GameLog {
     }
 }
 
+/// `YYYYmmddHHMM` (UTC) of a Unix time in milliseconds, as rcssserver's result message and
+/// dated log names write it.
+pub fn rcg_stamp(unix_ms: i64) -> String {
+    jiff::Timestamp::from_millisecond(unix_ms).map_or_else(
+        |_| "000000000000".to_string(),
+        |t| t.strftime("%Y%m%d%H%M").to_string(),
+    )
+}
+
 /// The penalty shoot-out's score as the team line writes it (left scored, missed, right
 /// scored, missed), once a penalty has been taken.
 pub(crate) fn penalties_of(world: &sim::World) -> Option<[u32; 4]> {
@@ -301,5 +310,17 @@ pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) ->
             vy_m: ball.vel.y,
         },
         players,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamps_are_rcssservers() {
+        assert_eq!(rcg_stamp(0), "197001010000");
+        // 2026-12-12 07:02 UTC, the reference log's own result line.
+        assert_eq!(rcg_stamp(1_797_058_920_000), "202612120702");
     }
 }

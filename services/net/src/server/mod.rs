@@ -17,7 +17,7 @@ mod gamelog;
 mod monitor;
 mod texts;
 
-pub use gamelog::GameLogConfig;
+pub use gamelog::{rcg_stamp, GameLogConfig};
 pub use texts::ParamOverrides;
 
 /// The `server_param`, `player_param` and 18 `player_type` lines of rcssserver 19 (protocol

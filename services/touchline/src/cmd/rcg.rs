@@ -221,7 +221,7 @@ pub fn session_rcg(row: &SessionRow) -> anyhow::Result<(String, usize)> {
             board: 1,
             text: format!(
                 "(result {} {left}_{}-vs-{right}_{})",
-                touchline_protocol::rcg_stamp(row.started_at_ms),
+                touchline_net::rcg_stamp(row.started_at_ms),
                 last.score_left,
                 last.score_right
             ),
