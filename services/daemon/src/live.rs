@@ -98,10 +98,7 @@ impl LiveSessions {
     /// Reserves one of `max` slots, atomically with every other request: the live sessions and
     /// the reserved slots together never exceed `max`.
     pub fn reserve(&self, max: usize) -> Result<LiveSlot, DaemonError> {
-        let m = self
-            .inner
-            .lock()
-            .map_err(|_| DaemonError::Internal("the live-session list is poisoned".into()))?;
+        let m = self.map();
         if m.len() + self.reserved.load(Ordering::SeqCst) >= max {
             return Err(DaemonError::Unavailable(format!(
                 "{max} live sessions are running already: try again when one ends"
@@ -114,25 +111,28 @@ impl LiveSessions {
         })
     }
 
-    /// The running sessions.
-    pub fn list(&self) -> Vec<LiveInfo> {
+    /// The list, also after a thread panicked while holding it: each change to it is one
+    /// insert or remove, so a panicking holder leaves a consistent list, and ignoring it would
+    /// lose sessions that still run (nothing could stop them at shutdown).
+    fn map(&self) -> std::sync::MutexGuard<'_, BTreeMap<SessionId, LiveEntry>> {
         self.inner
             .lock()
-            .map(|m| m.values().map(|e| e.info.clone()).collect())
-            .unwrap_or_default()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// The running sessions.
+    pub fn list(&self) -> Vec<LiveInfo> {
+        self.map().values().map(|e| e.info.clone()).collect()
     }
 
     /// True while session `id` runs (its flaws are stored before it stops being live).
     pub fn contains(&self, id: SessionId) -> bool {
-        self.inner
-            .lock()
-            .map(|m| m.contains_key(&id))
-            .unwrap_or(false)
+        self.map().contains_key(&id)
     }
 
     /// How many are running.
     pub fn len(&self) -> usize {
-        self.inner.lock().map(|m| m.len()).unwrap_or(0)
+        self.map().len()
     }
 
     /// True when none runs.
@@ -141,61 +141,51 @@ impl LiveSessions {
     }
 
     fn insert(&self, info: LiveInfo, stop: Arc<AtomicBool>, mut slot: LiveSlot) {
-        if let Ok(mut m) = self.inner.lock() {
-            // The slot turns into the entry under the same lock: no request sees both or neither.
-            slot.release();
-            m.insert(
-                info.session_id,
-                LiveEntry {
-                    info,
-                    stop,
-                    task: None,
-                },
-            );
-        }
+        let mut m = self.map();
+        // The slot turns into the entry under the same lock: no request sees both or neither.
+        slot.release();
+        m.insert(
+            info.session_id,
+            LiveEntry {
+                info,
+                stop,
+                task: None,
+            },
+        );
     }
 
     fn set_task(&self, id: SessionId, task: JoinHandle<()>) {
-        if let Ok(mut m) = self.inner.lock() {
-            if let Some(e) = m.get_mut(&id) {
-                e.task = Some(task);
-            }
+        if let Some(e) = self.map().get_mut(&id) {
+            e.task = Some(task);
         }
     }
 
     fn remove(&self, id: SessionId) {
-        if let Ok(mut m) = self.inner.lock() {
-            m.remove(&id);
-        }
+        self.map().remove(&id);
         self.left.notify_waiters();
     }
 
     /// Asks one session to stop; false when it is not live.
     pub fn stop(&self, id: SessionId) -> bool {
-        match self.inner.lock() {
-            Ok(m) => match m.get(&id) {
-                Some(e) => {
-                    e.stop.store(true, Ordering::Relaxed);
-                    true
-                }
-                None => false,
-            },
-            Err(_) => false,
+        match self.map().get(&id) {
+            Some(e) => {
+                e.stop.store(true, Ordering::Relaxed);
+                true
+            }
+            None => false,
         }
     }
 
     /// Stops every session and waits (up to `grace`) for them to finish their files.
     pub async fn stop_all(&self, grace: Duration) {
-        let tasks: Vec<JoinHandle<()>> = match self.inner.lock() {
-            Ok(mut m) => m
-                .values_mut()
-                .filter_map(|e| {
-                    e.stop.store(true, Ordering::Relaxed);
-                    e.task.take()
-                })
-                .collect(),
-            Err(_) => Vec::new(),
-        };
+        let tasks: Vec<JoinHandle<()>> = self
+            .map()
+            .values_mut()
+            .filter_map(|e| {
+                e.stop.store(true, Ordering::Relaxed);
+                e.task.take()
+            })
+            .collect();
         let all = async {
             for t in tasks {
                 let _ = t.await;
@@ -419,11 +409,12 @@ impl Policy for HumanPolicy {
         "human".into()
     }
     fn decide(&mut self, _percept: &Percept) -> Decision {
+        // The slot holds one key press: a panic elsewhere leaves it as valid as before.
         let action = self
             .slot
             .lock()
-            .ok()
-            .and_then(|mut s| s.take())
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take()
             .unwrap_or(AgentAction::None);
         Decision::plain(action)
     }
@@ -486,9 +477,10 @@ impl Pacer for HumanPacer {
         }
         match self.windows.blocking_recv() {
             Some(WindowEnd::Action(a)) => {
-                if let Ok(mut s) = self.slot.lock() {
-                    *s = a;
-                }
+                *self
+                    .slot
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner) = a;
                 Pace::Continue
             }
             Some(WindowEnd::Closed) | None => Pace::Stop,
