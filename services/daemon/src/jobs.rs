@@ -185,11 +185,17 @@ pub async fn run_claimed(
 }
 
 async fn mark_evaluation_cancelled(registry: &Registry, job: JobId) {
-    if let Ok(row) = registry.job(job).await {
-        let cp: Option<RetrainCheckpoint> =
-            row.checkpoint.and_then(|c| serde_json::from_value(c).ok());
-        if let Some(e) = cp.and_then(|c| c.evaluation) {
-            let _ = registry.finish_evaluation(e, "cancelled", None).await;
+    let row = match registry.job(job).await {
+        Ok(row) => row,
+        Err(e) => {
+            tracing::warn!(%job, error = %e, "a cancelled job's evaluation could not be read; it stays as it was");
+            return;
+        }
+    };
+    let cp: Option<RetrainCheckpoint> = row.checkpoint.and_then(|c| serde_json::from_value(c).ok());
+    if let Some(eval) = cp.and_then(|c| c.evaluation) {
+        if let Err(e) = registry.finish_evaluation(eval, "cancelled", None).await {
+            tracing::warn!(%job, error = %e, "a cancelled job's evaluation could not be marked cancelled");
         }
     }
 }

@@ -196,7 +196,11 @@ pub async fn run(
         .await
         .unwrap_or_default()
     {
-        let _ = registry.requeue_after_shutdown(job.id).await;
+        if let Err(e) = registry.requeue_after_shutdown(job.id).await {
+            // The job stays `running`; the next start resumes it from its checkpoint
+            // (`Registry::recover_jobs`), counting one more attempt.
+            tracing::warn!(job = %job.id, error = %e, "a running job could not be requeued at shutdown");
+        }
     }
     if let Some(s) = scheduler {
         s.abort();
