@@ -8,25 +8,28 @@ use touchline_store::flaws::{FlawGroupBy, FlawRuleCount, FlawStatsQuery, NewFlaw
 use touchline_store::schema::SessionKind;
 use touchline_store::{RuleSetVersion, SessionId, Store};
 
+/// A detected flaw as the store files it (the one conversion: live sessions, evaluations and
+/// the binary's rescans all file through it).
+pub fn new_flaw(f: &Flaw) -> NewFlaw {
+    NewFlaw {
+        kind: f.kind.as_str().to_string(),
+        first_cycle: f.first_cycle,
+        last_cycle: f.last_cycle,
+        rules: f
+            .rules
+            .iter()
+            .map(|r| FlawRuleCount {
+                rule_set_version: RuleSetVersion(r.rule.rule_set_version),
+                rule_index: r.rule.rule_index,
+                fired_count: r.fired,
+            })
+            .collect(),
+    }
+}
+
 /// The store's form of detected flaws.
 pub fn to_new_flaws(flaws: &[Flaw]) -> Vec<NewFlaw> {
-    flaws
-        .iter()
-        .map(|f| NewFlaw {
-            kind: f.kind.as_str().to_string(),
-            first_cycle: f.first_cycle,
-            last_cycle: f.last_cycle,
-            rules: f
-                .rules
-                .iter()
-                .map(|r| FlawRuleCount {
-                    rule_set_version: RuleSetVersion(r.rule.rule_set_version),
-                    rule_index: r.rule.rule_index,
-                    fired_count: r.fired,
-                })
-                .collect(),
-        })
-        .collect()
+    flaws.iter().map(new_flaw).collect()
 }
 
 /// Stores the flaws of one finished session (from a blocking thread).

@@ -12,15 +12,14 @@ use touchline_agent::geometry::Vec2;
 use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::scenario::ScenarioKind;
+use touchline_daemon::flawstore::new_flaw;
 use touchline_flaws::{
-    compare_escape, CycleInput, EscapeConfig, Flaw, FlawConfig, FlawKind, LiveDetectors, RuleRef,
-    Truth, VariantSummary,
+    compare_escape, CycleInput, EscapeConfig, FlawConfig, FlawKind, LiveDetectors, RuleRef, Truth,
+    VariantSummary,
 };
-use touchline_store::flaws::{
-    FlawGroupBy, FlawRuleCount, FlawStatRow, FlawStatsQuery, NewFlaw, SessionDetector,
-};
+use touchline_store::flaws::{FlawGroupBy, FlawStatRow, FlawStatsQuery, NewFlaw, SessionDetector};
 use touchline_store::schema::{CycleRecord, SessionKind, SessionMetadata, Side};
-use touchline_store::{RuleSetVersion, SessionFilter, SessionId, Store};
+use touchline_store::{SessionFilter, SessionId, Store};
 
 /// Arguments of `touchline flaws`.
 #[derive(Debug, Args)]
@@ -252,24 +251,6 @@ pub fn stored_input(record: &CycleRecord, controlled: (Side, u8)) -> CycleInput<
         }),
         truth,
         percept: &record.percept.attributes,
-    }
-}
-
-/// A detected flaw as the store files it.
-pub fn new_flaw(flaw: &Flaw) -> NewFlaw {
-    NewFlaw {
-        kind: flaw.kind.as_str().to_string(),
-        first_cycle: flaw.first_cycle,
-        last_cycle: flaw.last_cycle,
-        rules: flaw
-            .rules
-            .iter()
-            .map(|c| FlawRuleCount {
-                rule_set_version: RuleSetVersion(c.rule.rule_set_version),
-                rule_index: c.rule.rule_index,
-                fired_count: c.fired,
-            })
-            .collect(),
     }
 }
 
