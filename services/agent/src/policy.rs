@@ -64,8 +64,8 @@ impl Policy for IdlePolicy {
 pub struct FiredRule {
     /// 0-based position in the list (the default rule is the last one).
     pub index: usize,
-    /// The class label the rule concludes (`dash99`, ...).
-    pub label: String,
+    /// The action the rule concludes (its class label, checked when the list was loaded).
+    pub action: Action,
     /// The rule as text, for explanations.
     pub text: String,
 }
@@ -80,8 +80,8 @@ pub trait RuleList {
     fn first_match(&self, attrs: &Attributes) -> Option<FiredRule>;
 }
 
-/// Plays an ordered rule list: the first matching rule's action, with the rule as explanation.
-/// A label that is not an action, or no matching rule, gives `none`.
+/// Plays an ordered rule list: the first matching rule's action, with the rule as explanation;
+/// no matching rule gives `none`.
 pub struct RuleSetPolicy<R> {
     name: String,
     rules: R,
@@ -109,7 +109,7 @@ impl<R: RuleList> Policy for RuleSetPolicy<R> {
     fn decide(&mut self, percept: &Percept) -> Decision {
         match self.rules.first_match(&percept.attributes) {
             Some(fired) => Decision {
-                action: fired.label.parse().unwrap_or(Action::None),
+                action: fired.action,
                 explanation: Some(Explanation {
                     rule_index: Some(fired.index),
                     text: fired.text,

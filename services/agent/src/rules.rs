@@ -40,6 +40,8 @@ pub struct LearnedRules {
     index: Vec<Option<usize>>,
     /// The action of each class label.
     actions: Vec<Action>,
+    /// Each rule as one line of text, prepared once rather than every cycle.
+    texts: Vec<String>,
 }
 
 impl LearnedRules {
@@ -65,10 +67,16 @@ impl LearnedRules {
                     .map_err(|_| RuleLoadError::UnknownLabel(l.clone()))
             })
             .collect::<Result<Vec<Action>, _>>()?;
+        let texts = set
+            .rules
+            .iter()
+            .map(|r| set.rule_text(r).trim_end().replace('\n', " "))
+            .collect();
         Ok(Self {
             set,
             index,
             actions,
+            texts,
         })
     }
 
@@ -87,6 +95,11 @@ impl LearnedRules {
     /// The rule set.
     pub fn rule_set(&self) -> &RuleSet {
         &self.set
+    }
+
+    /// Rule `index` as one line of text (empty past the last rule).
+    pub fn rule_text(&self, index: usize) -> &str {
+        self.texts.get(index).map(String::as_str).unwrap_or("")
     }
 
     /// Number of rules.
@@ -110,17 +123,12 @@ impl RuleList for LearnedRules {
             .map(|i| i.map_or(f64::NAN, |i| v[i]))
             .collect();
         let (class, rule) = self.set.classify_values(&values)?;
+        // Every class has its action: `new` refused a label that is none.
         let action = self.actions.get(class).copied().unwrap_or(Action::None);
-        let text = self
-            .set
-            .rules
-            .get(rule)
-            .map(|r| self.set.rule_text(r).trim_end().replace('\n', " "))
-            .unwrap_or_default();
         Some(FiredRule {
             index: rule,
-            label: action.label().to_string(),
-            text,
+            action,
+            text: self.rule_text(rule).to_string(),
         })
     }
 }
@@ -142,12 +150,12 @@ mod tests {
             ..Attributes::default()
         };
         let fired = rules.first_match(&a).unwrap();
-        assert_eq!((fired.index, fired.label.as_str()), (0, "dash99"));
+        assert_eq!((fired.index, fired.action), (0, Action::Dash99));
         a.angle_ball_deg = 30.0;
         assert_eq!(rules.first_match(&a).unwrap().index, 1);
         a.angle_ball_deg = 90.0;
         let fired = rules.first_match(&a).unwrap();
-        assert_eq!((fired.index, fired.label.as_str()), (2, "turn10"));
+        assert_eq!((fired.index, fired.action), (2, Action::Turn10));
         let again = LearnedRules::from_text(&rules.rule_set().to_json()).unwrap();
         assert_eq!(again.first_match(&a), Some(fired));
     }
@@ -164,7 +172,7 @@ mod tests {
         };
         assert_eq!(never.distance_ball_m, 0.0);
         let fired = rules.first_match(&never).unwrap();
-        assert_eq!((fired.index, fired.label.as_str()), (1, "turn10"));
+        assert_eq!((fired.index, fired.action), (1, Action::Turn10));
         let near = Attributes {
             valid_ball: 1.0,
             distance_ball_m: 0.5,
@@ -172,6 +180,6 @@ mod tests {
             ..never
         };
         let fired = rules.first_match(&near).unwrap();
-        assert_eq!((fired.index, fired.label.as_str()), (0, "kick99"));
+        assert_eq!((fired.index, fired.action), (0, Action::Kick99));
     }
 }

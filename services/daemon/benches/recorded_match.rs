@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let text = std::fs::read_to_string(arff)?;
     let data = parse_arff(&text).map_err(|e| format!("{arff}: {e}"))?;
-    let rules = PlayableRules::new(learn(&data, &PartOptions::default()));
+    let rules = PlayableRules::new(learn(&data, &PartOptions::default()))?;
     let players = vec![(RuleSetVersion(1), rules)];
     let tasks: Vec<EpisodeTask> = (0..matches)
         .map(|k| EpisodeTask {

@@ -322,7 +322,9 @@ fn play_candidate(
     threads: usize,
     stop: &AtomicBool,
 ) -> Result<Played, DaemonError> {
-    let rules = PlayableRules::new(c.rules.clone());
+    // Learned from the demonstrations' data sets, whose classes are the actions.
+    let rules = PlayableRules::new(c.rules.clone())
+        .map_err(|e| DaemonError::Internal(format!("{}: {e}", c.label)))?;
     let tasks: Vec<(ScenarioKind, u64)> = (0..u64::from(MATCHES))
         .map(|k| (ScenarioKind::Match, seed + k))
         .chain((0..u64::from(TRIALS)).map(|k| (ScenarioKind::DribbleStatic, seed + k)))

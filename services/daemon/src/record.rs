@@ -705,12 +705,12 @@ mod tests {
             data.class_index(),
         )
         .unwrap();
-        let playable = PlayableRules::new(set.clone());
+        let playable = PlayableRules::new(set.clone()).unwrap();
         for &i in &lost {
             let from_arff = set.classify_values(&data.row(i));
             let played = playable.first_match(&attrs[i]).unwrap();
             assert_eq!(from_arff.map(|(_, rule)| rule), Some(played.index));
-            assert_eq!(played.label, "turn10", "row {i}");
+            assert_eq!(played.action, AgentAction::Turn10, "row {i}");
         }
     }
 

@@ -284,7 +284,8 @@ pub fn load_rules(
     })?;
     let rules = RuleSet::from_json(&json)
         .map_err(|e| DaemonError::Internal(format!("rule set version {v}: {e}")))?;
-    Ok(PlayableRules::new(rules))
+    PlayableRules::new(rules)
+        .map_err(|e| DaemonError::Unprocessable(format!("rule set version {v}: {e}")))
 }
 
 /// Runs (or resumes) a retrain job on a blocking thread.
