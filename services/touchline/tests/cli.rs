@@ -982,3 +982,35 @@ fn check_sim_serve_records_the_game_as_a_session_when_it_ends() {
         "TeamA_1's turns as its actions"
     );
 }
+
+/// `flaws escape-eval --format json`: one object per variant with the table's columns, counts
+/// as integers and the rate as a number.
+#[test]
+fn check_escape_eval_json_has_typed_fields() {
+    let out = touchline(&[
+        "flaws",
+        "escape-eval",
+        "--policy",
+        "demonstrator",
+        "--scenario",
+        "dribble-static",
+        "--episodes",
+        "1",
+        "--seed",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["variant"], "without");
+    assert_eq!(rows[1]["variant"], "with-escape");
+    for r in rows {
+        assert_eq!(r["episodes"].as_u64(), Some(1), "{r}");
+        assert!(r["cycles"].as_u64().is_some_and(|c| c > 0), "{r}");
+        assert!(r["flaws_per_1000_cycles"].is_f64(), "{r}");
+        assert!(r["kick-forever"].as_u64().is_some(), "{r}");
+    }
+}

@@ -587,27 +587,25 @@ fn escape_eval(args: &EscapeEvalArgs) -> anyhow::Result<()> {
         .collect();
     match args.format {
         FormatArg::Json => {
-            let values: Vec<serde_json::Value> = cells
+            // The same fields as the table's columns, from the summaries themselves.
+            let values: Vec<serde_json::Value> = variants
                 .iter()
-                .map(|row| {
-                    serde_json::Value::Object(
-                        header
-                            .iter()
-                            .zip(row)
-                            .enumerate()
-                            .map(|(i, (h, c))| {
-                                let v = if i == 0 {
-                                    serde_json::json!(c)
-                                } else if let Ok(n) = c.parse::<u64>() {
-                                    serde_json::json!(n)
-                                } else {
-                                    c.parse::<f64>()
-                                        .map_or(serde_json::json!(c), |x| serde_json::json!(x))
-                                };
-                                (h.to_string(), v)
-                            })
-                            .collect(),
-                    )
+                .map(|(name, s)| {
+                    let mut v = serde_json::json!({
+                        "variant": name,
+                        "episodes": s.episodes,
+                        "goals": s.goals,
+                        "episodes_with_flaw": s.episodes_with_flaw,
+                        "flaws": s.flaws(),
+                        "flaws_per_1000_cycles": (s.flaws_per_1000_cycles() * 1000.0).round() / 1000.0,
+                        "cycles": s.cycles,
+                        "flawed_cycles": s.flawed_cycles,
+                        "escapes": s.escapes,
+                    });
+                    for (kind, n) in FlawKind::ALL.iter().zip(&s.flaws_by_kind) {
+                        v[kind.as_str()] = serde_json::json!(n);
+                    }
+                    v
                 })
                 .collect();
             println!("{}", serde_json::to_string_pretty(&values)?);
