@@ -172,7 +172,10 @@ impl GameLog {
             self.write(&RcgLine::Msg {
                 time,
                 board: 1,
-                text: format!("(result {stamp} {l}_{sl}-vs-{r}_{sr})"),
+                text: format!(
+                    "(result {stamp} {})",
+                    result_name(&l, sl, &r, sr, penalties)
+                ),
             });
             self.write(&RcgLine::Team {
                 time,
@@ -196,8 +199,8 @@ impl GameLog {
                 }
             }
         }
-        if let (Some(dir), Some((l, r, sl, sr, _))) = (&self.dated, &self.team) {
-            let base = format!("{stamp}00-{l}_{sl}-vs-{r}_{sr}");
+        if let (Some(dir), Some((l, r, sl, sr, pens))) = (&self.dated, &self.team) {
+            let base = format!("{stamp}00-{}", result_name(l, *sl, r, *sr, *pens));
             let moves = std::iter::once((self.path.clone(), dir.join(format!("{base}.rcg"))))
                 .chain(text_path.map(|p| (p, dir.join(format!("{base}.rcl")))));
             for (from, to) in moves {
@@ -211,6 +214,18 @@ impl GameLog {
         } else {
             tracing::info!(path = %self.path.display(), "game log written");
         }
+    }
+}
+
+/// `LEFT_SL-vs-RIGHT_SR` as rcssserver's result message and dated log names write it; after a
+/// shoot-out of a drawn game each side's penalties scored follow its goals
+/// (`HELIOS_A_0_3-vs-HELIOS_B_0_1`, `Logger::closeGameLog`).
+fn result_name(l: &str, sl: u32, r: &str, sr: u32, penalties: Option<[u32; 4]>) -> String {
+    match penalties {
+        Some([ls, lm, rs, rm]) if sl == sr && ls + lm > 0 && rs + rm > 0 => {
+            format!("{l}_{sl}_{ls}-vs-{r}_{sr}_{rs}")
+        }
+        _ => format!("{l}_{sl}-vs-{r}_{sr}"),
     }
 }
 
@@ -316,6 +331,16 @@ pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn result_names_carry_the_shootout_as_rcssservers_do() {
+        assert_eq!(result_name("A", 2, "B", 0, None), "A_2-vs-B_0");
+        // A real rcssserver 19 log of HELIOS base: 0-0, then 3 of 3 against 1 of 4.
+        assert_eq!(
+            result_name("HELIOS_A", 0, "HELIOS_B", 0, Some([3, 0, 1, 3])),
+            "HELIOS_A_0_3-vs-HELIOS_B_0_1"
+        );
+    }
 
     #[test]
     fn stamps_are_rcssservers() {
