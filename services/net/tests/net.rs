@@ -611,13 +611,7 @@ fn synch_config(options: &[(&str, &str)]) -> ServerConfig {
             referee: sim::RefereeMode::On,
             ..sim::WorldConfig::default()
         },
-        params: touchline_net::ParamOverrides {
-            server: options
-                .iter()
-                .map(|(n, v)| (n.to_string(), v.to_string()))
-                .collect(),
-            player: Vec::new(),
-        },
+        params: touchline_net::ParamOverrides::server_options(options),
         ..ServerConfig::default()
     }
 }

@@ -189,10 +189,7 @@ impl World {
                 s.timer = t;
             }
         }
-        if self.mode != mode {
-            self.set_mode(mode);
-            self.events.push(RefereeEvent::Mode(mode));
-        }
+        self.announce_mode(mode);
     }
 
     fn freeze_ball(&mut self) {

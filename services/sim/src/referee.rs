@@ -70,7 +70,7 @@ pub(crate) struct RefereeState {
 }
 
 impl World {
-    fn announce_mode(&mut self, mode: PlayMode) {
+    pub(crate) fn announce_mode(&mut self, mode: PlayMode) {
         if self.mode != mode {
             self.set_mode(mode);
             self.events.push(RefereeEvent::Mode(mode));

@@ -231,7 +231,7 @@ impl World {
         let eff_dec_thr = prm.effort_dec_thr * prm.stamina_max;
         let eff_inc_thr = prm.effort_inc_thr * prm.stamina_max;
         for p in &mut self.players {
-            let pt = p.ptype.clone();
+            let pt = &p.ptype;
             if p.stamina <= dec_thr && p.recovery > prm.recover_min {
                 p.recovery = (p.recovery - prm.recover_dec).max(prm.recover_min);
             }

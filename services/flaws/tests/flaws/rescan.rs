@@ -15,8 +15,8 @@ use touchline_store::schema::{
 };
 use touchline_store::{EpisodeSummary, RuleSetVersion, SessionId, SessionMeta, Store};
 
-/// The same conversion as the `touchline flaws rescan` command's (which lives in the
-/// binary, the only crate that sees both the store and the detectors).
+/// The same conversion as `touchline_daemon::flawstore::new_flaw`, which the rescans use (this
+/// crate's tests do not depend on the daemon, which depends on it).
 pub(super) struct Detector {
     detectors: LiveDetectors,
     hash: String,

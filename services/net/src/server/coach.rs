@@ -55,11 +55,6 @@ impl TypeBook {
     }
 }
 
-/// What a substitution request is answered with when it is refused.
-fn refuse(text: &'static str) -> Result<(), &'static str> {
-    Err(text)
-}
-
 impl Game {
     /// The coach of `side`, when one is connected.
     fn coach(&self, side: sim::Side) -> Option<&CoachConn> {
@@ -152,7 +147,7 @@ impl Game {
         } else {
             sim::Side::Right
         };
-        if let Some(team) = self.teams[side_i] {
+        if let Some(team) = self.teams[side_i].filter(|_| self.text_logging()) {
             self.log_received(&format!("{team}_Coach"), bytes);
         }
         let text = crate::datagram::text_of(bytes);
@@ -284,22 +279,22 @@ impl Game {
         let hp = &self.config.hetero;
         let book = &self.type_books[side_index(side)];
         if self.world.play_mode() == sim::PlayMode::PlayOn {
-            return refuse("(warning cannot_sub_while_playon)");
+            return Err("(warning cannot_sub_while_playon)");
         }
         if self.world.params().half_time_cycles() > 0 && self.world.time() >= self.time_up_cycles()
         {
-            return refuse("(warning cannot_sub_while_penalty_shootouts)");
+            return Err("(warning cannot_sub_while_penalty_shootouts)");
         }
         if book.subs >= hp.subs_max {
-            return refuse("(warning no_subs_left)");
+            return Err("(warning no_subs_left)");
         }
         if t >= hp.player_types {
-            return refuse("(error out_of_range_player_type)");
+            return Err("(error out_of_range_player_type)");
         }
         let free_default = t == 0 && hp.allow_mult_default_type;
         let used = book.used(i64::from(t));
         if used > 0 && !free_default && used >= i64::from(hp.pt_max) {
-            return refuse("(warning no_left_of_that_type)");
+            return Err("(warning no_left_of_that_type)");
         }
         let Some(player) = self
             .world
@@ -307,13 +302,13 @@ impl Game {
             .iter()
             .find(|p| p.id.side == side && p.id.unum.get() == unum)
         else {
-            return refuse("(warning no_such_player)");
+            return Err("(warning no_such_player)");
         };
         if !free_default
             && book.count(i64::from(t)) >= i64::from(hp.pt_max)
             && !(player.substituted && player.ptype.id == t)
         {
-            return refuse("(warning max_of_that_type_on_field)");
+            return Err("(warning max_of_that_type_on_field)");
         }
         Ok(())
     }

@@ -508,8 +508,10 @@ impl Game {
             send_to(&p.socket, p.peer, &to_players);
         }
         self.coaches_hear(&to_players);
-        if let Some(log) = self.game_log.as_mut() {
-            log.text_line(&self.world, &format!("(referee {msg})"));
+        if self.text_logging() {
+            if let Some(log) = self.game_log.as_mut() {
+                log.text_line(&self.world, &format!("(referee {msg})"));
+            }
         }
         match event {
             sim::RefereeEvent::Mode(sim::PlayMode::PlayOn) => self.last_play_on_start = t,
@@ -872,8 +874,10 @@ impl Game {
                     .to_string(),
             );
         }
-        let who = format!("{}_{}", p.team, p.id.unum.get());
-        self.log_received(&who, bytes);
+        if self.text_logging() {
+            let who = format!("{}_{}", p.team, p.id.unum.get());
+            self.log_received(&who, bytes);
+        }
         let mut cmds = Vec::new();
         for r in proto::PlayerCommand::parse_datagram(text_of(bytes)) {
             match r {
@@ -886,8 +890,16 @@ impl Game {
         }
     }
 
+    /// Whether a text log is written (`server::text_logging`).
+    pub(crate) fn text_logging(&self) -> bool {
+        self.game_log.as_ref().is_some_and(|l| l.has_text_log())
+    }
+
     /// The text log's `Recv WHO: COMMAND` line for each command of a datagram.
     pub(crate) fn log_received(&mut self, who: &str, bytes: &[u8]) {
+        if !self.text_logging() {
+            return;
+        }
         let Some(log) = self.game_log.as_mut() else {
             return;
         };

@@ -152,6 +152,11 @@ impl GameLog {
         self.write(&RcgLine::Show(show));
     }
 
+    /// Whether the `.rcl` is written beside the `.rcg`.
+    pub(crate) fn has_text_log(&self) -> bool {
+        self.text.is_some()
+    }
+
     /// One line of the text log: `TIME,STOPPAGE<TAB>TEXT` (`Recv TEAM_3: (dash 100)`,
     /// `Recv Coach: (look)`, `(referee play_on)`).
     pub(crate) fn text_line(&mut self, world: &sim::World, text: &str) {

@@ -29,6 +29,17 @@ pub struct ParamOverrides {
 }
 
 impl ParamOverrides {
+    /// `server::NAME=VALUE` options only, as (name, value) pairs.
+    pub fn server_options(options: &[(&str, &str)]) -> ParamOverrides {
+        ParamOverrides {
+            server: options
+                .iter()
+                .map(|(n, v)| (n.to_string(), v.to_string()))
+                .collect(),
+            player: Vec::new(),
+        }
+    }
+
     /// The number `server::NAME` was started with, if it was given one.
     pub(crate) fn server_number(&self, name: &str) -> Option<f64> {
         self.server

@@ -16,13 +16,7 @@ pub fn synch_server_with(options: &[(&str, &str)]) -> ServerHandle {
         UdpSocket::bind("127.0.0.1:0").expect("trainer socket"),
         ServerConfig {
             timing: Timing::Synch,
-            params: touchline_net::ParamOverrides {
-                server: options
-                    .iter()
-                    .map(|(n, v)| (n.to_string(), v.to_string()))
-                    .collect(),
-                player: Vec::new(),
-            },
+            params: touchline_net::ParamOverrides::server_options(options),
             ..ServerConfig::default()
         },
     )
