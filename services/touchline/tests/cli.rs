@@ -15,6 +15,16 @@ fn touchline(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `touchline` run from `dir`, so that relative paths in its arguments are recorded as given.
+fn touchline_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_touchline"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("TOUCHLINE_DATA_DIR")
+        .output()
+        .unwrap()
+}
+
 fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
@@ -1013,4 +1023,148 @@ fn check_escape_eval_json_has_typed_fields() {
         assert!(r["flaws_per_1000_cycles"].is_f64(), "{r}");
         assert!(r["kick-forever"].as_u64().is_some(), "{r}");
     }
+}
+
+/// The SHA-256 of a session's messages as `sessions export --format jsonl` writes them, with
+/// the wall-clock fields (`started_at_ms`, `ended_at_ms`) and the server's address (an
+/// ephemeral port) taken out: what a seed determines.
+fn session_digest(dir: &Path, id: &str) -> String {
+    use sha2::{Digest, Sha256};
+    let out_path = format!("session-{id}.jsonl");
+    let export = touchline_in(
+        dir,
+        &[
+            "sessions",
+            "--data-dir",
+            "data",
+            "export",
+            id,
+            "--format",
+            "jsonl",
+            "-o",
+            &out_path,
+        ],
+    );
+    assert!(export.status.success(), "stderr: {}", stderr(&export));
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(map) => {
+                map.remove("started_at_ms");
+                map.remove("ended_at_ms");
+                map.remove("address");
+                map.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(items) => items.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let text = std::fs::read_to_string(dir.join(&out_path)).unwrap();
+    let mut hasher = Sha256::new();
+    for line in text.lines() {
+        let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+        strip(&mut v);
+        hasher.update(v.to_string().as_bytes());
+        hasher.update(b"\n");
+    }
+    format!("{:x}", hasher.finalize())
+}
+
+/// What a seed records does not change when the code that plays and records it is reshaped:
+/// each recording path's messages hash to the digest in `tests/data/session_digests.txt`
+/// (written when the paths were last known good; a deliberate change of what is recorded
+/// rewrites it, and says so in its commit).
+#[test]
+fn check_seeded_sessions_record_the_same_messages_as_before() {
+    let dir = tempfile::tempdir().unwrap();
+    // Relative paths, run from the temporary folder: the policy's file name is recorded.
+    std::fs::copy(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../agent/tests/data/robosoccer_5370.default.rules.txt"
+        ),
+        dir.path().join("rules.txt"),
+    )
+    .unwrap();
+    let rules_policy = "rules:rules.txt";
+    let runs: [(&str, Vec<&str>); 4] = [
+        (
+            "run-match-demonstrator-seed3",
+            vec!["run", "match", "--seed", "3"],
+        ),
+        (
+            "run-find-ball-rules-seed5",
+            vec!["run", "find-ball", "--seed", "5", "--policy", rules_policy],
+        ),
+        (
+            "run-dribble-static-rules-seed2",
+            vec![
+                "run",
+                "dribble-static",
+                "--seed",
+                "2",
+                "--policy",
+                rules_policy,
+            ],
+        ),
+        (
+            "synthetic-seed7",
+            vec![
+                "sessions",
+                "record-synthetic",
+                "--seed",
+                "7",
+                "--cycles",
+                "400",
+            ],
+        ),
+    ];
+    let mut got = String::new();
+    for (i, (name, args)) in runs.iter().enumerate() {
+        let mut args = args.clone();
+        if args[0] == "run" {
+            args.push("--record");
+        }
+        args.extend(["--data-dir", "data"]);
+        let out = touchline_in(dir.path(), &args);
+        assert!(out.status.success(), "{name}: stderr: {}", stderr(&out));
+        let id = (i + 1).to_string();
+        got.push_str(&format!("{name} {}\n", session_digest(dir.path(), &id)));
+    }
+    // Over UDP, on `sim serve` in synch mode: the agent's own recorder and flaw detectors.
+    let (_server, line) = spawn_sim_serve(&["--synch", "server::port=0", "server::coach_port=0"]);
+    let (players, trainer) = (word_after(&line, "players"), word_after(&line, "trainer"));
+    let out = touchline_in(
+        dir.path(),
+        &[
+            "agent",
+            "--server",
+            &players,
+            "--trainer",
+            &trainer,
+            "--policy",
+            rules_policy,
+            "--scenario",
+            "find-ball",
+            "--episode-cycles",
+            "150",
+            "--cycles",
+            "300",
+            "--record",
+            "--data-dir",
+            "data",
+        ],
+    );
+    assert!(out.status.success(), "agent: stderr: {}", stderr(&out));
+    let id = (runs.len() + 1).to_string();
+    got.push_str(&format!(
+        "agent-udp-find-ball-rules {}\n",
+        session_digest(dir.path(), &id)
+    ));
+
+    let expected_path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/session_digests.txt"
+    );
+    let expected = std::fs::read_to_string(expected_path).unwrap_or_default();
+    assert_eq!(got, expected, "new digests:\n{got}");
 }
