@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 use tokio_tungstenite::tungstenite::Message;
-use touchline_daemon::demo::{record_synthetic, SyntheticPlan};
+use touchline_app::demonstrations::{record_synthetic, SyntheticPlan};
 use touchline_daemon::{Config, Listeners};
 use touchline_store::schema::{ActionLabel, SessionKind};
 use touchline_store::{read_percept_actions, ReadMode, SessionFilter, SessionStatus, Store};
@@ -28,7 +28,7 @@ pub(crate) struct Daemon {
     pub(crate) base: String,
     pub(crate) addr: SocketAddr,
     stop: Option<tokio::sync::oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<Result<(), touchline_daemon::DaemonError>>,
+    task: tokio::task::JoinHandle<Result<(), touchline_app::AppError>>,
 }
 
 impl Daemon {
@@ -1034,10 +1034,7 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
     // A second daemon on the same data directory refuses.
     let second =
         touchline_daemon::open_data_dir(&Config::for_data_dir(dir.path().join("data"))).await;
-    assert!(matches!(
-        second,
-        Err(touchline_daemon::DaemonError::Conflict(_))
-    ));
+    assert!(matches!(second, Err(touchline_app::AppError::Conflict(_))));
     daemon.shutdown().await;
 }
 
@@ -1472,9 +1469,9 @@ async fn a_live_human_session_followed_into_a_rerun_viewer_and_downloaded_as_rrd
 /// session since the last retrain.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
-    use touchline_daemon::config::{RetrainConfig, SessionKindName};
+    use touchline_app::registry::{JobStatus, Registry};
+    use touchline_app::settings::{RetrainConfig, SessionKindName};
     use touchline_daemon::jobs::{nightly_firing, JobSignals};
-    use touchline_daemon::registry::{JobStatus, Registry};
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     let defaults = RetrainConfig {
@@ -1489,7 +1486,7 @@ async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
             let jobs = registry
                 .jobs(
                     None,
-                    touchline_daemon::registry::Page {
+                    touchline_app::registry::Page {
                         limit: 10,
                         offset: 0,
                     },
@@ -1607,7 +1604,7 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     // 5,370 instances.
     {
         let store = Store::open(&data).await.unwrap();
-        let registry = touchline_daemon::registry::Registry::new(store.clone());
+        let registry = touchline_app::registry::Registry::new(store.clone());
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../services/learner/tests/data/golden/robosoccer_5370.default.rules.txt");
         let rules = touchline_agent::rules::LearnedRules::from_text(

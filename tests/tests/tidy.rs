@@ -49,6 +49,7 @@ const PURE_CRATES: &[&str] = &[
     "touchline-sim",
     "touchline-protocol",
     "touchline-learner",
+    "touchline-agent",
     "touchline-flaws",
 ];
 const FORBIDDEN: &[&str] = &["tokio", "sqlx", "axum", "rerun", "hyper", "mcap"];

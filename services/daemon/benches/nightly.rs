@@ -9,11 +9,12 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use touchline_agent::runner::PerceptionPath;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_daemon::config::RetrainConfig;
-use touchline_daemon::demo::{record_synthetic, retrain_now, SyntheticPlan};
-use touchline_daemon::evaluate::{play_parallel, EpisodeTask, PlayConfig};
-use touchline_daemon::registry::Registry;
-use touchline_daemon::retrain::load_rules;
+use touchline_app::demonstrations::{record_synthetic, SyntheticPlan};
+use touchline_app::evaluate::{play_parallel, EpisodeTask, PlayConfig};
+use touchline_app::registry::Registry;
+use touchline_app::retrain::load_rules;
+use touchline_app::settings::RetrainConfig;
+use touchline_daemon::demo::retrain_now;
 use touchline_flaws::FlawConfig;
 
 mod common;
@@ -129,7 +130,7 @@ fn scaling(
     handle: &tokio::runtime::Handle,
     players: &[(
         touchline_store::RuleSetVersion,
-        touchline_daemon::rules::PlayableRules,
+        touchline_app::rules::PlayableRules,
     )],
     matches: usize,
 ) -> Result<(), Box<dyn std::error::Error>> {

@@ -3,12 +3,9 @@
 //! Every endpoint is documented in `docs/api.md`.
 
 use crate::diff::line_diff;
-use crate::error::DaemonError;
-use crate::flawstore::{flaw_stats, parse_group_by};
 use crate::live::{
     human_plan, human_session, reserve_slot, start_agent, AgentSessionRequest, HumanQuery,
 };
-use crate::registry::{EvaluationId, JobId, JobKind, JobStatus, Page, RuleSetRef};
 use crate::viewing::{check_viewer_url, SessionViewer, StreamJob, ViewContext, DEFAULT_VIEWER_URL};
 use crate::AppState;
 use axum::body::Body;
@@ -25,6 +22,9 @@ use serde::{Deserialize, Serialize};
 use std::net::SocketAddr;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
+use touchline_app::error::AppError;
+use touchline_app::flawstore::{flaw_stats, parse_group_by};
+use touchline_app::registry::{EvaluationId, JobId, JobKind, JobStatus, Page, RuleSetRef};
 use touchline_store::schema::SessionKind;
 use touchline_store::time::parse_date_ms;
 use touchline_store::{SessionFilter, SessionId, SessionStatus, StoreError};
@@ -131,23 +131,23 @@ impl IntoResponse for ApiError {
     }
 }
 
-impl From<DaemonError> for ApiError {
-    fn from(e: DaemonError) -> Self {
+impl From<AppError> for ApiError {
+    fn from(e: AppError) -> Self {
         match e {
-            DaemonError::BadInput(m) => ApiError::BadRequest(m),
-            DaemonError::NotFound(what) => ApiError::NotFound(format!("unknown {what}")),
-            DaemonError::Conflict(m) => ApiError::Conflict(m),
-            DaemonError::Unprocessable(m) => ApiError::Unprocessable(m),
-            DaemonError::Unavailable(m) | DaemonError::Stopped(m) => ApiError::Unavailable(m),
-            DaemonError::Store(StoreError::UnknownSession(id)) => {
+            AppError::BadInput(m) => ApiError::BadRequest(m),
+            AppError::NotFound(what) => ApiError::NotFound(format!("unknown {what}")),
+            AppError::Conflict(m) => ApiError::Conflict(m),
+            AppError::Unprocessable(m) => ApiError::Unprocessable(m),
+            AppError::Unavailable(m) | AppError::Stopped(m) => ApiError::Unavailable(m),
+            AppError::Store(StoreError::UnknownSession(id)) => {
                 ApiError::NotFound(format!("unknown session {id}"))
             }
-            DaemonError::Store(
+            AppError::Store(
                 e @ (StoreError::BadSessionId(_)
                 | StoreError::BadName { .. }
                 | StoreError::BadDate(_)),
             ) => ApiError::BadRequest(e.to_string()),
-            DaemonError::Store(e @ StoreError::WrongStatus { .. }) => {
+            AppError::Store(e @ StoreError::WrongStatus { .. }) => {
                 ApiError::Conflict(e.to_string())
             }
             other => {
@@ -160,7 +160,7 @@ impl From<DaemonError> for ApiError {
 
 impl From<StoreError> for ApiError {
     fn from(e: StoreError) -> Self {
-        ApiError::from(DaemonError::Store(e))
+        ApiError::from(AppError::Store(e))
     }
 }
 
@@ -633,7 +633,7 @@ async fn sessions_rrd(State(state): State<Shared>, Path(id): Path<String>) -> Ap
             .write_rrd(&ctx, id, &out)
             .map_err(|e| match e {
                 crate::viewing::ViewerFailure::Failed(why) => damaged_recording(id, &why),
-                other => ApiError::from(DaemonError::from(other)),
+                other => ApiError::from(AppError::from(other)),
             })
             .and_then(|sent| {
                 std::fs::read(&out).map(|b| (sent, b)).map_err(|e| {
@@ -799,7 +799,10 @@ async fn rulesets_list(
 ) -> ApiResult<Json<serde_json::Value>> {
     let p = page(q.limit, q.offset, &state)?;
     let rule_sets = state.registry.rule_sets(p).await?;
-    let champion = state.registry.alias(crate::registry::CHAMPION).await?;
+    let champion = state
+        .registry
+        .alias(touchline_app::registry::CHAMPION)
+        .await?;
     Ok(Json(serde_json::json!({
         "rule_sets": rule_sets,
         "champion": champion,
@@ -1027,7 +1030,7 @@ async fn jobs_enqueue(
 async fn jobs_get(
     State(state): State<Shared>,
     Path(id): Path<String>,
-) -> ApiResult<Json<crate::registry::JobRow>> {
+) -> ApiResult<Json<touchline_app::registry::JobRow>> {
     let id = JobId(parse_id(&id, "job id")?);
     Ok(Json(state.registry.job(id).await?))
 }

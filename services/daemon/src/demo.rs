@@ -2,124 +2,15 @@
 //! demonstration sessions (the agent crate's scripted demonstrator, kind `synthetic`), run a
 //! retrain to its end without a daemon, and print a table like the paper's Table 3.
 
-use crate::config::{Config, RetrainConfig, SessionKindName};
-use crate::error::DaemonError;
+use crate::config::Config;
 use crate::jobs::{enqueue_retrain, run_claimed};
-use crate::record::{begin, play_session, SessionPlan};
-use crate::registry::{JobStatus, Registry};
-use crate::retrain::RetrainResult;
 use std::fmt::Write as _;
 use std::sync::atomic::AtomicBool;
-use tokio::runtime::Handle;
-use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
-use touchline_agent::runner::PerceptionPath;
-use touchline_agent::scenario::ScenarioKind;
-use touchline_flaws::FlawConfig;
-use touchline_store::schema::SessionKind;
-use touchline_store::{RecorderConfig, SessionId, SessionMeta, Store};
-
-/// What the synthetic demonstrations are.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SyntheticPlan {
-    /// Stop once this many instances (cycles with an action) are recorded.
-    pub target_instances: u64,
-    /// Scenarios, one session each in turn.
-    pub scenarios: Vec<ScenarioKind>,
-    /// Trials per trial-scenario session (matches are one episode).
-    pub trials_per_session: u32,
-    /// Seed of the first session.
-    pub first_seed: u64,
-}
-
-impl Default for SyntheticPlan {
-    fn default() -> Self {
-        SyntheticPlan {
-            target_instances: 25_000,
-            scenarios: vec![
-                ScenarioKind::Match,
-                ScenarioKind::DribbleStatic,
-                ScenarioKind::FindBall,
-            ],
-            trials_per_session: 5,
-            first_seed: 1001,
-        }
-    }
-}
-
-/// What recording the demonstrations produced.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SyntheticSummary {
-    /// The sessions.
-    pub sessions: Vec<SessionId>,
-    /// Cycles recorded.
-    pub cycles: u64,
-}
-
-/// Records synthetic demonstration sessions until the plan's instance target (blocking).
-pub fn record_synthetic(
-    store: &Store,
-    handle: &Handle,
-    plan: &SyntheticPlan,
-) -> Result<SyntheticSummary, DaemonError> {
-    record_synthetic_with_progress(store, handle, plan, &|_| {})
-}
-
-/// [`record_synthetic`], calling `progress(cycles)` after each session with the cycles
-/// recorded so far (the target is `plan.target_instances`).
-pub fn record_synthetic_with_progress(
-    store: &Store,
-    handle: &Handle,
-    plan: &SyntheticPlan,
-    progress: &(dyn Fn(u64) + Send + Sync),
-) -> Result<SyntheticSummary, DaemonError> {
-    let stop = AtomicBool::new(false);
-    let mut sessions = Vec::new();
-    let mut cycles = 0u64;
-    let mut k = 0u64;
-    while cycles < plan.target_instances {
-        let scenario = plan.scenarios[(k as usize) % plan.scenarios.len().max(1)];
-        let seed = plan.first_seed + k;
-        k += 1;
-        let mut demo = Demonstrator::new(DemonstratorConfig {
-            seed,
-            ..DemonstratorConfig::default()
-        });
-        let mut meta = SessionMeta::new(SessionKind::Synthetic, scenario.name(), seed);
-        meta.policy = Some("demonstrator".into());
-        meta.tags = vec!["demo".into()];
-        let config = RecorderConfig {
-            fsync_on_flush: false,
-            ..RecorderConfig::default()
-        };
-        let recorder = handle.block_on(begin(store, meta, config))?;
-        let session_plan = SessionPlan {
-            scenario,
-            first_seed: seed,
-            episodes: if scenario.is_trial() {
-                plan.trials_per_session
-            } else {
-                1
-            },
-            perception: PerceptionPath::Text,
-        };
-        let played = play_session(
-            handle,
-            Some(recorder),
-            None,
-            &session_plan,
-            &mut demo,
-            None,
-            &stop,
-            &FlawConfig::default(),
-        )?;
-        cycles += played.cycles;
-        if let Some(s) = played.session {
-            sessions.push(s.id);
-        }
-        progress(cycles);
-    }
-    Ok(SyntheticSummary { sessions, cycles })
-}
+use touchline_app::error::AppError;
+use touchline_app::registry::{JobStatus, Registry};
+use touchline_app::retrain::RetrainResult;
+use touchline_app::settings::{RetrainConfig, SessionKindName};
+use touchline_store::Store;
 
 /// Queues a retrain with `request` and runs it in this process (the caller holds the data
 /// directory's lock, so no daemon runs jobs at the same time).
@@ -127,7 +18,7 @@ pub async fn retrain_now(
     registry: &Registry,
     defaults: &RetrainConfig,
     request: &serde_json::Value,
-) -> Result<RetrainResult, DaemonError> {
+) -> Result<RetrainResult, AppError> {
     retrain_now_with_progress(registry, defaults, request, &|_, _| {}).await
 }
 
@@ -141,12 +32,12 @@ pub async fn retrain_now_with_progress(
     defaults: &RetrainConfig,
     request: &serde_json::Value,
     progress: &(dyn Fn(f64, &str) + Send + Sync),
-) -> Result<RetrainResult, DaemonError> {
+) -> Result<RetrainResult, AppError> {
     let job = enqueue_retrain(registry, defaults, request).await?;
     let stop = AtomicBool::new(false);
     loop {
         let Some(next) = registry.claim_next_job().await? else {
-            return Err(DaemonError::Internal(format!(
+            return Err(AppError::Internal(format!(
                 "job {} vanished from the queue",
                 job.id
             )));
@@ -172,8 +63,8 @@ pub async fn retrain_now_with_progress(
             JobStatus::Succeeded => row
                 .result
                 .and_then(|r| serde_json::from_value(r).ok())
-                .ok_or_else(|| DaemonError::Internal(format!("job {id} has no result"))),
-            _ => Err(DaemonError::Unprocessable(format!(
+                .ok_or_else(|| AppError::Internal(format!("job {id} has no result"))),
+            _ => Err(AppError::Unprocessable(format!(
                 "job {id} {}: {}",
                 status.as_str(),
                 row.error.unwrap_or_default()
@@ -263,7 +154,7 @@ pub fn table3(r: &RetrainResult) -> String {
 }
 
 /// Whether the store holds no sessions at all.
-pub async fn store_is_empty(store: &Store) -> Result<bool, DaemonError> {
+pub async fn store_is_empty(store: &Store) -> Result<bool, AppError> {
     let any = store
         .sessions(&touchline_store::SessionFilter {
             limit: Some(1),
@@ -281,8 +172,8 @@ pub fn default_config(data_dir: impl Into<std::path::PathBuf>) -> Config {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::evaluate::{compare, EpisodeFigures};
-    use crate::registry::EvaluationId;
+    use touchline_app::evaluate::{compare, EpisodeFigures};
+    use touchline_app::registry::EvaluationId;
     use touchline_store::RuleSetVersion;
 
     #[test]

@@ -2,15 +2,16 @@
 //! for cancel requests, and on shutdown puts the running job back in the queue so that the
 //! next start resumes it from its checkpoint. Also the nightly scheduler.
 
-use crate::config::{Config, RetrainConfig};
+use crate::config::Config;
 use crate::cron::CronSchedule;
-use crate::error::DaemonError;
-use crate::registry::{JobId, JobKind, JobRow, JobStatus, Registry};
-use crate::retrain::{run_retrain, JobContext, RetrainCheckpoint};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::{watch, Notify};
+use touchline_app::error::AppError;
+use touchline_app::registry::{JobId, JobKind, JobRow, JobStatus, Registry};
+use touchline_app::retrain::{run_retrain, JobContext, RetrainCheckpoint};
+use touchline_app::settings::RetrainConfig;
 use touchline_store::time::now_ms;
 
 /// How long shutdown waits for the running job to reach a checkpoint.
@@ -28,15 +29,15 @@ pub struct JobSignals {
 pub fn resolve_retrain_params(
     defaults: &RetrainConfig,
     request: &serde_json::Value,
-) -> Result<RetrainConfig, DaemonError> {
+) -> Result<RetrainConfig, AppError> {
     let mut merged = serde_json::to_value(defaults)
-        .map_err(|e| DaemonError::Internal(format!("retrain defaults: {e}")))?;
+        .map_err(|e| AppError::Internal(format!("retrain defaults: {e}")))?;
     merge_json(&mut merged, request);
     let config: RetrainConfig = serde_json::from_value(merged)
-        .map_err(|e| DaemonError::BadInput(format!("retrain params: {e}")))?;
+        .map_err(|e| AppError::BadInput(format!("retrain params: {e}")))?;
     config
         .validate()
-        .map_err(|e| DaemonError::BadInput(format!("retrain params: {e}")))?;
+        .map_err(|e| AppError::BadInput(format!("retrain params: {e}")))?;
     Ok(config)
 }
 
@@ -61,15 +62,15 @@ pub async fn enqueue_retrain(
     registry: &Registry,
     defaults: &RetrainConfig,
     request: &serde_json::Value,
-) -> Result<JobRow, DaemonError> {
+) -> Result<JobRow, AppError> {
     if !request.is_object() {
-        return Err(DaemonError::BadInput(
+        return Err(AppError::BadInput(
             "retrain params: expected a JSON object".into(),
         ));
     }
     let config = resolve_retrain_params(defaults, request)?;
     let params = serde_json::to_value(&config)
-        .map_err(|e| DaemonError::Internal(format!("retrain params: {e}")))?;
+        .map_err(|e| AppError::Internal(format!("retrain params: {e}")))?;
     registry.enqueue_job(JobKind::Retrain, &params).await
 }
 
@@ -79,7 +80,7 @@ pub async fn run_claimed(
     registry: &Registry,
     job: JobRow,
     shutdown: &AtomicBool,
-) -> Result<JobStatus, DaemonError> {
+) -> Result<JobStatus, AppError> {
     let id = job.id;
     let stop = Arc::new(AtomicBool::new(false));
     let cancelled = Arc::new(AtomicBool::new(false));
@@ -143,20 +144,20 @@ pub async fn run_claimed(
             tracing::info!(job = %id, version = %result.version, promoted = result.promoted, "job succeeded");
             JobStatus::Succeeded
         }
-        Ok(Err(DaemonError::Stopped(_))) if cancelled.load(Ordering::Relaxed) => {
+        Ok(Err(AppError::Stopped(_))) if cancelled.load(Ordering::Relaxed) => {
             registry
                 .finish_job(id, JobStatus::Cancelled, "cancelled", None, None)
                 .await?;
             mark_evaluation_cancelled(registry, id).await;
             JobStatus::Cancelled
         }
-        Ok(Err(DaemonError::Stopped(_))) => {
+        Ok(Err(AppError::Stopped(_))) => {
             registry.requeue_after_shutdown(id).await?;
             JobStatus::Queued
         }
         Ok(Err(e)) => {
             let public = match &e {
-                DaemonError::Unprocessable(m) | DaemonError::BadInput(m) => m.clone(),
+                AppError::Unprocessable(m) | AppError::BadInput(m) => m.clone(),
                 other => {
                     tracing::error!(job = %id, error = %other, "job failed");
                     "internal error (see the daemon's log)".to_string()
@@ -290,7 +291,7 @@ pub async fn nightly_firing(registry: &Registry, defaults: &RetrainConfig, signa
 async fn nightly_skip_reason(
     registry: &Registry,
     defaults: &RetrainConfig,
-) -> Result<Option<String>, DaemonError> {
+) -> Result<Option<String>, AppError> {
     if registry.job_pending(JobKind::Retrain).await? {
         return Ok(Some("a retrain is already queued or running".to_string()));
     }

@@ -12,33 +12,25 @@ pub mod conn;
 pub mod cron;
 pub mod demo;
 pub mod diff;
-pub mod error;
-pub mod evaluate;
-pub mod flawstore;
 pub mod jobs;
 pub mod live;
 pub mod lock;
 pub mod pages;
-pub mod paper;
-pub mod record;
-pub mod registry;
-pub mod retrain;
-pub mod rules;
 pub mod viewing;
 
 pub use config::{Config, ConfigError, ServeArgs};
-pub use error::DaemonError;
+pub use touchline_app::AppError;
 
 use crate::jobs::{JobSignals, SHUTDOWN_GRACE};
 use crate::live::LiveSessions;
 use crate::lock::DataDirLock;
-use crate::registry::{JobStatus, Registry};
 use std::future::Future;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::watch;
+use touchline_app::registry::{JobStatus, Registry};
 use touchline_store::Store;
 
 /// The sockets the daemon serves on.
@@ -50,18 +42,18 @@ pub struct Listeners {
 
 impl Listeners {
     /// The address the HTTP listener is bound to (the real port when bound to port 0).
-    pub fn http_addr(&self) -> Result<SocketAddr, DaemonError> {
+    pub fn http_addr(&self) -> Result<SocketAddr, AppError> {
         self.http
             .local_addr()
-            .map_err(|e| DaemonError::Internal(format!("listener address: {e}")))
+            .map_err(|e| AppError::Internal(format!("listener address: {e}")))
     }
 }
 
 /// Binds the configured address.
-pub async fn bind(config: &Config) -> Result<Listeners, DaemonError> {
+pub async fn bind(config: &Config) -> Result<Listeners, AppError> {
     let http = tokio::net::TcpListener::bind(config.bind)
         .await
-        .map_err(|e| DaemonError::Unavailable(format!("cannot listen on {}: {e}", config.bind)))?;
+        .map_err(|e| AppError::Unavailable(format!("cannot listen on {}: {e}", config.bind)))?;
     Ok(Listeners { http })
 }
 
@@ -94,7 +86,7 @@ pub struct AppState {
 /// free, it and its catalogue are writable, and the catalogue is not a lost one beside
 /// recorded MCAP files (the checks of `Store::open`). `serve` calls it before printing that
 /// it listens; [`run`] opens the store again for good.
-pub async fn preflight(config: &Config) -> Result<(), DaemonError> {
+pub async fn preflight(config: &Config) -> Result<(), AppError> {
     let lock = DataDirLock::acquire(&config.data_dir)?;
     let store = Store::open(&config.data_dir).await?;
     store.close().await;
@@ -105,7 +97,7 @@ pub async fn preflight(config: &Config) -> Result<(), DaemonError> {
 /// Opens the store of `data_dir` under its lock and recovers what a crash left: sessions
 /// still `recording` become `interrupted` (the store does it), jobs still `running` are queued
 /// again (or failed after too many attempts).
-pub async fn open_data_dir(config: &Config) -> Result<(DataDirLock, Registry), DaemonError> {
+pub async fn open_data_dir(config: &Config) -> Result<(DataDirLock, Registry), AppError> {
     let lock = DataDirLock::acquire(&config.data_dir)?;
     let store = Store::open(&config.data_dir).await?;
     let registry = Registry::new(store);
@@ -125,7 +117,7 @@ pub async fn run(
     config: Config,
     listeners: Listeners,
     shutdown: impl Future<Output = ()> + Send + 'static,
-) -> Result<(), DaemonError> {
+) -> Result<(), AppError> {
     let config = Arc::new(config);
     let (_lock, registry) = open_data_dir(&config).await?;
     let (shutdown_tx, shutdown_rx) = watch::channel(false);
@@ -188,7 +180,7 @@ pub async fn run(
     for job in registry
         .jobs(
             Some(JobStatus::Running),
-            registry::Page {
+            touchline_app::registry::Page {
                 limit: 100,
                 offset: 0,
             },
@@ -207,5 +199,5 @@ pub async fn run(
     }
     registry.store().close().await;
     tracing::info!("touchline daemon stopped");
-    served.map_err(|e| DaemonError::Internal(format!("serving: {e}")))
+    served.map_err(|e| AppError::Internal(format!("serving: {e}")))
 }

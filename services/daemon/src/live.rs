@@ -7,11 +7,6 @@
 //! is the decision of cycle `t + 1`, so an action received during cycle `t` is applied at cycle
 //! `t + 1` (sent to the simulator with cycle `t + 1`'s percept, recorded with it).
 
-use crate::error::DaemonError;
-use crate::flawstore::save_flaws;
-use crate::record::{begin, play_session, Pace, Pacer, SessionPlan};
-use crate::registry::RuleSetRef;
-use crate::retrain::load_rules;
 use crate::AppState;
 use axum::extract::ws::{CloseFrame, Message, WebSocket};
 use serde::{Deserialize, Serialize};
@@ -27,6 +22,11 @@ use touchline_agent::policy::{Decision, Policy, RuleSetPolicy};
 use touchline_agent::runner::{CycleRecord as RunnerCycle, EpisodeOutcome, PerceptionPath};
 use touchline_agent::scenario::ScenarioKind;
 use touchline_agent::world::Percept;
+use touchline_app::error::AppError;
+use touchline_app::flawstore::save_flaws;
+use touchline_app::record::{begin, play_session, Pace, Pacer, SessionPlan};
+use touchline_app::registry::RuleSetRef;
+use touchline_app::retrain::load_rules;
 use touchline_flaws::FlawConfig;
 use touchline_store::schema::SessionKind;
 use touchline_store::time::now_ms;
@@ -97,10 +97,10 @@ impl Drop for LiveSlot {
 impl LiveSessions {
     /// Reserves one of `max` slots, atomically with every other request: the live sessions and
     /// the reserved slots together never exceed `max`.
-    pub fn reserve(&self, max: usize) -> Result<LiveSlot, DaemonError> {
+    pub fn reserve(&self, max: usize) -> Result<LiveSlot, AppError> {
         let m = self.map();
         if m.len() + self.reserved.load(Ordering::SeqCst) >= max {
-            return Err(DaemonError::Unavailable(format!(
+            return Err(AppError::Unavailable(format!(
                 "{max} live sessions are running already: try again when one ends"
             )));
         }
@@ -223,17 +223,15 @@ pub struct AgentSessionRequest {
     pub episodes: Option<u32>,
 }
 
-fn parse_scenario(s: &str) -> Result<ScenarioKind, DaemonError> {
+fn parse_scenario(s: &str) -> Result<ScenarioKind, AppError> {
     s.parse::<ScenarioKind>()
-        .map_err(|e| DaemonError::BadInput(e.to_string()))
+        .map_err(|e| AppError::BadInput(e.to_string()))
 }
 
 /// Refuses while shutting down, else reserves a live-session slot.
-pub fn reserve_slot(state: &AppState) -> Result<LiveSlot, DaemonError> {
+pub fn reserve_slot(state: &AppState) -> Result<LiveSlot, AppError> {
     if state.stopping.load(Ordering::Relaxed) {
-        return Err(DaemonError::Unavailable(
-            "the daemon is shutting down".into(),
-        ));
+        return Err(AppError::Unavailable("the daemon is shutting down".into()));
     }
     state
         .live
@@ -244,11 +242,11 @@ pub fn reserve_slot(state: &AppState) -> Result<LiveSlot, DaemonError> {
 pub async fn start_agent(
     state: Arc<AppState>,
     req: AgentSessionRequest,
-) -> Result<LiveInfo, DaemonError> {
+) -> Result<LiveInfo, AppError> {
     let scenario = parse_scenario(&req.scenario)?;
     let episodes = req.episodes.unwrap_or(1);
     if episodes == 0 || episodes > 100 {
-        return Err(DaemonError::BadInput(format!(
+        return Err(AppError::BadInput(format!(
             "episodes {episodes}: expected 1..=100"
         )));
     }
@@ -259,7 +257,7 @@ pub async fn start_agent(
     let handle = tokio::runtime::Handle::current();
     let rules = tokio::task::spawn_blocking(move || load_rules(&registry, &handle, version))
         .await
-        .map_err(|e| DaemonError::Internal(format!("loading rules: {e}")))??;
+        .map_err(|e| AppError::Internal(format!("loading rules: {e}")))??;
     let seed = req.seed.unwrap_or(1);
     let mut meta = SessionMeta::new(SessionKind::Agent, scenario.name(), seed);
     meta.policy = Some(format!("rules:v{version}"));
@@ -347,19 +345,19 @@ pub struct HumanPlan {
 
 /// Checks a human-session request against the config (before the upgrade, so that a bad one
 /// gets a plain 400).
-pub fn human_plan(state: &AppState, q: &HumanQuery) -> Result<HumanPlan, DaemonError> {
+pub fn human_plan(state: &AppState, q: &HumanQuery) -> Result<HumanPlan, AppError> {
     let h = &state.config.human;
     let scenario = parse_scenario(q.scenario.as_deref().unwrap_or("find-ball"))?;
     let cycle_ms = q.cycle_ms.unwrap_or(h.default_cycle_ms);
     if cycle_ms < h.min_cycle_ms || cycle_ms > h.max_cycle_ms {
-        return Err(DaemonError::BadInput(format!(
+        return Err(AppError::BadInput(format!(
             "cycle_ms {cycle_ms}: expected {}..={}",
             h.min_cycle_ms, h.max_cycle_ms
         )));
     }
     let episodes = q.episodes.unwrap_or(h.max_episodes);
     if episodes == 0 || episodes > h.max_episodes {
-        return Err(DaemonError::BadInput(format!(
+        return Err(AppError::BadInput(format!(
             "episodes {episodes}: expected 1..={}",
             h.max_episodes
         )));

@@ -2,11 +2,11 @@
 //! so exactly one process runs jobs. An exclusive `flock` on `daemon.lock`, which the kernel
 //! releases however the process dies (`kill -9` included).
 
-use crate::error::DaemonError;
 use rustix::fs::FlockOperation;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use touchline_app::error::AppError;
 
 /// The lock file inside the data directory.
 pub const LOCK_FILE: &str = "daemon.lock";
@@ -20,8 +20,8 @@ pub struct DataDirLock {
 
 impl DataDirLock {
     /// Takes the lock of `data_dir` (creating the directory), or says who holds it.
-    pub fn acquire(data_dir: &Path) -> Result<DataDirLock, DaemonError> {
-        std::fs::create_dir_all(data_dir).map_err(DaemonError::io(data_dir))?;
+    pub fn acquire(data_dir: &Path) -> Result<DataDirLock, AppError> {
+        std::fs::create_dir_all(data_dir).map_err(AppError::io(data_dir))?;
         let path = data_dir.join(LOCK_FILE);
         let mut file = File::options()
             .create(true)
@@ -29,21 +29,21 @@ impl DataDirLock {
             .read(true)
             .write(true)
             .open(&path)
-            .map_err(DaemonError::io(&path))?;
+            .map_err(AppError::io(&path))?;
         match rustix::fs::flock(&file, FlockOperation::NonBlockingLockExclusive) {
             Ok(()) => {}
             Err(e) if e == rustix::io::Errno::WOULDBLOCK => {
                 let holder = std::fs::read_to_string(&path).unwrap_or_default();
-                return Err(DaemonError::Conflict(format!(
+                return Err(AppError::Conflict(format!(
                     "{} is locked by another touchline process (pid {}): one daemon per data directory",
                     path.display(),
                     holder.trim()
                 )));
             }
-            Err(e) => return Err(DaemonError::io(&path)(e.into())),
+            Err(e) => return Err(AppError::io(&path)(e.into())),
         }
-        file.set_len(0).map_err(DaemonError::io(&path))?;
-        write!(file, "{}", std::process::id()).map_err(DaemonError::io(&path))?;
+        file.set_len(0).map_err(AppError::io(&path))?;
+        write!(file, "{}", std::process::id()).map_err(AppError::io(&path))?;
         Ok(DataDirLock { _file: file, path })
     }
 

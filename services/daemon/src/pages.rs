@@ -3,7 +3,6 @@
 //! `docs/api.md` (scenario list and human-session limits, a session's recorded actions).
 
 use crate::api::ApiError;
-use crate::error::DaemonError;
 use crate::AppState;
 use axum::extract::{Path, State};
 use axum::http::header;
@@ -15,6 +14,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 use touchline_agent::runner::EpisodeSpec;
 use touchline_agent::scenario::{ScenarioKind, OPPONENT_TEAM, STRIKER_TEAM};
+use touchline_app::error::AppError;
 use touchline_sim::landmarks::{PITCH_HALF_LENGTH_M, PITCH_HALF_WIDTH_M};
 use touchline_sim::vision::VisionParams;
 use touchline_sim::{PlayerType, ServerParams, ViewWidth};
@@ -282,7 +282,7 @@ pub fn count_actions(
     id: SessionId,
     path: &std::path::Path,
     mode: ReadMode,
-) -> Result<SessionActions, DaemonError> {
+) -> Result<SessionActions, AppError> {
     let pairs = read_percept_actions(path, mode)?;
     let mut out = SessionActions {
         session_id: id,

@@ -3,7 +3,6 @@
 //! The `touchline` binary plugs in the implementation (`touchline-viewer`); a daemon started
 //! without one answers these endpoints with 501.
 
-use crate::error::DaemonError;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -11,6 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::runtime::Handle;
+use touchline_app::error::AppError;
 use touchline_store::{SessionId, Store};
 
 /// The viewer every stream goes to unless the request names another (rerun's default).
@@ -78,11 +78,11 @@ pub enum ViewerFailure {
     Failed(String),
 }
 
-impl From<ViewerFailure> for DaemonError {
+impl From<ViewerFailure> for AppError {
     fn from(e: ViewerFailure) -> Self {
         match e {
-            ViewerFailure::NotFound(id) => DaemonError::NotFound(format!("session {id}")),
-            ViewerFailure::Failed(m) => DaemonError::Unprocessable(m),
+            ViewerFailure::NotFound(id) => AppError::NotFound(format!("session {id}")),
+            ViewerFailure::Failed(m) => AppError::Unprocessable(m),
         }
     }
 }
@@ -186,18 +186,18 @@ impl ViewStreams {
 
 /// Checks a viewer URL the way rerun's SDK expects it (`rerun://`, `rerun+http://` or
 /// `rerun+https://`, path `/proxy`), so a typo is a 400 and not a failed stream.
-pub fn check_viewer_url(url: &str) -> Result<(), DaemonError> {
+pub fn check_viewer_url(url: &str) -> Result<(), AppError> {
     let rest = ["rerun://", "rerun+http://", "rerun+https://"]
         .iter()
         .find_map(|scheme| url.strip_prefix(scheme))
         .ok_or_else(|| {
-            DaemonError::BadInput(format!(
+            AppError::BadInput(format!(
                 "viewer url `{url}`: expected rerun://, rerun+http:// or rerun+https://, e.g. {DEFAULT_VIEWER_URL}"
             ))
         })?;
     match rest.split_once('/') {
         Some((host, "proxy")) if !host.is_empty() => Ok(()),
-        _ => Err(DaemonError::BadInput(format!(
+        _ => Err(AppError::BadInput(format!(
             "viewer url `{url}`: expected HOST:PORT/proxy after the scheme, e.g. {DEFAULT_VIEWER_URL}"
         ))),
     }

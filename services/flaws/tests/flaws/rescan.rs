@@ -15,7 +15,7 @@ use touchline_store::schema::{
 };
 use touchline_store::{EpisodeSummary, RuleSetVersion, SessionId, SessionMeta, Store};
 
-/// The same conversion as `touchline_daemon::flawstore::new_flaw`, which the rescans use (this
+/// The same conversion as `touchline_app::flawstore::new_flaw`, which the rescans use (this
 /// crate's tests do not depend on the daemon, which depends on it).
 pub(super) struct Detector {
     detectors: LiveDetectors,

@@ -95,7 +95,7 @@ pub(crate) fn register_rule_file(
     path: &str,
     rules: &touchline_learner::RuleSet,
 ) -> anyhow::Result<touchline_store::RuleSetVersion> {
-    let registry = touchline_daemon::registry::Registry::new(store.inner().clone());
+    let registry = touchline_app::registry::Registry::new(store.inner().clone());
     store
         .block_on(registry.register_rule_file(rules, path))
         .with_context(|| format!("registering rule set {path}"))
@@ -431,7 +431,7 @@ impl ClientObserver for StoreObserver<'_> {
         // The same conversion as every embedded session's (a match at full time is a win, a
         // draw or a loss by its score).
         if let Err(e) = rec.end_episode(EpisodeSummary {
-            outcome: touchline_daemon::record::outcome_of(outcome),
+            outcome: touchline_app::record::outcome_of(outcome),
             goals_for: outcome.goals_for,
             goals_against: outcome.goals_against,
         }) {

@@ -5,9 +5,8 @@ use crate::cmd::serve::{config_from, runtime};
 use crate::progress::Progress;
 use clap::Args;
 use std::path::PathBuf;
-use touchline_daemon::demo::{
-    demo_request, record_synthetic_with_progress, retrain_now_with_progress, table3, SyntheticPlan,
-};
+use touchline_app::demonstrations::{record_synthetic_with_progress, SyntheticPlan};
+use touchline_daemon::demo::{demo_request, retrain_now_with_progress, table3};
 use touchline_store::schema::SessionKind;
 use touchline_store::SessionFilter;
 

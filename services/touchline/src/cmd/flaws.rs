@@ -12,7 +12,7 @@ use touchline_agent::geometry::Vec2;
 use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_daemon::flawstore::new_flaw;
+use touchline_app::flawstore::new_flaw;
 use touchline_flaws::{
     compare_escape, CycleInput, EscapeConfig, FlawConfig, FlawKind, LiveDetectors, RuleRef, Truth,
     VariantSummary,

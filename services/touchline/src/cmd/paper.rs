@@ -5,7 +5,7 @@ use crate::cmd::serve::{config_from, runtime};
 use crate::cmd::sessions::DataDirArg;
 use crate::progress::Progress;
 use clap::{Args, Subcommand, ValueEnum};
-use touchline_daemon::paper::{render, run_table3, Demonstrations, PaperOptions};
+use touchline_app::paper::{render, run_table3, Demonstrations, PaperOptions};
 
 /// Arguments of `touchline paper`.
 #[derive(Debug, Args)]

@@ -6,11 +6,11 @@ use crate::cmd::serve::{config_from, runtime};
 use crate::progress::Progress;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
+use touchline_app::registry::Registry;
+use touchline_app::AppError;
 use touchline_daemon::demo::{retrain_now_with_progress, table3};
 use touchline_daemon::jobs::enqueue_retrain;
 use touchline_daemon::lock::DataDirLock;
-use touchline_daemon::registry::Registry;
-use touchline_daemon::DaemonError;
 
 /// Output formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -71,7 +71,7 @@ pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
         } else {
             match DataDirLock::acquire(&config.data_dir) {
                 Ok(lock) => Some(lock),
-                Err(DaemonError::Conflict(_)) => None,
+                Err(AppError::Conflict(_)) => None,
                 Err(e) => return Err(e.into()),
             }
         };

@@ -190,7 +190,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             // A rule file is registered by content hash on first use (the same rules again get
             // the same version), so its sessions record the rule that fired every cycle.
             if let (PolicySpec::Rules(path), Some(rules)) = (&args.policy, &plan.rules) {
-                let registry = touchline_daemon::registry::Registry::new(store.clone());
+                let registry = touchline_app::registry::Registry::new(store.clone());
                 let v = runtime
                     .block_on(registry.register_rule_file(rules.rule_set(), path))
                     .with_context(|| format!("registering rule set {path}"))?;
@@ -457,7 +457,7 @@ fn record_episode(
     runtime: &tokio::runtime::Runtime,
     store: &touchline_store::Store,
 ) -> anyhow::Result<(EpisodeOutcome, touchline_store::SessionId)> {
-    use touchline_daemon::record::{begin, play_session, SessionPlan};
+    use touchline_app::record::{begin, play_session, SessionPlan};
     let Own::Agent(mut policy) = own_for(args, plan, seed) else {
         anyhow::bail!("--record needs a player policy");
     };
@@ -488,7 +488,7 @@ fn record_episode(
         &never,
         &touchline_flaws::FlawConfig::default(),
     )?;
-    touchline_daemon::flawstore::save_flaws(runtime.handle(), store, id, &played.flaws)?;
+    touchline_app::flawstore::save_flaws(runtime.handle(), store, id, &played.flaws)?;
     let out = played
         .outcomes
         .into_iter()

@@ -3,8 +3,8 @@
 //! against the zone team and 20 judged `dribble-static` trials each, and Touchline's own rows
 //! beyond the paper, printed beside the paper's Table 3.
 
-use crate::demo::{record_synthetic, SyntheticPlan};
-use crate::error::DaemonError;
+use crate::demonstrations::{record_synthetic, SyntheticPlan};
+use crate::error::AppError;
 use crate::record::{play_session, SessionPlan};
 use crate::retrain::learn_with_cv;
 use crate::rules::PlayableRules;
@@ -204,7 +204,7 @@ fn build(
     handle: &Handle,
     kind: SessionKind,
     options: &DatasetOptions,
-) -> Result<StoreDataset, DaemonError> {
+) -> Result<StoreDataset, AppError> {
     let filter = SessionFilter {
         kind: Some(kind),
         ..SessionFilter::default()
@@ -213,14 +213,14 @@ fn build(
 }
 
 /// The first `n` instances of `ds` for the learner (through ARFF, as retrain does).
-fn to_learner(ds: &StoreDataset, n: usize) -> Result<Dataset, DaemonError> {
+fn to_learner(ds: &StoreDataset, n: usize) -> Result<Dataset, AppError> {
     let first = StoreDataset {
         attributes: ds.attributes.clone(),
         instances: ds.instances[..n.min(ds.instances.len())].to_vec(),
         sessions: ds.sessions.clone(),
     };
     parse_arff(&first.to_arff())
-        .map_err(|e| DaemonError::Internal(format!("the data set's own ARFF does not parse: {e}")))
+        .map_err(|e| AppError::Internal(format!("the data set's own ARFF does not parse: {e}")))
 }
 
 /// Weka's flags for `o`.
@@ -247,7 +247,7 @@ fn ensure_demonstrations(
     handle: &Handle,
     opts: &PaperOptions,
     progress: Progress<'_>,
-) -> Result<(), DaemonError> {
+) -> Result<(), AppError> {
     let max_lag = opts.lags.iter().copied().max().unwrap_or(0);
     let probe = DatasetOptions {
         lag_cycles: max_lag,
@@ -266,14 +266,14 @@ fn ensure_demonstrations(
             return Ok(());
         }
         if opts.demonstrations == Demonstrations::Human {
-            return Err(DaemonError::Unprocessable(format!(
+            return Err(AppError::Unprocessable(format!(
                 "the store holds {have} play-on instances from human sessions (lag {max_lag}); \
                  the paper's protocol needs {LARGE_INSTANCES}: {} more are missing (play more at /play)",
                 LARGE_INSTANCES - have
             )));
         }
         if round > 20 {
-            return Err(DaemonError::Internal(format!(
+            return Err(AppError::Internal(format!(
                 "recorded 20 rounds of demonstrations and still only {have} instances"
             )));
         }
@@ -321,10 +321,10 @@ fn play_candidate(
     seed: u64,
     threads: usize,
     stop: &AtomicBool,
-) -> Result<Played, DaemonError> {
+) -> Result<Played, AppError> {
     // Learned from the demonstrations' data sets, whose classes are the actions.
     let rules = PlayableRules::new(c.rules.clone())
-        .map_err(|e| DaemonError::Internal(format!("{}: {e}", c.label)))?;
+        .map_err(|e| AppError::Internal(format!("{}: {e}", c.label)))?;
     let tasks: Vec<(ScenarioKind, u64)> = (0..u64::from(MATCHES))
         .map(|k| (ScenarioKind::Match, seed + k))
         .chain((0..u64::from(TRIALS)).map(|k| (ScenarioKind::DribbleStatic, seed + k)))
@@ -365,7 +365,7 @@ fn play_candidate(
         };
         let mut out = out
             .lock()
-            .map_err(|_| DaemonError::Internal("an evaluation thread panicked".into()))?;
+            .map_err(|_| AppError::Internal("an evaluation thread panicked".into()))?;
         if scenario.is_trial() {
             out.trials += 1;
             out.trials_with_flaw += u32::from(!played.flaws.is_empty());
@@ -377,7 +377,7 @@ fn play_candidate(
     })?;
     let mut played = out
         .into_inner()
-        .map_err(|_| DaemonError::Internal("an evaluation thread panicked".into()))?;
+        .map_err(|_| AppError::Internal("an evaluation thread panicked".into()))?;
     played.scores.sort_by_key(|s| s.0);
     Ok(played)
 }
@@ -421,7 +421,7 @@ pub fn run_table3(
     handle: &Handle,
     opts: &PaperOptions,
     progress: Progress<'_>,
-) -> Result<Table3, DaemonError> {
+) -> Result<Table3, AppError> {
     let stop = AtomicBool::new(false);
     let threads = opts.threads.max(1);
     progress(0.0, "checking the demonstrations");
@@ -455,7 +455,7 @@ pub fn run_table3(
         .zip(&lag_cv)
         .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1).then(b.0 .0.cmp(&a.0 .0)))
         .map(|(s, _)| s)
-        .ok_or_else(|| DaemonError::Unprocessable("no lag to try".into()))?;
+        .ok_or_else(|| AppError::Unprocessable("no lag to try".into()))?;
     let sessions = table2.sessions.len();
 
     let small = to_learner(&table2, SMALL_INSTANCES)?;
@@ -629,9 +629,9 @@ fn slug(label: &str) -> String {
 }
 
 /// Writes a candidate's rules as JSON and Weka text; returns the JSON file's path.
-fn write_rules(dir: &std::path::Path, c: &Candidate) -> Result<String, DaemonError> {
+fn write_rules(dir: &std::path::Path, c: &Candidate) -> Result<String, AppError> {
     let io = |what: &str, e: std::io::Error| {
-        DaemonError::Internal(format!("writing {what} in {}: {e}", dir.display()))
+        AppError::Internal(format!("writing {what} in {}: {e}", dir.display()))
     };
     std::fs::create_dir_all(dir).map_err(|e| io("the rules directory", e))?;
     let base = dir.join(slug(&c.label));

@@ -2,7 +2,7 @@
 //! pulling episodes from a shared counter), and comparing a candidate with the champion by
 //! paired differences with 95% Student-t confidence intervals.
 
-use crate::error::DaemonError;
+use crate::error::AppError;
 use crate::record::{begin, play_session, SessionPlan};
 use crate::rules::PlayableRules;
 use serde::{Deserialize, Serialize};
@@ -57,7 +57,7 @@ pub struct PlayConfig {
 
 /// Plays every task on `config.threads` threads; `on_done` runs on the worker thread as each
 /// episode finishes (in completion order). Stops taking new tasks once `stop` is set, and
-/// then returns [`DaemonError::Stopped`].
+/// then returns [`AppError::Stopped`].
 pub fn play_parallel(
     store: &Store,
     handle: &Handle,
@@ -65,8 +65,8 @@ pub fn play_parallel(
     tasks: &[EpisodeTask],
     config: &PlayConfig,
     stop: &AtomicBool,
-    on_done: &(dyn Fn(&EpisodeDone) -> Result<(), DaemonError> + Sync),
-) -> Result<(), DaemonError> {
+    on_done: &(dyn Fn(&EpisodeDone) -> Result<(), AppError> + Sync),
+) -> Result<(), AppError> {
     for_each_parallel(tasks, config.threads, stop, &|&task| match play_one(
         store, handle, players, task, config, stop,
     )? {
@@ -74,7 +74,7 @@ pub fn play_parallel(
         None => Ok(()),
     })?;
     if stop.load(Ordering::Relaxed) {
-        return Err(DaemonError::Stopped("evaluation stopped".into()));
+        return Err(AppError::Stopped("evaluation stopped".into()));
     }
     Ok(())
 }
@@ -86,10 +86,10 @@ pub fn for_each_parallel<T: Sync>(
     tasks: &[T],
     threads: usize,
     stop: &AtomicBool,
-    work: &(dyn Fn(&T) -> Result<(), DaemonError> + Sync),
-) -> Result<(), DaemonError> {
+    work: &(dyn Fn(&T) -> Result<(), AppError> + Sync),
+) -> Result<(), AppError> {
     let next = AtomicUsize::new(0);
-    let first_error: Mutex<Option<DaemonError>> = Mutex::new(None);
+    let first_error: Mutex<Option<AppError>> = Mutex::new(None);
     std::thread::scope(|scope| {
         for _ in 0..threads.clamp(1, tasks.len().max(1)) {
             scope.spawn(|| loop {
@@ -115,9 +115,7 @@ pub fn for_each_parallel<T: Sync>(
     match first_error.into_inner() {
         Ok(None) => Ok(()),
         Ok(Some(e)) => Err(e),
-        Err(_) => Err(DaemonError::Internal(
-            "an evaluation thread panicked".into(),
-        )),
+        Err(_) => Err(AppError::Internal("an evaluation thread panicked".into())),
     }
 }
 
@@ -128,10 +126,10 @@ fn play_one(
     task: EpisodeTask,
     config: &PlayConfig,
     stop: &AtomicBool,
-) -> Result<Option<EpisodeDone>, DaemonError> {
+) -> Result<Option<EpisodeDone>, AppError> {
     let (version, rules) = players
         .get(task.player)
-        .ok_or_else(|| DaemonError::Internal(format!("no player {}", task.player)))?;
+        .ok_or_else(|| AppError::Internal(format!("no player {}", task.player)))?;
     let mut policy = RuleSetPolicy::new(format!("rules:v{version}"), rules.clone());
     let recorder = if config.record {
         let mut meta = SessionMeta::new(SessionKind::Agent, task.scenario.name(), task.seed);

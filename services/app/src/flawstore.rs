@@ -1,6 +1,6 @@
 //! Detected flaws into the store (`touchline_store::flaws`), and the flaw stats the API serves.
 
-use crate::error::DaemonError;
+use crate::error::AppError;
 use serde::Serialize;
 use tokio::runtime::Handle;
 use touchline_flaws::Flaw;
@@ -38,7 +38,7 @@ pub fn save_flaws(
     store: &Store,
     session: SessionId,
     flaws: &[Flaw],
-) -> Result<(), DaemonError> {
+) -> Result<(), AppError> {
     if flaws.is_empty() {
         return Ok(());
     }
@@ -82,7 +82,7 @@ pub async fn flaw_stats(
     store: &Store,
     by: FlawGroupBy,
     session_kind: Option<SessionKind>,
-) -> Result<Vec<FlawStat>, DaemonError> {
+) -> Result<Vec<FlawStat>, AppError> {
     let rows = store
         .flaw_stats(&FlawStatsQuery { by, session_kind })
         .await?;

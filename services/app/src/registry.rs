@@ -4,7 +4,7 @@
 //! The store crate owns the connection and the migrations; it has no queries for these tables
 //! yet, so they live here, all in this one module, until they move into the store.
 
-use crate::error::DaemonError;
+use crate::error::AppError;
 use serde::{Deserialize, Serialize};
 use sqlx::SqlitePool;
 use std::fmt;
@@ -47,7 +47,7 @@ pub enum RuleSetRef {
 }
 
 impl FromStr for RuleSetRef {
-    type Err = DaemonError;
+    type Err = AppError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         if let Some(v) = touchline_store::parse_positive(s).and_then(|v| u32::try_from(v).ok()) {
             return Ok(RuleSetRef::Version(RuleSetVersion(v)));
@@ -61,7 +61,7 @@ impl FromStr for RuleSetRef {
         {
             return Ok(RuleSetRef::Alias(s.to_string()));
         }
-        Err(DaemonError::BadInput(format!(
+        Err(AppError::BadInput(format!(
             "rule set `{s}`: expected a version number (1, 2, ...) or an alias such as `champion` (a letter, then letters, digits, `-` or `_`)"
         )))
     }
@@ -451,9 +451,9 @@ const JOB_COLUMNS: &str = "id, kind, status, params, progress, message, attempts
     finished_at_ms";
 
 impl RawJob {
-    fn into_row(self) -> Result<JobRow, DaemonError> {
+    fn into_row(self) -> Result<JobRow, AppError> {
         let bad = |what: &str, v: &str| {
-            DaemonError::Internal(format!("job {}: stored {what} `{v}` is unknown", self.id))
+            AppError::Internal(format!("job {}: stored {what} `{v}` is unknown", self.id))
         };
         Ok(JobRow {
             id: JobId(self.id),
@@ -493,8 +493,8 @@ pub struct Registry {
     store: Store,
 }
 
-fn db(e: sqlx::Error) -> DaemonError {
-    DaemonError::Database(e.to_string())
+fn db(e: sqlx::Error) -> AppError {
+    AppError::Database(e.to_string())
 }
 
 fn json(v: &impl Serialize) -> String {
@@ -519,7 +519,7 @@ impl Registry {
     // ---- rule sets -------------------------------------------------------------------------
 
     /// Registers a rule set under the next version number.
-    pub async fn insert_rule_set(&self, new: &NewRuleSet) -> Result<RuleSetVersion, DaemonError> {
+    pub async fn insert_rule_set(&self, new: &NewRuleSet) -> Result<RuleSetVersion, AppError> {
         let (v,): (i64,) = sqlx::query_as(
             "INSERT INTO rule_sets (version, content_hash, learner_options, dataset_fingerprint, \
              dataset_sessions, instances, cv_accuracy, rule_count, rules_text, rules_json, job_id, \
@@ -550,7 +550,7 @@ impl Registry {
         &self,
         rules: &touchline_learner::RuleSet,
         source: &str,
-    ) -> Result<RuleSetVersion, DaemonError> {
+    ) -> Result<RuleSetVersion, AppError> {
         let (v, _reused) = self
             .register(&NewRuleSet {
                 content_hash: rules.content_hash().0,
@@ -570,7 +570,7 @@ impl Registry {
 
     /// The version of `new`'s rules: the registered one with the same content hash (and
     /// true: reused), else a new version.
-    pub async fn register(&self, new: &NewRuleSet) -> Result<(RuleSetVersion, bool), DaemonError> {
+    pub async fn register(&self, new: &NewRuleSet) -> Result<(RuleSetVersion, bool), AppError> {
         match self.version_with_hash(&new.content_hash).await? {
             Some(v) => Ok((v, true)),
             None => Ok((self.insert_rule_set(new).await?, false)),
@@ -578,10 +578,7 @@ impl Registry {
     }
 
     /// The version whose rules have this content hash, if any (the newest).
-    pub async fn version_with_hash(
-        &self,
-        hash: &str,
-    ) -> Result<Option<RuleSetVersion>, DaemonError> {
+    pub async fn version_with_hash(&self, hash: &str) -> Result<Option<RuleSetVersion>, AppError> {
         let row: Option<(i64,)> = sqlx::query_as(
             "SELECT version FROM rule_sets WHERE content_hash = ? ORDER BY version DESC LIMIT 1",
         )
@@ -593,7 +590,7 @@ impl Registry {
     }
 
     /// Registry entries, newest first.
-    pub async fn rule_sets(&self, page: Page) -> Result<Vec<RuleSetRow>, DaemonError> {
+    pub async fn rule_sets(&self, page: Page) -> Result<Vec<RuleSetRow>, AppError> {
         let sql = format!(
             "SELECT {RULE_SET_COLUMNS} FROM rule_sets r ORDER BY r.version DESC LIMIT ? OFFSET ?"
         );
@@ -607,7 +604,7 @@ impl Registry {
     }
 
     /// One entry.
-    pub async fn rule_set(&self, v: RuleSetVersion) -> Result<RuleSetRow, DaemonError> {
+    pub async fn rule_set(&self, v: RuleSetVersion) -> Result<RuleSetRow, AppError> {
         let sql = format!("SELECT {RULE_SET_COLUMNS} FROM rule_sets r WHERE r.version = ?");
         let raw: Option<RawRuleSet> = sqlx::query_as(&sql)
             .bind(i64::from(v.0))
@@ -615,25 +612,25 @@ impl Registry {
             .await
             .map_err(db)?;
         raw.map(RawRuleSet::into_row)
-            .ok_or_else(|| DaemonError::NotFound(format!("rule set version {v}")))
+            .ok_or_else(|| AppError::NotFound(format!("rule set version {v}")))
     }
 
     /// Weka's text and the JSON of a rule set.
     pub async fn rule_set_rules(
         &self,
         v: RuleSetVersion,
-    ) -> Result<(String, Option<String>), DaemonError> {
+    ) -> Result<(String, Option<String>), AppError> {
         let row: Option<(String, Option<String>)> =
             sqlx::query_as("SELECT rules_text, rules_json FROM rule_sets WHERE version = ?")
                 .bind(i64::from(v.0))
                 .fetch_optional(self.pool())
                 .await
                 .map_err(db)?;
-        row.ok_or_else(|| DaemonError::NotFound(format!("rule set version {v}")))
+        row.ok_or_else(|| AppError::NotFound(format!("rule set version {v}")))
     }
 
     /// The version an alias points at.
-    pub async fn alias(&self, alias: &str) -> Result<Option<RuleSetVersion>, DaemonError> {
+    pub async fn alias(&self, alias: &str) -> Result<Option<RuleSetVersion>, AppError> {
         let row: Option<(i64,)> =
             sqlx::query_as("SELECT rule_set_version FROM rule_set_aliases WHERE alias = ?")
                 .bind(alias)
@@ -644,7 +641,7 @@ impl Registry {
     }
 
     /// Points `alias` at `v`.
-    pub async fn set_alias(&self, alias: &str, v: RuleSetVersion) -> Result<(), DaemonError> {
+    pub async fn set_alias(&self, alias: &str, v: RuleSetVersion) -> Result<(), AppError> {
         self.rule_set(v).await?;
         sqlx::query(
             "INSERT INTO rule_set_aliases (alias, rule_set_version, updated_at_ms) VALUES (?, ?, ?) \
@@ -660,14 +657,14 @@ impl Registry {
         Ok(())
     }
 
-    /// The version a reference names; unknown versions and aliases are [`DaemonError::NotFound`].
-    pub async fn resolve(&self, r: &RuleSetRef) -> Result<RuleSetVersion, DaemonError> {
+    /// The version a reference names; unknown versions and aliases are [`AppError::NotFound`].
+    pub async fn resolve(&self, r: &RuleSetRef) -> Result<RuleSetVersion, AppError> {
         match r {
             RuleSetRef::Version(v) => Ok(self.rule_set(*v).await?.version),
             RuleSetRef::Alias(a) => self
                 .alias(a)
                 .await?
-                .ok_or_else(|| DaemonError::NotFound(format!("rule set alias `{a}`"))),
+                .ok_or_else(|| AppError::NotFound(format!("rule set alias `{a}`"))),
         }
     }
 
@@ -679,7 +676,7 @@ impl Registry {
         v: RuleSetVersion,
         baseline: Option<RuleSetVersion>,
         job: Option<JobId>,
-    ) -> Result<EvaluationId, DaemonError> {
+    ) -> Result<EvaluationId, AppError> {
         let (id,): (i64,) = sqlx::query_as(
             "INSERT INTO evaluations (rule_set_version, baseline_version, job_id, status, \
              created_at_ms) VALUES (?, ?, ?, 'running', ?) RETURNING id",
@@ -700,7 +697,7 @@ impl Registry {
         id: EvaluationId,
         status: &str,
         summary: Option<&serde_json::Value>,
-    ) -> Result<(), DaemonError> {
+    ) -> Result<(), AppError> {
         sqlx::query(
             "UPDATE evaluations SET status = ?, summary = ?, finished_at_ms = ? WHERE id = ?",
         )
@@ -715,7 +712,7 @@ impl Registry {
     }
 
     /// One evaluation.
-    pub async fn evaluation(&self, id: EvaluationId) -> Result<EvaluationRow, DaemonError> {
+    pub async fn evaluation(&self, id: EvaluationId) -> Result<EvaluationRow, AppError> {
         let raw: Option<RawEvaluation> = sqlx::query_as(
             "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
              created_at_ms, finished_at_ms FROM evaluations WHERE id = ?",
@@ -725,7 +722,7 @@ impl Registry {
         .await
         .map_err(db)?;
         raw.map(RawEvaluation::into_row)
-            .ok_or_else(|| DaemonError::NotFound(format!("evaluation {id}")))
+            .ok_or_else(|| AppError::NotFound(format!("evaluation {id}")))
     }
 
     /// Evaluations, newest first, optionally of one rule set.
@@ -733,7 +730,7 @@ impl Registry {
         &self,
         of: Option<RuleSetVersion>,
         page: Page,
-    ) -> Result<Vec<EvaluationRow>, DaemonError> {
+    ) -> Result<Vec<EvaluationRow>, AppError> {
         let raws: Vec<RawEvaluation> = sqlx::query_as(
             "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
              created_at_ms, finished_at_ms FROM evaluations WHERE (? IS NULL OR rule_set_version = ?) \
@@ -750,7 +747,7 @@ impl Registry {
     }
 
     /// Stores one evaluation episode (once: a second insert of the same episode is ignored).
-    pub async fn insert_match(&self, m: &NewMatch) -> Result<(), DaemonError> {
+    pub async fn insert_match(&self, m: &NewMatch) -> Result<(), AppError> {
         sqlx::query(
             "INSERT OR IGNORE INTO matches (evaluation_id, rule_set_version, session_id, scenario, \
              seed, score, goals_for, goals_against, flaws, cycles, outcome, created_at_ms) \
@@ -780,7 +777,7 @@ impl Registry {
         evaluation: Option<EvaluationId>,
         of: Option<RuleSetVersion>,
         page: Page,
-    ) -> Result<Vec<MatchRow>, DaemonError> {
+    ) -> Result<Vec<MatchRow>, AppError> {
         let sql = format!(
             "SELECT {MATCH_COLUMNS} FROM matches WHERE (? IS NULL OR evaluation_id = ?) AND \
              (? IS NULL OR rule_set_version = ?) ORDER BY id LIMIT ? OFFSET ?"
@@ -805,7 +802,7 @@ impl Registry {
         v: RuleSetVersion,
         scenario: &str,
         seed: u64,
-    ) -> Result<Option<MatchRow>, DaemonError> {
+    ) -> Result<Option<MatchRow>, AppError> {
         let sql = format!(
             "SELECT {MATCH_COLUMNS} FROM matches WHERE rule_set_version = ? AND scenario = ? AND \
              seed = ? ORDER BY id DESC LIMIT 1"
@@ -827,7 +824,7 @@ impl Registry {
         &self,
         kind: JobKind,
         params: &serde_json::Value,
-    ) -> Result<JobRow, DaemonError> {
+    ) -> Result<JobRow, AppError> {
         self.insert_job(kind, JobStatus::Queued, params, None).await
     }
 
@@ -840,7 +837,7 @@ impl Registry {
         status: JobStatus,
         params: &serde_json::Value,
         message: Option<&str>,
-    ) -> Result<JobRow, DaemonError> {
+    ) -> Result<JobRow, AppError> {
         let now = now_ms();
         let finished = status.is_final();
         let sql = format!(
@@ -864,14 +861,14 @@ impl Registry {
     }
 
     /// One job.
-    pub async fn job(&self, id: JobId) -> Result<JobRow, DaemonError> {
+    pub async fn job(&self, id: JobId) -> Result<JobRow, AppError> {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?");
         let raw: Option<RawJob> = sqlx::query_as(&sql)
             .bind(id.0)
             .fetch_optional(self.pool())
             .await
             .map_err(db)?;
-        raw.ok_or_else(|| DaemonError::NotFound(format!("job {id}")))?
+        raw.ok_or_else(|| AppError::NotFound(format!("job {id}")))?
             .into_row()
     }
 
@@ -880,7 +877,7 @@ impl Registry {
         &self,
         status: Option<JobStatus>,
         page: Page,
-    ) -> Result<Vec<JobRow>, DaemonError> {
+    ) -> Result<Vec<JobRow>, AppError> {
         let sql = format!(
             "SELECT {JOB_COLUMNS} FROM jobs WHERE (? IS NULL OR status = ?) ORDER BY id DESC \
              LIMIT ? OFFSET ?"
@@ -897,7 +894,7 @@ impl Registry {
     }
 
     /// Takes the oldest queued job: marks it running and counts the attempt.
-    pub async fn claim_next_job(&self) -> Result<Option<JobRow>, DaemonError> {
+    pub async fn claim_next_job(&self) -> Result<Option<JobRow>, AppError> {
         let now = now_ms();
         let row: Option<(i64,)> = sqlx::query_as(
             "UPDATE jobs SET status = 'running', attempts = attempts + 1, \
@@ -923,7 +920,7 @@ impl Registry {
         progress: f64,
         message: &str,
         checkpoint: Option<&serde_json::Value>,
-    ) -> Result<(), DaemonError> {
+    ) -> Result<(), AppError> {
         sqlx::query(
             "UPDATE jobs SET progress = ?, message = ?, checkpoint = COALESCE(?, checkpoint), \
              updated_at_ms = ? WHERE id = ?",
@@ -947,7 +944,7 @@ impl Registry {
         message: &str,
         result: Option<&serde_json::Value>,
         error: Option<&str>,
-    ) -> Result<(), DaemonError> {
+    ) -> Result<(), AppError> {
         let now = now_ms();
         sqlx::query(
             "UPDATE jobs SET status = ?, message = ?, result = COALESCE(?, result), error = ?, \
@@ -969,14 +966,14 @@ impl Registry {
     }
 
     /// Puts a running job back in the queue (after a crash): it resumes from its checkpoint.
-    pub async fn requeue_job(&self, id: JobId, message: &str) -> Result<(), DaemonError> {
+    pub async fn requeue_job(&self, id: JobId, message: &str) -> Result<(), AppError> {
         self.requeue(id, message, false).await
     }
 
     /// Queues a job the daemon's own clean shutdown stopped, giving back the attempt its start
     /// took: `jobs.max_attempts` counts the starts a crash cut short, and a daemon restarted
     /// cleanly during a long job must not fail it.
-    pub async fn requeue_after_shutdown(&self, id: JobId) -> Result<(), DaemonError> {
+    pub async fn requeue_after_shutdown(&self, id: JobId) -> Result<(), AppError> {
         self.requeue(
             id,
             "interrupted by shutdown: it resumes at the next start",
@@ -990,7 +987,7 @@ impl Registry {
         id: JobId,
         message: &str,
         give_back_attempt: bool,
-    ) -> Result<(), DaemonError> {
+    ) -> Result<(), AppError> {
         sqlx::query(
             "UPDATE jobs SET status = 'queued', attempts = MAX(attempts - ?, 0), message = ?, \
              updated_at_ms = ? WHERE id = ? AND status = 'running'",
@@ -1006,7 +1003,7 @@ impl Registry {
     }
 
     /// Cancels a job: a queued one at once, a running one at its next checkpoint.
-    pub async fn cancel_job(&self, id: JobId) -> Result<JobRow, DaemonError> {
+    pub async fn cancel_job(&self, id: JobId) -> Result<JobRow, AppError> {
         let job = self.job(id).await?;
         let now = now_ms();
         match job.status {
@@ -1032,7 +1029,7 @@ impl Registry {
                     .map_err(db)?;
             }
             status => {
-                return Err(DaemonError::Conflict(format!(
+                return Err(AppError::Conflict(format!(
                     "job {id} is already {}: only queued or running jobs can be cancelled",
                     status.as_str()
                 )))
@@ -1042,7 +1039,7 @@ impl Registry {
     }
 
     /// Whether a cancel was asked for.
-    pub async fn cancel_requested(&self, id: JobId) -> Result<bool, DaemonError> {
+    pub async fn cancel_requested(&self, id: JobId) -> Result<bool, AppError> {
         let row: Option<(i64,)> = sqlx::query_as("SELECT cancel_requested FROM jobs WHERE id = ?")
             .bind(id.0)
             .fetch_optional(self.pool())
@@ -1056,7 +1053,7 @@ impl Registry {
     pub async fn recover_jobs(
         &self,
         max_attempts: u32,
-    ) -> Result<(Vec<JobId>, Vec<JobId>), DaemonError> {
+    ) -> Result<(Vec<JobId>, Vec<JobId>), AppError> {
         let rows: Vec<(i64, i64)> =
             sqlx::query_as("SELECT id, attempts FROM jobs WHERE status = 'running' ORDER BY id")
                 .fetch_all(self.pool())
@@ -1087,7 +1084,7 @@ impl Registry {
 
     /// The newest retrain that ran to its end (not one recorded as skipped): its id and when
     /// it was queued.
-    pub async fn last_retrain(&self) -> Result<Option<(JobId, i64)>, DaemonError> {
+    pub async fn last_retrain(&self) -> Result<Option<(JobId, i64)>, AppError> {
         let row: Option<(i64, i64)> = sqlx::query_as(
             "SELECT id, created_at_ms FROM jobs WHERE kind = 'retrain' AND status = 'succeeded' \
              AND (message IS NULL OR substr(message, 1, length(?1)) != ?1) \
@@ -1105,7 +1102,7 @@ impl Registry {
         &self,
         kind: touchline_store::schema::SessionKind,
         after_ms: i64,
-    ) -> Result<i64, DaemonError> {
+    ) -> Result<i64, AppError> {
         let (n,): (i64,) = sqlx::query_as(
             "SELECT COUNT(*) FROM sessions WHERE kind = ? AND started_at_ms > ? \
              AND status != 'deleted'",
@@ -1125,14 +1122,14 @@ impl Registry {
         kind: JobKind,
         params: &serde_json::Value,
         reason: &str,
-    ) -> Result<JobRow, DaemonError> {
+    ) -> Result<JobRow, AppError> {
         let message = format!("{SKIPPED_PREFIX}{reason}");
         self.insert_job(kind, JobStatus::Succeeded, params, Some(&message))
             .await
     }
 
     /// Whether a job of `kind` is queued or running.
-    pub async fn job_pending(&self, kind: JobKind) -> Result<bool, DaemonError> {
+    pub async fn job_pending(&self, kind: JobKind) -> Result<bool, AppError> {
         let (n,): (i64,) = sqlx::query_as(
             "SELECT COUNT(*) FROM jobs WHERE kind = ? AND status IN ('queued', 'running')",
         )
@@ -1144,7 +1141,7 @@ impl Registry {
     }
 
     /// Whether the catalogue answers (for `/health`).
-    pub async fn ping(&self) -> Result<(), DaemonError> {
+    pub async fn ping(&self) -> Result<(), AppError> {
         sqlx::query("SELECT 1")
             .execute(self.pool())
             .await

@@ -5,7 +5,7 @@
 //! Everything here runs on a blocking thread; the store's async calls (begin, end of episode,
 //! finish) are driven through a runtime [`Handle`].
 
-use crate::error::DaemonError;
+use crate::error::AppError;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
@@ -64,7 +64,7 @@ pub async fn begin(
     store: &Store,
     meta: SessionMeta,
     config: RecorderConfig,
-) -> Result<Recorder, DaemonError> {
+) -> Result<Recorder, AppError> {
     Ok(store.begin_session_with(meta, config).await?)
 }
 
@@ -431,7 +431,7 @@ pub fn play_session<'a>(
     pacer: Option<&'a mut dyn Pacer>,
     stop: &'a AtomicBool,
     flaw_config: &FlawConfig,
-) -> Result<PlayedSession, DaemonError> {
+) -> Result<PlayedSession, AppError> {
     // Our own stop flag, raised by the pacer's stop too, so the policy winds down either way.
     let local_stop = AtomicBool::new(false);
     let mut observer = SessionObserver {
@@ -525,10 +525,10 @@ pub fn play_session<'a>(
         }
     };
     if let Some(e) = run_error {
-        return Err(DaemonError::Internal(format!("simulation: {e}")));
+        return Err(AppError::Internal(format!("simulation: {e}")));
     }
     if let Some(e) = failed {
-        return Err(DaemonError::Store(e));
+        return Err(AppError::Store(e));
     }
     Ok(PlayedSession {
         session,

@@ -4,14 +4,14 @@
 //! daemon died resumes where it stopped: training is skipped once the version is registered,
 //! and evaluation episodes already stored are not played again.
 
-use crate::config::{LearnerConfig, RetrainConfig};
-use crate::error::DaemonError;
+use crate::error::AppError;
 use crate::evaluate::{
     compare, play_parallel, Comparison, Decision, EpisodeDone, EpisodeFigures, EpisodeTask,
     PlayConfig,
 };
 use crate::registry::{EvaluationId, JobId, NewMatch, NewRuleSet, Registry, CHAMPION};
 use crate::rules::PlayableRules;
+use crate::settings::{LearnerConfig, RetrainConfig};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
@@ -163,9 +163,9 @@ impl JobContext<'_> {
         }
     }
 
-    fn check_stop(&self) -> Result<(), DaemonError> {
+    fn check_stop(&self) -> Result<(), AppError> {
         if self.stop.load(Ordering::Relaxed) {
-            Err(DaemonError::Stopped(format!("job {} stopped", self.job)))
+            Err(AppError::Stopped(format!("job {} stopped", self.job)))
         } else {
             Ok(())
         }
@@ -202,7 +202,7 @@ pub fn train(
     registry: &Registry,
     handle: &Handle,
     config: &RetrainConfig,
-) -> Result<Trained, DaemonError> {
+) -> Result<Trained, AppError> {
     let filter = SessionFilter {
         kind: Some(config.session_kind.kind()),
         scenario: config.scenario.clone(),
@@ -214,16 +214,15 @@ pub fn train(
             .build_dataset(&filter, &config.dataset_options()),
     )?;
     if dataset.instances.len() < 10 {
-        return Err(DaemonError::Unprocessable(format!(
+        return Err(AppError::Unprocessable(format!(
             "only {} instances in {} {} session(s): record more sessions (or retrain on synthetic sessions with session_kind = \"synthetic\")",
             dataset.instances.len(),
             dataset.sessions.len(),
             config.session_kind.kind().as_str()
         )));
     }
-    let data = parse_arff(&dataset.to_arff()).map_err(|e| {
-        DaemonError::Internal(format!("the data set's own ARFF does not parse: {e}"))
-    })?;
+    let data = parse_arff(&dataset.to_arff())
+        .map_err(|e| AppError::Internal(format!("the data set's own ARFF does not parse: {e}")))?;
     let options = part_options(&config.learner);
     let folds = config.learner.cv_folds;
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
@@ -248,11 +247,11 @@ pub fn learn_with_cv(
     folds: u32,
     seed: i64,
     threads: usize,
-) -> Result<(RuleSet, Option<f64>), DaemonError> {
+) -> Result<(RuleSet, Option<f64>), AppError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| DaemonError::Internal(format!("starting the training threads: {e}")))?;
+        .map_err(|e| AppError::Internal(format!("starting the training threads: {e}")))?;
     let (rules, report) = pool.install(|| {
         rayon::join(
             || learn(data, options),
@@ -275,17 +274,17 @@ pub fn load_rules(
     registry: &Registry,
     handle: &Handle,
     v: RuleSetVersion,
-) -> Result<PlayableRules, DaemonError> {
+) -> Result<PlayableRules, AppError> {
     let (_, json) = handle.block_on(registry.rule_set_rules(v))?;
     let json = json.ok_or_else(|| {
-        DaemonError::Unprocessable(format!(
+        AppError::Unprocessable(format!(
             "rule set version {v} has no stored JSON, so it cannot be played"
         ))
     })?;
     let rules = RuleSet::from_json(&json)
-        .map_err(|e| DaemonError::Internal(format!("rule set version {v}: {e}")))?;
+        .map_err(|e| AppError::Internal(format!("rule set version {v}: {e}")))?;
     PlayableRules::new(rules)
-        .map_err(|e| DaemonError::Unprocessable(format!("rule set version {v}: {e}")))
+        .map_err(|e| AppError::Unprocessable(format!("rule set version {v}: {e}")))
 }
 
 /// Runs (or resumes) a retrain job on a blocking thread.
@@ -293,7 +292,7 @@ pub fn run_retrain(
     ctx: &JobContext<'_>,
     config: &RetrainConfig,
     mut checkpoint: RetrainCheckpoint,
-) -> Result<RetrainResult, DaemonError> {
+) -> Result<RetrainResult, AppError> {
     let registry = ctx.registry;
     let handle = ctx.handle;
     ctx.check_stop()?;
@@ -384,7 +383,7 @@ pub fn run_retrain(
         perception: PerceptionPath::Text,
         flaws: FlawConfig::default(),
     };
-    let on_done = |d: &EpisodeDone| -> Result<(), DaemonError> {
+    let on_done = |d: &EpisodeDone| -> Result<(), AppError> {
         let (v, _) = &players[d.task.player];
         handle.block_on(registry.insert_match(&NewMatch {
             evaluation_id: evaluation,
@@ -425,7 +424,7 @@ pub fn run_retrain(
         let m = handle
             .block_on(registry.match_for(version, scenario.name(), *seed))?
             .ok_or_else(|| {
-                DaemonError::Internal(format!(
+                AppError::Internal(format!(
                     "episode {scenario} seed {seed} of version {version} is missing"
                 ))
             })?;
@@ -444,7 +443,7 @@ pub fn run_retrain(
             let c = handle
                 .block_on(registry.match_for(b, scenario.name(), *seed))?
                 .ok_or_else(|| {
-                    DaemonError::Internal(format!(
+                    AppError::Internal(format!(
                         "episode {scenario} seed {seed} of champion {b} is missing"
                     ))
                 })?;

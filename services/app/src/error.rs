@@ -1,11 +1,12 @@
-//! The daemon's error type: what can go wrong below the HTTP layer, classified so that the API
-//! error ([`crate::api::ApiError`]) can map it to a status code without guessing.
+//! The application error: what can go wrong in playing, recording, judging and retraining,
+//! classified so that a front end (the daemon's HTTP API, the binary) can answer it without
+//! guessing (a status code, an exit line).
 
 use touchline_store::StoreError;
 
-/// Everything that can go wrong in the daemon's work.
+/// Everything that can go wrong in the application's work.
 #[derive(Debug, thiserror::Error)]
-pub enum DaemonError {
+pub enum AppError {
     /// The caller's input is wrong (the message says how).
     #[error("{0}")]
     BadInput(String),
@@ -44,10 +45,10 @@ pub enum DaemonError {
     },
 }
 
-impl DaemonError {
+impl AppError {
     /// Wraps an I/O error with its path.
-    pub fn io(path: impl Into<std::path::PathBuf>) -> impl FnOnce(std::io::Error) -> DaemonError {
+    pub fn io(path: impl Into<std::path::PathBuf>) -> impl FnOnce(std::io::Error) -> AppError {
         let path = path.into();
-        move |source| DaemonError::Io { path, source }
+        move |source| AppError::Io { path, source }
     }
 }

@@ -1,0 +1,18 @@
+//! Touchline's application layer, between the pure crates (simulator, protocol, agent,
+//! learner, flaw detectors) with the store below and the two front ends above (the daemon's
+//! HTTP API and jobs, the `touchline` binary): playing, recording and judging a session,
+//! the rule-set registry with the evaluations that judged each version, evaluation, the
+//! retrain, and the paper's experiments. Both front ends call these and print what they return.
+
+pub mod demonstrations;
+pub mod error;
+pub mod evaluate;
+pub mod flawstore;
+pub mod paper;
+pub mod record;
+pub mod registry;
+pub mod retrain;
+pub mod rules;
+pub mod settings;
+
+pub use error::AppError;
