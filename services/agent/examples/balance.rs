@@ -9,6 +9,8 @@
 //! `DRIB=M_PER_CYCLE` and `RUN=POWER` override the zone team's dribble speed and run power;
 //! `TRACE=STEP` prints every second cycle of the 400 steps from that step (`TRACELEN=N` steps).
 
+use touchline_agent::geometry::Vec2Ext;
+
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::Side;
 use touchline_agent::policy::{IdlePolicy, Policy};
@@ -66,7 +68,12 @@ impl CycleObserver for Tally {
         self.cycles += 1;
         let ball = r.truth.ball_pos;
         let me = r.truth.player(Side::Left, 1).map(|p| p.pos);
-        if let Some(p) = r.truth.players.iter().find(|p| p.pos.dist(ball) < 1.085) {
+        if let Some(p) = r
+            .truth
+            .players
+            .iter()
+            .find(|p| p.pos.norm_dist(ball) < 1.085)
+        {
             if self.owner != Some(p.side) {
                 if self.owner == Some(Side::Left) && p.side == Side::Right {
                     let band = ((ball.x + 52.5) / 21.0).floor() as i32;
@@ -81,7 +88,7 @@ impl CycleObserver for Tally {
                     self.runs.push((ball.x, ball.x));
                 }
                 if p.side == Side::Right {
-                    let d = me.map_or(0.0, |m| m.dist(ball));
+                    let d = me.map_or(0.0, |m| m.norm_dist(ball));
                     self.zone_poss = Some((r.step, ball.x, d));
                 }
             }
@@ -96,7 +103,7 @@ impl CycleObserver for Tally {
             self.goal_steps.push(r.step);
         }
         if let (Some(a), Some(m), PlayMode::PlayOn) = (r.agent, me, r.play_mode) {
-            if m.dist(ball) < 1.085 {
+            if m.norm_dist(ball) < 1.085 {
                 let act = format!("{:?}", a.decision.action);
                 self.last_at_ball = a
                     .decision
@@ -105,17 +112,17 @@ impl CycleObserver for Tally {
                     .map_or(String::new(), |e| e.text.clone());
                 if matches!(a.decision.action, touchline_agent::action::Action::Kick60) {
                     self.kicks60.push((
-                        touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball),
+                        touchline_agent::geometry::Vec2::new(52.5, 0.0).norm_dist(ball),
                         r.step,
                     ));
                 }
                 if a.decision.action == touchline_agent::action::Action::Kick99 {
                     self.shots.push((
-                        touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball),
+                        touchline_agent::geometry::Vec2::new(52.5, 0.0).norm_dist(ball),
                         r.step,
                     ));
                 }
-                let near = touchline_agent::geometry::Vec2::new(52.5, 0.0).dist(ball) < 30.0;
+                let near = touchline_agent::geometry::Vec2::new(52.5, 0.0).norm_dist(ball) < 30.0;
                 *self
                     .at_ball
                     .entry(format!("{}{act}", if near { "near:" } else { "" }))

@@ -4,6 +4,8 @@
 //! Sessions it plays are synthetic demonstrations (kind `synthetic`, never `human`): they feed
 //! tests and benchmarks of the learning pipeline, not claims about people.
 
+use crate::geometry::Vec2Ext;
+
 use crate::action::Action;
 use crate::attributes::Attributes;
 use crate::geometry::{norm_deg, Vec2};
@@ -107,14 +109,14 @@ impl Demonstrator {
         // Where the nearest seen opponent is, relative to the ball: a person sees whether
         // someone else will get there first.
         let me = Vec2::new(a.x_m, a.y_m);
-        let ball = me + Vec2::polar(d, norm_deg(a.angle_deg + ang));
+        let ball = me + Vec2::polar_deg(d, norm_deg(a.angle_deg + ang));
         let opponent = (a.valid_opposite1 > 0.0).then(|| {
-            me + Vec2::polar(
+            me + Vec2::polar_deg(
                 a.distance_opposite1_m,
                 norm_deg(a.angle_deg + a.angle_opposite1_deg),
             )
         });
-        let contested = opponent.is_some_and(|o| o.dist(ball) < d + 1.0);
+        let contested = opponent.is_some_and(|o| o.norm_dist(ball) < d + 1.0);
         // The goal as the percept places it (seen, or from the self-localised pose), so what
         // the player does about the goal is in the recorded attributes.
         let (goal_dist, goal_rel) = if a.distance_opponent_goal_m > 0.0 {
@@ -154,10 +156,13 @@ impl Demonstrator {
         // chasing from behind never wins the ball back, so a person runs to get goal-side,
         // in the dribbler's path, and meets the ball face on.
         let own_goal = Vec2::new(-52.5, 0.0);
-        let carried = opponent.is_some_and(|o| o.dist(ball) <= CARRY_DIST_M);
-        if carried && ball.x - me.x < GOAL_SIDE_M && ball.dist(own_goal) < me.dist(own_goal) + 5.0 {
+        let carried = opponent.is_some_and(|o| o.norm_dist(ball) <= CARRY_DIST_M);
+        if carried
+            && ball.x - me.x < GOAL_SIDE_M
+            && ball.norm_dist(own_goal) < me.norm_dist(own_goal) + 5.0
+        {
             let towards = own_goal - ball;
-            let target = ball + Vec2::polar(CUT_OFF_M.min(towards.norm()), towards.angle_deg());
+            let target = ball + Vec2::polar_deg(CUT_OFF_M.min(towards.norm()), towards.angle_deg());
             let rel = norm_deg((target - me).angle_deg() - a.angle_deg);
             return if rel > 20.0 {
                 (

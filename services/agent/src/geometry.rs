@@ -7,41 +7,34 @@
 //! sets): +x towards the goal the player attacks, +y to the player's left when facing it, angles
 //! counter-clockwise positive. A relative direction therefore only changes sign between the two.
 
-use std::ops::{Add, Mul, Sub};
+pub use touchline_sim::{Side, Vec2};
 
-/// A 2D point or displacement in metres (the frame is given by the variable's name).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Vec2 {
-    /// x in metres.
-    pub x: f64,
-    /// y in metres.
-    pub y: f64,
+/// What the agent measures with, beside the simulator's own [`Vec2`] methods (those keep
+/// rcssserver's arithmetic; these the agent's estimates: lengths by `hypot`, angles in
+/// degrees normalised by [`norm_deg`]).
+pub trait Vec2Ext {
+    /// Euclidean length, by `hypot`.
+    fn norm(self) -> f64;
+    /// Distance to another point, by `hypot`.
+    fn norm_dist(self, other: Vec2) -> f64;
+    /// Direction from +x towards +y in degrees, in (-180, 180]; 0 for the zero vector.
+    fn angle_deg(self) -> f64;
+    /// z component of the cross product.
+    fn cross(self, other: Vec2) -> f64;
+    /// This vector rotated by `angle_deg` (from +x towards +y).
+    fn rotated_deg(self, angle_deg: f64) -> Vec2;
 }
 
-impl Vec2 {
-    /// A vector from its coordinates.
-    pub const fn new(x: f64, y: f64) -> Self {
-        Self { x, y }
-    }
-
-    /// The vector of length `len` at `angle_deg` from +x (towards +y).
-    pub fn polar(len: f64, angle_deg: f64) -> Self {
-        let a = angle_deg.to_radians();
-        Self::new(len * a.cos(), len * a.sin())
-    }
-
-    /// Euclidean length.
-    pub fn norm(self) -> f64 {
+impl Vec2Ext for Vec2 {
+    fn norm(self) -> f64 {
         self.x.hypot(self.y)
     }
 
-    /// Distance to another point.
-    pub fn dist(self, other: Vec2) -> f64 {
+    fn norm_dist(self, other: Vec2) -> f64 {
         (other - self).norm()
     }
 
-    /// Direction from +x towards +y in degrees, in (-180, 180]; 0 for the zero vector.
-    pub fn angle_deg(self) -> f64 {
+    fn angle_deg(self) -> f64 {
         if self.x == 0.0 && self.y == 0.0 {
             0.0
         } else {
@@ -49,41 +42,13 @@ impl Vec2 {
         }
     }
 
-    /// Dot product.
-    pub fn dot(self, other: Vec2) -> f64 {
-        self.x * other.x + self.y * other.y
-    }
-
-    /// z component of the cross product.
-    pub fn cross(self, other: Vec2) -> f64 {
+    fn cross(self, other: Vec2) -> f64 {
         self.x * other.y - self.y * other.x
     }
 
-    /// This vector rotated by `angle_deg` (from +x towards +y).
-    pub fn rotated(self, angle_deg: f64) -> Self {
+    fn rotated_deg(self, angle_deg: f64) -> Vec2 {
         let (s, c) = angle_deg.to_radians().sin_cos();
-        Self::new(c * self.x - s * self.y, s * self.x + c * self.y)
-    }
-}
-
-impl Add for Vec2 {
-    type Output = Vec2;
-    fn add(self, o: Vec2) -> Vec2 {
-        Vec2::new(self.x + o.x, self.y + o.y)
-    }
-}
-
-impl Sub for Vec2 {
-    type Output = Vec2;
-    fn sub(self, o: Vec2) -> Vec2 {
-        Vec2::new(self.x - o.x, self.y - o.y)
-    }
-}
-
-impl Mul<f64> for Vec2 {
-    type Output = Vec2;
-    fn mul(self, k: f64) -> Vec2 {
-        Vec2::new(self.x * k, self.y * k)
+        Vec2::new(c * self.x - s * self.y, s * self.x + c * self.y)
     }
 }
 
@@ -98,44 +63,9 @@ pub fn norm_deg(a: f64) -> f64 {
     r
 }
 
-/// The side of the field a team plays on, as rcssserver names it (`l` attacks +x).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// Left team: own goal at x = -52.5, attacks the right goal `(g r)`.
-    Left,
-    /// Right team: own goal at x = +52.5, attacks the left goal `(g l)`.
-    Right,
-}
-
-impl Side {
-    /// The other side.
-    pub fn opposite(self) -> Side {
-        match self {
-            Side::Left => Side::Right,
-            Side::Right => Side::Left,
-        }
-    }
-
-    /// The protocol letter, `l` or `r`.
-    pub fn letter(self) -> char {
-        match self {
-            Side::Left => 'l',
-            Side::Right => 'r',
-        }
-    }
-
-    /// +1 for left, -1 for right: the sign that turns server x into attack x.
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Left => 1.0,
-            Side::Right => -1.0,
-        }
-    }
-
-    /// Centre of the goal this side attacks, server frame.
-    pub fn attacked_goal_server(self) -> Vec2 {
-        Vec2::new(52.5 * self.sign(), 0.0)
-    }
+/// Centre of the goal `side` attacks, server frame.
+pub fn attacked_goal_server(side: Side) -> Vec2 {
+    Vec2::new(52.5 * side.sign(), 0.0)
 }
 
 /// Converts between the server frame and the attack frame of one side.

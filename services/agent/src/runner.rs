@@ -226,28 +226,6 @@ pub enum RunError {
     },
 }
 
-fn sim_side(s: Side) -> sim::Side {
-    match s {
-        Side::Left => sim::Side::Left,
-        Side::Right => sim::Side::Right,
-    }
-}
-
-fn our_side(s: sim::Side) -> Side {
-    match s {
-        sim::Side::Left => Side::Left,
-        sim::Side::Right => Side::Right,
-    }
-}
-
-fn sv(v: Vec2) -> sim::Vec2 {
-    sim::Vec2::new(v.x, v.y)
-}
-
-fn ov(v: sim::Vec2) -> Vec2 {
-    Vec2::new(v.x, v.y)
-}
-
 fn sim_command(c: &Command) -> sim::Command {
     match *c {
         Command::Turn { moment_deg } => sim::Command::Turn { moment_deg },
@@ -268,16 +246,16 @@ pub fn field_truth(world: &sim::World) -> FieldTruth {
 
 fn fill_truth(world: &sim::World, t: &mut FieldTruth) {
     t.time = world.time();
-    t.ball_pos = ov(world.ball().pos);
-    t.ball_vel = ov(world.ball().vel);
+    t.ball_pos = world.ball().pos;
+    t.ball_vel = world.ball().vel;
     t.players.clear();
     t.players
         .extend(world.players().iter().map(|p| PlayerTruth {
-            side: our_side(p.id.side),
+            side: p.id.side,
             unum: p.id.unum.get(),
             goalie: p.is_goalie(),
-            pos: ov(p.pos),
-            vel: ov(p.vel),
+            pos: p.pos,
+            vel: p.vel,
             body_deg: p.body_dir_deg,
             neck_deg: p.neck_dir_deg,
             stamina: p.stamina,
@@ -481,7 +459,7 @@ fn add_and_place(
     world: &mut sim::World,
     placed: &crate::scenario::PlacedPlayer,
 ) -> Result<sim::PlayerId, RunError> {
-    let id = sim::PlayerId::new(sim_side(placed.side), placed.unum).ok_or(RunError::BadPlayer {
+    let id = sim::PlayerId::new(placed.side, placed.unum).ok_or(RunError::BadPlayer {
         side: placed.side,
         unum: placed.unum,
     })?;
@@ -493,7 +471,7 @@ fn add_and_place(
     world.add_player(id, role)?;
     world.trainer_move_player(
         id,
-        sv(placed.pos_server),
+        placed.pos_server,
         Some(placed.body_server_deg),
         Some(sim::Vec2::ZERO),
     )?;
@@ -553,7 +531,7 @@ pub fn run_episode(
             add_and_place(&mut world, placed)?;
         }
     }
-    world.trainer_move_ball(sv(placement.ball_server), sim::Vec2::ZERO);
+    world.trainer_move_ball(placement.ball_server, sim::Vec2::ZERO);
     if placement.kick_off {
         world.trainer_start();
     }
@@ -637,7 +615,7 @@ pub fn run_episode(
             }
         }
         for (side, unum, c) in &team_commands {
-            if let Some(id) = world.find(sim_side(*side), *unum) {
+            if let Some(id) = world.find(*side, *unum) {
                 world.apply_command(id, &sim_command(c))?;
             }
         }

@@ -5,6 +5,8 @@
 //! environment, not the thing being learned. Their commands are ordinary player commands, so
 //! the simulator applies to them the same physics and noise as to the controlled player.
 
+use crate::geometry::Vec2Ext;
+
 use crate::action::Command;
 use crate::geometry::{norm_deg, AttackFrame, Side, Vec2};
 use crate::scenario::ScenarioKind;
@@ -140,7 +142,7 @@ fn kick_towards(
     dir_deg: f64,
     speed: f64,
 ) -> Option<Command> {
-    let dist = me.pos.dist(ball);
+    let dist = me.pos.norm_dist(ball);
     if dist > phys.kickable_m - 0.02 {
         return None;
     }
@@ -167,7 +169,7 @@ fn kick_to_velocity(
     dir_deg: f64,
     speed: f64,
 ) -> Option<Command> {
-    let accel = Vec2::polar(speed, dir_deg) - ball_vel;
+    let accel = Vec2::polar_deg(speed, dir_deg) - ball_vel;
     kick_towards(me, ball, phys, accel.angle_deg(), accel.norm())
 }
 
@@ -420,8 +422,8 @@ impl ZoneTeam {
             .filter(|p| p.side == self.side && !self.slot(p.unum).is_some_and(|s| s.goalie))
             .min_by(|a, b| {
                 a.pos
-                    .dist(truth.ball_pos)
-                    .total_cmp(&b.pos.dist(truth.ball_pos))
+                    .norm_dist(truth.ball_pos)
+                    .total_cmp(&b.pos.norm_dist(truth.ball_pos))
                     .then(a.unum.cmp(&b.unum))
             })
             .map(|p| p.unum)
@@ -433,7 +435,7 @@ impl ZoneTeam {
 
     /// Where the ball will be in about the time it takes `me` to get there.
     fn intercept_point(&self, me: &PlayerTruth, truth: &FieldTruth) -> Vec2 {
-        let d = me.pos.dist(truth.ball_pos);
+        let d = me.pos.norm_dist(truth.ball_pos);
         let cycles = (d / 1.0).min(20.0);
         let travel = (1.0 - self.phys.ball_decay.powf(cycles)) / (1.0 - self.phys.ball_decay);
         truth.ball_pos + truth.ball_vel * travel
@@ -450,7 +452,7 @@ impl ZoneTeam {
 
     /// The point of the attacked goal mouth farthest from every opponent's path.
     fn shot_target(&self, ball: Vec2, opponents: &[Vec2]) -> Vec2 {
-        let goal = self.side.attacked_goal_server();
+        let goal = crate::geometry::attacked_goal_server(self.side);
         [-5.5, -3.0, 0.0, 3.0, 5.5]
             .into_iter()
             .map(|y| Vec2::new(goal.x, y))
@@ -463,11 +465,11 @@ impl ZoneTeam {
     /// The dribble direction (global degrees) closest to the goal direction whose next
     /// 10 m are clear of opponents and stay on the pitch.
     fn dribble_dir(&self, ball: Vec2, opponents: &[Vec2]) -> f64 {
-        let to_goal = (self.side.attacked_goal_server() - ball).angle_deg();
+        let to_goal = (crate::geometry::attacked_goal_server(self.side) - ball).angle_deg();
         let mut best = (f64::NEG_INFINITY, to_goal);
         for dev in [0.0, 20.0, -20.0, 40.0, -40.0, 60.0, -60.0] {
             let dir = norm_deg(to_goal + dev);
-            let end = ball + Vec2::polar(10.0, dir);
+            let end = ball + Vec2::polar_deg(10.0, dir);
             if end.y.abs() > 32.0 {
                 continue;
             }
@@ -480,17 +482,17 @@ impl ZoneTeam {
     }
 
     fn with_ball(&self, me: &PlayerTruth, slot: &ZoneSlot, truth: &FieldTruth) -> Option<Command> {
-        let goal = self.side.attacked_goal_server();
+        let goal = crate::geometry::attacked_goal_server(self.side);
         let ball = truth.ball_pos;
         let opponents = self.opponents(truth);
-        if slot.goalie || ball.dist(goal) <= self.cfg.shoot_dist_m {
+        if slot.goalie || ball.norm_dist(goal) <= self.cfg.shoot_dist_m {
             let aim = self.shot_target(ball, &opponents);
             return kick_towards(me, ball, &self.phys, (aim - ball).angle_deg(), 2.7);
         }
         let in_zone = slot.zone.contains(self.frame.point_from_server(me.pos));
         if !in_zone {
             if let Some(mate) = self.available_mate(me, truth) {
-                let d = ball.dist(mate);
+                let d = ball.norm_dist(mate);
                 // Arrive at about 0.5 m/cycle: v0 = v_end + d (1 - decay).
                 let speed = (0.5 + d * (1.0 - self.phys.ball_decay)).min(2.7);
                 return kick_towards(me, ball, &self.phys, (mate - ball).angle_deg(), speed);
@@ -521,7 +523,7 @@ impl ZoneTeam {
             .iter()
             .filter(|p| p.side == self.side && p.unum != me.unum)
             .filter(|p| !self.slot(p.unum).is_some_and(|s| s.goalie))
-            .filter(|p| (4.0..=30.0).contains(&p.pos.dist(me.pos)))
+            .filter(|p| (4.0..=30.0).contains(&p.pos.norm_dist(me.pos)))
             .filter(|p| self.frame.point_from_server(p.pos).x >= ball_x - 2.0)
             .filter(|p| {
                 opponents
@@ -544,19 +546,19 @@ impl ZoneTeam {
         truth: &FieldTruth,
     ) -> Option<Command> {
         let ball = truth.ball_pos;
-        if me.pos.dist(ball) <= self.phys.kickable_m - 0.02 {
+        if me.pos.norm_dist(ball) <= self.phys.kickable_m - 0.02 {
             return self.with_ball(me, slot, truth);
         }
         if slot.goalie {
             // It stays within its zone (§3.4): it goes for a ball within reach that is in
             // the zone, not after its own clearance up the field.
             let in_zone = slot.zone.contains(self.frame.point_from_server(ball));
-            if in_zone && me.pos.dist(ball) <= self.cfg.goalie_reach_m {
+            if in_zone && me.pos.norm_dist(ball) <= self.cfg.goalie_reach_m {
                 return go_to(me, self.intercept_point(me, truth), 0.3, 100.0, &self.phys);
             }
             // Stay between the ball and the goal centre, inside the zone.
             let own_goal = self.frame.point_to_server(Vec2::new(-52.5, 0.0));
-            let guard = own_goal + (ball - own_goal) * (2.5 / ball.dist(own_goal).max(2.5));
+            let guard = own_goal + (ball - own_goal) * (2.5 / ball.norm_dist(own_goal).max(2.5));
             let target = self
                 .frame
                 .point_to_server(slot.zone.clamp(self.frame.point_from_server(guard)));
@@ -617,10 +619,10 @@ fn seg_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     let ab = b - a;
     let len2 = ab.dot(ab);
     if len2 == 0.0 {
-        return p.dist(a);
+        return p.norm_dist(a);
     }
     let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
-    p.dist(a + ab * t)
+    p.norm_dist(a + ab * t)
 }
 
 impl TeamPolicy for ZoneTeam {
@@ -644,7 +646,7 @@ impl TeamPolicy for ZoneTeam {
         if let Some(p) = truth
             .players
             .iter()
-            .find(|p| p.pos.dist(truth.ball_pos) <= self.phys.kickable_m)
+            .find(|p| p.pos.norm_dist(truth.ball_pos) <= self.phys.kickable_m)
         {
             self.ours = p.side == self.side;
         }
@@ -809,7 +811,7 @@ mod tests {
             };
             let dist_ball = 0.6 - phys.touch_m;
             let rate = phys.kick_power_rate * (1.0 - 0.25 * dist_ball / phys.kickable_margin_m);
-            let accel = Vec2::polar(power * rate, norm_deg(me.body_deg + dir_deg));
+            let accel = Vec2::polar_deg(power * rate, norm_deg(me.body_deg + dir_deg));
             let after = incoming + accel;
             assert!(
                 (after.norm() - cfg.dribble_speed).abs() < 1e-9,

@@ -12,6 +12,8 @@
 //! With a single landmark the head direction is carried over from dead reckoning. Between sees
 //! the pose is dead-reckoned from `sense_body` (speed and its direction) and the turns sent.
 
+use crate::geometry::Vec2Ext;
+
 use crate::action::{ActionContext, Command};
 use crate::attributes::{Attributes, MEM_AGE_NEVER};
 use crate::geometry::{norm_deg, rel_dir_from_server, AttackFrame, Side, Vec2};
@@ -113,7 +115,7 @@ impl WorldModel {
     pub fn new(cfg: WorldConfig) -> Self {
         let frame = AttackFrame::new(cfg.side);
         Self {
-            attacked_goal: cfg.side.opposite(),
+            attacked_goal: cfg.side.opponent(),
             cfg,
             frame,
             cycle: 0,
@@ -176,7 +178,7 @@ impl WorldModel {
             // sense_body's speed is after decay; the step moved the player by the pre-decay
             // velocity, along the reported direction relative to the (new) head.
             let head = self.body_server_deg + body.head_angle_deg;
-            let vel = Vec2::polar(body.speed_per_cycle, head + body.speed_dir_deg);
+            let vel = Vec2::polar_deg(body.speed_per_cycle, head + body.speed_dir_deg);
             // After a collision the reported velocity is the reversed tenth of the real one
             // (rcssserver §5.5) and says nothing about the step: assume the player moved as
             // in the previous step.
@@ -206,7 +208,11 @@ impl WorldModel {
             };
             // Variance of a landmark's relative position: ~1 % of the distance (log
             // quantisation and 1° direction rounding) plus the final 0.1 m rounding.
-            pts.push((Vec2::polar(d, o.dir_deg), *pos_server, 1.0 / (d * d + 25.0)));
+            pts.push((
+                Vec2::polar_deg(d, o.dir_deg),
+                *pos_server,
+                1.0 / (d * d + 25.0),
+            ));
         }
         match pts.len() {
             0 => {}
@@ -214,7 +220,7 @@ impl WorldModel {
                 if self.localised {
                     let (r, f, _) = pts[0];
                     let head = self.body_server_deg + self.neck_deg;
-                    self.pos_server = f - r.rotated(head);
+                    self.pos_server = f - r.rotated_deg(head);
                 }
             }
             _ => {
@@ -228,7 +234,7 @@ impl WorldModel {
                     s_cross += w * r.cross(f);
                 }
                 let head = s_cross.atan2(s_dot).to_degrees();
-                self.pos_server = fc - rc.rotated(head);
+                self.pos_server = fc - rc.rotated_deg(head);
                 self.body_server_deg = norm_deg(head - self.neck_deg);
                 self.localised = true;
             }
@@ -241,7 +247,7 @@ impl WorldModel {
         let at = |d: f64, dir: f64| Rel {
             dist_m: d,
             dir_server_deg: dir,
-            pos_server: self.pos_server + Vec2::polar(d, head + dir),
+            pos_server: self.pos_server + Vec2::polar_deg(d, head + dir),
         };
         let mut latest = LatestSight {
             cycle: self.cycle,
@@ -292,12 +298,12 @@ impl WorldModel {
                     .filter(|(i, m)| {
                         !updated.get(*i).copied().unwrap_or(true)
                             && (unum.is_none() || m.unum.is_none())
-                            && m.pos_server.dist(rel.pos_server) < OPPONENT_MATCH_M
+                            && m.pos_server.norm_dist(rel.pos_server) < OPPONENT_MATCH_M
                     })
                     .min_by(|a, b| {
                         a.1.pos_server
-                            .dist(rel.pos_server)
-                            .total_cmp(&b.1.pos_server.dist(rel.pos_server))
+                            .norm_dist(rel.pos_server)
+                            .total_cmp(&b.1.pos_server.norm_dist(rel.pos_server))
                     })
                     .map(|(i, _)| i)
             });
@@ -372,7 +378,7 @@ impl WorldModel {
                 }
             }
         }
-        let goal = self.cfg.side.attacked_goal_server();
+        let goal = crate::geometry::attacked_goal_server(self.cfg.side);
         // The goal does not move: a player who knows where it stands knows where the goal is
         // (the paper's view draws objects out of sight where they were seen), so an unseen
         // goal is placed from the self-localised pose; `Valid_Opponent_Goal` stays 0.
@@ -391,8 +397,8 @@ impl WorldModel {
         let mut opps: Vec<&Memory> = self.opponent_mem.iter().collect();
         opps.sort_by(|x, y| {
             x.pos_server
-                .dist(self.pos_server)
-                .total_cmp(&y.pos_server.dist(self.pos_server))
+                .norm_dist(self.pos_server)
+                .total_cmp(&y.pos_server.norm_dist(self.pos_server))
         });
         a.mem_opposite1_age_cycles = MEM_AGE_NEVER;
         a.mem_opposite2_age_cycles = MEM_AGE_NEVER;

@@ -4,6 +4,7 @@
 //! the rule-set registry with the evaluations that judged each version, evaluation, the
 //! retrain, and the paper's experiments. Both front ends call these and print what they return.
 
+pub mod convert;
 pub mod demonstrations;
 pub mod error;
 pub mod evaluate;

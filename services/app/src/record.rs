@@ -5,24 +5,25 @@
 //! Everything here runs on a blocking thread; the store's async calls (begin, end of episode,
 //! finish) are driven through a runtime [`Handle`].
 
+use crate::convert::{action_label, outcome_of, store_side, store_vec};
 use crate::error::AppError;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 use tokio::runtime::Handle;
 use touchline_agent::action::Action as AgentAction;
+use touchline_agent::action::Command;
 use touchline_agent::attributes::{NAMES, TABLE2_COUNT};
-use touchline_agent::geometry::Side as AgentSide;
-use touchline_agent::policy::Policy;
+use touchline_agent::policy::{Decision, Policy};
 use touchline_agent::runner::{
     run_episode, Controller, CycleObserver, CycleRecord as RunnerCycle, EpisodeInfo,
-    EpisodeOutcome, EpisodeResult, EpisodeSpec, PerceptionPath,
+    EpisodeOutcome, EpisodeSpec, PerceptionPath,
 };
 use touchline_agent::scenario::ScenarioKind;
 use touchline_flaws::{Flaw, FlawConfig, FlawObserver};
 use touchline_store::schema::{
     Action, ActionLabel, BallState, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
-    PlayerState, RuleFired, Side, Vec2, WorldState,
+    PlayerState, RuleFired, Vec2, WorldState,
 };
 use touchline_store::{
     EpisodeSummary, Recorder, RecorderConfig, RuleSetVersion, SessionMeta, SessionRow, Store,
@@ -89,40 +90,6 @@ pub fn opponents_for(scenario: ScenarioKind) -> Option<Box<dyn touchline_agent::
     touchline_flaws::escape::scenario_opponents(scenario)
 }
 
-fn store_side(s: AgentSide) -> Side {
-    match s {
-        AgentSide::Left => Side::Left,
-        AgentSide::Right => Side::Right,
-    }
-}
-
-/// The store's label of an agent action.
-pub fn action_label(a: AgentAction) -> ActionLabel {
-    match a {
-        AgentAction::Turn10 => ActionLabel::Turn10,
-        AgentAction::TurnMinus10 => ActionLabel::TurnMinus10,
-        AgentAction::Dash60 => ActionLabel::Dash60,
-        AgentAction::Dash99 => ActionLabel::Dash99,
-        AgentAction::Kick60 => ActionLabel::Kick60,
-        AgentAction::Kick99 => ActionLabel::Kick99,
-        AgentAction::None => ActionLabel::None,
-    }
-}
-
-/// The store's outcome of an episode.
-pub fn outcome_of(o: &EpisodeOutcome) -> Outcome {
-    match o.result {
-        EpisodeResult::Goal => Outcome::Goal,
-        EpisodeResult::Conceded | EpisodeResult::Out => Outcome::BallLost,
-        EpisodeResult::Timeout => Outcome::Timeout,
-        EpisodeResult::FullTime => match o.goals_for.cmp(&o.goals_against) {
-            std::cmp::Ordering::Greater => Outcome::Win,
-            std::cmp::Ordering::Equal => Outcome::Draw,
-            std::cmp::Ordering::Less => Outcome::Loss,
-        },
-    }
-}
-
 /// Converts one runner cycle into the store's record (`cycle` in the session's numbering).
 pub fn to_store_record(
     cycle: u32,
@@ -151,10 +118,6 @@ pub fn empty_record() -> CycleRecord {
         rule: None,
         events: Vec::new(),
     }
-}
-
-fn store_vec(v: touchline_agent::geometry::Vec2) -> Vec2 {
-    Vec2 { x: v.x, y: v.y }
 }
 
 /// Indices into [`NAMES`] of the Table 2 attributes and of the others, each in the order of
@@ -256,9 +219,34 @@ pub fn fill_store_record(
             neck_dir_deg: p.neck_deg,
             stamina: p.stamina,
         }));
+    let texts = agent.sense_body_text.iter().chain(agent.see_text.iter());
+    fill_decision(
+        out,
+        cycle,
+        texts,
+        &agent.percept.attributes.values(),
+        &agent.decision,
+        agent.command.as_ref(),
+        rule_set_version,
+    );
+    true
+}
+
+/// Overwrites the percept, action and rule of `out` with one decided cycle (`cycle` in the
+/// session's numbering): the messages the player received, its attributes (finite values
+/// only, Table 2 apart from the memory ones), the action, the command sent and the rule that
+/// fired. Every recorder fills these through here, embedded or over UDP.
+pub fn fill_decision<'t>(
+    out: &mut CycleRecord,
+    cycle: u32,
+    texts: impl Iterator<Item = &'t String> + Clone,
+    values: &[f64],
+    decision: &Decision,
+    command: Option<&Command>,
+    rule_set_version: Option<RuleSetVersion>,
+) {
     let percept = &mut out.percept;
     percept.cycle = cycle;
-    let texts = agent.sense_body_text.iter().chain(agent.see_text.iter());
     percept.messages.truncate(texts.clone().count());
     for (i, text) in texts.enumerate() {
         match percept.messages.get_mut(i) {
@@ -266,17 +254,16 @@ pub fn fill_store_record(
             None => percept.messages.push(text.clone()),
         }
     }
-    let values = agent.percept.attributes.values();
     let [table2, memory] = names_in_key_order();
-    refill(&mut percept.attributes, table2, &values);
-    refill(&mut percept.memory, memory, &values);
+    refill(&mut percept.attributes, table2, values);
+    refill(&mut percept.memory, memory, values);
     out.action.cycle = cycle;
-    out.action.label = action_label(agent.decision.action);
+    out.action.label = action_label(decision.action);
     out.action.command.clear();
-    if let Some(c) = agent.command {
+    if let Some(c) = command {
         out.action.command.push_str(&c.to_text());
     }
-    let fired = match (rule_set_version, &agent.decision.explanation) {
+    let fired = match (rule_set_version, &decision.explanation) {
         (Some(v), Some(e)) => e.rule_index.map(|i| (v, i, &e.text)),
         _ => None,
     };
@@ -295,7 +282,6 @@ pub fn fill_store_record(
         }
         None => out.rule = None,
     }
-    true
 }
 
 /// The runner observer that records, judges and paces one session.
@@ -717,7 +703,7 @@ mod tests {
     #[test]
     fn a_refilled_record_equals_a_fresh_one_every_cycle() {
         let mut demo = Demonstrator::new(DemonstratorConfig::default());
-        let mut opponents = StaticTeam::new(AgentSide::Right);
+        let mut opponents = StaticTeam::new(touchline_sim::Side::Right);
         let spec = EpisodeSpec {
             max_cycles: Some(300),
             ..EpisodeSpec::new(ScenarioKind::DribbleStatic, 3)

@@ -7,6 +7,8 @@
 //! window is whole). [`LiveDetectors::detected`] says when a stretch first crosses the
 //! threshold, for mechanisms that must react at once (the escape wrapper).
 
+use touchline_agent::geometry::Vec2Ext;
+
 use crate::config::FlawConfig;
 use crate::input::{CycleInput, RuleRef};
 use serde::{Deserialize, Serialize};
@@ -366,7 +368,7 @@ impl LiveDetectors {
             return false;
         }
         let moved = match (self.collision.anchor, pos) {
-            (Some(a), Some(p)) => a.dist(p) > self.config.collision_max_displacement_m,
+            (Some(a), Some(p)) => a.norm_dist(p) > self.config.collision_max_displacement_m,
             _ => false,
         };
         if moved {
@@ -403,7 +405,7 @@ impl LiveDetectors {
         }
         let moved = match (self.turn.stretch.anchor, pos) {
             (Some(a), Some(p)) if self.turn.stretch.open => {
-                a.dist(p) > self.config.turn_max_displacement_m
+                a.norm_dist(p) > self.config.turn_max_displacement_m
             }
             _ => false,
         };

@@ -2,6 +2,8 @@
 //! `CycleRecord` (the binary does it), from the agent runner's cycle record
 //! ([`from_runner`]), or from the agent's own percept alone ([`from_percept`]).
 
+use touchline_agent::geometry::Vec2Ext;
+
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use touchline_agent::action::Action;
@@ -39,11 +41,11 @@ impl Truth {
     ) -> Truth {
         let nearest_player_dist_m = others_pos_m
             .into_iter()
-            .map(|p| p.dist(self_pos_m))
+            .map(|p| p.norm_dist(self_pos_m))
             .min_by(f64::total_cmp);
         Truth {
             self_pos_m,
-            ball_dist_m: ball_pos_m.dist(self_pos_m),
+            ball_dist_m: ball_pos_m.norm_dist(self_pos_m),
             nearest_player_dist_m,
         }
     }

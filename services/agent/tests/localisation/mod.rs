@@ -3,6 +3,8 @@
 //! whole demonstrator episodes: every cycle, including the ones between sees where the pose
 //! is dead-reckoned.
 
+use touchline_agent::geometry::Vec2Ext;
+
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::{norm_deg, AttackFrame, Side, Vec2};
 use touchline_agent::runner::{run_episode, Controller, CycleObserver, CycleRecord, EpisodeSpec};
@@ -38,9 +40,9 @@ impl CycleObserver for Errors {
         let f = AttackFrame::new(Side::Left);
         let truth = f.point_from_server(me.pos);
         let est = Vec2::new(a.percept.attributes.x_m, a.percept.attributes.y_m);
-        self.pos.push(truth.dist(est));
+        self.pos.push(truth.norm_dist(est));
         if a.percept.saw_this_cycle {
-            self.pos_on_see.push(truth.dist(est));
+            self.pos_on_see.push(truth.norm_dist(est));
         }
         let da = norm_deg(f.angle_from_server(me.body_deg) - a.percept.attributes.angle_deg);
         self.angle.push(da.abs());

@@ -6,25 +6,23 @@
 use crate::cmd::sessions::DataDirArg;
 use anyhow::Context;
 use clap::Args;
-use std::collections::BTreeMap;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::time::Duration;
-use touchline_agent::action::Action as AgentAction;
-use touchline_agent::attributes::{NAMES, TABLE2_COUNT};
 use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
 use touchline_agent::geometry::Side as AgentSide;
 use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::runner::EpisodeOutcome;
 use touchline_agent::scenario::ScenarioKind;
+use touchline_app::convert::{outcome_of, store_side};
+use touchline_app::record::{empty_record, fill_decision};
 use touchline_net::{
     run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver, EpisodePlan,
 };
 use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{
-    Action, ActionLabel, ControlledPlayer, CycleRecord, Outcome, Percept, PlayEvent, PlayEventKind,
-    RuleFired, ServerInfo, ServerMode, Side,
+    ControlledPlayer, Outcome, PlayEvent, PlayEventKind, ServerInfo, ServerMode,
 };
 use touchline_store::{EpisodeSummary, SessionMeta, SessionRow};
 
@@ -337,26 +335,11 @@ impl StoreObserver<'_> {
     }
 }
 
-fn label(a: AgentAction) -> ActionLabel {
-    match a {
-        AgentAction::Turn10 => ActionLabel::Turn10,
-        AgentAction::TurnMinus10 => ActionLabel::TurnMinus10,
-        AgentAction::Dash60 => ActionLabel::Dash60,
-        AgentAction::Dash99 => ActionLabel::Dash99,
-        AgentAction::Kick60 => ActionLabel::Kick60,
-        AgentAction::Kick99 => ActionLabel::Kick99,
-        AgentAction::None => ActionLabel::None,
-    }
-}
-
 impl ClientObserver for StoreObserver<'_> {
     fn connected(&mut self, side: AgentSide, unum: u8) {
         let Some(store) = self.store else { return };
         self.meta.controlled = ControlledPlayer {
-            side: match side {
-                AgentSide::Left => Side::Left,
-                AgentSide::Right => Side::Right,
-            },
+            side: store_side(side),
             unum,
         };
         match store.begin_session(self.meta.clone()) {
@@ -370,51 +353,26 @@ impl ClientObserver for StoreObserver<'_> {
             return;
         };
         let cycle = c.index;
-        let mut attributes = BTreeMap::new();
-        let mut memory = BTreeMap::new();
-        for (i, (name, value)) in NAMES.iter().zip(c.percept.attributes.values()).enumerate() {
-            if !value.is_finite() {
-                continue;
-            }
-            if i < TABLE2_COUNT {
-                attributes.insert((*name).to_string(), value);
-            } else {
-                memory.insert((*name).to_string(), value);
-            }
-        }
-        let record = CycleRecord {
+        let mut record = empty_record();
+        record.cycle = cycle;
+        fill_decision(
+            &mut record,
             cycle,
-            world: None,
-            percept: Percept {
+            c.messages.iter(),
+            &c.percept.attributes.values(),
+            c.decision,
+            c.command,
+            self.meta.rule_set_version,
+        );
+        record.events = c
+            .referee
+            .iter()
+            .map(|text| PlayEvent {
                 cycle,
-                messages: c.messages.to_vec(),
-                attributes,
-                memory,
-            },
-            action: Action {
-                cycle,
-                label: label(c.decision.action),
-                command: c.command.map(|k| k.to_text()).unwrap_or_default(),
-            },
-            rule: match (self.meta.rule_set_version, &c.decision.explanation) {
-                (Some(v), Some(e)) => e.rule_index.map(|i| RuleFired {
-                    cycle,
-                    rule_set_version: v,
-                    rule_index: u32::try_from(i).unwrap_or(u32::MAX),
-                    rule_text: e.text.clone(),
-                }),
-                _ => None,
-            },
-            events: c
-                .referee
-                .iter()
-                .map(|text| PlayEvent {
-                    cycle,
-                    kind: PlayEventKind::Referee,
-                    text: text.clone(),
-                })
-                .collect(),
-        };
+                kind: PlayEventKind::Referee,
+                text: text.clone(),
+            })
+            .collect();
         if let Err(e) = rec.record_cycle(&record) {
             self.recorder = None;
             self.fail(anyhow::Error::new(e).context(format!("recording cycle {cycle}")));
@@ -431,7 +389,7 @@ impl ClientObserver for StoreObserver<'_> {
         // The same conversion as every embedded session's (a match at full time is a win, a
         // draw or a loss by its score).
         if let Err(e) = rec.end_episode(EpisodeSummary {
-            outcome: touchline_app::record::outcome_of(outcome),
+            outcome: outcome_of(outcome),
             goals_for: outcome.goals_for,
             goals_against: outcome.goals_against,
         }) {
