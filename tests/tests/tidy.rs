@@ -46,6 +46,7 @@ fn every_rust_file_starts_with_a_module_doc_line() {
 /// Crates that must do no I/O and so must not pull in an async runtime, a database, a web
 /// framework or the viewer.
 const PURE_CRATES: &[&str] = &[
+    "touchline-schema",
     "touchline-sim",
     "touchline-protocol",
     "touchline-learner",

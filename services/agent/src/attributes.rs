@@ -6,25 +6,17 @@
 //! ball is on the player's left. Units: metres and degrees.
 
 use crate::geometry::norm_deg;
+pub use touchline_schema::TABLE2_ATTRIBUTES;
+
 /// Number of Table 2 attributes (the frame of `shared/reference/weka/robosoccer_*.arff`).
-pub const TABLE2_COUNT: usize = 14;
+pub const TABLE2_COUNT: usize = TABLE2_ATTRIBUTES.len();
 
 /// Every attribute name, Table 2 first (in the ARFF order), then Touchline's extras.
-pub const NAMES: [&str; 25] = [
-    "X",
-    "Y",
-    "Angle",
-    "Angle_Ball",
-    "Distance_Ball",
-    "Distance_Opposite1",
-    "Angle_Opposite1",
-    "Valid_Opposite1",
-    "Distance_Opposite2",
-    "Angle_Opposite2",
-    "Valid_Opposite2",
-    "Angle_Opponent_goal",
-    "Distance_Opponent_Goal",
-    "Valid_Opponent_Goal",
+pub const NAMES: [&str; 25] = concat_names(TABLE2_ATTRIBUTES, EXTRA_NAMES);
+
+/// Touchline's attributes beyond Table 2: the ball's validity, the memory ("hidden
+/// variable") attributes and the stamina.
+const EXTRA_NAMES: [&str; 11] = [
     "Valid_Ball",
     "Mem_Ball_X",
     "Mem_Ball_Y",
@@ -37,6 +29,23 @@ pub const NAMES: [&str; 25] = [
     "Mem_Opposite2_Age",
     "Stamina",
 ];
+
+const fn concat_names(
+    table2: [&'static str; TABLE2_COUNT],
+    extra: [&'static str; 11],
+) -> [&'static str; 25] {
+    let mut out = [""; 25];
+    let mut i = 0;
+    while i < TABLE2_COUNT {
+        out[i] = table2[i];
+        i += 1;
+    }
+    while i < 25 {
+        out[i] = extra[i - TABLE2_COUNT];
+        i += 1;
+    }
+    out
+}
 
 /// The `Mem_*_Age` value of an object never seen (and then its `Mem_*_X/Y` are 0).
 pub const MEM_AGE_NEVER: f64 = 999.0;

@@ -7,22 +7,7 @@ use sha2::{Digest, Sha256};
 
 /// The Table 2 attributes the learned rules read (the paper's percept): `no-effect` compares
 /// these, so a change the rules cannot perceive does not count as a change (§4.1).
-pub const TABLE2_ATTRIBUTES: [&str; 14] = [
-    "X",
-    "Y",
-    "Angle",
-    "Angle_Ball",
-    "Distance_Ball",
-    "Distance_Opposite1",
-    "Angle_Opposite1",
-    "Valid_Opposite1",
-    "Distance_Opposite2",
-    "Angle_Opposite2",
-    "Valid_Opposite2",
-    "Angle_Opponent_goal",
-    "Distance_Opponent_Goal",
-    "Valid_Opponent_Goal",
-];
+pub use touchline_agent::attributes::TABLE2_ATTRIBUTES;
 
 /// Thresholds of every detector. Unknown fields are refused so that a misspelt threshold is
 /// an error rather than silently the default.

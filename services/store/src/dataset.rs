@@ -3,12 +3,12 @@
 
 use crate::reader::{read_cycles, ReadMode, RecordedCycle};
 use crate::schema::{Action, ActionLabel, CycleRecord, Percept, Side};
-use crate::synthetic::TABLE2_ATTRIBUTES;
 use crate::{SessionFilter, SessionId, SessionMeta, SessionRow, SessionStatus, Store, StoreError};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
+use touchline_schema::TABLE2_ATTRIBUTES;
 
 /// Which instances a data set holds and what they hold beyond the 14 Table 2 attributes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

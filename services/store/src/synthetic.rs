@@ -13,23 +13,7 @@ use crate::{EpisodeSummary, RuleSetVersion};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-/// The paper's Table 2 attribute names, in the order of the reference ARFF files.
-pub const TABLE2_ATTRIBUTES: [&str; 14] = [
-    "X",
-    "Y",
-    "Angle",
-    "Angle_Ball",
-    "Distance_Ball",
-    "Distance_Opposite1",
-    "Angle_Opposite1",
-    "Valid_Opposite1",
-    "Distance_Opposite2",
-    "Angle_Opposite2",
-    "Valid_Opposite2",
-    "Angle_Opponent_goal",
-    "Distance_Opponent_Goal",
-    "Valid_Opponent_Goal",
-];
+pub use touchline_schema::TABLE2_ATTRIBUTES;
 
 /// Half the normal view cone of rcssserver (view width 90°), degrees.
 const HALF_VIEW_DEG: f64 = 45.0;
