@@ -1868,3 +1868,94 @@ async fn sigterm_finishes_a_live_human_session_whose_viewer_died_mid_stream() {
     assert_eq!(s.status, SessionStatus::Complete);
     store.close().await;
 }
+
+/// `touchline …` on `data`, succeeding; its stdout.
+fn cli(data: &Path, args: &[&str]) -> Vec<u8> {
+    let out = Command::new(touchline_binary())
+        .args(args)
+        .arg("--data-dir")
+        .arg(data)
+        .env_remove("TOUCHLINE_DATA_DIR")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "touchline {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// `touchline …` on `data`, its stdout parsed as JSON.
+fn cli_json(data: &Path, args: &[&str]) -> Value {
+    serde_json::from_slice(&cli(data, args)).unwrap()
+}
+
+/// The command line's `--format json` and the HTTP API print the same object for the same
+/// session and the same flaw-stats group.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_cli_and_the_api_print_the_same_json_for_each_entity() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let rules = dir.path().join("kick.txt");
+    // Kicking whatever happens: flaws to group.
+    std::fs::write(
+        &rules,
+        "PART decision list\n------------------\n\n: kick60 (3.0)\n\nNumber of Rules  : \t1\n",
+    )
+    .unwrap();
+    let policy = format!("rules:{}", rules.display());
+    cli(&data, &["sessions", "record-synthetic", "--cycles", "50"]);
+    cli(
+        &data,
+        &[
+            "--quiet",
+            "run",
+            "find-ball",
+            "--seed",
+            "4",
+            "--episodes",
+            "2",
+            "--record",
+            "--policy",
+            &policy,
+        ],
+    );
+    let list = cli_json(&data, &["sessions", "list", "--format", "json"]);
+    let shown = cli_json(&data, &["sessions", "show", "3", "--format", "json"]);
+    let groups = ["version", "scenario", "kind", "rule"];
+    let stats: Vec<Value> = groups
+        .iter()
+        .map(|by| cli_json(&data, &["flaws", "stats", "--by", by, "--format", "json"]))
+        .collect();
+
+    let (_daemon, base) = spawn_serve(&data);
+    let client = reqwest::Client::new();
+    let get = |path: String| {
+        let client = client.clone();
+        async move {
+            let r = client.get(path).send().await.unwrap();
+            assert!(r.status().is_success(), "{}", r.status());
+            r.json::<Value>().await.unwrap()
+        }
+    };
+    let api_list = get(format!("{base}/api/sessions")).await;
+    assert_eq!(list.as_array().unwrap().len(), 3, "{list}");
+    assert_eq!(api_list["sessions"], list);
+    let api_one = get(format!("{base}/api/sessions/3")).await;
+    let mut cli_one = shown[0].clone();
+    let episodes = cli_one.as_object_mut().unwrap().remove("episodes").unwrap();
+    assert_eq!(api_one["session"], cli_one);
+    assert_eq!(api_one["episodes"], episodes);
+    assert_eq!(cli_one["server"]["mode"], "embedded", "{cli_one}");
+    assert_eq!(cli_one["server_mode"], "embedded", "{cli_one}");
+    for (by, cli) in groups.iter().zip(&stats) {
+        let api = get(format!("{base}/api/flaws/stats?by={by}")).await;
+        assert_eq!(api["stats"], *cli, "by {by}");
+        assert!(!cli.as_array().unwrap().is_empty(), "by {by}: no groups");
+    }
+    // The rule group names its rule both ways.
+    let rule = &stats[3][0];
+    assert_eq!(rule["key"]["rule_index"], 0, "{rule}");
+    assert_eq!(rule["rule_index"], 0, "{rule}");
+}

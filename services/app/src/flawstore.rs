@@ -1,7 +1,7 @@
 //! Detected flaws into the store (`touchline_store::flaws`), and the flaw stats the API serves.
 
 use crate::error::AppError;
-use serde::Serialize;
+use crate::views::FlawStatView;
 use tokio::runtime::Handle;
 use touchline_flaws::Flaw;
 use touchline_store::flaws::{FlawGroupBy, FlawRuleCount, FlawStatsQuery, NewFlaw};
@@ -58,44 +58,17 @@ pub fn parse_group_by(s: &str) -> Option<FlawGroupBy> {
     .find(|g| g.as_str() == s)
 }
 
-/// One group of the flaw stats, as the API answers it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FlawStat {
-    /// The group key (a version number or null, a scenario or kind name, or a rule).
-    pub key: serde_json::Value,
-    /// Flaws in the group.
-    pub flaws: u64,
-    /// Cycles of the group's sessions.
-    pub cycles: u64,
-    /// Flaws per 1,000 cycles.
-    pub flaws_per_1000_cycles: f64,
-    /// Trials of the group's sessions.
-    pub trials: u64,
-    /// Trials with at least one flaw.
-    pub trials_with_flaw: u64,
-    /// Share of trials with a flaw, [0, 1].
-    pub share_of_trials_with_flaw: f64,
-}
-
 /// Flaw stats grouped by `by`, optionally of one session kind.
 pub async fn flaw_stats(
     store: &Store,
     by: FlawGroupBy,
     session_kind: Option<SessionKind>,
-) -> Result<Vec<FlawStat>, AppError> {
+) -> Result<Vec<FlawStatView>, AppError> {
     let rows = store
         .flaw_stats(&FlawStatsQuery { by, session_kind })
         .await?;
     Ok(rows
         .into_iter()
-        .map(|r| FlawStat {
-            key: serde_json::to_value(&r.key).unwrap_or(serde_json::Value::Null),
-            flaws: r.flaws,
-            cycles: r.cycles,
-            flaws_per_1000_cycles: r.flaws_per_1000_cycles(),
-            trials: r.trials,
-            trials_with_flaw: r.trials_with_flaw,
-            share_of_trials_with_flaw: r.share_of_trials_with_flaw(),
-        })
+        .map(|row| FlawStatView { by, row })
         .collect())
 }

@@ -15,5 +15,6 @@ pub mod registry;
 pub mod retrain;
 pub mod rules;
 pub mod settings;
+pub mod views;
 
 pub use error::AppError;

@@ -25,6 +25,7 @@ use std::sync::Arc;
 use touchline_app::error::AppError;
 use touchline_app::flawstore::{flaw_stats, parse_group_by};
 use touchline_app::registry::{EvaluationId, JobId, JobKind, JobStatus, Page, RuleSetRef};
+use touchline_app::views::SessionView;
 use touchline_store::schema::SessionKind;
 use touchline_store::time::parse_date_ms;
 use touchline_store::{SessionFilter, SessionId, SessionStatus, StoreError};
@@ -489,7 +490,14 @@ async fn sessions_list(
         limit: Some(p.limit),
         offset: Some(p.offset),
     };
-    let sessions = state.registry.store().sessions(&filter).await?;
+    let sessions: Vec<SessionView> = state
+        .registry
+        .store()
+        .sessions(&filter)
+        .await?
+        .into_iter()
+        .map(SessionView::from)
+        .collect();
     Ok(Json(serde_json::json!({
         "sessions": sessions,
         "limit": p.limit,
@@ -507,7 +515,7 @@ async fn sessions_get(
     let episodes = store.episodes(id).await?;
     let live = state.live.list().into_iter().any(|l| l.session_id == id);
     Ok(Json(serde_json::json!({
-        "session": session,
+        "session": SessionView::from(session),
         "episodes": episodes,
         "live": live,
     })))

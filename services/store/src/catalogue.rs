@@ -815,40 +815,6 @@ pub(crate) struct SessionTotals {
     pub mcap_size_bytes: u64,
 }
 
-impl SessionRow {
-    /// The flat JSON object the CLI and the API show for a session: `id`, `kind`, `scenario`,
-    /// `status`, `cycles`, `mcap_path` and every other column, times also as ISO 8601 text.
-    pub fn summary_json(&self) -> serde_json::Value {
-        serde_json::json!({
-            "id": self.id.0,
-            "kind": self.kind.as_str(),
-            "scenario": self.scenario,
-            "status": self.status.as_str(),
-            "cycles": self.cycles,
-            "mcap_path": self.mcap_path.display().to_string(),
-            "mcap_size_bytes": self.mcap_size_bytes,
-            "seed": self.seed,
-            "policy": self.policy,
-            "rule_set_version": self.rule_set_version.map(|v| v.0),
-            "server_mode": self.server.mode.as_str(),
-            "server_address": self.server.address,
-            "protocol_version": self.server.protocol_version,
-            "controlled_side": self.controlled.side.as_str(),
-            "controlled_unum": self.controlled.unum,
-            "started_at": time::format_ms(self.started_at_ms),
-            "started_at_ms": self.started_at_ms,
-            "ended_at": self.ended_at_ms.map(time::format_ms),
-            "ended_at_ms": self.ended_at_ms,
-            "result": self.result.map(Outcome::as_str),
-            "goals_for": self.goals_for,
-            "goals_against": self.goals_against,
-            "repaired_at": self.repaired_at_ms.map(time::format_ms),
-            "purged": self.purged,
-            "tags": self.tags,
-        })
-    }
-}
-
 /// How [`Store::export_session`] writes a session.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExportFormat {

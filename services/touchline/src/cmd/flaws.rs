@@ -13,11 +13,12 @@ use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::scenario::ScenarioKind;
 use touchline_app::flawstore::new_flaw;
+use touchline_app::views::FlawStatView;
 use touchline_flaws::{
     compare_escape, CycleInput, EscapeConfig, FlawConfig, FlawKind, LiveDetectors, RuleRef, Truth,
     VariantSummary,
 };
-use touchline_store::flaws::{FlawGroupBy, FlawStatRow, FlawStatsQuery, NewFlaw, SessionDetector};
+use touchline_store::flaws::{FlawGroupBy, FlawStatsQuery, NewFlaw, SessionDetector};
 use touchline_store::schema::{CycleRecord, SessionKind, SessionMetadata, Side};
 use touchline_store::{SessionFilter, SessionId, Store};
 
@@ -327,41 +328,6 @@ fn group_by(by: ByArg) -> FlawGroupBy {
     }
 }
 
-/// The JSON object of one stats row: the group key under the grouping's name, then counts.
-pub fn stat_json(by: FlawGroupBy, row: &FlawStatRow) -> serde_json::Value {
-    let mut object = serde_json::Map::new();
-    let key = match &row.key {
-        touchline_store::flaws::FlawGroupKey::Version(v) => serde_json::json!(v.map(|v| v.0)),
-        touchline_store::flaws::FlawGroupKey::Rule {
-            rule_set_version,
-            rule_index,
-        } => {
-            object.insert("rule_set_version".into(), rule_set_version.0.into());
-            object.insert("rule_index".into(), (*rule_index).into());
-            serde_json::json!(row.key.to_string())
-        }
-        other => serde_json::json!(other.to_string()),
-    };
-    object.insert(by.as_str().into(), key);
-    object.insert("flaws".into(), row.flaws.into());
-    object.insert("cycles".into(), row.cycles.into());
-    object.insert(
-        "flaws_per_1000_cycles".into(),
-        serde_json::json!(round4(row.flaws_per_1000_cycles())),
-    );
-    object.insert("trials".into(), row.trials.into());
-    object.insert("trials_with_flaw".into(), row.trials_with_flaw.into());
-    object.insert(
-        "share_of_trials_with_flaw".into(),
-        serde_json::json!(round4(row.share_of_trials_with_flaw())),
-    );
-    serde_json::Value::Object(object)
-}
-
-fn round4(v: f64) -> f64 {
-    (v * 1e4).round() / 1e4
-}
-
 async fn stats(store: Store, args: &StatsArgs) -> anyhow::Result<()> {
     let by = group_by(args.by);
     let rows = store
@@ -395,7 +361,13 @@ async fn stats(store: Store, args: &StatsArgs) -> anyhow::Result<()> {
         .collect();
     match args.format {
         FormatArg::Json => {
-            let values: Vec<serde_json::Value> = rows.iter().map(|r| stat_json(by, r)).collect();
+            let values: Vec<FlawStatView> = rows
+                .iter()
+                .map(|row| FlawStatView {
+                    by,
+                    row: row.clone(),
+                })
+                .collect();
             println!("{}", serde_json::to_string_pretty(&values)?);
         }
         FormatArg::Csv => print_csv(&header, &cells),

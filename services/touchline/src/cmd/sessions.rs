@@ -4,6 +4,7 @@
 use anyhow::Context as _;
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
+use touchline_app::views::{SessionDetail, SessionView};
 use touchline_store::blocking::Store;
 use touchline_store::schema::SessionKind;
 use touchline_store::synthetic::{record_synthetic, SyntheticRun};
@@ -303,15 +304,14 @@ fn show_session(store: &Store, id: SessionId, format: ListFormat) -> anyhow::Res
     let episodes = store.episodes(id)?;
     match format {
         ListFormat::Json => {
-            let mut object = row.summary_json();
-            object["episodes"] = serde_json::to_value(&episodes)?;
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&serde_json::Value::Array(vec![object]))?
-            );
+            let detail = SessionDetail {
+                session: SessionView::from(row),
+                episodes,
+            };
+            println!("{}", serde_json::to_string_pretty(&[detail])?);
         }
         ListFormat::Table => {
-            let object = row.summary_json();
+            let object = serde_json::to_value(SessionView::from(row))?;
             for key in SHOW_KEYS {
                 let text = match &object[key] {
                     serde_json::Value::String(s) => s.clone(),
@@ -346,7 +346,7 @@ fn print_rows(rows: &[SessionRow], format: ListFormat) -> anyhow::Result<()> {
     match format {
         ListFormat::Table => print_table(rows),
         ListFormat::Json => {
-            let array: Vec<serde_json::Value> = rows.iter().map(SessionRow::summary_json).collect();
+            let array: Vec<SessionView> = rows.iter().cloned().map(SessionView::from).collect();
             println!("{}", serde_json::to_string_pretty(&array)?);
         }
     }
