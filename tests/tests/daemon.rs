@@ -1580,7 +1580,7 @@ async fn human_client(
 /// is killed with SIGKILL at seeded moments, again and again; after the last restart every
 /// completed session is unchanged, every cut one is interrupted and repairs to a strictly
 /// readable file, the flaw totals are exactly the stored flaws, and the job has finished
-/// with every evaluation episode once. Prints the figures ARCHITECTURE.md quotes.
+/// with every evaluation episode once. Prints the figures `services/daemon/BENCH.md` quotes.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     const KILLS: u64 = 3;
