@@ -187,7 +187,7 @@ impl WorldModel {
             } else {
                 vel * (1.0 / self.cfg.player_decay)
             };
-            self.pos_server = self.pos_server + moved;
+            self.pos_server += moved;
             self.vel_server = vel;
         }
         self.pending_turn_deg = 0.0;

@@ -1,5 +1,6 @@
-//! Datagram helpers shared by client and server: the receive buffer size, NUL handling, and a
-//! reader thread that turns a blocking socket into channel events.
+//! What client and server share: the receive buffer size, NUL handling, a reader thread that
+//! turns a blocking socket into channel events, and the crate's one protocol ↔ simulator side
+//! conversion.
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -86,6 +87,22 @@ where
                 }
             }
         })
+}
+
+/// The protocol's side of a simulator (and agent) side: the crate's one conversion of the pair.
+pub(crate) fn proto_side(side: touchline_sim::Side) -> touchline_protocol::Side {
+    match side {
+        touchline_sim::Side::Left => touchline_protocol::Side::Left,
+        touchline_sim::Side::Right => touchline_protocol::Side::Right,
+    }
+}
+
+/// The simulator's (and agent's) side of a protocol side.
+pub(crate) fn sim_side(side: touchline_protocol::Side) -> touchline_sim::Side {
+    match side {
+        touchline_protocol::Side::Left => touchline_sim::Side::Left,
+        touchline_protocol::Side::Right => touchline_sim::Side::Right,
+    }
 }
 
 #[cfg(test)]

@@ -342,14 +342,6 @@ pub fn run_agent(
     Ok(agent.summary)
 }
 
-/// The side as the agent crate names it.
-fn agent_side(side: proto::Side) -> Side {
-    match side {
-        proto::Side::Left => Side::Left,
-        proto::Side::Right => Side::Right,
-    }
-}
-
 /// Sends the init (again every second while unanswered) until the server assigns a player.
 fn handshake(
     link: &mut Link,
@@ -377,7 +369,7 @@ fn handshake(
             };
             match proto::ServerMessage::parse(text_of(&bytes)) {
                 Ok(proto::ServerMessage::Init { side, unum, .. }) => {
-                    return Ok((agent_side(side), unum));
+                    return Ok((crate::datagram::sim_side(side), unum));
                 }
                 Ok(proto::ServerMessage::Error(e)) => {
                     return Err(ClientError::Refused {
@@ -511,10 +503,7 @@ impl Agent<'_> {
         if self.place_next {
             return;
         }
-        let ours = match self.side {
-            Side::Left => proto::Side::Left,
-            Side::Right => proto::Side::Right,
-        };
+        let ours = crate::datagram::proto_side(self.side);
         if let proto::RefereeMessage::Goal { side, .. } = r {
             if side == ours {
                 self.episode_goals.0 += 1;

@@ -99,7 +99,7 @@ pub fn truth_of(full: &proto::FullState) -> FieldTruth {
             .players
             .iter()
             .map(|p| PlayerTruth {
-                side: super::agent_side(p.side),
+                side: crate::datagram::sim_side(p.side),
                 unum: p.unum.get(),
                 goalie: p.goalie,
                 pos: Vec2::new(p.x_m, p.y_m),

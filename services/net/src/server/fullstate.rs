@@ -15,13 +15,6 @@ pub(crate) fn sides_from_params(params: &super::ParamOverrides) -> [bool; 2] {
     [on("fullstate_l"), on("fullstate_r")]
 }
 
-fn proto_side(side: sim::Side) -> proto::Side {
-    match side {
-        sim::Side::Left => proto::Side::Left,
-        sim::Side::Right => proto::Side::Right,
-    }
-}
-
 /// The full state player `receiver` gets this cycle; `body` is its `sense_body` state (its own
 /// counts, arm and view mode).
 pub(crate) fn full_state(
@@ -51,7 +44,7 @@ pub(crate) fn full_state(
         .iter()
         .filter_map(|p| {
             Some(proto::FullStatePlayer {
-                side: proto_side(p.id.side),
+                side: crate::datagram::proto_side(p.id.side),
                 unum: proto::Unum::new(u32::from(p.id.unum.get()))?,
                 goalie: p.is_goalie(),
                 player_type: proto::PlayerTypeId(p.ptype.id),
