@@ -24,7 +24,7 @@ pub enum AppError {
     Unavailable(String),
     /// A catalogue query failed.
     #[error("catalogue: {0}")]
-    Database(String),
+    Database(#[source] sqlx::Error),
     /// The store failed.
     #[error("store: {0}")]
     Store(#[from] StoreError),
