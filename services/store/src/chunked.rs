@@ -7,7 +7,7 @@
 //! schemas and channels at the start of the data section, zstd chunks each followed by its
 //! message indexes, then a summary with schemas, channels, statistics and chunk indexes,
 //! summary offsets and CRCs), read back by the `mcap` crate and the Python `mcap` package in
-//! the tests. Repair keeps using `mcap::Writer`: it is rare and not on the recording path.
+//! the tests. Repair writes through it too, so the store has one MCAP writer.
 
 use mcap::records::MessageHeader;
 use std::collections::BTreeMap;

@@ -70,15 +70,6 @@ pub enum StoreError {
         /// What is wrong, with the record or message at fault.
         reason: String,
     },
-    /// The MCAP writer failed.
-    #[error("{path}: writing MCAP: {source}")]
-    McapWrite {
-        /// The file being written.
-        path: PathBuf,
-        /// What the mcap crate said.
-        #[source]
-        source: mcap::McapError,
-    },
     /// A recorded message did not decode as its schema says.
     #[error("{path}: message {sequence} on {topic}: {source}")]
     BadMessage {

@@ -1,7 +1,8 @@
 //! Reading session MCAP files: strict (a complete session's file must be whole) or tolerant
 //! (an interrupted session's file reads up to its last complete chunk), and repair.
 
-use crate::recorder::{write_options, RecorderConfig};
+use crate::chunked::ChunkedWriter;
+use crate::recorder::{RecorderConfig, LIBRARY, PROFILE};
 use crate::schema::{Action, Channel, EpisodeEnd, Percept, PlayEvent, PlayEventKind};
 use crate::{SessionId, SessionStatus, Store, StoreError};
 use std::collections::BTreeMap;
@@ -490,13 +491,17 @@ fn write_messages(path: &Path, messages: &[ReadMessage]) -> Result<u64, StoreErr
         .truncate(true)
         .open(path)
         .map_err(StoreError::io(path))?;
-    let mcap_err = |source| StoreError::McapWrite {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut writer = write_options(&RecorderConfig::default())
-        .create(std::io::BufWriter::new(file))
-        .map_err(mcap_err)?;
+    let config = RecorderConfig::default();
+    let io = |e: std::io::Error| StoreError::io(path)(e);
+    // The recorder's own writer: a repaired file is laid out as a recorded one.
+    let mut writer = ChunkedWriter::new(
+        std::io::BufWriter::new(file),
+        PROFILE,
+        LIBRARY,
+        i32::try_from(config.zstd_level).unwrap_or(1),
+        usize::try_from(config.chunk_size_bytes).unwrap_or(usize::MAX),
+    )
+    .map_err(&io)?;
     let mut channel_ids: BTreeMap<String, u16> = BTreeMap::new();
     for message in messages {
         let channel_id = match channel_ids.get(&message.topic) {
@@ -504,24 +509,19 @@ fn write_messages(path: &Path, messages: &[ReadMessage]) -> Result<u64, StoreErr
             None => {
                 let schema_id = match message.schema.as_deref() {
                     Some((name, encoding, data)) => {
-                        writer.add_schema(name, encoding, data).map_err(mcap_err)?
+                        writer.add_schema(name, encoding, data).map_err(&io)?
                     }
                     None => 0,
                 };
                 let id = writer
-                    .add_channel(
-                        schema_id,
-                        &message.topic,
-                        &message.message_encoding,
-                        &BTreeMap::new(),
-                    )
-                    .map_err(mcap_err)?;
+                    .add_channel(schema_id, &message.topic, &message.message_encoding)
+                    .map_err(&io)?;
                 channel_ids.insert(message.topic.clone(), id);
                 id
             }
         };
         writer
-            .write_to_known_channel(
+            .write_message(
                 &mcap::records::MessageHeader {
                     channel_id,
                     sequence: message.sequence,
@@ -530,11 +530,11 @@ fn write_messages(path: &Path, messages: &[ReadMessage]) -> Result<u64, StoreErr
                 },
                 &message.data,
             )
-            .map_err(mcap_err)?;
+            .map_err(&io)?;
     }
-    writer.finish().map_err(mcap_err)?;
     let file = writer
-        .into_inner()
+        .finish()
+        .map_err(&io)?
         .into_inner()
         .map_err(|e| StoreError::io(path)(e.into_error()))?;
     file.sync_all().map_err(StoreError::io(path))?;

@@ -58,19 +58,8 @@ impl Default for RecorderConfig {
 }
 
 /// The MCAP header's profile and library of every file the store writes.
-const PROFILE: &str = "touchline";
-const LIBRARY: &str = concat!("touchline-store ", env!("CARGO_PKG_VERSION"));
-
-/// MCAP writer options of repair (`mcap::Writer`), matching the recorder's own writer.
-pub(crate) fn write_options(config: &RecorderConfig) -> mcap::WriteOptions {
-    mcap::WriteOptions::new()
-        .profile(PROFILE)
-        .library(LIBRARY)
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(config.zstd_level)
-        .compression_threads(0)
-        .chunk_size(Some(config.chunk_size_bytes))
-}
+pub(crate) const PROFILE: &str = "touchline";
+pub(crate) const LIBRARY: &str = concat!("touchline-store ", env!("CARGO_PKG_VERSION"));
 
 /// Whether a live process holds the writer lock on `path` (false when the file is missing).
 pub(crate) fn writer_alive(path: &Path) -> Result<bool, StoreError> {
