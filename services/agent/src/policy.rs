@@ -46,6 +46,20 @@ pub trait Policy {
     fn reset(&mut self) {}
 }
 
+/// A boxed policy is a policy, so that wrappers generic over their policy (the escape
+/// mechanism) can own one chosen at run time.
+impl Policy for Box<dyn Policy> {
+    fn name(&self) -> String {
+        (**self).name()
+    }
+    fn decide(&mut self, percept: &Percept) -> Decision {
+        (**self).decide(percept)
+    }
+    fn reset(&mut self) {
+        (**self).reset();
+    }
+}
+
 /// Does nothing, every cycle.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct IdlePolicy;

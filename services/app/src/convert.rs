@@ -28,6 +28,24 @@ pub fn store_vec(v: Vec2) -> schema::Vec2 {
     schema::Vec2 { x: v.x, y: v.y }
 }
 
+/// The simulator's vector of a recorded one.
+pub fn sim_vec(v: schema::Vec2) -> Vec2 {
+    Vec2::new(v.x, v.y)
+}
+
+/// The agent action of a recorded label.
+pub fn agent_action(label: ActionLabel) -> AgentAction {
+    match label {
+        ActionLabel::Turn10 => AgentAction::Turn10,
+        ActionLabel::TurnMinus10 => AgentAction::TurnMinus10,
+        ActionLabel::Dash60 => AgentAction::Dash60,
+        ActionLabel::Dash99 => AgentAction::Dash99,
+        ActionLabel::Kick60 => AgentAction::Kick60,
+        ActionLabel::Kick99 => AgentAction::Kick99,
+        ActionLabel::None => AgentAction::None,
+    }
+}
+
 /// The store's label of an agent action.
 pub fn action_label(a: AgentAction) -> ActionLabel {
     match a {

@@ -8,13 +8,14 @@ use anyhow::Context;
 use clap::Args;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::time::Duration;
-use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::demonstrator::DemonstratorConfig;
 use touchline_agent::geometry::Side as AgentSide;
-use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
+use touchline_agent::policy::{Policy, PolicySpec};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::runner::EpisodeOutcome;
 use touchline_agent::scenario::ScenarioKind;
 use touchline_app::convert::{outcome_of, store_side};
+use touchline_app::policy::player_policy;
 use touchline_app::record::{empty_record, fill_decision};
 use touchline_net::{
     run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver, EpisodePlan,
@@ -99,37 +100,16 @@ pub(crate) fn register_rule_file(
         .with_context(|| format!("registering rule set {path}"))
 }
 
-/// Reads and loads the rule file at `path`.
-fn load_rules(path: &str) -> anyhow::Result<LearnedRules> {
-    let text = crate::cmd::read_capped(
-        std::path::Path::new(path),
-        crate::cmd::MAX_RULES_BYTES,
-        "rule set",
-    )?;
-    LearnedRules::from_text(&text).with_context(|| format!("loading rule set {path}"))
-}
-
 /// The policy `args` name; `rules` is `rules:PATH`'s file, already loaded.
-fn policy_for(args: &AgentArgs, rules: Option<LearnedRules>) -> anyhow::Result<Box<dyn Policy>> {
-    Ok(match &args.policy {
-        PolicySpec::Demonstrator => Box::new(Demonstrator::new(DemonstratorConfig {
+fn policy_for(args: &AgentArgs, rules: Option<&LearnedRules>) -> anyhow::Result<Box<dyn Policy>> {
+    Ok(player_policy(
+        &args.policy,
+        rules,
+        DemonstratorConfig {
             seed: args.seed,
             ..DemonstratorConfig::default()
-        })),
-        PolicySpec::Idle => Box::new(IdlePolicy),
-        PolicySpec::Rules(path) => {
-            let rules = match rules {
-                Some(r) => r,
-                None => load_rules(path)?,
-            };
-            Box::new(RuleSetPolicy::new(format!("rules:{path}"), rules))
-        }
-        PolicySpec::Static | PolicySpec::Zone => anyhow::bail!(
-            "policy `{}` is a team policy that plays from ground truth; a network player \
-             plays from its percepts: use demonstrator, idle or rules:PATH",
-            args.policy
-        ),
-    })
+        },
+    )?)
 }
 
 /// Runs `touchline agent`.
@@ -159,7 +139,7 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         None => None,
     };
     let rules = match &args.policy {
-        PolicySpec::Rules(path) => Some(load_rules(path)?),
+        PolicySpec::Rules(path) => Some(crate::cmd::load_rule_file(path)?),
         _ => None,
     };
     let store = if args.record {
@@ -175,7 +155,7 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
-    let mut policy = policy_for(&args, rules)?;
+    let mut policy = policy_for(&args, rules.as_ref())?;
 
     let meta = SessionMeta {
         policy: Some(policy.name()),
@@ -227,7 +207,7 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
 pub(crate) fn report_recorded(store: &Store, row: &SessionRow) -> anyhow::Result<()> {
     println!("recorded session {}", row.id);
     let mut detector =
-        crate::cmd::flaws::StoredCycleDetector::new(touchline_flaws::FlawConfig::default())?;
+        touchline_app::rescan::StoredCycleDetector::new(touchline_flaws::FlawConfig::default())?;
     let report = store
         .block_on(store.inner().rescan_session(row.id, &mut detector))
         .with_context(|| format!("detecting the flaws of session {}", row.id))?;
@@ -403,6 +383,7 @@ impl ClientObserver for StoreObserver<'_> {
 mod tests {
     use super::*;
     use crate::cmd::test_support::synch_server;
+    use touchline_agent::policy::{IdlePolicy, RuleSetPolicy};
     use touchline_store::schema::SessionKind;
 
     /// A session played over UDP against the embedded server is stored as an agent session on

@@ -6,20 +6,15 @@ use super::sessions::{DataDirArg, KindArg};
 use anyhow::{bail, Context as _};
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
-use touchline_agent::action::Action;
-use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
-use touchline_agent::geometry::Vec2;
-use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
-use touchline_agent::rules::LearnedRules;
+use touchline_agent::demonstrator::DemonstratorConfig;
+use touchline_agent::policy::PolicySpec;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_app::flawstore::new_flaw;
+use touchline_app::policy::PolicyMaker;
+use touchline_app::rescan::StoredCycleDetector;
 use touchline_app::views::FlawStatView;
-use touchline_flaws::{
-    compare_escape, CycleInput, EscapeConfig, FlawConfig, FlawKind, LiveDetectors, RuleRef, Truth,
-    VariantSummary,
-};
-use touchline_store::flaws::{FlawGroupBy, FlawStatsQuery, NewFlaw, SessionDetector};
-use touchline_store::schema::{CycleRecord, SessionKind, SessionMetadata, Side};
+use touchline_flaws::{compare_escape, EscapeConfig, FlawConfig, FlawKind, VariantSummary};
+use touchline_store::flaws::{FlawGroupBy, FlawStatsQuery};
+use touchline_store::schema::SessionKind;
 use touchline_store::{SessionFilter, SessionId, Store};
 
 /// Arguments of `touchline flaws`.
@@ -195,83 +190,6 @@ pub fn load_config(path: Option<&Path>) -> anyhow::Result<FlawConfig> {
         Ok(config)
     } else {
         FlawConfig::from_json(&text).with_context(|| format!("flaw config {}", path.display()))
-    }
-}
-
-/// The detectors over stored cycles: turns each `CycleRecord` into a [`CycleInput`].
-pub struct StoredCycleDetector {
-    detectors: LiveDetectors,
-    hash: String,
-    controlled: (Side, u8),
-}
-
-impl StoredCycleDetector {
-    /// Detectors with `config` (validated).
-    pub fn new(config: FlawConfig) -> anyhow::Result<Self> {
-        config.validate()?;
-        Ok(StoredCycleDetector {
-            hash: config.content_hash(),
-            detectors: LiveDetectors::new(config),
-            controlled: (Side::Left, 1),
-        })
-    }
-}
-
-/// The detector input of one stored cycle of the player `controlled`.
-pub fn stored_input(record: &CycleRecord, controlled: (Side, u8)) -> CycleInput<'_> {
-    let truth = record.world.as_ref().and_then(|w| {
-        let me = w
-            .players
-            .iter()
-            .find(|p| p.side == controlled.0 && p.unum == controlled.1)?;
-        let v = |p: touchline_store::schema::Vec2| Vec2::new(p.x, p.y);
-        Some(Truth::from_positions(
-            v(me.pos_m),
-            v(w.ball.pos_m),
-            w.players
-                .iter()
-                .filter(|p| !(p.side == controlled.0 && p.unum == controlled.1))
-                .map(|p| v(p.pos_m)),
-        ))
-    });
-    CycleInput {
-        cycle: record.cycle,
-        play_on: record
-            .world
-            .as_ref()
-            .is_none_or(|w| w.play_mode == "play_on"),
-        action: record
-            .action
-            .label
-            .as_str()
-            .parse::<Action>()
-            .unwrap_or(Action::None),
-        rule: record.rule.as_ref().map(|r| RuleRef {
-            rule_set_version: r.rule_set_version.0,
-            rule_index: r.rule_index,
-        }),
-        truth,
-        percept: &record.percept.attributes,
-    }
-}
-
-impl SessionDetector for StoredCycleDetector {
-    fn begin(&mut self, metadata: &SessionMetadata) {
-        self.controlled = (metadata.controlled.side, metadata.controlled.unum);
-        self.detectors.finish();
-    }
-
-    fn cycle(&mut self, record: &CycleRecord) -> Vec<NewFlaw> {
-        let input = stored_input(record, self.controlled);
-        self.detectors.push(&input).iter().map(new_flaw).collect()
-    }
-
-    fn end_segment(&mut self) -> Vec<NewFlaw> {
-        self.detectors.finish().iter().map(new_flaw).collect()
-    }
-
-    fn config_hash(&self) -> Option<String> {
-        Some(self.hash.clone())
     }
 }
 
@@ -460,54 +378,16 @@ fn print_csv(header: &[&str], cells: &[Vec<String>]) {
     }
 }
 
-/// A policy named on the command line, seeded per episode.
-fn make_policy(spec: &PolicySpec, rules: Option<&LearnedRules>, seed: u64) -> Box<dyn Policy> {
-    match (spec, rules) {
-        (PolicySpec::Rules(_), Some(rules)) => {
-            Box::new(RuleSetPolicy::new(spec.to_string(), rules.clone()))
-        }
-        (PolicySpec::Demonstrator, _) => Box::new(Demonstrator::new(DemonstratorConfig {
-            seed,
-            ..DemonstratorConfig::default()
-        })),
-        _ => Box::new(IdlePolicy),
-    }
-}
-
-/// `Box<dyn Policy>` as a policy, so that the escape wrapper can own it.
-struct Boxed(Box<dyn Policy>);
-
-impl Policy for Boxed {
-    fn name(&self) -> String {
-        self.0.name()
-    }
-    fn decide(
-        &mut self,
-        percept: &touchline_agent::world::Percept,
-    ) -> touchline_agent::policy::Decision {
-        self.0.decide(percept)
-    }
-    fn reset(&mut self) {
-        self.0.reset();
-    }
-}
-
 fn escape_eval(args: &EscapeEvalArgs) -> anyhow::Result<()> {
     let spec: PolicySpec = args.policy.parse()?;
     let rules = match &spec {
-        PolicySpec::Rules(path) => {
-            let text = crate::cmd::read_capped(
-                std::path::Path::new(path),
-                crate::cmd::MAX_RULES_BYTES,
-                "rule set",
-            )?;
-            Some(LearnedRules::from_text(&text).with_context(|| format!("rule set {path}"))?)
-        }
+        PolicySpec::Rules(path) => Some(crate::cmd::load_rule_file(path)?),
         PolicySpec::Demonstrator | PolicySpec::Idle => None,
         PolicySpec::Static | PolicySpec::Zone => {
             bail!("`{spec}` is a team policy; escape-eval plays one striker (rules:PATH, demonstrator, idle)")
         }
     };
+    let maker = PolicyMaker::new(&spec, rules.as_ref())?;
     let scenario: ScenarioKind = args.scenario.parse()?;
     let config = load_config(args.config.as_deref())?;
     let escape = EscapeConfig {
@@ -519,7 +399,12 @@ fn escape_eval(args: &EscapeEvalArgs) -> anyhow::Result<()> {
         scenario,
         args.seed,
         args.episodes,
-        &mut |seed| Boxed(make_policy(&spec, rules.as_ref(), seed)),
+        &mut |seed| {
+            maker.make(DemonstratorConfig {
+                seed,
+                ..DemonstratorConfig::default()
+            })
+        },
         &escape,
         &config,
     )?;

@@ -49,6 +49,14 @@ pub fn read_capped(path: &Path, max_bytes: u64, what: &str) -> anyhow::Result<St
     String::from_utf8(bytes).with_context(|| format!("{what} {} is not UTF-8 text", path.display()))
 }
 
+/// Reads and loads the rule file at `path` (Weka's PART text or Touchline's JSON), capped at
+/// [`MAX_RULES_BYTES`].
+pub fn load_rule_file(path: &str) -> anyhow::Result<touchline_agent::rules::LearnedRules> {
+    let text = read_capped(Path::new(path), MAX_RULES_BYTES, "rule set")?;
+    touchline_agent::rules::LearnedRules::from_text(&text)
+        .with_context(|| format!("loading rule set {path}"))
+}
+
 /// `--data-dir` given before the subcommand (`touchline --data-dir DIR sessions list`).
 static TOP_DATA_DIR: OnceLock<PathBuf> = OnceLock::new();
 

@@ -7,15 +7,16 @@ use crate::progress::Progress;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::time::Instant;
-use touchline_agent::demonstrator::{Demonstrator, DemonstratorConfig};
+use touchline_agent::demonstrator::DemonstratorConfig;
 use touchline_agent::geometry::Side;
-use touchline_agent::policy::{IdlePolicy, Policy, PolicySpec, RuleSetPolicy};
+use touchline_agent::policy::{Policy, PolicySpec};
 use touchline_agent::rules::LearnedRules;
 use touchline_agent::runner::{
     run_episode, Controller, EpisodeOutcome, EpisodeResult, EpisodeSpec, NoObserver, PerceptionPath,
 };
 use touchline_agent::scenario::ScenarioKind;
 use touchline_agent::team::{TeamKind, TeamPolicy};
+use touchline_app::policy::{player_policy, PolicyError};
 
 /// Who plays against the controlled side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -114,23 +115,19 @@ struct Plan {
     rule_set_version: Option<touchline_store::RuleSetVersion>,
 }
 
-fn own_for(args: &RunArgs, plan: &Plan, seed: u64) -> Own {
+fn own_for(args: &RunArgs, plan: &Plan, seed: u64) -> Result<Own, PolicyError> {
     match &args.policy {
-        PolicySpec::Demonstrator => Own::Agent(Box::new(Demonstrator::new(DemonstratorConfig {
-            reaction_delay_cycles: args.reaction_delay,
-            error_rate: args.error_rate,
-            seed,
-        }))),
-        PolicySpec::Idle => Own::Agent(Box::new(IdlePolicy)),
-        PolicySpec::Rules(path) => match &plan.rules {
-            Some(r) => Own::Agent(Box::new(RuleSetPolicy::new(
-                format!("rules:{path}"),
-                r.clone(),
-            ))),
-            None => Own::Agent(Box::new(IdlePolicy)),
-        },
-        PolicySpec::Static => Own::Team(TeamKind::Static.policy(Side::Left)),
-        PolicySpec::Zone => Own::Team(TeamKind::Zone.policy(Side::Left)),
+        PolicySpec::Static => Ok(Own::Team(TeamKind::Static.policy(Side::Left))),
+        PolicySpec::Zone => Ok(Own::Team(TeamKind::Zone.policy(Side::Left))),
+        spec => Ok(Own::Agent(player_policy(
+            spec,
+            plan.rules.as_ref(),
+            DemonstratorConfig {
+                reaction_delay_cycles: args.reaction_delay,
+                error_rate: args.error_rate,
+                seed,
+            },
+        )?)),
     }
 }
 
@@ -143,17 +140,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         args.error_rate
     );
     let rules = match &args.policy {
-        PolicySpec::Rules(path) => {
-            let text = crate::cmd::read_capped(
-                std::path::Path::new(path),
-                crate::cmd::MAX_RULES_BYTES,
-                "rule set",
-            )?;
-            Some(
-                LearnedRules::from_text(&text)
-                    .with_context(|| format!("loading rule set {path}"))?,
-            )
-        }
+        PolicySpec::Rules(path) => Some(crate::cmd::load_rule_file(path)?),
         _ => None,
     };
     let mut plan = Plan {
@@ -257,7 +244,7 @@ fn run_embedded(
             perception,
             ..EpisodeSpec::new(args.scenario, seed)
         };
-        let mut own = own_for(args, plan, seed);
+        let mut own = own_for(args, plan, seed)?;
         let mut opp = opponents_for(args);
         let controller = match &mut own {
             Own::Agent(p) => Controller::Agent(p.as_mut()),
@@ -295,7 +282,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
             t
         }
     };
-    let Own::Agent(mut policy) = own_for(args, plan, args.seed) else {
+    let Own::Agent(mut policy) = own_for(args, plan, args.seed)? else {
         anyhow::bail!(
             "--server: policy {} is a ground-truth team; a network player needs demonstrator, \
              idle or rules:PATH",
@@ -458,7 +445,7 @@ fn record_episode(
     store: &touchline_store::Store,
 ) -> anyhow::Result<(EpisodeOutcome, touchline_store::SessionId)> {
     use touchline_app::record::{begin, play_session, SessionPlan};
-    let Own::Agent(mut policy) = own_for(args, plan, seed) else {
+    let Own::Agent(mut policy) = own_for(args, plan, seed)? else {
         anyhow::bail!("--record needs a player policy");
     };
     let mut meta =
