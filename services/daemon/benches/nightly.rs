@@ -13,7 +13,7 @@ use touchline_app::demonstrations::{record_synthetic, SyntheticPlan};
 use touchline_app::evaluate::{play_parallel, EpisodeTask, PlayConfig};
 use touchline_app::registry::Registry;
 use touchline_app::retrain::load_rules;
-use touchline_app::settings::RetrainConfig;
+use touchline_app::settings::{EvaluationConfig, RetrainConfig, SessionKindName};
 use touchline_daemon::demo::retrain_now;
 use touchline_flaws::FlawConfig;
 
@@ -58,12 +58,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t.elapsed().as_secs_f64()
     );
 
-    let request = serde_json::json!({
-        "session_kind": "synthetic",
-        "evaluation": { "matches": matches, "trials": 0, "threads": 2 },
-    });
+    let defaults = RetrainConfig::default();
+    let config = RetrainConfig {
+        session_kind: SessionKindName::Synthetic,
+        evaluation: EvaluationConfig {
+            matches,
+            trials: 0,
+            threads: 2,
+            ..defaults.evaluation.clone()
+        },
+        ..defaults
+    };
     let (t, cpu0) = (Instant::now(), process_cpu_s());
-    let result = rt.block_on(retrain_now(&registry, &RetrainConfig::default(), &request))?;
+    let result = rt.block_on(retrain_now(&registry, &config))?;
     let nightly_s = t.elapsed().as_secs_f64();
     let nightly_cpu_s = process_cpu_s() - cpu0;
     println!(

@@ -3,7 +3,7 @@
 //! retrain to its end without a daemon, and print a table like the paper's Table 3.
 
 use crate::config::Config;
-use crate::jobs::{enqueue_retrain, run_claimed};
+use crate::jobs::{enqueue_retrain_config, run_claimed};
 use std::fmt::Write as _;
 use std::sync::atomic::AtomicBool;
 use touchline_app::error::AppError;
@@ -12,14 +12,13 @@ use touchline_app::retrain::RetrainResult;
 use touchline_app::settings::{RetrainConfig, SessionKindName};
 use touchline_store::Store;
 
-/// Queues a retrain with `request` and runs it in this process (the caller holds the data
+/// Queues a retrain with `config` and runs it in this process (the caller holds the data
 /// directory's lock, so no daemon runs jobs at the same time).
 pub async fn retrain_now(
     registry: &Registry,
-    defaults: &RetrainConfig,
-    request: &serde_json::Value,
+    config: &RetrainConfig,
 ) -> Result<RetrainResult, AppError> {
-    retrain_now_with_progress(registry, defaults, request, &|_, _| {}).await
+    retrain_now_with_progress(registry, config, &|_, _| {}).await
 }
 
 /// How often [`retrain_now_with_progress`] reads the job's progress.
@@ -29,11 +28,10 @@ const PROGRESS_POLL: std::time::Duration = std::time::Duration::from_millis(500)
 /// (what the API's `GET /api/jobs/{id}` shows) every half second while it runs.
 pub async fn retrain_now_with_progress(
     registry: &Registry,
-    defaults: &RetrainConfig,
-    request: &serde_json::Value,
+    config: &RetrainConfig,
     progress: &(dyn Fn(f64, &str) + Send + Sync),
 ) -> Result<RetrainResult, AppError> {
-    let job = enqueue_retrain(registry, defaults, request).await?;
+    let job = enqueue_retrain_config(registry, config).await?;
     let stop = AtomicBool::new(false);
     loop {
         let Some(next) = registry.claim_next_job().await? else {
@@ -73,12 +71,14 @@ pub async fn retrain_now_with_progress(
     }
 }
 
-/// The demo's retrain settings: synthetic sessions, a short evaluation.
-pub fn demo_request(matches: u32, trials: u32) -> serde_json::Value {
-    serde_json::json!({
-        "session_kind": SessionKindName::Synthetic,
-        "evaluation": { "matches": matches, "trials": trials },
-    })
+/// The demo's retrain: `defaults` on the synthetic demonstrations, with `matches` matches and
+/// `trials` dribble-static trials.
+pub fn demo_config(defaults: &RetrainConfig, matches: u32, trials: u32) -> RetrainConfig {
+    let mut config = defaults.clone();
+    config.session_kind = SessionKindName::Synthetic;
+    config.evaluation.matches = matches;
+    config.evaluation.trials = trials;
+    config
 }
 
 /// A table like the paper's Table 3 for one retrain, with the paper's figures: goals scored

@@ -69,7 +69,19 @@ pub async fn enqueue_retrain(
         ));
     }
     let config = resolve_retrain_params(defaults, request)?;
-    let params = serde_json::to_value(&config)
+    enqueue_retrain_config(registry, &config).await
+}
+
+/// Queues a retrain with `config`, whole (checked first): the typed path of the binary and
+/// the nightly schedule; [`enqueue_retrain`] is the API's, a JSON request over defaults.
+pub async fn enqueue_retrain_config(
+    registry: &Registry,
+    config: &RetrainConfig,
+) -> Result<JobRow, AppError> {
+    config
+        .validate()
+        .map_err(|e| AppError::BadInput(format!("retrain params: {e}")))?;
+    let params = serde_json::to_value(config)
         .map_err(|e| AppError::Internal(format!("retrain params: {e}")))?;
     registry.enqueue_job(JobKind::Retrain, &params).await
 }
@@ -277,7 +289,7 @@ pub async fn nightly_firing(registry: &Registry, defaults: &RetrainConfig, signa
         }
         return;
     }
-    match enqueue_retrain(registry, defaults, &serde_json::json!({})).await {
+    match enqueue_retrain_config(registry, defaults).await {
         Ok(job) => {
             tracing::info!(job = %job.id, "nightly retrain queued");
             signals.queued.notify_one();

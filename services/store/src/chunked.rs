@@ -401,7 +401,9 @@ impl<W: Write> Drop for ChunkedWriter<W> {
     /// whose writer died after a flush (no summary; `repair` indexes it).
     fn drop(&mut self) {
         if self.out.is_some() {
-            let _ = self.flush();
+            if let Err(e) = self.flush() {
+                tracing::warn!(error = %e, "writing out the open chunk of an unfinished MCAP file");
+            }
         }
     }
 }

@@ -462,8 +462,10 @@ impl Store {
         };
         std::fs::rename(&tmp, &path).map_err(StoreError::io(&path))?;
         if let Some(dir) = path.parent() {
-            if let Ok(d) = std::fs::File::open(dir) {
-                let _ = d.sync_all();
+            // The rename is durable once the directory is synced; a failure leaves the file
+            // whole under one of its two names, so it is logged, not returned.
+            if let Err(e) = std::fs::File::open(dir).and_then(|d| d.sync_all()) {
+                tracing::warn!(dir = %dir.display(), error = %e, "syncing the directory after a repair");
             }
         }
         for episode in &episodes {

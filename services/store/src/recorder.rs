@@ -657,7 +657,9 @@ impl Recorder {
                 let sent = commands.send(Command::Finish(done)).is_ok();
                 let result = if sent { answer.recv().ok() } else { None };
                 if let Some(t) = thread.take() {
-                    let _ = t.join();
+                    if t.join().is_err() {
+                        tracing::error!(session = %self.id, "the MCAP writer thread panicked");
+                    }
                 }
                 if let Some(e) = failed.lock().ok().and_then(|mut e| e.take()) {
                     return Err(e);
@@ -686,7 +688,9 @@ impl Drop for Recorder {
     /// writer writes out the open chunk, without a summary); the session stays `recording`
     /// until found `interrupted`.
     fn drop(&mut self) {
-        let _ = self.hand_over();
+        if let Err(e) = self.hand_over() {
+            tracing::warn!(session = %self.id, error = %e, "the last cycles of an unfinished session were not handed to its writer");
+        }
         if let Some(Sink::Thread {
             commands,
             mut thread,
@@ -695,7 +699,9 @@ impl Drop for Recorder {
         {
             drop(commands);
             if let Some(t) = thread.take() {
-                let _ = t.join();
+                if t.join().is_err() {
+                    tracing::error!(session = %self.id, "the MCAP writer thread panicked");
+                }
             }
         }
     }

@@ -6,7 +6,7 @@ use crate::progress::Progress;
 use clap::Args;
 use std::path::PathBuf;
 use touchline_app::demonstrations::{record_synthetic_with_progress, SyntheticPlan};
-use touchline_daemon::demo::{demo_request, retrain_now_with_progress, table3};
+use touchline_daemon::demo::{demo_config, retrain_now_with_progress, table3};
 use touchline_store::schema::SessionKind;
 use touchline_store::SessionFilter;
 
@@ -79,8 +79,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         let progress = Progress::fraction("retrain");
         let result = retrain_now_with_progress(
             &registry,
-            &config.retrain,
-            &demo_request(args.matches, args.trials),
+            &demo_config(&config.retrain, args.matches, args.trials),
             &|fraction, what| progress.set_fraction(fraction, what),
         )
         .await;

@@ -7,9 +7,10 @@ use crate::progress::Progress;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use touchline_app::registry::Registry;
+use touchline_app::settings::SessionKindName;
 use touchline_app::AppError;
 use touchline_daemon::demo::{retrain_now_with_progress, table3};
-use touchline_daemon::jobs::enqueue_retrain;
+use touchline_daemon::jobs::enqueue_retrain_config;
 use touchline_daemon::lock::DataDirLock;
 
 /// Output formats.
@@ -50,19 +51,15 @@ pub struct RetrainArgs {
 /// Runs `touchline retrain`.
 pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
     let config = config_from(None, args.data_dir, None, args.config)?;
-    let mut request = serde_json::json!({});
+    let mut retrain = config.retrain.clone();
     if args.synthetic {
-        request["session_kind"] = "synthetic".into();
+        retrain.session_kind = SessionKindName::Synthetic;
     }
-    let mut evaluation = serde_json::Map::new();
     if let Some(m) = args.matches {
-        evaluation.insert("matches".into(), m.into());
+        retrain.evaluation.matches = m;
     }
     if let Some(t) = args.trials {
-        evaluation.insert("trials".into(), t.into());
-    }
-    if !evaluation.is_empty() {
-        request["evaluation"] = serde_json::Value::Object(evaluation);
+        retrain.evaluation.trials = t;
     }
     let rt = runtime()?;
     rt.block_on(async {
@@ -79,7 +76,7 @@ pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
             None => {
                 let store = touchline_store::Store::open(&config.data_dir).await?;
                 let registry = Registry::new(store);
-                let job = enqueue_retrain(&registry, &config.retrain, &request).await?;
+                let job = enqueue_retrain_config(&registry, &retrain).await?;
                 println!(
                     "queued retrain job {} in {}: the daemon that holds this data directory runs it (GET /api/jobs/{})",
                     job.id,
@@ -94,8 +91,7 @@ pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
                 let progress = Progress::fraction("retrain");
                 let result = retrain_now_with_progress(
                     &registry,
-                    &config.retrain,
-                    &request,
+                    &retrain,
                     &|fraction, what| progress.set_fraction(fraction, what),
                 )
                 .await;
