@@ -17,6 +17,7 @@ pub mod rescan;
 pub mod retrain;
 pub mod rules;
 pub mod settings;
+pub mod udp;
 pub mod views;
 
 pub use error::AppError;

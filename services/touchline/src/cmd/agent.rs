@@ -12,20 +12,14 @@ use touchline_agent::demonstrator::DemonstratorConfig;
 use touchline_agent::geometry::Side as AgentSide;
 use touchline_agent::policy::{Policy, PolicySpec};
 use touchline_agent::rules::LearnedRules;
-use touchline_agent::runner::EpisodeOutcome;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_app::convert::{outcome_of, store_side};
 use touchline_app::policy::player_policy;
-use touchline_app::record::{empty_record, fill_decision};
-use touchline_net::{
-    run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver, EpisodePlan,
-};
+use touchline_app::udp::{judge_recorded, play_and_record};
+use touchline_net::{AgentConfig, EpisodePlan};
 use touchline_protocol::{ProtocolVersion, TeamName};
-use touchline_store::blocking::{Recorder, Store};
-use touchline_store::schema::{
-    ControlledPlayer, Outcome, PlayEvent, PlayEventKind, ServerInfo, ServerMode,
-};
-use touchline_store::{EpisodeSummary, SessionMeta, SessionRow};
+use touchline_store::blocking::Store;
+use touchline_store::schema::{ServerInfo, ServerMode};
+use touchline_store::{SessionMeta, SessionRow};
 
 /// Arguments of `touchline agent`.
 #[derive(Debug, Args)]
@@ -206,177 +200,9 @@ pub fn run(args: AgentArgs) -> anyhow::Result<()> {
 /// commands) and prints `flaws session=N count=M`.
 pub(crate) fn report_recorded(store: &Store, row: &SessionRow) -> anyhow::Result<()> {
     println!("recorded session {}", row.id);
-    let mut detector =
-        touchline_app::rescan::StoredCycleDetector::new(touchline_flaws::FlawConfig::default())?;
-    let report = store
-        .block_on(store.inner().rescan_session(row.id, &mut detector))
-        .with_context(|| format!("detecting the flaws of session {}", row.id))?;
-    println!("flaws session={} count={}", row.id, report.inserted);
+    let count = judge_recorded(store, row)?;
+    println!("flaws session={} count={count}", row.id);
     Ok(())
-}
-
-/// Plays `cfg` with `policy`, recording into `store` when given (the session is finished
-/// `aborted` when the agent fails).
-fn play_and_record(
-    cfg: &AgentConfig,
-    policy: &mut dyn Policy,
-    store: Option<&Store>,
-    meta: SessionMeta,
-) -> anyhow::Result<(AgentSummary, Option<SessionRow>)> {
-    play_and_record_with(
-        cfg,
-        policy,
-        store,
-        meta,
-        &mut touchline_net::NoClientObserver,
-    )
-}
-
-/// [`play_and_record`] that also tells `also` everything the agent does.
-pub(crate) fn play_and_record_with(
-    cfg: &AgentConfig,
-    policy: &mut dyn Policy,
-    store: Option<&Store>,
-    meta: SessionMeta,
-    also: &mut dyn ClientObserver,
-) -> anyhow::Result<(AgentSummary, Option<SessionRow>)> {
-    let mut observer = StoreObserver {
-        store,
-        meta,
-        recorder: None,
-        failed: None,
-        trainer: cfg.episodes.is_some(),
-    };
-    let result = run_agent(
-        cfg,
-        policy,
-        &mut Both {
-            first: &mut observer,
-            second: also,
-        },
-    );
-    let outcome = match &result {
-        Ok(_) => None,
-        Err(_) => Some(Outcome::Aborted),
-    };
-    let recorded = match observer.recorder.take() {
-        Some(rec) => Some(
-            rec.finish(outcome)
-                .context("finishing the recorded session")?,
-        ),
-        None => None,
-    };
-    if let Some(e) = observer.failed.take() {
-        return Err(e);
-    }
-    Ok((result?, recorded))
-}
-
-/// Tells two observers everything, the first first.
-struct Both<'a, 'b> {
-    first: &'a mut dyn ClientObserver,
-    second: &'b mut dyn ClientObserver,
-}
-
-impl ClientObserver for Both<'_, '_> {
-    fn connected(&mut self, side: AgentSide, unum: u8) {
-        self.first.connected(side, unum);
-        self.second.connected(side, unum);
-    }
-    fn episode_start(&mut self, episode: u32, placement: &touchline_agent::scenario::Placement) {
-        self.first.episode_start(episode, placement);
-        self.second.episode_start(episode, placement);
-    }
-    fn cycle(&mut self, cycle: &ClientCycle<'_>) {
-        self.first.cycle(cycle);
-        self.second.cycle(cycle);
-    }
-    fn episode_end(&mut self, episode: u32, outcome: &EpisodeOutcome) {
-        self.first.episode_end(episode, outcome);
-        self.second.episode_end(episode, outcome);
-    }
-}
-
-/// Records every decided cycle; the session begins once the server has assigned the player.
-struct StoreObserver<'a> {
-    store: Option<&'a Store>,
-    meta: SessionMeta,
-    recorder: Option<Recorder>,
-    failed: Option<anyhow::Error>,
-    trainer: bool,
-}
-
-impl StoreObserver<'_> {
-    fn fail(&mut self, e: anyhow::Error) {
-        if self.failed.is_none() {
-            tracing::error!(error = %format!("{e:#}"), "recording stopped");
-            self.failed = Some(e);
-        }
-    }
-}
-
-impl ClientObserver for StoreObserver<'_> {
-    fn connected(&mut self, side: AgentSide, unum: u8) {
-        let Some(store) = self.store else { return };
-        self.meta.controlled = ControlledPlayer {
-            side: store_side(side),
-            unum,
-        };
-        match store.begin_session(self.meta.clone()) {
-            Ok(r) => self.recorder = Some(r),
-            Err(e) => self.fail(anyhow::Error::new(e).context("beginning the session")),
-        }
-    }
-
-    fn cycle(&mut self, c: &ClientCycle<'_>) {
-        let Some(rec) = self.recorder.as_mut() else {
-            return;
-        };
-        let cycle = c.index;
-        let mut record = empty_record();
-        record.cycle = cycle;
-        fill_decision(
-            &mut record,
-            cycle,
-            c.messages.iter(),
-            &c.percept.attributes.values(),
-            c.decision,
-            c.command,
-            self.meta.rule_set_version,
-        );
-        record.events = c
-            .referee
-            .iter()
-            .map(|text| PlayEvent {
-                cycle,
-                kind: PlayEventKind::Referee,
-                text: text.clone(),
-            })
-            .collect();
-        if let Err(e) = rec.record_cycle(&record) {
-            self.recorder = None;
-            self.fail(anyhow::Error::new(e).context(format!("recording cycle {cycle}")));
-        }
-    }
-
-    fn episode_end(&mut self, _episode: u32, outcome: &EpisodeOutcome) {
-        if !self.trainer {
-            return;
-        }
-        let Some(rec) = self.recorder.as_mut() else {
-            return;
-        };
-        // The same conversion as every embedded session's (a match at full time is a win, a
-        // draw or a loss by its score).
-        if let Err(e) = rec.end_episode(EpisodeSummary {
-            outcome: outcome_of(outcome),
-            goals_for: outcome.goals_for,
-            goals_against: outcome.goals_against,
-        }) {
-            self.recorder = None;
-            self.fail(anyhow::Error::new(e).context("ending an episode"));
-        }
-    }
 }
 
 #[cfg(test)]
@@ -384,6 +210,7 @@ mod tests {
     use super::*;
     use crate::cmd::test_support::synch_server;
     use touchline_agent::policy::{IdlePolicy, RuleSetPolicy};
+    use touchline_store::schema::Outcome;
     use touchline_store::schema::SessionKind;
 
     /// A session played over UDP against the embedded server is stored as an agent session on

@@ -340,7 +340,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         ..SessionMeta::new(stored_kind(&policy.name()), args.scenario.name(), args.seed)
     };
     let mut play = |tally: &mut Tally| -> anyhow::Result<()> {
-        let (_, recorded) = crate::cmd::agent::play_and_record_with(
+        let (_, recorded) = touchline_app::udp::play_and_record_with(
             &cfg,
             policy.as_mut(),
             store.as_ref(),
