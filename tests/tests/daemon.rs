@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 use tokio_tungstenite::tungstenite::Message;
-use touchline_app::demonstrations::{record_synthetic, SyntheticPlan};
+use touchline_app::demonstrations::{record_demonstrations, DemonstrationPlan};
 use touchline_daemon::{Config, Listeners};
 use touchline_store::schema::{ActionLabel, SessionKind};
 use touchline_store::{read_percept_actions, ReadMode, SessionFilter, SessionStatus, Store};
@@ -66,7 +66,7 @@ pub(crate) async fn seed_sessions(dir: &Path, instances: u64) -> usize {
     let store = Store::open(dir).await.unwrap();
     let s = store.clone();
     let handle = tokio::runtime::Handle::current();
-    let plan = SyntheticPlan {
+    let plan = DemonstrationPlan {
         target_instances: instances,
         scenarios: vec![
             touchline_agent::scenario::ScenarioKind::FindBall,
@@ -76,7 +76,7 @@ pub(crate) async fn seed_sessions(dir: &Path, instances: u64) -> usize {
         first_seed: 500,
     };
     let summary =
-        tokio::task::spawn_blocking(move || record_synthetic(&s, &handle, &plan).unwrap())
+        tokio::task::spawn_blocking(move || record_demonstrations(&s, &handle, &plan).unwrap())
             .await
             .unwrap();
     store.close().await;

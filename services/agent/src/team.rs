@@ -72,14 +72,17 @@ pub struct Physics {
 }
 
 impl Default for Physics {
+    /// rcssserver's defaults for player type 0, from the simulator's parameters.
     fn default() -> Self {
+        let params = touchline_sim::ServerParams::default();
+        let t = touchline_sim::PlayerType::default_type();
         Self {
-            kickable_m: 1.085,
-            touch_m: 0.385,
-            kickable_margin_m: 0.7,
-            kick_power_rate: 0.027,
-            ball_decay: 0.94,
-            inertia_moment: 5.0,
+            kickable_m: t.kickable_area(&params),
+            touch_m: t.player_size + params.ball_size,
+            kickable_margin_m: t.kickable_margin,
+            kick_power_rate: t.kick_power_rate,
+            ball_decay: params.ball_decay,
+            inertia_moment: t.inertia_moment,
         }
     }
 }

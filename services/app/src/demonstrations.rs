@@ -15,7 +15,7 @@ use touchline_store::{RecorderConfig, SessionId, SessionMeta, Store};
 
 /// What the synthetic demonstrations are.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SyntheticPlan {
+pub struct DemonstrationPlan {
     /// Stop once this many instances (cycles with an action) are recorded.
     pub target_instances: u64,
     /// Scenarios, one session each in turn.
@@ -26,9 +26,9 @@ pub struct SyntheticPlan {
     pub first_seed: u64,
 }
 
-impl Default for SyntheticPlan {
+impl Default for DemonstrationPlan {
     fn default() -> Self {
-        SyntheticPlan {
+        DemonstrationPlan {
             target_instances: 25_000,
             scenarios: vec![
                 ScenarioKind::Match,
@@ -43,7 +43,7 @@ impl Default for SyntheticPlan {
 
 /// What recording the demonstrations produced.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SyntheticSummary {
+pub struct DemonstrationSummary {
     /// The sessions.
     pub sessions: Vec<SessionId>,
     /// Cycles recorded.
@@ -51,22 +51,22 @@ pub struct SyntheticSummary {
 }
 
 /// Records synthetic demonstration sessions until the plan's instance target (blocking).
-pub fn record_synthetic(
+pub fn record_demonstrations(
     store: &Store,
     handle: &Handle,
-    plan: &SyntheticPlan,
-) -> Result<SyntheticSummary, AppError> {
-    record_synthetic_with_progress(store, handle, plan, &|_| {})
+    plan: &DemonstrationPlan,
+) -> Result<DemonstrationSummary, AppError> {
+    record_demonstrations_with_progress(store, handle, plan, &|_| {})
 }
 
-/// [`record_synthetic`], calling `progress(cycles)` after each session with the cycles
+/// [`record_demonstrations`], calling `progress(cycles)` after each session with the cycles
 /// recorded so far (the target is `plan.target_instances`).
-pub fn record_synthetic_with_progress(
+pub fn record_demonstrations_with_progress(
     store: &Store,
     handle: &Handle,
-    plan: &SyntheticPlan,
+    plan: &DemonstrationPlan,
     progress: &(dyn Fn(u64) + Send + Sync),
-) -> Result<SyntheticSummary, AppError> {
+) -> Result<DemonstrationSummary, AppError> {
     let stop = AtomicBool::new(false);
     let mut sessions = Vec::new();
     let mut cycles = 0u64;
@@ -113,5 +113,5 @@ pub fn record_synthetic_with_progress(
         }
         progress(cycles);
     }
-    Ok(SyntheticSummary { sessions, cycles })
+    Ok(DemonstrationSummary { sessions, cycles })
 }

@@ -3,7 +3,7 @@
 //! against the zone team and 20 judged `dribble-static` trials each, and Touchline's own rows
 //! beyond the paper, printed beside the paper's Table 3.
 
-use crate::demonstrations::{record_synthetic, SyntheticPlan};
+use crate::demonstrations::{record_demonstrations, DemonstrationPlan};
 use crate::error::AppError;
 use crate::record::{play_session, SessionPlan};
 use crate::retrain::learn_with_cv;
@@ -283,12 +283,12 @@ fn ensure_demonstrations(
         );
         // Cycles include the ones play-on filtering drops, hence the margin.
         let missing = (target - have) as u64;
-        let plan = SyntheticPlan {
+        let plan = DemonstrationPlan {
             target_instances: missing + missing / 2 + 500,
             first_seed: 1_000_000 + 1000 * opts.seed + 200 * round,
-            ..SyntheticPlan::default()
+            ..DemonstrationPlan::default()
         };
-        record_synthetic(store, handle, &plan)?;
+        record_demonstrations(store, handle, &plan)?;
         round += 1;
     }
 }

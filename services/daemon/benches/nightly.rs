@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use touchline_agent::runner::PerceptionPath;
 use touchline_agent::scenario::ScenarioKind;
-use touchline_app::demonstrations::{record_synthetic, SyntheticPlan};
+use touchline_app::demonstrations::{record_demonstrations, DemonstrationPlan};
 use touchline_app::evaluate::{play_parallel, EpisodeTask, PlayConfig};
 use touchline_app::registry::Registry;
 use touchline_app::retrain::load_rules;
@@ -46,11 +46,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let t = Instant::now();
     let handle = rt.handle().clone();
-    let plan = SyntheticPlan {
+    let plan = DemonstrationPlan {
         target_instances: instances,
-        ..SyntheticPlan::default()
+        ..DemonstrationPlan::default()
     };
-    let recorded = record_synthetic(&store, &handle, &plan)?;
+    let recorded = record_demonstrations(&store, &handle, &plan)?;
     println!(
         "setup: recorded {} synthetic sessions, {} cycles in {:.1} s",
         recorded.sessions.len(),

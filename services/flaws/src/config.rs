@@ -46,7 +46,8 @@ pub struct FlawConfig {
 impl Default for FlawConfig {
     fn default() -> Self {
         FlawConfig {
-            kickable_dist_m: 1.085,
+            kickable_dist_m: touchline_sim::PlayerType::default_type()
+                .kickable_area(&touchline_sim::ServerParams::default()),
             kick_min_cycles: 5,
             turn_min_deg: 360.0,
             turn_max_displacement_m: 2.0,

@@ -5,7 +5,7 @@ use crate::cmd::serve::{config_from, runtime};
 use crate::progress::Progress;
 use clap::Args;
 use std::path::PathBuf;
-use touchline_app::demonstrations::{record_synthetic_with_progress, SyntheticPlan};
+use touchline_app::demonstrations::{record_demonstrations_with_progress, DemonstrationPlan};
 use touchline_daemon::demo::{demo_config, retrain_now_with_progress, table3};
 use touchline_store::schema::SessionKind;
 use touchline_store::SessionFilter;
@@ -46,15 +46,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
                 args.instances,
                 config.data_dir.display()
             );
-            let plan = SyntheticPlan {
+            let plan = DemonstrationPlan {
                 target_instances: args.instances,
-                ..SyntheticPlan::default()
+                ..DemonstrationPlan::default()
             };
             let handle = tokio::runtime::Handle::current();
             let s = store.clone();
             let summary = tokio::task::spawn_blocking(move || {
                 let progress = Progress::new("recording", plan.target_instances, "cycles");
-                let summary = record_synthetic_with_progress(&s, &handle, &plan, &|cycles| {
+                let summary = record_demonstrations_with_progress(&s, &handle, &plan, &|cycles| {
                     progress.set(cycles, "synthetic demonstrations")
                 });
                 progress.finish();
