@@ -394,12 +394,14 @@ impl WorldModel {
                 (a.distance_ball_m, a.angle_ball_deg) = self.relative(m.pos_server);
             }
         }
-        let mut opps: Vec<&Memory> = self.opponent_mem.iter().collect();
-        opps.sort_by(|x, y| {
-            x.pos_server
-                .norm_dist(self.pos_server)
-                .total_cmp(&y.pos_server.norm_dist(self.pos_server))
-        });
+        // Distances once per memory, not twice per comparison (the same stable order).
+        let mut by_dist: Vec<(f64, &Memory)> = self
+            .opponent_mem
+            .iter()
+            .map(|m| (m.pos_server.norm_dist(self.pos_server), m))
+            .collect();
+        by_dist.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let opps: Vec<&Memory> = by_dist.into_iter().map(|(_, m)| m).collect();
         a.mem_opposite1_age_cycles = MEM_AGE_NEVER;
         a.mem_opposite2_age_cycles = MEM_AGE_NEVER;
         if let Some(m) = opps.first() {
