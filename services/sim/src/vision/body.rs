@@ -4,7 +4,6 @@
 
 use super::{view_quality_name, view_width_name, Protocol, Side, Vec2, ViewQuality, ViewWidth};
 use crate::quantize::{normalize_angle_rad, quantize, rad_to_deg_trunc, write_g6, DEG2RAD};
-use std::fmt::Write;
 
 /// Cumulative command counters shown in `sense_body`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -168,16 +167,21 @@ fn num(out: &mut String, v: f64) {
     write_g6(out, v);
 }
 
+/// An integer, as `{}` prints it (without `core::fmt`: this message is written every cycle).
+fn int(out: &mut String, v: impl itoa::Integer) {
+    out.push_str(itoa::Buffer::new().format(v));
+}
+
 /// Appends the `sense_body` message for `body` to `out` (without the trailing NUL).
 pub fn write_sense_body(out: &mut String, body: &BodyState) {
     let c = &body.counts;
-    let _ = write!(
-        out,
-        "(sense_body {} (view_mode {} {}) (stamina ",
-        body.time,
-        view_quality_name(body.view_quality),
-        view_width_name(body.view_width)
-    );
+    out.push_str("(sense_body ");
+    int(out, body.time);
+    out.push_str(" (view_mode ");
+    out.push_str(view_quality_name(body.view_quality));
+    out.push(' ');
+    out.push_str(view_width_name(body.view_width));
+    out.push_str(") (stamina ");
     num(out, body.stamina);
     out.push(' ');
     num(out, body.effort);
@@ -185,52 +189,61 @@ pub fn write_sense_body(out: &mut String, body: &BodyState) {
     num(out, body.stamina_capacity);
     out.push_str(") (speed ");
     num(out, body.speed());
-    let _ = write!(
-        out,
-        " {}) (head_angle {}) (kick {}) (dash {}) (turn {}) (say {}) (turn_neck {}) (catch {}) (move {}) (change_view {})",
-        body.speed_dir_deg(),
-        body.head_angle_deg(),
-        c.kick,
-        c.dash,
-        c.turn,
-        c.say,
-        c.turn_neck,
-        c.catch,
-        c.moves,
-        c.change_view
-    );
-    if body.protocol == Protocol::V19 {
-        let _ = write!(out, " (change_focus {})", c.change_focus);
+    for (text, v) in [
+        (" ", body.speed_dir_deg()),
+        (") (head_angle ", body.head_angle_deg()),
+    ] {
+        out.push_str(text);
+        int(out, v);
     }
-    let _ = write!(
-        out,
-        " (arm (movable {}) (expires {}) (target ",
-        body.arm.movable_cycles, body.arm.expires_cycles
-    );
+    for (text, v) in [
+        (") (kick ", c.kick),
+        (") (dash ", c.dash),
+        (") (turn ", c.turn),
+        (") (say ", c.say),
+        (") (turn_neck ", c.turn_neck),
+        (") (catch ", c.catch),
+        (") (move ", c.moves),
+        (") (change_view ", c.change_view),
+    ] {
+        out.push_str(text);
+        int(out, v);
+    }
+    out.push(')');
+    if body.protocol == Protocol::V19 {
+        out.push_str(" (change_focus ");
+        int(out, c.change_focus);
+        out.push(')');
+    }
+    out.push_str(" (arm (movable ");
+    int(out, body.arm.movable_cycles);
+    out.push_str(") (expires ");
+    int(out, body.arm.expires_cycles);
+    out.push_str(") (target ");
     num(out, body.arm.target_dist_m);
-    let _ = write!(
-        out,
-        " {}) (count {})) (focus (target ",
-        body.arm.target_dir_deg, body.arm.count
-    );
+    out.push(' ');
+    int(out, body.arm.target_dir_deg);
+    out.push_str(") (count ");
+    int(out, body.arm.count);
+    out.push_str(")) (focus (target ");
     match body.focus_target {
         None => out.push_str("none"),
         Some((side, unum)) => {
-            let _ = write!(
-                out,
-                "{} {unum}",
-                match side {
-                    Side::Left => 'l',
-                    Side::Right => 'r',
-                }
-            );
+            out.push(match side {
+                Side::Left => 'l',
+                Side::Right => 'r',
+            });
+            out.push(' ');
+            int(out, unum);
         }
     }
-    let _ = write!(
-        out,
-        ") (count {})) (tackle (expires {}) (count {})) (collision",
-        body.focus_count, body.tackle_expires_cycles, body.tackle_count
-    );
+    out.push_str(") (count ");
+    int(out, body.focus_count);
+    out.push_str(")) (tackle (expires ");
+    int(out, body.tackle_expires_cycles);
+    out.push_str(") (count ");
+    int(out, body.tackle_count);
+    out.push_str(")) (collision");
     let col = body.collision;
     if col.ball {
         out.push_str(" (ball)");
@@ -244,16 +257,15 @@ pub fn write_sense_body(out: &mut String, body: &BodyState) {
     if !(col.ball || col.player || col.post) {
         out.push_str(" none");
     }
-    let _ = write!(
-        out,
-        ") (foul (charged {}) (card {}))",
-        body.foul_charged_cycles,
-        match body.card {
-            Card::None => "none",
-            Card::Yellow => "yellow",
-            Card::Red => "red",
-        }
-    );
+    out.push_str(") (foul (charged ");
+    int(out, body.foul_charged_cycles);
+    out.push_str(") (card ");
+    out.push_str(match body.card {
+        Card::None => "none",
+        Card::Yellow => "yellow",
+        Card::Red => "red",
+    });
+    out.push_str("))");
     if body.protocol == Protocol::V19 {
         out.push_str(" (focus_point ");
         num(out, body.focus_dist_m);
