@@ -6,7 +6,6 @@ use super::{
     SeenPlayer, Side,
 };
 use crate::quantize::write_g6;
-use std::fmt::Write;
 
 /// The team names as printed in `(p "NAME" ...)`: the real names, or the
 /// `server::fixed_teamname_l/r` values when the caller wants the opponent's hidden.
@@ -27,8 +26,9 @@ impl TeamNames<'_> {
     }
 }
 
+/// An integer, as `{}` prints it (without `core::fmt`: every see holds dozens).
 fn write_int(out: &mut String, v: i32) {
-    let _ = write!(out, "{v}");
+    out.push_str(itoa::Buffer::new().format(v));
 }
 
 fn write_dist_dir(out: &mut String, dist_m: Option<f64>, dir_deg: i32) {
@@ -119,7 +119,7 @@ fn write_line(out: &mut String, line: &SeenLine) {
 /// Appends the `see` message for `percept` to `out` (without the NUL the server appends).
 pub fn write_see(out: &mut String, percept: &Percept, names: &TeamNames<'_>) {
     out.push_str("(see ");
-    let _ = write!(out, "{}", percept.time);
+    out.push_str(itoa::Buffer::new().format(percept.time));
     for flag in &percept.flags {
         write_flag(out, flag);
     }
