@@ -15,14 +15,6 @@ pub fn store_side(s: Side) -> schema::Side {
     }
 }
 
-/// The simulator's side of a recorded one.
-pub fn sim_side(s: schema::Side) -> Side {
-    match s {
-        schema::Side::Left => Side::Left,
-        schema::Side::Right => Side::Right,
-    }
-}
-
 /// The store's vector of a simulator one (same frame, metres).
 pub fn store_vec(v: Vec2) -> schema::Vec2 {
     schema::Vec2 { x: v.x, y: v.y }

@@ -52,19 +52,25 @@ impl PolicyMaker {
 
     /// A fresh policy; `demonstrator` is the demonstrator's settings (its seed among them).
     pub fn make(&self, demonstrator: DemonstratorConfig) -> Box<dyn Policy> {
-        match &self.kind {
+        self.clone().into_policy(demonstrator)
+    }
+
+    /// The policy, the maker used up (the rules move into it instead of being copied).
+    pub fn into_policy(self, demonstrator: DemonstratorConfig) -> Box<dyn Policy> {
+        match self.kind {
             Kind::Demonstrator => Box::new(Demonstrator::new(demonstrator)),
             Kind::Idle => Box::new(IdlePolicy),
-            Kind::Rules(name, rules) => Box::new(RuleSetPolicy::new(name.clone(), rules.clone())),
+            Kind::Rules(name, rules) => Box::new(RuleSetPolicy::new(name, rules)),
         }
     }
 }
 
-/// The policy `spec` names: [`PolicyMaker::new`] then [`PolicyMaker::make`].
+/// The policy `spec` names: [`PolicyMaker::new`] then [`PolicyMaker::into_policy`] (the
+/// rules copied once).
 pub fn player_policy(
     spec: &PolicySpec,
     rules: Option<&LearnedRules>,
     demonstrator: DemonstratorConfig,
 ) -> Result<Box<dyn Policy>, PolicyError> {
-    Ok(PolicyMaker::new(spec, rules)?.make(demonstrator))
+    Ok(PolicyMaker::new(spec, rules)?.into_policy(demonstrator))
 }

@@ -13,8 +13,8 @@ use touchline_app::demonstrations::{record_demonstrations, DemonstrationPlan};
 use touchline_app::evaluate::{play_parallel, EpisodeTask, PlayConfig};
 use touchline_app::registry::Registry;
 use touchline_app::retrain::load_rules;
-use touchline_app::settings::{EvaluationConfig, RetrainConfig, SessionKindName};
-use touchline_daemon::demo::retrain_now;
+use touchline_app::settings::RetrainConfig;
+use touchline_daemon::demo::{demo_config, retrain_now};
 use touchline_flaws::FlawConfig;
 
 mod common;
@@ -58,17 +58,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t.elapsed().as_secs_f64()
     );
 
-    let defaults = RetrainConfig::default();
-    let config = RetrainConfig {
-        session_kind: SessionKindName::Synthetic,
-        evaluation: EvaluationConfig {
-            matches,
-            trials: 0,
-            threads: 2,
-            ..defaults.evaluation.clone()
-        },
-        ..defaults
-    };
+    let mut config = demo_config(&RetrainConfig::default(), matches, 0);
+    config.evaluation.threads = 2;
     let (t, cpu0) = (Instant::now(), process_cpu_s());
     let result = rt.block_on(retrain_now(&registry, &config))?;
     let nightly_s = t.elapsed().as_secs_f64();

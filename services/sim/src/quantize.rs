@@ -103,6 +103,12 @@ pub fn quantized_line_distance(sight_to_line_rad: f64, player_to_line_m: f64, q:
     quantize(quantize((along + EPS).ln(), q).exp(), 0.1)
 }
 
+/// Appends an integer as `{}` prints it, without `core::fmt` (the see and sense_body texts
+/// hold dozens every cycle).
+pub fn write_int(out: &mut String, v: impl itoa::Integer) {
+    out.push_str(itoa::Buffer::new().format(v));
+}
+
 /// Appends `v` as a C++ `std::ostream` prints a double by default (`%g` with 6 significant
 /// digits: no trailing zeros, exponent form below 1e-4 and from 1e6, `-0` for negative zero).
 pub fn write_g6(out: &mut String, v: f64) {

@@ -8,11 +8,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn touchline(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_touchline"))
-        .args(args)
-        .env_remove("TOUCHLINE_DATA_DIR")
-        .output()
-        .unwrap()
+    touchline_in(Path::new("."), args)
 }
 
 /// `touchline` run from `dir`, so that relative paths in its arguments are recorded as given.

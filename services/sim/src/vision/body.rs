@@ -3,7 +3,9 @@
 //! `sense_body_v19.txt`), built from a typed [`BodyState`].
 
 use super::{view_quality_name, view_width_name, Protocol, Side, Vec2, ViewQuality, ViewWidth};
-use crate::quantize::{normalize_angle_rad, quantize, rad_to_deg_trunc, write_g6, DEG2RAD};
+use crate::quantize::{
+    normalize_angle_rad, quantize, rad_to_deg_trunc, write_g6, write_int as int, DEG2RAD,
+};
 
 /// Cumulative command counters shown in `sense_body`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -165,11 +167,6 @@ impl BodyState {
 
 fn num(out: &mut String, v: f64) {
     write_g6(out, v);
-}
-
-/// An integer, as `{}` prints it (without `core::fmt`: this message is written every cycle).
-fn int(out: &mut String, v: impl itoa::Integer) {
-    out.push_str(itoa::Buffer::new().format(v));
 }
 
 /// Appends the `sense_body` message for `body` to `out` (without the trailing NUL).

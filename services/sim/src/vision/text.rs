@@ -5,7 +5,7 @@ use super::{
     Change, FlagName, Percept, PlayerIdentity, SeenAction, SeenBall, SeenFlag, SeenLine,
     SeenPlayer, Side,
 };
-use crate::quantize::write_g6;
+use crate::quantize::{write_g6, write_int};
 
 /// The team names as printed in `(p "NAME" ...)`: the real names, or the
 /// `server::fixed_teamname_l/r` values when the caller wants the opponent's hidden.
@@ -24,11 +24,6 @@ impl TeamNames<'_> {
             Side::Right => self.right,
         }
     }
-}
-
-/// An integer, as `{}` prints it (without `core::fmt`: every see holds dozens).
-fn write_int(out: &mut String, v: i32) {
-    out.push_str(itoa::Buffer::new().format(v));
 }
 
 fn write_dist_dir(out: &mut String, dist_m: Option<f64>, dir_deg: i32) {
@@ -119,7 +114,7 @@ fn write_line(out: &mut String, line: &SeenLine) {
 /// Appends the `see` message for `percept` to `out` (without the NUL the server appends).
 pub fn write_see(out: &mut String, percept: &Percept, names: &TeamNames<'_>) {
     out.push_str("(see ");
-    out.push_str(itoa::Buffer::new().format(percept.time));
+    write_int(out, percept.time);
     for flag in &percept.flags {
         write_flag(out, flag);
     }
