@@ -49,6 +49,9 @@ pub struct PlayConfig {
     pub threads: usize,
     /// Record each episode as an `agent` session.
     pub record: bool,
+    /// Record every cycle's messages too, not only a summary (see
+    /// [`touchline_store::RecorderConfig::cycle_messages`]).
+    pub record_cycles: bool,
     /// Perception path (text: the real server's).
     pub perception: PerceptionPath,
     /// Flaw detector thresholds.
@@ -141,6 +144,7 @@ fn play_one(
             // the episode in progress, which the resumed job plays again.
             fsync_on_flush: false,
             flush_interval: std::time::Duration::from_secs(5),
+            cycle_messages: config.record_cycles,
             ..RecorderConfig::default()
         };
         Some(handle.block_on(begin(store, meta, recorder_config))?)

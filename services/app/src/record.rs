@@ -325,7 +325,20 @@ impl CycleObserver for SessionObserver<'_> {
             ..*record
         };
         self.flaws.cycle(&renumbered);
-        if let Some(recorder) = self.recorder.as_mut() {
+        if let Some(recorder) = self
+            .recorder
+            .as_mut()
+            .filter(|r| !r.records_cycle_messages())
+        {
+            // A summary recording: the cycle is counted, nothing is converted or written.
+            if record.agent.is_some() {
+                if let Err(e) = recorder.count_cycle(cycle) {
+                    tracing::error!(session = %recorder.id(), error = %e, "recording failed: the rest of the session is not recorded");
+                    self.failed = Some(e);
+                    self.recorder = None;
+                }
+            }
+        } else if let Some(recorder) = self.recorder.as_mut() {
             let mode = record.play_mode.name();
             let out = &mut self.scratch;
             out.events.clear();

@@ -380,6 +380,7 @@ pub fn run_retrain(
     let play = PlayConfig {
         threads: config.evaluation.threads as usize,
         record: config.evaluation.record,
+        record_cycles: config.evaluation.record_cycles,
         perception: PerceptionPath::Text,
         flaws: FlawConfig::default(),
     };

@@ -54,6 +54,10 @@ pub struct EvaluationConfig {
     pub threads: u32,
     /// Record every evaluation episode as an `agent` session (needed for flaw counts).
     pub record: bool,
+    /// Record each episode's every cycle too; by default an evaluation episode is recorded
+    /// as a summary (its episodes, outcome and the flaws found live), since its cycles
+    /// replay identically from its seed and writing them cost as much as playing.
+    pub record_cycles: bool,
 }
 
 impl Default for EvaluationConfig {
@@ -64,6 +68,7 @@ impl Default for EvaluationConfig {
             first_seed: 1,
             threads: 2,
             record: true,
+            record_cycles: false,
         }
     }
 }

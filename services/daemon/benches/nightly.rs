@@ -96,6 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = PlayConfig {
         threads: 1,
         record: false,
+        record_cycles: false,
         perception: PerceptionPath::Text,
         flaws: FlawConfig::default(),
     };
@@ -162,6 +163,8 @@ fn scaling(
             let config = PlayConfig {
                 threads,
                 record,
+                // As the nightly job records them: a summary per episode.
+                record_cycles: false,
                 perception: PerceptionPath::Text,
                 flaws: FlawConfig::default(),
             };

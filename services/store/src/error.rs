@@ -99,6 +99,9 @@ pub enum StoreError {
         /// Why that forbids the operation.
         reason: &'static str,
     },
+    /// The session was recorded as a summary: its file holds no cycles to read.
+    #[error("session {0} was recorded as a summary (its episodes and the flaws found while it played, no cycles): play it again from its seed to see its cycles")]
+    SummaryOnly(SessionId),
     /// A catalogue value did not parse (a row written by something else, or a newer version).
     #[error(
         "catalogue row of session {id}: column `{column}` holds `{value}`, expected {expected}"

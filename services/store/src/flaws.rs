@@ -665,15 +665,21 @@ impl Store {
             });
         }
         let mut found = Vec::new();
+        let mut summary_only = false;
         let summary =
             for_each_session_item(&row.mcap_path, ReadMode::for_status(row.status), |item| {
                 match item {
+                    SessionItem::Metadata(meta) if !meta.cycle_messages => summary_only = true,
                     SessionItem::Metadata(meta) => detector.begin(&meta),
                     SessionItem::Cycle(record) => found.extend(detector.cycle(&record)),
                     SessionItem::EpisodeEnd(_) => found.extend(detector.end_segment()),
                 }
                 Ok(())
             })?;
+        // A summary's flaws were found live, on cycles the file does not hold: keep them.
+        if summary_only {
+            return Err(StoreError::SummaryOnly(id));
+        }
         found.extend(detector.end_segment());
         let hash = detector.config_hash();
         let report = self.replace_flaws(id, hash.as_deref(), &found).await?;

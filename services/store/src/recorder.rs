@@ -43,6 +43,10 @@ pub struct RecorderConfig {
     /// by [`Recorder::flush`], `end_episode` and `finish` wait for the writer; the once-a-second
     /// flush of `record_cycle` does not.
     pub writer_thread: bool,
+    /// Write every cycle's messages. `false` records a summary: the session's description,
+    /// its episode ends and the catalogue rows (cycles, episodes, flaws), without a message
+    /// per cycle; for evaluation episodes, which replay identically from their seed.
+    pub cycle_messages: bool,
 }
 
 impl Default for RecorderConfig {
@@ -53,6 +57,7 @@ impl Default for RecorderConfig {
             zstd_level: 1,
             chunk_size_bytes: 1024 * 1024,
             writer_thread: true,
+            cycle_messages: true,
         }
     }
 }
@@ -372,6 +377,7 @@ impl Recorder {
             controlled: meta.controlled,
             started_at_ms,
             tags: meta.tags.clone(),
+            cycle_messages: recorder.config.cycle_messages,
         };
         recorder.write_message(Channel::Session, 0, &metadata)?;
         recorder.flush()?;
@@ -564,6 +570,9 @@ impl Recorder {
     /// Appends one cycle: one message per present channel, log time `cycle × 100 ms`.
     pub fn record_cycle(&mut self, record: &CycleRecord) -> Result<(), StoreError> {
         self.check(record)?;
+        if !self.config.cycle_messages {
+            return self.count_cycle(record.cycle);
+        }
         let log_time_ns = u64::from(record.cycle) * CYCLE_NS;
         if let Some(world) = &record.world {
             self.write_json(Channel::World, log_time_ns, world, json::world);
@@ -592,6 +601,30 @@ impl Recorder {
         } else if self.batch.data.len() >= BATCH_BYTES {
             self.hand_over()?;
         }
+        Ok(())
+    }
+
+    /// Whether this recorder writes each cycle's messages (see
+    /// [`RecorderConfig::cycle_messages`]); when not, [`Recorder::count_cycle`] is all a
+    /// cycle needs.
+    pub fn records_cycle_messages(&self) -> bool {
+        self.config.cycle_messages
+    }
+
+    /// Counts a cycle of a summary recording (nothing is written for it): the session's
+    /// cycle total and the episode's cycle range come out as if it were recorded.
+    pub fn count_cycle(&mut self, cycle: u32) -> Result<(), StoreError> {
+        if let Some(last) = self.last_cycle.filter(|&last| cycle <= last) {
+            return Err(StoreError::BadRecord {
+                id: self.id,
+                reason: format!(
+                    "cycle {cycle} does not follow cycle {last} (cycles must increase)"
+                ),
+            });
+        }
+        self.last_cycle = Some(cycle);
+        self.episode_first_cycle.get_or_insert(cycle);
+        self.cycles += 1;
         Ok(())
     }
 

@@ -469,6 +469,21 @@ pub struct SessionMetadata {
     pub started_at_ms: i64,
     /// Free-form tags.
     pub tags: Vec<String>,
+    /// Whether the file holds every cycle's messages. `false`: a summary recording (the
+    /// session's description and its episode ends only), which an evaluation episode may be,
+    /// since its cycles are reproducible from its seed and its flaws were detected live.
+    /// Written only when `false`, so that full recordings read as before.
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub cycle_messages: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_yes(v: &bool) -> bool {
+    *v
 }
 
 /// Everything recorded for one cycle; the recorder writes one message per present channel.

@@ -120,6 +120,7 @@ fn rust_types_and_schema_files_do_not_drift() {
         },
         started_at_ms: 1,
         tags: vec!["a".into()],
+        cycle_messages: true,
     };
     let full_value = json(&full);
     full.policy = None;

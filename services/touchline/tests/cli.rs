@@ -1164,3 +1164,161 @@ fn check_seeded_sessions_record_the_same_messages_as_before() {
     let expected = std::fs::read_to_string(expected_path).unwrap_or_default();
     assert_eq!(got, expected, "new digests:\n{got}");
 }
+
+/// A summary recording (`run --record --summary`, what evaluation episodes record by default)
+/// files the same session, episode rows and flaws as a full recording of the same seed, with
+/// no cycle in its file; rescanning every session keeps its flaws, asking for it names why.
+#[test]
+fn check_a_summary_recording_keeps_episodes_and_flaws_without_cycles() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../flaws/tests/data/short-sighted.part"
+        ),
+        dir.path().join("rules.txt"),
+    )
+    .unwrap();
+    let play = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "dribble-static",
+            "--seed",
+            "4",
+            "--episodes",
+            "3",
+            "--policy",
+            "rules:rules.txt",
+            "--record",
+            "--data-dir",
+            "data",
+        ];
+        args.extend(extra);
+        let out = touchline_in(dir.path(), &args);
+        assert!(out.status.success(), "stderr: {}", stderr(&out));
+        stdout(&out)
+    };
+    let stats = |kind: &str| -> serde_json::Value {
+        let out = touchline_in(
+            dir.path(),
+            &[
+                "flaws",
+                "--data-dir",
+                "data",
+                "stats",
+                "--by",
+                kind,
+                "--format",
+                "json",
+            ],
+        );
+        assert!(out.status.success(), "stderr: {}", stderr(&out));
+        serde_json::from_str(&stdout(&out)).unwrap()
+    };
+    let full = play(&[]);
+    let full_stats = stats("kind");
+    let summary = play(&["--summary"]);
+    let episodes = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.starts_with("episode "))
+            .map(|l| l.split(" session=").next().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(episodes(&full), episodes(&summary));
+    assert_eq!(episodes(&full).len(), 3);
+    let show = |id: &str| -> serde_json::Value {
+        let out = touchline_in(
+            dir.path(),
+            &[
+                "sessions",
+                "--data-dir",
+                "data",
+                "show",
+                id,
+                "--format",
+                "json",
+            ],
+        );
+        assert!(out.status.success(), "stderr: {}", stderr(&out));
+        serde_json::from_str(&stdout(&out)).unwrap()
+    };
+    // Sessions 1-3 are full, 4-6 summaries of the same seeds.
+    for (f, s) in [("1", "4"), ("2", "5"), ("3", "6")] {
+        let (full, summary) = (show(f), show(s));
+        for key in ["cycles", "result", "goals_for", "goals_against", "status"] {
+            assert_eq!(full[0][key], summary[0][key], "{key}: {full} {summary}");
+        }
+        let strip = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+            let mut eps = v[0]["episodes"].as_array().unwrap().clone();
+            for e in &mut eps {
+                e.as_object_mut().unwrap().remove("session_id");
+            }
+            eps
+        };
+        assert_eq!(strip(&full), strip(&summary));
+        assert!(full[0]["cycles"].as_u64().unwrap() > 50, "{full}");
+    }
+    // The summaries count as the full recordings do: every figure doubles.
+    let by_kind = stats("kind");
+    let rows = |v: &serde_json::Value| v.as_array().unwrap().clone();
+    assert_eq!(rows(&by_kind).len(), 4, "{by_kind}");
+    let mut flaws = 0;
+    for (one, both) in rows(&full_stats).iter().zip(rows(&by_kind).iter()) {
+        assert_eq!(one["key"], both["key"]);
+        for key in ["flaws", "cycles", "trials", "trials_with_flaw"] {
+            let (a, b) = (one[key].as_u64().unwrap(), both[key].as_u64().unwrap());
+            assert_eq!(2 * a, b, "{key}: {one} {both}");
+        }
+        flaws += one["flaws"].as_u64().unwrap();
+    }
+    assert!(
+        flaws > 0,
+        "the short-sighted rules kick at balls out of reach: {full_stats}"
+    );
+    // The summary's file: its description and its episode end, no cycle.
+    let export = touchline_in(
+        dir.path(),
+        &[
+            "sessions",
+            "--data-dir",
+            "data",
+            "export",
+            "4",
+            "--format",
+            "jsonl",
+            "-o",
+            "s.jsonl",
+        ],
+    );
+    assert!(export.status.success(), "stderr: {}", stderr(&export));
+    let text = std::fs::read_to_string(dir.path().join("s.jsonl")).unwrap();
+    let topics: Vec<String> = text
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["topic"].as_str().unwrap_or("?").to_string()
+        })
+        .collect();
+    assert_eq!(topics, ["/session", "/episode"], "{text}");
+    let rescan = touchline_in(
+        dir.path(),
+        &["flaws", "--data-dir", "data", "rescan", "--all"],
+    );
+    assert!(rescan.status.success(), "stderr: {}", stderr(&rescan));
+    let rescan_text = stdout(&rescan);
+    assert!(
+        rescan_text.contains("session 4: recorded as a summary, its flaws kept"),
+        "{rescan_text}"
+    );
+    assert_eq!(by_kind, stats("kind"), "rescanning changed the totals");
+    check_fails_saying(
+        &touchline_in(
+            dir.path(),
+            &["flaws", "--data-dir", "data", "rescan", "--session", "5"],
+        ),
+        &[
+            "session 5 was recorded as a summary",
+            "play it again from its seed",
+        ],
+    );
+}

@@ -167,7 +167,7 @@ impl From<AppError> for ApiError {
                 | StoreError::BadName { .. }
                 | StoreError::BadDate(_)),
             ) => ApiError::BadRequest(e.to_string()),
-            AppError::Store(e @ StoreError::WrongStatus { .. }) => {
+            AppError::Store(e @ (StoreError::WrongStatus { .. } | StoreError::SummaryOnly(_))) => {
                 ApiError::Conflict(e.to_string())
             }
             other => {

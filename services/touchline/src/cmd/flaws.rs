@@ -208,10 +208,15 @@ async fn rescan(store: Store, args: &RescanArgs) -> anyhow::Result<()> {
     let mut total = (0u64, 0u64, 0u64);
     for id in ids {
         let mut detector = StoredCycleDetector::new(config.clone())?;
-        let report = store
-            .rescan_session(id, &mut detector)
-            .await
-            .with_context(|| format!("rescanning session {id}"))?;
+        let report = match store.rescan_session(id, &mut detector).await {
+            // Rescanning every session skips summaries (their flaws stay as found live);
+            // asking for one by id says why it cannot be.
+            Err(touchline_store::StoreError::SummaryOnly(_)) if args.session.is_none() => {
+                println!("session {id}: recorded as a summary, its flaws kept");
+                continue;
+            }
+            other => other.with_context(|| format!("rescanning session {id}"))?,
+        };
         println!(
             "session {id}: {} cycles, {} flaws (was {}){}",
             report.cycles,

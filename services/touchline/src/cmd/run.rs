@@ -75,6 +75,11 @@ pub struct RunArgs {
     /// detectors after it).
     #[arg(long)]
     record: bool,
+    /// With --record: record each session as a summary (its episodes and the flaws found
+    /// while it played, no per-cycle messages), as evaluation episodes are by default; the
+    /// cycles replay identically from the seed.
+    #[arg(long, requires = "record")]
+    summary: bool,
     /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
     /// serve`) instead of the embedded simulator; its trainer places every episode, and the
     /// scenario's opponents connect as clients (then the server needs
@@ -455,7 +460,10 @@ fn record_episode(
     let recorder = runtime.block_on(begin(
         store,
         meta,
-        touchline_store::RecorderConfig::default(),
+        touchline_store::RecorderConfig {
+            cycle_messages: !args.summary,
+            ..touchline_store::RecorderConfig::default()
+        },
     ))?;
     let id = recorder.id();
     let session_plan = SessionPlan {
