@@ -18,7 +18,7 @@ use crate::policy::{Decision, Policy};
 use crate::scenario::{place, OwnTeam, Placement, ScenarioKind, OPPONENT_TEAM, STRIKER_TEAM};
 use crate::sense::{BodySense, SeenKind, SeenObject, Sight};
 use crate::team::{FieldTruth, PlayerTruth, TeamPolicy};
-use crate::wire::{parse_see, parse_sense_body, WireError};
+use crate::wire::{parse_see_into, parse_sense_body, WireError};
 use crate::world::{Percept, WorldConfig, WorldModel};
 use std::fmt;
 use touchline_sim as sim;
@@ -387,6 +387,9 @@ struct AgentSlot {
     clock: schedule::SeeClock,
     view: vision::Percept,
     scene_players: Vec<vision::PlayerView>,
+    /// The text path's parse buffers, reused every cycle.
+    see_message: touchline_protocol::See,
+    sight: crate::sense::Sight,
 }
 
 const TEAM_NAMES: see_text::TeamNames<'static> = see_text::TeamNames {
@@ -436,14 +439,14 @@ fn perceive(
             body::write_sense_body(&mut body_text, &body_state);
             let body = parse_sense_body(&body_text)?;
             let mut see = None;
-            let mut sight = None;
             if sees_now {
                 let mut t = String::with_capacity(1024);
                 see_text::write_see(&mut t, &slot.view, &TEAM_NAMES);
-                sight = Some(parse_see(&t)?);
+                parse_see_into(&t, &mut slot.see_message, &mut slot.sight)?;
                 see = Some(t);
             }
-            slot.model.update(&body, sight.as_ref());
+            slot.model
+                .update(&body, see.is_some().then_some(&slot.sight));
             Ok((Some(body_text), see))
         }
         PerceptionPath::Structured => {
@@ -523,6 +526,8 @@ pub fn run_episode(
                 )),
                 view: vision::Percept::default(),
                 scene_players: Vec::new(),
+                see_message: touchline_protocol::See::default(),
+                sight: crate::sense::Sight::default(),
             });
         }
     }

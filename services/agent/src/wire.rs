@@ -38,46 +38,49 @@ fn landmark_kind(l: proto::Landmark) -> SeenKind {
 
 /// A parsed `see` as the world model's input.
 pub fn sight_from_see(see: &proto::See) -> Sight {
-    let objects = see
-        .objects
-        .iter()
-        .map(|o| {
-            let kind = match &o.name {
-                proto::ObjectName::Landmark(l) => landmark_kind(*l),
-                proto::ObjectName::CloseFlag | proto::ObjectName::CloseGoal => {
-                    SeenKind::UnnamedLandmark
-                }
-                proto::ObjectName::Ball | proto::ObjectName::CloseBall => SeenKind::Ball,
-                proto::ObjectName::Player(p) => SeenKind::Player {
-                    team: p.team.map(|t| t.as_str().to_string()),
-                    unum: p.unum.map(|u| u.get()),
-                    goalie: p.goalie,
-                },
-                proto::ObjectName::ClosePlayer => SeenKind::Player {
-                    team: None,
-                    unum: None,
-                    goalie: false,
-                },
-                proto::ObjectName::Line(l) => {
-                    SeenKind::Line(l.letter().chars().next().unwrap_or('l'))
-                }
-            };
-            let v = &o.values;
-            SeenObject {
-                kind,
-                dist_m: v.dist_m,
-                dir_deg: v.dir_deg,
-                dist_chg: v.change.map(|c| c.dist_chg_m),
-                dir_chg_deg: v.change.map(|c| c.dir_chg_deg),
-                body_dir_deg: v.facing.map(|f| f.body_dir_deg),
-                head_dir_deg: v.facing.map(|f| f.head_dir_deg),
-            }
-        })
-        .collect();
-    Sight {
+    let mut sight = Sight {
         time: see.cycle,
-        objects,
-    }
+        objects: Vec::with_capacity(see.objects.len()),
+    };
+    fill_sight(&mut sight, see);
+    sight
+}
+
+/// [`sight_from_see`] into `out`, reusing its object vector (a match converts a see every
+/// cycle or two).
+pub fn fill_sight(out: &mut Sight, see: &proto::See) {
+    out.time = see.cycle;
+    out.objects.clear();
+    out.objects.extend(see.objects.iter().map(|o| {
+        let kind = match &o.name {
+            proto::ObjectName::Landmark(l) => landmark_kind(*l),
+            proto::ObjectName::CloseFlag | proto::ObjectName::CloseGoal => {
+                SeenKind::UnnamedLandmark
+            }
+            proto::ObjectName::Ball | proto::ObjectName::CloseBall => SeenKind::Ball,
+            proto::ObjectName::Player(p) => SeenKind::Player {
+                team: p.team.map(|t| t.as_str().to_string()),
+                unum: p.unum.map(|u| u.get()),
+                goalie: p.goalie,
+            },
+            proto::ObjectName::ClosePlayer => SeenKind::Player {
+                team: None,
+                unum: None,
+                goalie: false,
+            },
+            proto::ObjectName::Line(l) => SeenKind::Line(l.letter().chars().next().unwrap_or('l')),
+        };
+        let v = &o.values;
+        SeenObject {
+            kind,
+            dist_m: v.dist_m,
+            dir_deg: v.dir_deg,
+            dist_chg: v.change.map(|c| c.dist_chg_m),
+            dir_chg_deg: v.change.map(|c| c.dir_chg_deg),
+            body_dir_deg: v.facing.map(|f| f.body_dir_deg),
+            head_dir_deg: v.facing.map(|f| f.head_dir_deg),
+        }
+    }));
 }
 
 /// A parsed `sense_body` as the world model's input.
@@ -103,6 +106,17 @@ pub fn parse_see(text: &str) -> Result<Sight, WireError> {
             what: "see",
             source,
         })
+}
+
+/// [`parse_see`] through reused buffers: `see` holds the parsed message, `out` the sight.
+pub fn parse_see_into(text: &str, see: &mut proto::See, out: &mut Sight) -> Result<(), WireError> {
+    see.parse_into(text.as_bytes())
+        .map_err(|source| WireError::Parse {
+            what: "see",
+            source,
+        })?;
+    fill_sight(out, see);
+    Ok(())
 }
 
 /// Reads a `(sense_body ...)` text (with or without the trailing NUL).

@@ -173,6 +173,18 @@ impl SenseBody {
     }
 
     pub(crate) fn read_body(c: &mut Cursor<'_>) -> Result<SenseBody, ParseError> {
+        // The server writes one layout (v19's, or v15's without its two v18 sections): read
+        // that in one pass; anything else (a section a newer server added, other spacing, an
+        // error) goes the general way below, which also words the errors.
+        if let Some((sb, end)) = fast::read_body(c.buf(), c.pos()) {
+            c.set_pos(end);
+            return Ok(sb);
+        }
+        SenseBody::read_body_general(c)
+    }
+
+    /// [`SenseBody::read_body`] without the fast path (the tests compare the two).
+    fn read_body_general(c: &mut Cursor<'_>) -> Result<SenseBody, ParseError> {
         let mut sb = SenseBody {
             cycle: c.uint("a cycle number")?,
             ..SenseBody::default()
@@ -279,6 +291,178 @@ impl SenseBody {
     }
 }
 
+/// The server's own `sense_body` layout, read by matching its literal text and scanning its
+/// numbers in one pass (a match parses one every cycle; the general reader took ~8,000
+/// instructions per message, a fifth of a cycle). `None` whenever the input departs from the
+/// layout in any way, so that the general reader decides.
+mod fast {
+    use super::{Card, SenseBody, Side, Unum, ViewQuality, ViewWidth};
+    use crate::lexer::{is_delim, scan_number};
+
+    struct Scan<'a> {
+        buf: &'a [u8],
+        i: usize,
+    }
+
+    impl Scan<'_> {
+        #[inline]
+        fn lit(&mut self, l: &[u8]) -> Option<()> {
+            let end = self.i.checked_add(l.len())?;
+            (self.buf.get(self.i..end)? == l).then(|| self.i = end)
+        }
+
+        #[inline]
+        fn try_lit(&mut self, l: &[u8]) -> bool {
+            self.lit(l).is_some()
+        }
+
+        #[inline]
+        fn num(&mut self) -> Option<f64> {
+            let (v, end) = scan_number(self.buf, self.i)?;
+            self.i = end;
+            Some(v)
+        }
+
+        /// Digits that fit `u32`, followed by a delimiter (as the general reader's atom).
+        #[inline]
+        fn uint(&mut self) -> Option<u32> {
+            let start = self.i;
+            let mut v: u64 = 0;
+            while let Some(&b) = self.buf.get(self.i) {
+                if !b.is_ascii_digit() {
+                    break;
+                }
+                v = v * 10 + u64::from(b - b'0');
+                self.i += 1;
+                if self.i - start > 10 {
+                    return None;
+                }
+            }
+            if self.i == start || self.buf.get(self.i).is_some_and(|&b| !is_delim(b)) {
+                return None;
+            }
+            u32::try_from(v).ok()
+        }
+    }
+
+    /// Reads from `at` (just after the head word) to the closing `)`; returns the message
+    /// and the offset after it.
+    pub(super) fn read_body(buf: &[u8], at: usize) -> Option<(SenseBody, usize)> {
+        let mut s = Scan { buf, i: at };
+        let mut sb = SenseBody::default();
+        s.lit(b" ")?;
+        sb.cycle = s.uint()?;
+        s.lit(b" (view_mode ")?;
+        sb.view_quality = if s.try_lit(b"high ") {
+            ViewQuality::High
+        } else {
+            s.lit(b"low ")?;
+            ViewQuality::Low
+        };
+        sb.view_width = if s.try_lit(b"normal)") {
+            ViewWidth::Normal
+        } else if s.try_lit(b"narrow)") {
+            ViewWidth::Narrow
+        } else {
+            s.lit(b"wide)")?;
+            ViewWidth::Wide
+        };
+        s.lit(b" (stamina ")?;
+        sb.stamina = s.num()?;
+        s.lit(b" ")?;
+        sb.effort = s.num()?;
+        if s.try_lit(b" ") {
+            sb.stamina_capacity = Some(s.num()?);
+        }
+        s.lit(b") (speed ")?;
+        sb.speed_m_per_cycle = s.num()?;
+        s.lit(b" ")?;
+        sb.speed_dir_deg = s.num()?;
+        s.lit(b") (head_angle ")?;
+        sb.head_angle_deg = s.num()?;
+        let k = &mut sb.counts;
+        s.lit(b") (kick ")?;
+        k.kick = s.uint()?;
+        s.lit(b") (dash ")?;
+        k.dash = s.uint()?;
+        s.lit(b") (turn ")?;
+        k.turn = s.uint()?;
+        s.lit(b") (say ")?;
+        k.say = s.uint()?;
+        s.lit(b") (turn_neck ")?;
+        k.turn_neck = s.uint()?;
+        s.lit(b") (catch ")?;
+        k.catch = s.uint()?;
+        s.lit(b") (move ")?;
+        k.moves = s.uint()?;
+        s.lit(b") (change_view ")?;
+        k.change_view = s.uint()?;
+        s.lit(b")")?;
+        if s.try_lit(b" (change_focus ") {
+            k.change_focus = Some(s.uint()?);
+            s.lit(b")")?;
+        }
+        let a = &mut sb.arm;
+        s.lit(b" (arm (movable ")?;
+        a.movable_cycles = s.uint()?;
+        s.lit(b") (expires ")?;
+        a.expires_cycles = s.uint()?;
+        s.lit(b") (target ")?;
+        a.target_dist_m = s.num()?;
+        s.lit(b" ")?;
+        a.target_dir_deg = s.num()?;
+        s.lit(b") (count ")?;
+        a.count = s.uint()?;
+        s.lit(b")) (focus (target ")?;
+        if !s.try_lit(b"none") {
+            let side = if s.try_lit(b"l ") {
+                Side::Left
+            } else {
+                s.lit(b"r ")?;
+                Side::Right
+            };
+            sb.focus.target = Some((side, Unum::new(s.uint()?)?));
+        }
+        s.lit(b") (count ")?;
+        sb.focus.count = s.uint()?;
+        s.lit(b")) (tackle (expires ")?;
+        sb.tackle.expires_cycles = s.uint()?;
+        s.lit(b") (count ")?;
+        sb.tackle.count = s.uint()?;
+        s.lit(b")) (collision")?;
+        if !s.try_lit(b" none") {
+            let c = &mut sb.collision;
+            c.ball = s.try_lit(b" (ball)");
+            c.player = s.try_lit(b" (player)");
+            c.post = s.try_lit(b" (post)");
+            if !(c.ball || c.player || c.post) {
+                return None;
+            }
+        }
+        s.lit(b") (foul (charged ")?;
+        sb.foul.charged_cycles = s.uint()?;
+        s.lit(b") (card ")?;
+        sb.foul.card = if s.try_lit(b"none") {
+            None
+        } else if s.try_lit(b"yellow") {
+            Some(Card::Yellow)
+        } else {
+            s.lit(b"red")?;
+            Some(Card::Red)
+        };
+        s.lit(b"))")?;
+        if s.try_lit(b" (focus_point ") {
+            let dist_m = s.num()?;
+            s.lit(b" ")?;
+            let dir_deg = s.num()?;
+            s.lit(b")")?;
+            sb.focus_point = Some(super::FocusPoint { dist_m, dir_deg });
+        }
+        s.lit(b")")?;
+        Some((sb, s.i))
+    }
+}
+
 impl fmt::Display for SenseBody {
     /// Writes the server's v19 layout (v15 when `change_focus` and `focus_point` are absent).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -380,6 +564,120 @@ mod tests {
         assert_eq!(sb.counts.change_focus, Some(0));
         assert_eq!(sb.focus_point, Some(FocusPoint::default()));
         assert_eq!(sb.to_string(), text);
+    }
+
+    /// The fast path and the general reader give the same message, or the fast path stands
+    /// aside: on the server's layouts, every variant of its optional parts, and departures.
+    fn check_fast_agrees(text: &str, fast_reads_it: bool) {
+        let head = "(sense_body";
+        let mut c = Cursor::new(text.as_bytes());
+        c.open("(").unwrap();
+        c.keyword(b"sense_body", "sense_body").unwrap();
+        let general = SenseBody::read_body_general(&mut c);
+        let fast = fast::read_body(text.as_bytes(), head.len());
+        match (&fast, &general) {
+            (Some((f, end)), Ok(g)) => {
+                assert_eq!(f, g, "{text}");
+                assert_eq!(*end, c.pos(), "{text}");
+            }
+            (None, _) => {}
+            (Some(_), Err(e)) => {
+                panic!("fast path read what the general one refuses ({e}): {text}")
+            }
+        }
+        assert_eq!(fast.is_some(), fast_reads_it, "{text}");
+        assert_eq!(
+            SenseBody::parse(text.as_bytes()).ok(),
+            general.ok(),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn the_fast_path_reads_the_servers_layouts_as_the_general_reader_does() {
+        let v19 = "(sense_body 13 (view_mode high normal) (stamina 7945 1 130555) (speed 0.24 -3) (head_angle 0) (kick 0) (dash 1) (turn 7) (say 0) (turn_neck 0) (catch 0) (move 0) (change_view 0) (change_focus 0) (arm (movable 0) (expires 0) (target 0 0) (count 0)) (focus (target none) (count 0)) (tackle (expires 0) (count 0)) (collision none) (foul (charged 0) (card none)) (focus_point 0 0))";
+        check_fast_agrees(v19, true);
+        let v15 = "(sense_body 0 (view_mode low wide) (stamina 8000 1) (speed 1.5 90) (head_angle -45) (kick 4294967295) (dash 1) (turn 7) (say 0) (turn_neck 0) (catch 0) (move 0) (change_view 0) (arm (movable 3) (expires 2) (target 12.5 -30) (count 1)) (focus (target r 11) (count 2)) (tackle (expires 1) (count 9)) (collision (ball) (post)) (foul (charged 5) (card yellow)))";
+        check_fast_agrees(v15, true);
+        for (from, to) in [
+            ("high normal", "low narrow"),
+            ("(collision none)", "(collision (player))"),
+            ("(collision none)", "(collision (ball) (player) (post))"),
+            ("(card none)", "(card red)"),
+            ("(target none)", "(target l 1)"),
+            ("(focus_point 0 0)", "(focus_point 40.5 -12)"),
+        ] {
+            check_fast_agrees(&v19.replacen(from, to, 1), true);
+        }
+        // Departures: the general reader decides (reads or refuses them).
+        for (from, to) in [
+            ("(kick 0)", "(kick 4294967296)"),
+            ("(kick 0)", "(kick  0)"),
+            ("(speed 0.24", "(speed 2.4e-1"),
+            ("(collision none)", "(collision)"),
+            ("(collision none)", "(collision (post) (ball))"),
+            ("(target none)", "(target l 12)"),
+            ("(head_angle 0)", "(head_angle 0) (new_thing 1)"),
+            ("(card none)", "(card blue)"),
+            ("(turn 7)", "(turn x)"),
+            ("(focus_point 0 0))", "(focus_point 0 0)"),
+        ] {
+            check_fast_agrees(&v19.replacen(from, to, 1), false);
+        }
+        check_fast_agrees(&format!("{v19}\0"), true);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+
+        /// Every message the server's layout can carry reads the same both ways.
+        #[test]
+        fn the_fast_path_agrees_on_any_message_in_the_servers_layout(
+            counts in proptest::collection::vec(proptest::prelude::any::<u32>(), 16),
+            nums in proptest::collection::vec(-100_000_000i64..100_000_000, 9),
+            flags in proptest::collection::vec(proptest::prelude::any::<bool>(), 9),
+            unum in 1u32..=11, card in 0u8..3, width in 0u8..3, scale in 0u32..6,
+        ) {
+            let n = |k: usize| nums[k] as f64 / 10f64.powi(scale as i32);
+            let sb = SenseBody {
+                cycle: counts[0],
+                view_quality: if flags[0] { ViewQuality::High } else { ViewQuality::Low },
+                view_width: [ViewWidth::Narrow, ViewWidth::Normal, ViewWidth::Wide][usize::from(width)],
+                stamina: n(0),
+                effort: n(1),
+                stamina_capacity: flags[1].then(|| n(2)),
+                speed_m_per_cycle: n(3),
+                speed_dir_deg: n(4),
+                head_angle_deg: n(5),
+                counts: CommandCounts {
+                    kick: counts[1], dash: counts[2], turn: counts[3], say: counts[4],
+                    turn_neck: counts[5], catch: counts[6], moves: counts[7],
+                    change_view: counts[8], change_focus: flags[2].then_some(counts[9]),
+                },
+                arm: ArmState {
+                    movable_cycles: counts[10], expires_cycles: counts[11],
+                    target_dist_m: n(6), target_dir_deg: n(7), count: counts[12],
+                },
+                focus: AttentionState {
+                    target: flags[3].then(|| (if flags[4] { Side::Left } else { Side::Right }, Unum::new(unum).unwrap())),
+                    count: counts[13],
+                },
+                tackle: TackleState { expires_cycles: counts[14], count: counts[15] },
+                collision: Collisions { ball: flags[5], player: flags[6], post: flags[7] },
+                foul: FoulState {
+                    charged_cycles: counts[0] / 3,
+                    card: [None, Some(Card::Yellow), Some(Card::Red)][usize::from(card)],
+                },
+                focus_point: flags[8].then(|| FocusPoint { dist_m: n(8), dir_deg: n(0) }),
+            };
+            let text = sb.to_string();
+            // Numbers the codec writes in exponent form are the general reader's.
+            let plain = (0..9).all(|k| !Num(n(k)).to_string().contains('e'));
+            check_fast_agrees(&text, plain);
+            if plain {
+                proptest::prop_assert_eq!(SenseBody::parse(text.as_bytes()).ok(), Some(sb));
+            }
+        }
     }
 
     #[test]

@@ -168,39 +168,37 @@ fn write_short_decimal(out: &mut String, v: f64) -> bool {
     const SCALE: [f64; 5] = [1.0, 10.0, 100.0, 1000.0, 10000.0];
     for (p, &scale) in SCALE.iter().enumerate() {
         let m = v * scale;
-        let n = m.round();
-        if n.abs() >= 1e6 {
+        if m.abs() >= 999_999.5 {
             return false;
         }
+        // `m.round()` without its libm call (no SSE4.1 rounding instruction in the baseline
+        // target): below 1e6 the truncating conversion of |m| + 0.5 rounds half away from
+        // zero as `round` does, but for |m| within an ulp below a half, which then fails the
+        // 1e-9 test below either way.
+        let n = ((m.abs() + 0.5) as i64 as f64).copysign(m);
         if n != 0.0 && (m - n).abs() < 1e-9 {
             let mut digits = n.abs() as u64;
-            let mut buf = [0u8; 24];
-            let mut i = buf.len();
             let mut frac_digits = p;
             // Drop trailing zeros of the fraction.
             while frac_digits > 0 && digits.is_multiple_of(10) {
                 digits /= 10;
                 frac_digits -= 1;
             }
-            let mut written = 0;
-            loop {
-                i -= 1;
-                buf[i] = b'0' + (digits % 10) as u8;
-                digits /= 10;
-                written += 1;
-                if written == frac_digits {
-                    i -= 1;
-                    buf[i] = b'.';
-                }
-                if digits == 0 && written > frac_digits {
-                    break;
-                }
-            }
             if n < 0.0 {
-                i -= 1;
-                buf[i] = b'-';
+                out.push('-');
             }
-            out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or(""));
+            const POW10: [u64; 5] = [1, 10, 100, 1000, 10000];
+            let pow = POW10[frac_digits];
+            let mut buf = itoa::Buffer::new();
+            out.push_str(buf.format(digits / pow));
+            if frac_digits > 0 {
+                out.push('.');
+                let frac = buf.format(digits % pow);
+                for _ in frac.len()..frac_digits {
+                    out.push('0');
+                }
+                out.push_str(frac);
+            }
             return true;
         }
     }
