@@ -201,7 +201,8 @@ impl WorldModel {
     }
 
     fn localise(&mut self, sight: &Sight) {
-        let mut pts: Vec<(Vec2, Vec2, f64)> = Vec::new();
+        // One allocation per sight (pushing into an empty vector grew it four times).
+        let mut pts: Vec<(Vec2, Vec2, f64)> = Vec::with_capacity(sight.objects.len());
         for o in &sight.objects {
             let (SeenKind::Landmark { pos_server, .. }, Some(d)) = (&o.kind, o.dist_m) else {
                 continue;
