@@ -19,7 +19,9 @@ use tokio_tungstenite::tungstenite::Message;
 use touchline_app::demonstrations::{record_demonstrations, DemonstrationPlan};
 use touchline_daemon::{Config, Listeners};
 use touchline_store::schema::{ActionLabel, SessionKind};
-use touchline_store::{read_percept_actions, ReadMode, SessionFilter, SessionStatus, Store};
+use touchline_store::{
+    read_percept_actions, testing, ReadMode, SessionFilter, SessionStatus, Store,
+};
 
 /// A generous bound for anything the tests wait for (debug builds on two busy cores).
 const DEADLINE: Duration = Duration::from_secs(240);
@@ -63,7 +65,7 @@ impl Daemon {
 
 /// Records synthetic demonstrations into `dir` (no daemon running).
 pub(crate) async fn seed_sessions(dir: &Path, instances: u64) -> usize {
-    let store = Store::open(dir).await.unwrap();
+    let store = Store::open_at(&testing::location(dir)).await.unwrap();
     let s = store.clone();
     let handle = tokio::runtime::Handle::current();
     let plan = DemonstrationPlan {
@@ -121,7 +123,7 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
     let dir = tempfile::tempdir().unwrap();
     let seeded = seed_sessions(dir.path(), 1500).await;
     assert!(seeded >= 1);
-    let mut config = Config::for_data_dir(dir.path());
+    let mut config = test_config(dir.path());
     config.limits.max_body_bytes = 4096;
     let daemon = Daemon::start(config).await;
     let base = daemon.base.clone();
@@ -274,7 +276,9 @@ async fn retrain_registry_live_sessions_and_bad_input_through_the_api() {
 
     daemon.shutdown().await;
     // After a clean shutdown nothing is left recording.
-    let store = Store::open(dir.path()).await.unwrap();
+    let store = Store::open_at(&testing::location(dir.path()))
+        .await
+        .unwrap();
     let all = store.sessions(&SessionFilter::default()).await.unwrap();
     assert!(
         all.iter().all(|s| s.status == SessionStatus::Complete),
@@ -829,7 +833,7 @@ async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base:
         }
     }
     // The stored window is exactly the kicking cycles.
-    let store = Store::open(dir).await.unwrap();
+    let store = Store::open_at(&testing::location(dir)).await.unwrap();
     let flaws = store.flaws(touchline_store::SessionId(id)).await.unwrap();
     store.close().await;
     let windows: Vec<(String, u32, u32)> = flaws
@@ -838,7 +842,7 @@ async fn flawed_human_session(client: &reqwest::Client, addr: &SocketAddr, base:
         .collect();
     assert_eq!(windows, vec![("kick-forever".to_string(), 6, 16)]);
     // The CLI reads the same numbers from the daemon's data directory while it runs.
-    let out = Command::new(touchline_binary())
+    let out = touchline_command(dir)
         .args([
             "flaws",
             "stats",
@@ -895,7 +899,7 @@ async fn closed_after(stream: &mut tokio::net::TcpStream) -> Duration {
 async fn half_open_connections_are_closed_and_capped() {
     use tokio::io::AsyncWriteExt;
     let dir = tempfile::tempdir().unwrap();
-    let mut config = Config::for_data_dir(dir.path());
+    let mut config = test_config(dir.path());
     config.limits.max_connections = 3;
     config.limits.header_timeout_s = 2;
     let daemon = Daemon::start(config).await;
@@ -963,7 +967,7 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
             bind: Some("127.0.0.1:0".into()),
             data_dir: Some(dir.path().join("data")),
             token_file: Some(token_file),
-            config_file: None,
+            ..Default::default()
         },
         None,
     )
@@ -1032,13 +1036,30 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
         "{job}"
     );
     // A second daemon on the same data directory refuses.
-    let second =
-        touchline_daemon::open_data_dir(&Config::for_data_dir(dir.path().join("data"))).await;
+    let second = touchline_daemon::open_data_dir(&test_config(&dir.path().join("data"))).await;
     assert!(matches!(second, Err(touchline_app::AppError::Conflict(_))));
     daemon.shutdown().await;
 }
 
 /// The `touchline` binary next to this test executable (`target/<profile>/touchline`).
+/// The daemon's config for `dir` on the catalogue the tests run on (SQLite, or a database of
+/// its own on `TOUCHLINE_TEST_POSTGRES`'s server).
+fn test_config(dir: &Path) -> Config {
+    let mut config = Config::for_data_dir(dir);
+    config.catalogue = testing::catalogue(dir);
+    config
+}
+
+/// The `touchline` binary, told (through its environment, as a password would be) the
+/// catalogue of the store in `dir` when the tests run on PostgreSQL.
+fn touchline_command(dir: &Path) -> Command {
+    let mut command = Command::new(touchline_binary());
+    if let Some(catalogue) = testing::catalogue(dir) {
+        command.env(touchline_daemon::config::CATALOGUE_ENV, catalogue.url());
+    }
+    command
+}
+
 fn touchline_binary() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let profile_dir = exe.parent().and_then(Path::parent).unwrap();
@@ -1089,7 +1110,7 @@ fn spawn_serve_with(dir: &Path, extra: &str) -> (Reaped, String) {
     let config = dir.join("serve-test.toml");
     std::fs::write(&config, format!("[schedule]\nnightly = \"off\"\n{extra}")).unwrap();
     let mut child = Reaped(
-        Command::new(touchline_binary())
+        touchline_command(dir)
             .args(["serve", "--bind", "127.0.0.1:0", "--config"])
             .arg(&config)
             .arg("--data-dir")
@@ -1152,7 +1173,7 @@ async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
     };
     child.kill().unwrap();
     child.wait().unwrap();
-    let store = Store::open(&data).await.unwrap();
+    let store = Store::open_at(&testing::location(&data)).await.unwrap();
     let sessions_before = store.sessions(&SessionFilter::default()).await.unwrap();
     store.close().await;
     assert!(
@@ -1220,7 +1241,7 @@ async fn kill_9_in_the_middle_of_a_job_then_the_restart_resumes_it() {
     assert!(term.success());
     let status = child.wait().unwrap();
     assert!(status.success(), "{status:?}");
-    let store = Store::open(&data).await.unwrap();
+    let store = Store::open_at(&testing::location(&data)).await.unwrap();
     let s = store
         .session(touchline_store::SessionId(live))
         .await
@@ -1479,7 +1500,7 @@ async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
         ..RetrainConfig::default()
     };
     let signals = JobSignals::default();
-    let registry = Registry::new(Store::open(&data).await.unwrap());
+    let registry = Registry::new(Store::open_at(&testing::location(&data)).await.unwrap());
     let newest = |registry: &Registry| {
         let registry = registry.clone();
         async move {
@@ -1509,7 +1530,7 @@ async fn a_nightly_with_nothing_new_records_that_it_skipped_and_why() {
     registry.store().clone().close().await;
     drop(registry);
     seed_sessions(&data, 200).await;
-    let registry = Registry::new(Store::open(&data).await.unwrap());
+    let registry = Registry::new(Store::open_at(&testing::location(&data)).await.unwrap());
     nightly_firing(&registry, &defaults, &signals).await;
     let (queued, status, _) = newest(&registry).await;
     assert_eq!(status, JobStatus::Queued);
@@ -1603,7 +1624,7 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     // A registered rule set for the agent sessions: Weka's own PART list for the paper's
     // 5,370 instances.
     {
-        let store = Store::open(&data).await.unwrap();
+        let store = Store::open_at(&testing::location(&data)).await.unwrap();
         let registry = touchline_app::registry::Registry::new(store.clone());
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../services/learner/tests/data/golden/robosoccer_5370.default.rules.txt");
@@ -1670,7 +1691,7 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
             let _ = tokio::time::timeout(DEADLINE, c).await;
         }
         // What the store holds now (opened without a daemon: the restart marks the cut ones).
-        let store = Store::open(&data).await.unwrap();
+        let store = Store::open_at(&testing::location(&data)).await.unwrap();
         for s in store.sessions(&SessionFilter::default()).await.unwrap() {
             if s.status == SessionStatus::Complete && !complete.iter().any(|(id, _)| *id == s.id.0)
             {
@@ -1720,7 +1741,7 @@ async fn load_and_fault_live_sessions_and_a_job_survive_repeated_kill_9() {
     );
     stop(&mut child);
 
-    let store = Store::open(&data).await.unwrap();
+    let store = Store::open_at(&testing::location(&data)).await.unwrap();
     let sessions = store.sessions(&SessionFilter::default()).await.unwrap();
     let mut interrupted = 0;
     for s in &sessions {
@@ -1863,7 +1884,7 @@ async fn sigterm_finishes_a_live_human_session_whose_viewer_died_mid_stream() {
         status.is_some_and(|s| s.success()),
         "the daemon did not exit within 40 s of SIGTERM: {status:?}"
     );
-    let store = Store::open(&data).await.unwrap();
+    let store = Store::open_at(&testing::location(&data)).await.unwrap();
     let s = store.session(touchline_store::SessionId(id)).await.unwrap();
     assert_eq!(s.status, SessionStatus::Complete);
     store.close().await;
@@ -1871,7 +1892,7 @@ async fn sigterm_finishes_a_live_human_session_whose_viewer_died_mid_stream() {
 
 /// `touchline …` on `data`, succeeding; its stdout.
 fn cli(data: &Path, args: &[&str]) -> Vec<u8> {
-    let out = Command::new(touchline_binary())
+    let out = touchline_command(data)
         .args(args)
         .arg("--data-dir")
         .arg(data)

@@ -7,6 +7,7 @@ use std::fmt;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use touchline_app::settings::{InvalidSetting, RetrainConfig};
+use touchline_store::{Catalogue, StoreLocation};
 
 /// The address `serve` binds when given none.
 pub const DEFAULT_BIND: &str = "127.0.0.1:7878";
@@ -14,6 +15,11 @@ pub const DEFAULT_BIND: &str = "127.0.0.1:7878";
 pub const DEFAULT_DATA_DIR: &str = "touchline-data";
 /// The environment variable naming the data directory.
 pub const DATA_DIR_ENV: &str = "TOUCHLINE_DATA_DIR";
+/// The environment variable naming the catalogue (`postgres://…` or a SQLite file): a URL
+/// with a password is better kept out of the command line, which other users can read.
+pub const CATALOGUE_ENV: &str = "TOUCHLINE_CATALOGUE";
+/// The environment variable naming the MCAP folder.
+pub const MCAP_DIR_ENV: &str = "TOUCHLINE_MCAP_DIR";
 
 /// Everything that can be wrong with the configuration.
 #[derive(Debug, thiserror::Error)]
@@ -98,6 +104,38 @@ pub struct ServeArgs {
     pub token_file: Option<PathBuf>,
     /// `--config FILE`.
     pub config_file: Option<PathBuf>,
+    /// `--catalogue URL`.
+    pub catalogue: Option<String>,
+    /// `--mcap-dir DIR`.
+    pub mcap_dir: Option<PathBuf>,
+}
+
+/// The environment variables the configuration reads, passed in so that tests need not
+/// touch the process environment ([`ConfigEnv::from_process`] reads the real ones).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ConfigEnv {
+    /// [`DATA_DIR_ENV`].
+    pub data_dir: Option<PathBuf>,
+    /// [`CATALOGUE_ENV`].
+    pub catalogue: Option<String>,
+    /// [`MCAP_DIR_ENV`].
+    pub mcap_dir: Option<PathBuf>,
+}
+
+impl ConfigEnv {
+    /// The process's variables (an empty one counts as unset).
+    pub fn from_process() -> ConfigEnv {
+        let path = |name: &str| {
+            std::env::var_os(name)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from)
+        };
+        ConfigEnv {
+            data_dir: path(DATA_DIR_ENV),
+            catalogue: std::env::var(CATALOGUE_ENV).ok().filter(|v| !v.is_empty()),
+            mcap_dir: path(MCAP_DIR_ENV),
+        }
+    }
 }
 
 /// The API token that write endpoints require (never printed).
@@ -227,6 +265,10 @@ struct ScheduleFile {
 struct ConfigFile {
     bind: Option<String>,
     data_dir: Option<PathBuf>,
+    /// `postgres://…` (a catalogue several machines share) or a SQLite file.
+    catalogue: Option<String>,
+    /// The MCAP folder (every machine sharing the catalogue mounts it).
+    mcap_dir: Option<PathBuf>,
     token_file: Option<PathBuf>,
     schedule: ScheduleFile,
     human: HumanConfig,
@@ -240,8 +282,13 @@ struct ConfigFile {
 pub struct Config {
     /// Where to listen.
     pub bind: SocketAddr,
-    /// The data directory (catalogue and MCAP files).
+    /// The data directory (the embedded catalogue and MCAP folder unless
+    /// [`Config::catalogue`] and [`Config::mcap_dir`] say otherwise; the lock file).
     pub data_dir: PathBuf,
+    /// The catalogue; `None` is the embedded SQLite file in the data directory.
+    pub catalogue: Option<Catalogue>,
+    /// The MCAP folder; `None` is `mcap/` in the data directory.
+    pub mcap_dir: Option<PathBuf>,
     /// The token write endpoints require, when set.
     pub token: Option<ApiToken>,
     /// When the nightly retrain runs (UTC); `None` runs it only on demand. `from_args`
@@ -267,6 +314,8 @@ impl Config {
         Config {
             bind: SocketAddr::from(([127, 0, 0, 1], 7878)),
             data_dir: data_dir.into(),
+            catalogue: None,
+            mcap_dir: None,
             token: None,
             nightly: None,
             human: HumanConfig::default(),
@@ -277,6 +326,15 @@ impl Config {
         }
     }
 
+    /// Where the store lives: the catalogue and MCAP folder set, or the data directory's.
+    pub fn store_location(&self) -> StoreLocation {
+        StoreLocation::new(
+            &self.data_dir,
+            self.catalogue.clone(),
+            self.mcap_dir.clone(),
+        )
+    }
+
     /// Validates the command line (over the config file, over the defaults). `env_data_dir`
     /// is the value of [`DATA_DIR_ENV`], passed in so that tests need not touch the process
     /// environment.
@@ -284,6 +342,17 @@ impl Config {
         args: &ServeArgs,
         env_data_dir: Option<PathBuf>,
     ) -> Result<Config, ConfigError> {
+        let env = ConfigEnv {
+            data_dir: env_data_dir,
+            ..ConfigEnv::default()
+        };
+        Config::from_args_and_env(args, &env)
+    }
+
+    /// Validates the command line, over the environment, over the config file, over the
+    /// defaults.
+    pub fn from_args_and_env(args: &ServeArgs, env: &ConfigEnv) -> Result<Config, ConfigError> {
+        let env_data_dir = env.data_dir.clone();
         let file = match &args.config_file {
             None => ConfigFile::default(),
             Some(path) => read_config_file(path)?,
@@ -321,6 +390,24 @@ impl Config {
             .or(env_data_dir.filter(|p| !p.as_os_str().is_empty()))
             .or(file.data_dir.clone())
             .unwrap_or_else(|| PathBuf::from(DEFAULT_DATA_DIR));
+        let catalogue = match args
+            .catalogue
+            .as_ref()
+            .or(env.catalogue.as_ref())
+            .or(file.catalogue.as_ref())
+        {
+            None => None,
+            Some(text) => Some(Catalogue::parse(text).map_err(|e| ConfigError::Invalid {
+                field: "catalogue",
+                reason: e.to_string(),
+            })?),
+        };
+        let mcap_dir = args
+            .mcap_dir
+            .clone()
+            .or(env.mcap_dir.clone())
+            .or(file.mcap_dir.clone())
+            .filter(|p| !p.as_os_str().is_empty());
         let token = match args.token_file.as_ref().or(file.token_file.as_ref()) {
             None => None,
             Some(path) => Some(read_token(path)?),
@@ -331,6 +418,8 @@ impl Config {
         let config = Config {
             bind,
             data_dir,
+            catalogue,
+            mcap_dir,
             token,
             nightly,
             human: file.human,
@@ -470,6 +559,64 @@ mod tests {
         );
         assert_eq!(with("").unwrap().as_deref(), Some("0 3 * * *"));
         assert!(Config::for_data_dir("d").nightly.is_none());
+    }
+
+    #[test]
+    fn catalogue_and_mcap_dir_take_the_flag_over_the_env_over_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(
+            &path,
+            "data_dir = \"/srv/d\"\ncatalogue = \"postgres://file:pw@db/t\"\nmcap_dir = \"/mnt/mcap\"\n",
+        )
+        .unwrap();
+        let file_only = ServeArgs {
+            config_file: Some(path.clone()),
+            ..ServeArgs::default()
+        };
+        let c = Config::from_args(&file_only, None).unwrap();
+        assert_eq!(
+            c.catalogue,
+            Some(Catalogue::Postgres("postgres://file:pw@db/t".into()))
+        );
+        assert_eq!(c.mcap_dir, Some(PathBuf::from("/mnt/mcap")));
+        let location = c.store_location();
+        assert_eq!(location.mcap_dir, PathBuf::from("/mnt/mcap"));
+        assert_eq!(location.data_dir, PathBuf::from("/srv/d"));
+        let env = ConfigEnv {
+            catalogue: Some("postgres://env@db/t".into()),
+            mcap_dir: Some("/env/mcap".into()),
+            ..ConfigEnv::default()
+        };
+        let c = Config::from_args_and_env(&file_only, &env).unwrap();
+        assert_eq!(
+            c.catalogue,
+            Some(Catalogue::Postgres("postgres://env@db/t".into()))
+        );
+        assert_eq!(c.mcap_dir, Some(PathBuf::from("/env/mcap")));
+        let flags = ServeArgs {
+            catalogue: Some("sqlite:/x/cat.sqlite".into()),
+            mcap_dir: Some("/flag/mcap".into()),
+            ..file_only.clone()
+        };
+        let c = Config::from_args_and_env(&flags, &env).unwrap();
+        assert_eq!(c.catalogue, Some(Catalogue::Sqlite("/x/cat.sqlite".into())));
+        assert_eq!(c.mcap_dir, Some(PathBuf::from("/flag/mcap")));
+        // The defaults: the embedded catalogue and MCAP folder of the data directory.
+        let c = Config::from_args(&ServeArgs::default(), Some("/tmp/x".into())).unwrap();
+        assert_eq!((c.catalogue.clone(), c.mcap_dir.clone()), (None, None));
+        assert_eq!(c.store_location(), StoreLocation::in_data_dir("/tmp/x"));
+        // A catalogue the store cannot open is refused by name, its password not shown.
+        let bad = ServeArgs {
+            catalogue: Some("mysql://me:secret@db/t".into()),
+            ..ServeArgs::default()
+        };
+        let err = Config::from_args(&bad, None).unwrap_err().to_string();
+        assert!(
+            err.starts_with("catalogue: catalogue mysql://me:***@db/t: unknown kind"),
+            "{err}"
+        );
+        assert!(!err.contains("secret"), "{err}");
     }
 
     #[test]

@@ -18,7 +18,7 @@ pub mod lock;
 pub mod pages;
 pub mod viewing;
 
-pub use config::{Config, ConfigError, ServeArgs};
+pub use config::{Config, ConfigEnv, ConfigError, ServeArgs};
 pub use touchline_app::AppError;
 
 use crate::jobs::{JobSignals, SHUTDOWN_GRACE};
@@ -88,7 +88,7 @@ pub struct AppState {
 /// it listens; [`run`] opens the store again for good.
 pub async fn preflight(config: &Config) -> Result<(), AppError> {
     let lock = DataDirLock::acquire(&config.data_dir)?;
-    let store = Store::open(&config.data_dir).await?;
+    let store = Store::open_at(&config.store_location()).await?;
     store.close().await;
     drop(lock);
     Ok(())
@@ -99,7 +99,7 @@ pub async fn preflight(config: &Config) -> Result<(), AppError> {
 /// again (or failed after too many attempts).
 pub async fn open_data_dir(config: &Config) -> Result<(DataDirLock, Registry), AppError> {
     let lock = DataDirLock::acquire(&config.data_dir)?;
-    let store = Store::open(&config.data_dir).await?;
+    let store = Store::open_at(&config.store_location()).await?;
     let registry = Registry::new(store);
     let (resumed, failed) = registry.recover_jobs(config.jobs.max_attempts).await?;
     for id in &resumed {

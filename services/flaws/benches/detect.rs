@@ -142,7 +142,7 @@ fn fixture() -> &'static StatsFixture {
     })
 }
 
-async fn generate(pool: &sqlx::SqlitePool, sessions: u32) {
+async fn generate(pool: &sqlx::AnyPool, sessions: u32) {
     let kinds = ["kick-forever", "turn-cycle", "collision-stuck", "no-effect"];
     let scenarios = ["find-ball", "dribble-static", "match"];
     let session_kinds = ["agent", "agent", "synthetic", "human"];
@@ -248,16 +248,31 @@ fn write_cost() -> (Duration, Duration) {
             }
         }
         let without_dir = tempfile::tempdir().expect("temp dir");
-        let pool = sqlx::SqlitePool::connect_with(
-            sqlx::sqlite::SqliteConnectOptions::new()
-                .filename(without_dir.path().join(touchline_store::CATALOGUE_FILE))
-                .create_if_missing(true)
-                .journal_mode(sqlx::sqlite::SqliteJournalMode::Wal)
-                .synchronous(sqlx::sqlite::SqliteSynchronous::Normal)
-                .foreign_keys(true),
-        )
-        .await
-        .expect("pool");
+        // The store's own settings (WAL, synchronous NORMAL, foreign keys), through the Any
+        // driver its pool uses.
+        sqlx::any::install_default_drivers();
+        let url = format!(
+            "sqlite://{}?mode=rwc",
+            without_dir
+                .path()
+                .join(touchline_store::CATALOGUE_FILE)
+                .display()
+        );
+        let pool = sqlx::any::AnyPoolOptions::new()
+            .after_connect(|conn, _| {
+                Box::pin(async move {
+                    sqlx::Executor::execute(
+                        &mut *conn,
+                        "PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL; \
+                         PRAGMA foreign_keys = ON;",
+                    )
+                    .await?;
+                    Ok(())
+                })
+            })
+            .connect(&url)
+            .await
+            .expect("pool");
         sqlx::migrate::Migrator::new(first_four.path())
             .await
             .expect("migrator")

@@ -29,11 +29,16 @@ pub struct Recorder {
 impl Store {
     /// Opens the store in `data_dir` (see [`crate::Store::open`]).
     pub fn open(data_dir: impl AsRef<Path>) -> Result<Store, StoreError> {
+        Store::open_at(&crate::StoreLocation::in_data_dir(data_dir))
+    }
+
+    /// Opens the store at `location` (see [`crate::Store::open_at`]).
+    pub fn open_at(location: &crate::StoreLocation) -> Result<Store, StoreError> {
         let runtime = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
-            .map_err(StoreError::io(data_dir.as_ref()))?;
-        let inner = runtime.block_on(crate::Store::open(data_dir))?;
+            .map_err(StoreError::io(&location.data_dir))?;
+        let inner = runtime.block_on(crate::Store::open_at(location))?;
         Ok(Store {
             inner,
             runtime: Arc::new(runtime),

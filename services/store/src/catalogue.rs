@@ -1,13 +1,14 @@
-//! The SQLite catalogue (sqlx, WAL mode): opening and migrating it, session rows and queries.
+//! The catalogue (sqlx's Any driver over SQLite in WAL mode or PostgreSQL): opening and
+//! migrating it, session rows and queries.
 
+use crate::location::{Backend, Catalogue, Sql, StoreLocation};
 use crate::schema::{ControlledPlayer, Outcome, ServerInfo, ServerMode, SessionKind, Side};
 use crate::{time, RuleSetVersion, SessionId, StoreError};
 use serde::Serialize;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use sqlx::{QueryBuilder, Sqlite, SqlitePool};
+use sqlx::any::AnyPoolOptions;
+use sqlx::AnyPool;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 /// Name of the catalogue file inside the data directory.
 pub const CATALOGUE_FILE: &str = "touchline.sqlite";
@@ -227,9 +228,15 @@ struct RawSession {
 const SESSION_COLUMNS: &str = "s.id, s.kind, s.scenario, s.seed, s.policy, s.rule_set_version, \
      s.server_mode, s.server_address, s.protocol_version, s.controlled_side, s.controlled_unum, \
      s.started_at_ms, s.ended_at_ms, s.cycles, s.result, s.goals_for, s.goals_against, s.status, \
-     s.mcap_path, s.mcap_size_bytes, s.repaired_at_ms, s.purged, \
-     (SELECT group_concat(t.tag, char(31)) FROM (SELECT tag FROM session_tags \
-      WHERE session_id = s.id ORDER BY tag) t) AS tags";
+     s.mcap_path, s.mcap_size_bytes, s.repaired_at_ms, s.purged";
+
+/// The tags column: one string of a session's tags joined by [`TAG_SEPARATOR`] (SQLite's
+/// `group_concat` is PostgreSQL's `string_agg`; the reader sorts them either way).
+const SQLITE_TAGS: &str = "(SELECT group_concat(t.tag, char(31)) FROM (SELECT tag FROM \
+     session_tags WHERE session_id = s.id ORDER BY tag) t) AS tags";
+const POSTGRES_TAGS: &str =
+    "(SELECT string_agg(t.tag, chr(31) ORDER BY t.tag) FROM session_tags t \
+     WHERE t.session_id = s.id) AS tags";
 
 /// Separator of tags inside one `group_concat` value; tags may not contain it.
 const TAG_SEPARATOR: char = '\u{1f}';
@@ -253,7 +260,7 @@ fn to_u64(id: SessionId, column: &'static str, value: i64) -> Result<u64, StoreE
 }
 
 impl RawSession {
-    fn into_row(self, data_dir: &Path) -> Result<SessionRow, StoreError> {
+    fn into_row(self, store: &Store) -> Result<SessionRow, StoreError> {
         let id = SessionId(self.id);
         let bad = |column: &'static str, value: &str, expected: &'static str| StoreError::BadRow {
             id,
@@ -318,7 +325,7 @@ impl RawSession {
             goals_for: to_u32(id, "goals_for", self.goals_for)?,
             goals_against: to_u32(id, "goals_against", self.goals_against)?,
             status,
-            mcap_path: data_dir.join(&self.mcap_path),
+            mcap_path: store.resolve_mcap(&self.mcap_path),
             mcap_size_bytes: to_u64(id, "mcap_size_bytes", self.mcap_size_bytes)?,
             repaired_at_ms: self.repaired_at_ms,
             purged: self.purged != 0,
@@ -349,75 +356,163 @@ fn probe_mcap_dir(mcap_dir: &Path) -> Result<(), StoreError> {
         })
 }
 
-/// A catalogue SQLite opened read-only (a read-only file or folder) answers reads and fails
-/// every write: rewriting the schema version it already has finds out.
-async fn probe_catalogue(pool: &SqlitePool, db_path: &Path) -> Result<(), StoreError> {
-    let version: i64 = sqlx::query_scalar("PRAGMA user_version")
-        .fetch_one(pool)
-        .await
-        .map_err(|source| StoreError::Database {
-            path: db_path.to_path_buf(),
-            source,
-        })?;
-    sqlx::query(&format!("PRAGMA user_version = {version}"))
-        .execute(pool)
-        .await
-        .map_err(|e| StoreError::NotWritable {
-            path: db_path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+/// A catalogue opened read-only (a read-only SQLite file or folder, a PostgreSQL hot standby
+/// or a role without write rights) answers reads and fails every write: a write that changes
+/// nothing finds out.
+async fn probe_catalogue(
+    pool: &AnyPool,
+    backend: Backend,
+    catalogue: &str,
+) -> Result<(), StoreError> {
+    let not_writable = |e: sqlx::Error| StoreError::NotWritable {
+        path: PathBuf::from(catalogue),
+        reason: e.to_string(),
+    };
+    match backend {
+        Backend::Sqlite => {
+            // Rewriting the schema version it already has.
+            let version: i64 = sqlx::query_scalar("PRAGMA user_version")
+                .fetch_one(pool)
+                .await
+                .map_err(|source| StoreError::Database {
+                    catalogue: catalogue.to_string(),
+                    source,
+                })?;
+            sqlx::query(&format!("PRAGMA user_version = {version}"))
+                .execute(pool)
+                .await
+                .map_err(not_writable)?;
+        }
+        Backend::Postgres => {
+            // An update of no row still needs a writable transaction and the right to write.
+            sqlx::query("UPDATE _sqlx_migrations SET version = version WHERE version < 0")
+                .execute(pool)
+                .await
+                .map_err(not_writable)?;
+        }
+    }
     Ok(())
 }
 
-/// The session store: the catalogue and the MCAP folder of one data directory.
+/// The SQLite migrations (`migrations/`) and their PostgreSQL twins (`migrations/postgres/`).
+static SQLITE_MIGRATIONS: sqlx::migrate::Migrator = sqlx::migrate!("../../migrations");
+static POSTGRES_MIGRATIONS: sqlx::migrate::Migrator = sqlx::migrate!("../../migrations/postgres");
+
+/// A SQLite file as an sqlx URL (`mode=rwc`: created when missing); `%`, `?` and `#` in the
+/// path are percent-encoded so that they stay part of it.
+fn sqlite_url(path: &Path) -> String {
+    let path = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut url = String::from("sqlite://");
+    for c in path.to_string_lossy().chars() {
+        match c {
+            '%' => url.push_str("%25"),
+            '?' => url.push_str("%3F"),
+            '#' => url.push_str("%23"),
+            c => url.push(c),
+        }
+    }
+    url.push_str("?mode=rwc");
+    url
+}
+
+/// Opens the pool of a catalogue. SQLite gets the connection settings the store has always
+/// had: WAL, `synchronous = NORMAL`, foreign keys, and a 10 s busy timeout (recorders and the
+/// daemon write at once). A PostgreSQL database that does not exist yet is created.
+async fn connect(catalogue: &Catalogue, name: &str) -> Result<AnyPool, StoreError> {
+    sqlx::any::install_default_drivers();
+    let db_err = |source| StoreError::Database {
+        catalogue: name.to_string(),
+        source,
+    };
+    match catalogue {
+        Catalogue::Sqlite(path) => AnyPoolOptions::new()
+            .max_connections(4)
+            .after_connect(|conn, _meta| {
+                Box::pin(async move {
+                    // The busy timeout first: switching to WAL takes a lock another
+                    // connection may hold.
+                    sqlx::Executor::execute(
+                        &mut *conn,
+                        "PRAGMA busy_timeout = 10000; PRAGMA journal_mode = WAL; \
+                         PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON;",
+                    )
+                    .await?;
+                    Ok(())
+                })
+            })
+            .connect(&sqlite_url(path))
+            .await
+            .map_err(db_err),
+        Catalogue::Postgres(url) => {
+            use sqlx::migrate::MigrateDatabase as _;
+            if !sqlx::Postgres::database_exists(url).await.map_err(db_err)? {
+                // Another process may create it at the same moment: what counts is that it
+                // exists afterwards.
+                if let Err(e) = sqlx::Postgres::create_database(url).await {
+                    if !sqlx::Postgres::database_exists(url).await.map_err(db_err)? {
+                        return Err(db_err(e));
+                    }
+                }
+            }
+            AnyPoolOptions::new()
+                .max_connections(8)
+                .connect(url)
+                .await
+                .map_err(db_err)
+        }
+    }
+}
+
+/// The session store: a catalogue and a folder of MCAP files.
 #[derive(Debug, Clone)]
 pub struct Store {
-    pub(crate) pool: SqlitePool,
+    pub(crate) pool: AnyPool,
+    backend: Backend,
     data_dir: PathBuf,
-    db_path: PathBuf,
+    mcap_dir: PathBuf,
+    catalogue: Catalogue,
+    /// The catalogue as errors name it (a URL's password redacted).
+    catalogue_name: String,
 }
 
 impl Store {
-    /// Opens (creating if needed) the store in `data_dir`, applies pending migrations, and
-    /// marks every `recording` session whose writer is gone as `interrupted`.
+    /// Opens (creating if needed) the embedded store in `data_dir` (see [`Store::open_at`]).
     pub async fn open(data_dir: impl AsRef<Path>) -> Result<Store, StoreError> {
-        let data_dir = data_dir.as_ref().to_path_buf();
-        let mcap_dir = data_dir.join(MCAP_DIR);
+        Store::open_at(&StoreLocation::in_data_dir(data_dir)).await
+    }
+
+    /// Opens (creating if needed) the store at `location`, applies pending migrations, and
+    /// marks every `recording` session whose writer is gone as `interrupted`.
+    pub async fn open_at(location: &StoreLocation) -> Result<Store, StoreError> {
+        let data_dir = location.data_dir.clone();
+        let mcap_dir = location.mcap_dir.clone();
         std::fs::create_dir_all(&mcap_dir).map_err(|e| StoreError::NotWritable {
             path: mcap_dir.clone(),
             reason: format!("cannot create it: {e}"),
         })?;
         // Every recording writes here: find out now, not at the first session.
         probe_mcap_dir(&mcap_dir)?;
-        let db_path = data_dir.join(CATALOGUE_FILE);
-        let options = SqliteConnectOptions::new()
-            .filename(&db_path)
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
-            .foreign_keys(true)
-            .busy_timeout(Duration::from_secs(10));
-        let pool = SqlitePoolOptions::new()
-            .max_connections(4)
-            .connect_with(options)
-            .await
-            .map_err(|source| StoreError::Database {
-                path: db_path.clone(),
-                source,
-            })?;
-        sqlx::migrate!("../../migrations")
+        let catalogue = location.catalogue.clone();
+        let backend = catalogue.backend();
+        let name = catalogue.to_string();
+        let pool = connect(&catalogue, &name).await?;
+        let migrator = match backend {
+            Backend::Sqlite => &SQLITE_MIGRATIONS,
+            Backend::Postgres => &POSTGRES_MIGRATIONS,
+        };
+        migrator
             .run(&pool)
             .await
             .map_err(|source| StoreError::Migrate {
-                path: db_path.clone(),
+                catalogue: name.clone(),
                 source,
             })?;
-        probe_catalogue(&pool, &db_path).await?;
+        probe_catalogue(&pool, backend, &name).await?;
         let sessions: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM sessions")
             .fetch_one(&pool)
             .await
             .map_err(|source| StoreError::Database {
-                path: db_path.clone(),
+                catalogue: name.clone(),
                 source,
             })?;
         if sessions == 0 {
@@ -429,7 +524,7 @@ impl Store {
             if files > 0 {
                 pool.close().await;
                 return Err(StoreError::OrphanedRecordings {
-                    catalogue: db_path,
+                    catalogue: name,
                     mcap_dir,
                     files,
                 });
@@ -437,8 +532,11 @@ impl Store {
         }
         let store = Store {
             pool,
+            backend,
             data_dir,
-            db_path,
+            mcap_dir,
+            catalogue,
+            catalogue_name: name,
         };
         store.mark_interrupted().await?;
         Ok(store)
@@ -447,8 +545,8 @@ impl Store {
     /// Whether the store can still record: the MCAP folder takes a new file and the
     /// catalogue a write (the checks `open` makes, again, for a health check while running).
     pub async fn check_writable(&self) -> Result<(), StoreError> {
-        probe_mcap_dir(&self.data_dir.join(MCAP_DIR))?;
-        probe_catalogue(&self.pool, &self.db_path).await
+        probe_mcap_dir(&self.mcap_dir)?;
+        probe_catalogue(&self.pool, self.backend, &self.catalogue_name).await
     }
 
     /// The data directory.
@@ -456,20 +554,64 @@ impl Store {
         &self.data_dir
     }
 
-    /// The SQLite catalogue file.
-    pub fn catalogue_path(&self) -> &Path {
-        &self.db_path
+    /// The folder of MCAP files.
+    pub fn mcap_dir(&self) -> &Path {
+        &self.mcap_dir
     }
 
-    /// The connection pool, for the crates that add tables in later migrations.
-    pub fn pool(&self) -> &SqlitePool {
+    /// The catalogue database.
+    pub fn catalogue(&self) -> &Catalogue {
+        &self.catalogue
+    }
+
+    /// The catalogue's engine, for the few statements that differ between them.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The SQLite catalogue file, when the catalogue is one.
+    pub fn catalogue_path(&self) -> Option<&Path> {
+        match &self.catalogue {
+            Catalogue::Sqlite(path) => Some(path),
+            Catalogue::Postgres(_) => None,
+        }
+    }
+
+    /// The connection pool, for the crates that add tables in later migrations. Queries on
+    /// it are written once for both engines: numbered placeholders (`$1`), no SQLite-only
+    /// functions, BIGINT results (see ARCHITECTURE.md's store notes).
+    pub fn pool(&self) -> &AnyPool {
         &self.pool
     }
 
     pub(crate) fn db_err(&self) -> impl FnOnce(sqlx::Error) -> StoreError + '_ {
         move |source| StoreError::Database {
-            path: self.db_path.clone(),
+            catalogue: self.catalogue_name.clone(),
             source,
+        }
+    }
+
+    /// The columns of a [`RawSession`] (`s` is the sessions table).
+    fn session_columns(&self) -> String {
+        let tags = match self.backend {
+            Backend::Sqlite => SQLITE_TAGS,
+            Backend::Postgres => POSTGRES_TAGS,
+        };
+        format!("{SESSION_COLUMNS}, {tags}")
+    }
+
+    /// The file of a stored MCAP path. Paths are stored as `mcap/session-NNNNNN.mcap` (relative
+    /// to the data directory, as the embedded store always wrote them) and resolved against
+    /// the MCAP folder, so that every machine sharing a catalogue finds the file under its
+    /// own mount point.
+    pub(crate) fn resolve_mcap(&self, stored: &str) -> PathBuf {
+        let stored_path = Path::new(stored);
+        if stored_path.is_absolute() {
+            return stored_path.to_path_buf();
+        }
+        match stored_path.strip_prefix(MCAP_DIR) {
+            Ok(rest) => self.mcap_dir.join(rest),
+            Err(_) => self.data_dir.join(stored_path),
         }
     }
 
@@ -486,7 +628,7 @@ impl Store {
                 .await
                 .map_err(self.db_err())?;
         for (id, rel_path) in rows {
-            let path = self.data_dir.join(&rel_path);
+            let path = self.resolve_mcap(&rel_path);
             if crate::recorder::writer_alive(&path)? {
                 continue;
             }
@@ -497,8 +639,8 @@ impl Store {
             };
             tracing::warn!(session = id, path = %path.display(), cycles, "session writer is gone: marking it interrupted");
             sqlx::query(
-                "UPDATE sessions SET status = 'interrupted', cycles = ?, mcap_size_bytes = ?, \
-                 ended_at_ms = COALESCE(?, ended_at_ms) WHERE id = ? AND status = 'recording'",
+                "UPDATE sessions SET status = 'interrupted', cycles = $1, mcap_size_bytes = $2, \
+                 ended_at_ms = COALESCE($3, ended_at_ms) WHERE id = $4 AND status = 'recording'",
             )
             .bind(i64::try_from(cycles).unwrap_or(i64::MAX))
             .bind(i64::try_from(size).unwrap_or(i64::MAX))
@@ -551,10 +693,11 @@ impl Store {
             }
         }
         let mut tx = self.pool.begin().await.map_err(self.db_err())?;
-        let result = sqlx::query(
+        let id: i64 = sqlx::query_scalar(
             "INSERT INTO sessions (kind, scenario, seed, policy, rule_set_version, server_mode, \
              server_address, protocol_version, controlled_side, controlled_unum, started_at_ms, \
-             status, mcap_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', '')",
+             status, mcap_path) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, 'recording', '') \
+             RETURNING id",
         )
         .bind(meta.kind.as_str())
         .bind(&meta.scenario)
@@ -567,12 +710,12 @@ impl Store {
         .bind(meta.controlled.side.as_str())
         .bind(i64::from(meta.controlled.unum))
         .bind(started_at_ms)
-        .execute(&mut *tx)
+        .fetch_one(&mut *tx)
         .await
         .map_err(self.db_err())?;
-        let id = SessionId(result.last_insert_rowid());
+        let id = SessionId(id);
         let rel_path = format!("{MCAP_DIR}/session-{:06}.mcap", id.0);
-        sqlx::query("UPDATE sessions SET mcap_path = ? WHERE id = ?")
+        sqlx::query("UPDATE sessions SET mcap_path = $1 WHERE id = $2")
             .bind(&rel_path)
             .bind(id.0)
             .execute(&mut *tx)
@@ -582,7 +725,7 @@ impl Store {
         tags.sort();
         tags.dedup();
         for tag in &tags {
-            sqlx::query("INSERT INTO session_tags (session_id, tag) VALUES (?, ?)")
+            sqlx::query("INSERT INTO session_tags (session_id, tag) VALUES ($1, $2)")
                 .bind(id.0)
                 .bind(tag)
                 .execute(&mut *tx)
@@ -590,18 +733,18 @@ impl Store {
                 .map_err(self.db_err())?;
         }
         tx.commit().await.map_err(self.db_err())?;
-        Ok((id, self.data_dir.join(rel_path)))
+        Ok((id, self.resolve_mcap(&rel_path)))
     }
 
     /// Removes the row of a session whose file could not even be created.
     pub(crate) async fn forget_session(&self, id: SessionId) -> Result<(), StoreError> {
         let mut tx = self.pool.begin().await.map_err(self.db_err())?;
-        sqlx::query("DELETE FROM session_tags WHERE session_id = ?")
+        sqlx::query("DELETE FROM session_tags WHERE session_id = $1")
             .bind(id.0)
             .execute(&mut *tx)
             .await
             .map_err(self.db_err())?;
-        sqlx::query("DELETE FROM sessions WHERE id = ?")
+        sqlx::query("DELETE FROM sessions WHERE id = $1")
             .bind(id.0)
             .execute(&mut *tx)
             .await
@@ -611,20 +754,23 @@ impl Store {
 
     /// One session; [`StoreError::UnknownSession`] when there is none with this id.
     pub async fn session(&self, id: SessionId) -> Result<SessionRow, StoreError> {
-        let sql = format!("SELECT {SESSION_COLUMNS} FROM sessions s WHERE s.id = ?");
+        let sql = format!(
+            "SELECT {} FROM sessions s WHERE s.id = $1",
+            self.session_columns()
+        );
         let raw: Option<RawSession> = sqlx::query_as(&sql)
             .bind(id.0)
             .fetch_optional(&self.pool)
             .await
             .map_err(self.db_err())?;
-        raw.ok_or(StoreError::UnknownSession(id))?
-            .into_row(&self.data_dir)
+        raw.ok_or(StoreError::UnknownSession(id))?.into_row(self)
     }
 
     /// The sessions a filter selects, oldest first.
     pub async fn sessions(&self, filter: &SessionFilter) -> Result<Vec<SessionRow>, StoreError> {
-        let mut query: QueryBuilder<Sqlite> = QueryBuilder::new(format!(
-            "SELECT {SESSION_COLUMNS} FROM sessions s WHERE 1 = 1"
+        let mut query = Sql::new(format!(
+            "SELECT {} FROM sessions s WHERE 1 = 1",
+            self.session_columns()
         ));
         if let Some(kind) = filter.kind {
             query.push(" AND s.kind = ").push_bind(kind.as_str());
@@ -659,16 +805,13 @@ impl Store {
                 query.push(" OFFSET ").push_bind(i64::from(offset));
             }
         } else if let Some(offset) = filter.offset {
-            query.push(" LIMIT -1 OFFSET ").push_bind(i64::from(offset));
+            // No LIMIT both engines read as "all" (SQLite: -1, PostgreSQL: ALL): the largest.
+            query
+                .push(" LIMIT 9223372036854775807 OFFSET ")
+                .push_bind(i64::from(offset));
         }
-        let raws: Vec<RawSession> = query
-            .build_query_as()
-            .fetch_all(&self.pool)
-            .await
-            .map_err(self.db_err())?;
-        raws.into_iter()
-            .map(|r| r.into_row(&self.data_dir))
-            .collect()
+        let raws: Vec<RawSession> = query.fetch_all(&self.pool).await.map_err(self.db_err())?;
+        raws.into_iter().map(|r| r.into_row(self)).collect()
     }
 
     /// The episodes of a session, in order.
@@ -676,7 +819,7 @@ impl Store {
         self.session(id).await?;
         let raws: Vec<RawEpisode> = sqlx::query_as(
             "SELECT session_id, episode_index, first_cycle, last_cycle, result, goals_for, \
-             goals_against FROM episodes WHERE session_id = ? ORDER BY episode_index",
+             goals_against FROM episodes WHERE session_id = $1 ORDER BY episode_index",
         )
         .bind(id.0)
         .fetch_all(&self.pool)
@@ -709,8 +852,9 @@ impl Store {
         episode: &crate::schema::EpisodeEnd,
     ) -> Result<(), StoreError> {
         sqlx::query(
-            "INSERT OR IGNORE INTO episodes (session_id, episode_index, first_cycle, last_cycle, \
-             result, goals_for, goals_against) VALUES (?, ?, ?, ?, ?, ?, ?)",
+            "INSERT INTO episodes (session_id, episode_index, first_cycle, last_cycle, \
+             result, goals_for, goals_against) VALUES ($1, $2, $3, $4, $5, $6, $7) \
+             ON CONFLICT (session_id, episode_index) DO NOTHING",
         )
         .bind(id.0)
         .bind(i64::from(episode.index))
@@ -732,8 +876,8 @@ impl Store {
         totals: &SessionTotals,
     ) -> Result<(), StoreError> {
         sqlx::query(
-            "UPDATE sessions SET status = 'complete', ended_at_ms = ?, cycles = ?, result = ?, \
-             goals_for = ?, goals_against = ?, mcap_size_bytes = ? WHERE id = ?",
+            "UPDATE sessions SET status = 'complete', ended_at_ms = $1, cycles = $2, result = $3, \
+             goals_for = $4, goals_against = $5, mcap_size_bytes = $6 WHERE id = $7",
         )
         .bind(totals.ended_at_ms)
         .bind(i64::try_from(totals.cycles).unwrap_or(i64::MAX))
@@ -771,8 +915,8 @@ impl Store {
             }
         }
         sqlx::query(
-            "UPDATE sessions SET status = 'deleted', deleted_at_ms = COALESCE(deleted_at_ms, ?), \
-             purged = MAX(purged, ?) WHERE id = ?",
+            "UPDATE sessions SET status = 'deleted', deleted_at_ms = COALESCE(deleted_at_ms, $1), \
+             purged = CASE WHEN purged > $2 THEN purged ELSE $2 END WHERE id = $3",
         )
         .bind(time::now_ms())
         .bind(i64::from(options.purge))
@@ -791,7 +935,7 @@ impl Store {
         size_bytes: u64,
     ) -> Result<(), StoreError> {
         sqlx::query(
-            "UPDATE sessions SET cycles = ?, mcap_size_bytes = ?, repaired_at_ms = ? WHERE id = ?",
+            "UPDATE sessions SET cycles = $1, mcap_size_bytes = $2, repaired_at_ms = $3 WHERE id = $4",
         )
         .bind(i64::try_from(cycles).unwrap_or(i64::MAX))
         .bind(i64::try_from(size_bytes).unwrap_or(i64::MAX))

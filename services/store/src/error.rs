@@ -7,11 +7,11 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     /// The catalogue database could not be opened, migrated or queried.
-    #[error("catalogue {path}: {source}")]
+    #[error("catalogue {catalogue}: {source}")]
     Database {
-        /// The SQLite file.
-        path: PathBuf,
-        /// What SQLite or sqlx said.
+        /// The SQLite file or the PostgreSQL URL (its password redacted).
+        catalogue: String,
+        /// What the database or sqlx said.
         #[source]
         source: sqlx::Error,
     },
@@ -31,18 +31,26 @@ pub enum StoreError {
          away to start an empty store"
     )]
     OrphanedRecordings {
-        /// The SQLite file.
-        catalogue: PathBuf,
+        /// The SQLite file or the PostgreSQL URL (its password redacted).
+        catalogue: String,
         /// The MCAP folder.
         mcap_dir: PathBuf,
         /// How many `.mcap` files it holds.
         files: usize,
     },
+    /// A catalogue named on the command line or in a config file is not one the store opens.
+    #[error("catalogue {value}: {reason}")]
+    BadCatalogue {
+        /// What was given (a URL's password redacted).
+        value: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// A migration failed.
-    #[error("catalogue {path}: migration failed: {source}")]
+    #[error("catalogue {catalogue}: migration failed: {source}")]
     Migrate {
-        /// The SQLite file.
-        path: PathBuf,
+        /// The SQLite file or the PostgreSQL URL (its password redacted).
+        catalogue: String,
         /// What sqlx said.
         #[source]
         source: sqlx::migrate::MigrateError,

@@ -8,6 +8,7 @@
 //! The detectors themselves live in the pure `touchline-flaws` crate; this module knows only
 //! the stored shape, so kinds travel as their stored names (checked against [`FLAW_KINDS`]).
 
+use crate::location::Sql;
 use crate::reader::{for_each_message, ReadMessage, ReadMode, ReadSummary};
 use crate::schema::{
     Action, Channel, CycleRecord, EpisodeEnd, Percept, PlayEvent, RuleFired, SessionKind,
@@ -15,7 +16,6 @@ use crate::schema::{
 };
 use crate::{time, RuleSetVersion, SessionId, SessionStatus, Store, StoreError};
 use serde::Serialize;
-use sqlx::{QueryBuilder, Sqlite};
 use std::fmt;
 use std::path::Path;
 
@@ -386,7 +386,7 @@ struct RawStat {
 impl Store {
     async fn insert_flaws_in(
         &self,
-        tx: &mut sqlx::Transaction<'_, Sqlite>,
+        tx: &mut sqlx::Transaction<'_, sqlx::Any>,
         id: SessionId,
         config_hash: Option<&str>,
         flaws: &[NewFlaw],
@@ -395,11 +395,11 @@ impl Store {
         let mut ids = Vec::with_capacity(flaws.len());
         for flaw in flaws {
             check_kind(&flaw.kind)?;
-            let result = sqlx::query(
+            let result = sqlx::query_scalar(
                 "INSERT INTO flaws (session_id, episode_index, kind, first_cycle, last_cycle, \
-                 config_hash, detected_at_ms) VALUES (?1, (SELECT episode_index FROM episodes \
-                 WHERE session_id = ?1 AND first_cycle <= ?3 AND last_cycle >= ?3 \
-                 ORDER BY episode_index LIMIT 1), ?2, ?3, ?4, ?5, ?6)",
+                 config_hash, detected_at_ms) VALUES ($1, (SELECT episode_index FROM episodes \
+                 WHERE session_id = $1 AND first_cycle <= $3 AND last_cycle >= $3 \
+                 ORDER BY episode_index LIMIT 1), $2, $3, $4, $5, $6) RETURNING id",
             )
             .bind(id.0)
             .bind(&flaw.kind)
@@ -407,15 +407,15 @@ impl Store {
             .bind(i64::from(flaw.last_cycle))
             .bind(config_hash)
             .bind(now)
-            .execute(&mut **tx)
+            .fetch_one(&mut **tx)
             .await
             .map_err(self.db_err())?;
-            let flaw_id = result.last_insert_rowid();
+            let flaw_id: i64 = result;
             for rule in &flaw.rules {
                 sqlx::query(
                     "INSERT INTO flaw_rules (flaw_id, rule_set_version, rule_index, fired_count) \
-                     VALUES (?, ?, ?, ?) ON CONFLICT (flaw_id, rule_set_version, rule_index) \
-                     DO UPDATE SET fired_count = fired_count + excluded.fired_count",
+                     VALUES ($1, $2, $3, $4) ON CONFLICT (flaw_id, rule_set_version, rule_index) \
+                     DO UPDATE SET fired_count = flaw_rules.fired_count + excluded.fired_count",
                 )
                 .bind(flaw_id)
                 .bind(i64::from(rule.rule_set_version.0))
@@ -459,7 +459,7 @@ impl Store {
         self.session(id).await?;
         let mut tx = self.pool.begin().await.map_err(self.db_err())?;
         // flaw_rules rows go with their flaw (ON DELETE CASCADE; foreign keys are on).
-        let removed = sqlx::query("DELETE FROM flaws WHERE session_id = ?")
+        let removed = sqlx::query("DELETE FROM flaws WHERE session_id = $1")
             .bind(id.0)
             .execute(&mut *tx)
             .await
@@ -481,7 +481,7 @@ impl Store {
         self.session(id).await?;
         let raws: Vec<RawFlaw> = sqlx::query_as(
             "SELECT id, episode_index, kind, first_cycle, last_cycle, config_hash, \
-             detected_at_ms FROM flaws WHERE session_id = ? ORDER BY first_cycle, kind, id",
+             detected_at_ms FROM flaws WHERE session_id = $1 ORDER BY first_cycle, kind, id",
         )
         .bind(id.0)
         .fetch_all(&self.pool)
@@ -489,7 +489,7 @@ impl Store {
         .map_err(self.db_err())?;
         let rules: Vec<(i64, i64, i64, i64)> = sqlx::query_as(
             "SELECT r.flaw_id, r.rule_set_version, r.rule_index, r.fired_count FROM flaw_rules r \
-             JOIN flaws f ON f.id = r.flaw_id WHERE f.session_id = ? \
+             JOIN flaws f ON f.id = r.flaw_id WHERE f.session_id = $1 \
              ORDER BY r.flaw_id, r.rule_set_version, r.rule_index",
         )
         .bind(id.0)
@@ -556,19 +556,17 @@ impl Store {
             ),
         };
         // Sums over session kinds: each view row is one session kind's share of a group.
-        let mut sql: QueryBuilder<Sqlite> = QueryBuilder::new(format!(
-            "SELECT {key_columns}, SUM(flaws) AS flaws, SUM(cycles) AS cycles, \
-             SUM(trials) AS trials, SUM(trials_with_flaw) AS trials_with_flaw FROM {view}"
+        // Sums cast back to BIGINT: PostgreSQL sums BIGINT to NUMERIC.
+        let mut sql = Sql::new(format!(
+            "SELECT {key_columns}, CAST(SUM(flaws) AS BIGINT) AS flaws, \
+             CAST(SUM(cycles) AS BIGINT) AS cycles, CAST(SUM(trials) AS BIGINT) AS trials, \
+             CAST(SUM(trials_with_flaw) AS BIGINT) AS trials_with_flaw FROM {view}"
         ));
         if let Some(kind) = query.session_kind {
             sql.push(" WHERE session_kind = ").push_bind(kind.as_str());
         }
         sql.push(format!(" GROUP BY {group} ORDER BY {group}"));
-        let raws: Vec<RawStat> = sql
-            .build_query_as()
-            .fetch_all(&self.pool)
-            .await
-            .map_err(self.db_err())?;
+        let raws: Vec<RawStat> = sql.fetch_all(&self.pool).await.map_err(self.db_err())?;
         let bad = |column: &'static str, value: i64| StoreError::BadRow {
             id: SessionId(0),
             column,
@@ -614,20 +612,17 @@ impl Store {
         session_kind: Option<SessionKind>,
         limit: u32,
     ) -> Result<Vec<TopFlawRule>, StoreError> {
-        let mut sql: QueryBuilder<Sqlite> = QueryBuilder::new(
-            "SELECT rule_set_version, rule_index, SUM(fired_count) AS fired, SUM(flaws) AS flaws \
-             FROM flaw_stats_by_rule",
+        let mut sql = Sql::new(
+            "SELECT rule_set_version, rule_index, CAST(SUM(fired_count) AS BIGINT) AS fired, \
+             CAST(SUM(flaws) AS BIGINT) AS flaws FROM flaw_stats_by_rule",
         );
         if let Some(kind) = session_kind {
             sql.push(" WHERE session_kind = ").push_bind(kind.as_str());
         }
         sql.push(" GROUP BY rule_set_version, rule_index ORDER BY fired DESC, rule_set_version, rule_index LIMIT ")
             .push_bind(i64::from(limit));
-        let rows: Vec<(i64, i64, i64, i64)> = sql
-            .build_query_as()
-            .fetch_all(&self.pool)
-            .await
-            .map_err(self.db_err())?;
+        let rows: Vec<(i64, i64, i64, i64)> =
+            sql.fetch_all(&self.pool).await.map_err(self.db_err())?;
         Ok(rows
             .into_iter()
             .filter_map(|(version, index, fired, flaws)| {

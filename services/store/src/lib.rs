@@ -1,5 +1,6 @@
-//! The session store: a SQLite catalogue (sqlx, WAL mode, `migrations/`) and one MCAP file per
-//! session whose channels are defined in `schema/`.
+//! The session store: a catalogue (sqlx; embedded SQLite in WAL mode by default, or a shared
+//! PostgreSQL server; `migrations/` and `migrations/postgres/`) and one MCAP file per session
+//! whose channels are defined in `schema/`.
 //!
 //! Async API: [`Store::open`], [`Store::begin_session`] → [`Recorder`], [`Recorder::record_cycle`],
 //! [`Recorder::end_episode`], [`Recorder::finish`], and the session queries. The [`blocking`]
@@ -13,6 +14,7 @@ mod error;
 pub mod flaws;
 mod ids;
 mod json;
+mod location;
 mod reader;
 mod recorder;
 pub mod schema;
@@ -25,6 +27,7 @@ pub use catalogue::{
 };
 pub use error::StoreError;
 pub use ids::{parse_positive, RuleSetVersion, SessionId};
+pub use location::{redact, testing, Backend, Catalogue, Sql, StoreLocation};
 pub use reader::{
     for_each_message, read_cycles, read_percept_actions, referee_play_mode, PerceptAction,
     ReadMessage, ReadMode, ReadSummary, RecordedCycle, RepairReport,

@@ -1,4 +1,5 @@
-//! Integration tests of the session store: real SQLite files and MCAP files in temp dirs, the
+//! Integration tests of the session store: real SQLite files (or, with TOUCHLINE_TEST_POSTGRES,
+//! a real PostgreSQL server) and MCAP files in temp dirs, the
 //! official Python `mcap` reader, and a writer process killed with SIGKILL.
 
 // Fixture helpers outside `#[test]` functions are test code too: a panic is the failure report.
@@ -18,13 +19,23 @@ use touchline_store::schema::{
 };
 use touchline_store::synthetic::{record_synthetic, SyntheticRun, SyntheticSession};
 use touchline_store::{
-    read_percept_actions, DeleteOptions, ReadMode, RuleSetVersion, SessionFilter, SessionId,
-    SessionMeta, SessionStatus, StoreError,
+    read_percept_actions, testing, DeleteOptions, ReadMode, RuleSetVersion, SessionFilter,
+    SessionId, SessionMeta, SessionStatus, StoreError,
 };
 
 const REFERENCE_ARFF: &str = include_str!("data/robosoccer_5370.arff");
 
+/// A store in a new temp dir, on the catalogue the tests run on (SQLite, or PostgreSQL when
+/// `TOUCHLINE_TEST_POSTGRES` names a server: see `touchline_store::testing`).
 fn open_temp() -> (tempfile::TempDir, Store) {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
+    (dir, store)
+}
+
+/// A store in a new temp dir on the embedded SQLite catalogue, for the tests of the file
+/// itself.
+fn open_sqlite_temp() -> (tempfile::TempDir, Store) {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(dir.path()).unwrap();
     (dir, store)
@@ -199,7 +210,7 @@ fn recorded_session_reads_back_and_is_catalogued() {
 
     // Reopening finds it complete, not interrupted.
     drop(store);
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         store.session(row.id).unwrap().status,
         SessionStatus::Complete
@@ -267,6 +278,9 @@ fn catalogue_uses_wal_and_filters_sessions() {
         vec![b.id.0]
     );
     store.close();
+    if testing::on_postgres() {
+        return;
+    }
 
     // The catalogue is in WAL mode (read straight from the file with a fresh connection).
     let rt = tokio::runtime::Builder::new_current_thread()
@@ -370,7 +384,7 @@ fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
     assert_eq!(status.signal(), Some(9));
     assert!(flushed >= 200);
 
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     let row = store.session(SessionId(1)).unwrap();
     assert_eq!(row.status, SessionStatus::Interrupted);
     assert!(
@@ -449,7 +463,7 @@ fn live_writer_is_not_marked_interrupted() {
     rec.record_cycle(&SyntheticSession::new(9).next_cycle())
         .unwrap();
     // A second open of the same data directory while the recorder holds its lock.
-    let other = Store::open(dir.path()).unwrap();
+    let other = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         other.session(rec.id()).unwrap().status,
         SessionStatus::Recording
@@ -464,7 +478,7 @@ fn live_writer_is_not_marked_interrupted() {
         .unwrap();
     let id = rec.id();
     drop(rec);
-    let reopened = Store::open(dir.path()).unwrap();
+    let reopened = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         reopened.session(id).unwrap().status,
         SessionStatus::Interrupted
@@ -1010,7 +1024,7 @@ fn arff_with_a_wrong_value_names_file_and_line_and_changes_nothing() {
 
 #[test]
 fn a_lost_catalogue_beside_recordings_is_refused_not_replaced() {
-    let (dir, store) = open_temp();
+    let (dir, store) = open_sqlite_temp();
     synthetic(&store, 1, 20, &[]);
     synthetic(&store, 2, 20, &[]);
     store.close();
@@ -1091,7 +1105,7 @@ fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
         .unwrap();
     let interrupted_id = rec.id();
     drop(rec);
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     let interrupted = store.session(interrupted_id).unwrap();
     assert_eq!(interrupted.status, SessionStatus::Interrupted);
     std::fs::write(&interrupted.mcap_path, b"PK\x03\x04 this is a zip file").unwrap();
@@ -1159,7 +1173,9 @@ fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
 #[tokio::test]
 async fn async_api_records_a_session() {
     let dir = tempfile::tempdir().unwrap();
-    let store = touchline_store::Store::open(dir.path()).await.unwrap();
+    let store = touchline_store::Store::open_at(&testing::location(dir.path()))
+        .await
+        .unwrap();
     let mut meta = SessionMeta::new(SessionKind::Agent, "dribble-static", 8);
     meta.rule_set_version = Some(RuleSetVersion(3));
     let mut rec = store.begin_session(meta).await.unwrap();

@@ -9,11 +9,21 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "touchline", version, about)]
 struct Cli {
-    /// The data directory (SQLite catalogue and MCAP folder) for every command that opens the
-    /// store; the same flag after the subcommand wins [env: TOUCHLINE_DATA_DIR] [default:
+    /// The data directory (the embedded SQLite catalogue and MCAP folder, unless --catalogue
+    /// and --mcap-dir say otherwise) for every command that opens the store; the same flag after the subcommand wins [env: TOUCHLINE_DATA_DIR] [default:
     /// ./touchline-data].
     #[arg(long, value_name = "DIR")]
     data_dir: Option<std::path::PathBuf>,
+    /// The catalogue for every command that opens the store: `postgres://USER@HOST/DB` (one
+    /// several machines share) or a SQLite file; accepted before or after any subcommand
+    /// [env: TOUCHLINE_CATALOGUE] [default: the SQLite file in the data directory].
+    #[arg(long, global = true, value_name = "URL")]
+    catalogue: Option<String>,
+    /// The folder of MCAP files (with a shared catalogue: the folder every machine mounts);
+    /// accepted before or after any subcommand [env: TOUCHLINE_MCAP_DIR] [default:
+    /// DATA_DIR/mcap].
+    #[arg(long, global = true, value_name = "DIR")]
+    mcap_dir: Option<std::path::PathBuf>,
     /// No progress on stderr (long commands otherwise draw a bar on a terminal, or write a
     /// line every few seconds); accepted before or after any subcommand.
     #[arg(long, global = true)]
@@ -64,6 +74,7 @@ fn main() -> std::process::ExitCode {
     if let Some(dir) = cli.data_dir {
         cmd::set_top_data_dir(dir);
     }
+    cmd::set_store_flags(cli.catalogue, cli.mcap_dir);
     let result = match cli.command {
         Command::Sim(args) => cmd::sim::run(args),
         Command::Train(args) => cmd::train::run(args),

@@ -175,7 +175,7 @@ impl Registry {
     ) -> Result<EvaluationId, AppError> {
         let (id,): (i64,) = sqlx::query_as(
             "INSERT INTO evaluations (rule_set_version, baseline_version, job_id, status, \
-             created_at_ms) VALUES (?, ?, ?, 'running', ?) RETURNING id",
+             created_at_ms) VALUES ($1, $2, $3, 'running', $4) RETURNING id",
         )
         .bind(i64::from(v.0))
         .bind(baseline.map(|b| i64::from(b.0)))
@@ -195,7 +195,7 @@ impl Registry {
         summary: Option<&serde_json::Value>,
     ) -> Result<(), AppError> {
         sqlx::query(
-            "UPDATE evaluations SET status = ?, summary = ?, finished_at_ms = ? WHERE id = ?",
+            "UPDATE evaluations SET status = $1, summary = $2, finished_at_ms = $3 WHERE id = $4",
         )
         .bind(status)
         .bind(summary.map(json))
@@ -211,7 +211,7 @@ impl Registry {
     pub async fn evaluation(&self, id: EvaluationId) -> Result<EvaluationRow, AppError> {
         let raw: Option<RawEvaluation> = sqlx::query_as(
             "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
-             created_at_ms, finished_at_ms FROM evaluations WHERE id = ?",
+             created_at_ms, finished_at_ms FROM evaluations WHERE id = $1",
         )
         .bind(id.0)
         .fetch_optional(self.pool())
@@ -229,8 +229,8 @@ impl Registry {
     ) -> Result<Vec<EvaluationRow>, AppError> {
         let raws: Vec<RawEvaluation> = sqlx::query_as(
             "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
-             created_at_ms, finished_at_ms FROM evaluations WHERE (? IS NULL OR rule_set_version = ?) \
-             ORDER BY id DESC LIMIT ? OFFSET ?",
+             created_at_ms, finished_at_ms FROM evaluations WHERE ($1 IS NULL OR rule_set_version = $2) \
+             ORDER BY id DESC LIMIT $3 OFFSET $4",
         )
         .bind(of.map(|v| i64::from(v.0)))
         .bind(of.map(|v| i64::from(v.0)))
@@ -245,9 +245,9 @@ impl Registry {
     /// Stores one evaluation episode (once: a second insert of the same episode is ignored).
     pub async fn insert_match(&self, m: &NewMatch) -> Result<(), AppError> {
         sqlx::query(
-            "INSERT OR IGNORE INTO matches (evaluation_id, rule_set_version, session_id, scenario, \
+            "INSERT INTO matches (evaluation_id, rule_set_version, session_id, scenario, \
              seed, score, goals_for, goals_against, flaws, cycles, outcome, created_at_ms) \
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT DO NOTHING",
         )
         .bind(m.evaluation_id.0)
         .bind(i64::from(m.rule_set_version.0))
@@ -277,8 +277,8 @@ impl Registry {
         let sql = concat!(
             "SELECT ",
             match_columns!(),
-            " FROM matches WHERE (? IS NULL OR evaluation_id = ?) AND \
-             (? IS NULL OR rule_set_version = ?) ORDER BY id LIMIT ? OFFSET ?"
+            " FROM matches WHERE ($1 IS NULL OR evaluation_id = $2) AND \
+             ($3 IS NULL OR rule_set_version = $4) ORDER BY id LIMIT $5 OFFSET $6"
         );
         let raws: Vec<RawMatch> = sqlx::query_as(sql)
             .bind(evaluation.map(|e| e.0))
@@ -304,8 +304,8 @@ impl Registry {
         let sql = concat!(
             "SELECT ",
             match_columns!(),
-            " FROM matches WHERE rule_set_version = ? AND scenario = ? AND \
-             seed = ? ORDER BY id DESC LIMIT 1"
+            " FROM matches WHERE rule_set_version = $1 AND scenario = $2 AND \
+             seed = $3 ORDER BY id DESC LIMIT 1"
         );
         let raw: Option<RawMatch> = sqlx::query_as(sql)
             .bind(i64::from(v.0))

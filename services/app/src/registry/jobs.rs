@@ -201,7 +201,7 @@ impl Registry {
         let finished = status.is_final();
         let sql = concat!(
             "INSERT INTO jobs (kind, status, params, progress, message, created_at_ms, \
-             updated_at_ms, finished_at_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?) \
+             updated_at_ms, finished_at_ms) VALUES ($1, $2, $3, $4, $5, $6, $7, $8) \
              RETURNING ",
             job_columns!(),
             ""
@@ -223,7 +223,7 @@ impl Registry {
 
     /// One job.
     pub async fn job(&self, id: JobId) -> Result<JobRow, AppError> {
-        let sql = concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?");
+        let sql = concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = $1");
         let raw: Option<RawJob> = sqlx::query_as(sql)
             .bind(id.0)
             .fetch_optional(self.pool())
@@ -242,8 +242,8 @@ impl Registry {
         let sql = concat!(
             "SELECT ",
             job_columns!(),
-            " FROM jobs WHERE (? IS NULL OR status = ?) ORDER BY id DESC \
-             LIMIT ? OFFSET ?"
+            " FROM jobs WHERE ($1 IS NULL OR status = $2) ORDER BY id DESC \
+             LIMIT $3 OFFSET $4"
         );
         let raws: Vec<RawJob> = sqlx::query_as(sql)
             .bind(status.map(JobStatus::as_str))
@@ -261,7 +261,7 @@ impl Registry {
         let now = now_ms();
         let row: Option<(i64,)> = sqlx::query_as(
             "UPDATE jobs SET status = 'running', attempts = attempts + 1, \
-             started_at_ms = COALESCE(started_at_ms, ?), updated_at_ms = ? \
+             started_at_ms = COALESCE(started_at_ms, $1), updated_at_ms = $2 \
              WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1) \
              AND status = 'queued' RETURNING id",
         )
@@ -285,8 +285,8 @@ impl Registry {
         checkpoint: Option<&serde_json::Value>,
     ) -> Result<(), AppError> {
         sqlx::query(
-            "UPDATE jobs SET progress = ?, message = ?, checkpoint = COALESCE(?, checkpoint), \
-             updated_at_ms = ? WHERE id = ?",
+            "UPDATE jobs SET progress = $1, message = $2, checkpoint = COALESCE($3, checkpoint), \
+             updated_at_ms = $4 WHERE id = $5",
         )
         .bind(progress.clamp(0.0, 1.0))
         .bind(message)
@@ -310,9 +310,9 @@ impl Registry {
     ) -> Result<(), AppError> {
         let now = now_ms();
         sqlx::query(
-            "UPDATE jobs SET status = ?, message = ?, result = COALESCE(?, result), error = ?, \
-             progress = CASE WHEN ? = 'succeeded' THEN 1 ELSE progress END, \
-             updated_at_ms = ?, finished_at_ms = ? WHERE id = ?",
+            "UPDATE jobs SET status = $1, message = $2, result = COALESCE($3, result), error = $4, \
+             progress = CASE WHEN $5 = 'succeeded' THEN 1 ELSE progress END, \
+             updated_at_ms = $6, finished_at_ms = $7 WHERE id = $8",
         )
         .bind(status.as_str())
         .bind(message)
@@ -352,8 +352,8 @@ impl Registry {
         give_back_attempt: bool,
     ) -> Result<(), AppError> {
         sqlx::query(
-            "UPDATE jobs SET status = 'queued', attempts = MAX(attempts - ?, 0), message = ?, \
-             updated_at_ms = ? WHERE id = ? AND status = 'running'",
+            "UPDATE jobs SET status = 'queued', attempts = CASE WHEN attempts > $1 THEN attempts - $1 ELSE 0 END, message = $2, \
+             updated_at_ms = $3 WHERE id = $4 AND status = 'running'",
         )
         .bind(i64::from(give_back_attempt))
         .bind(message)
@@ -373,8 +373,8 @@ impl Registry {
             JobStatus::Queued => {
                 sqlx::query(
                     "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, \
-                     message = 'cancelled before it started', updated_at_ms = ?, \
-                     finished_at_ms = ? WHERE id = ? AND status = 'queued'",
+                     message = 'cancelled before it started', updated_at_ms = $1, \
+                     finished_at_ms = $2 WHERE id = $3 AND status = 'queued'",
                 )
                 .bind(now)
                 .bind(now)
@@ -384,12 +384,14 @@ impl Registry {
                 .map_err(db)?;
             }
             JobStatus::Running => {
-                sqlx::query("UPDATE jobs SET cancel_requested = 1, updated_at_ms = ? WHERE id = ?")
-                    .bind(now)
-                    .bind(id.0)
-                    .execute(self.pool())
-                    .await
-                    .map_err(db)?;
+                sqlx::query(
+                    "UPDATE jobs SET cancel_requested = 1, updated_at_ms = $1 WHERE id = $2",
+                )
+                .bind(now)
+                .bind(id.0)
+                .execute(self.pool())
+                .await
+                .map_err(db)?;
             }
             status => {
                 return Err(AppError::Conflict(format!(
@@ -403,7 +405,7 @@ impl Registry {
 
     /// Whether a cancel was asked for.
     pub async fn cancel_requested(&self, id: JobId) -> Result<bool, AppError> {
-        let row: Option<(i64,)> = sqlx::query_as("SELECT cancel_requested FROM jobs WHERE id = ?")
+        let row: Option<(i64,)> = sqlx::query_as("SELECT cancel_requested FROM jobs WHERE id = $1")
             .bind(id.0)
             .fetch_optional(self.pool())
             .await
@@ -450,7 +452,7 @@ impl Registry {
     pub async fn last_retrain(&self) -> Result<Option<(JobId, i64)>, AppError> {
         let row: Option<(i64, i64)> = sqlx::query_as(
             "SELECT id, created_at_ms FROM jobs WHERE kind = 'retrain' AND status = 'succeeded' \
-             AND (message IS NULL OR substr(message, 1, length(?1)) != ?1) \
+             AND (message IS NULL OR substr(message, 1, length($1)) != $1) \
              ORDER BY id DESC LIMIT 1",
         )
         .bind(SKIPPED_PREFIX)
@@ -467,7 +469,7 @@ impl Registry {
         after_ms: i64,
     ) -> Result<i64, AppError> {
         let (n,): (i64,) = sqlx::query_as(
-            "SELECT COUNT(*) FROM sessions WHERE kind = ? AND started_at_ms > ? \
+            "SELECT COUNT(*) FROM sessions WHERE kind = $1 AND started_at_ms > $2 \
              AND status != 'deleted'",
         )
         .bind(kind.as_str())
@@ -494,7 +496,7 @@ impl Registry {
     /// Whether a job of `kind` is queued or running.
     pub async fn job_pending(&self, kind: JobKind) -> Result<bool, AppError> {
         let (n,): (i64,) = sqlx::query_as(
-            "SELECT COUNT(*) FROM jobs WHERE kind = ? AND status IN ('queued', 'running')",
+            "SELECT COUNT(*) FROM jobs WHERE kind = $1 AND status IN ('queued', 'running')",
         )
         .bind(kind.as_str())
         .fetch_one(self.pool())

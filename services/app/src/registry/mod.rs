@@ -6,7 +6,7 @@
 
 use crate::error::AppError;
 use serde::{Deserialize, Serialize};
-use sqlx::SqlitePool;
+use sqlx::AnyPool;
 use std::fmt;
 use std::str::FromStr;
 use touchline_store::time::now_ms;
@@ -62,7 +62,7 @@ impl Registry {
         &self.store
     }
 
-    fn pool(&self) -> &SqlitePool {
+    fn pool(&self) -> &AnyPool {
         self.store.pool()
     }
 

@@ -132,13 +132,13 @@ impl RawRuleSet {
 }
 
 /// The columns of a row, as `concat!` takes them (static SQL: no query text is built at
-/// run time).
+/// run time). `string_agg(… ORDER BY …)` is PostgreSQL's and SQLite's (3.44 on) alike.
 macro_rules! rule_set_columns {
     () => {
         "r.version, r.content_hash, r.learner_options, \
     r.dataset_fingerprint, r.dataset_sessions, r.instances, r.cv_accuracy, r.rule_count, \
-    r.created_at_ms, r.job_id, (SELECT group_concat(a.alias, ',') FROM (SELECT alias FROM \
-    rule_set_aliases WHERE rule_set_version = r.version ORDER BY alias) a) AS aliases"
+    r.created_at_ms, r.job_id, (SELECT string_agg(a.alias, ',' ORDER BY a.alias) \
+    FROM rule_set_aliases a WHERE a.rule_set_version = r.version) AS aliases"
     };
 }
 
@@ -149,7 +149,7 @@ impl Registry {
             "INSERT INTO rule_sets (version, content_hash, learner_options, dataset_fingerprint, \
              dataset_sessions, instances, cv_accuracy, rule_count, rules_text, rules_json, job_id, \
              created_at_ms) VALUES ((SELECT COALESCE(MAX(version), 0) + 1 FROM rule_sets), \
-             ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING version",
+             $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) RETURNING version",
         )
         .bind(&new.content_hash)
         .bind(json(&new.learner_options))
@@ -205,7 +205,7 @@ impl Registry {
     /// The version whose rules have this content hash, if any (the newest).
     pub async fn version_with_hash(&self, hash: &str) -> Result<Option<RuleSetVersion>, AppError> {
         let row: Option<(i64,)> = sqlx::query_as(
-            "SELECT version FROM rule_sets WHERE content_hash = ? ORDER BY version DESC LIMIT 1",
+            "SELECT version FROM rule_sets WHERE content_hash = $1 ORDER BY version DESC LIMIT 1",
         )
         .bind(hash)
         .fetch_optional(self.pool())
@@ -219,7 +219,7 @@ impl Registry {
         let sql = concat!(
             "SELECT ",
             rule_set_columns!(),
-            " FROM rule_sets r ORDER BY r.version DESC LIMIT ? OFFSET ?"
+            " FROM rule_sets r ORDER BY r.version DESC LIMIT $1 OFFSET $2"
         );
         let raws: Vec<RawRuleSet> = sqlx::query_as(sql)
             .bind(i64::from(page.limit))
@@ -235,7 +235,7 @@ impl Registry {
         let sql = concat!(
             "SELECT ",
             rule_set_columns!(),
-            " FROM rule_sets r WHERE r.version = ?"
+            " FROM rule_sets r WHERE r.version = $1"
         );
         let raw: Option<RawRuleSet> = sqlx::query_as(sql)
             .bind(i64::from(v.0))
@@ -252,7 +252,7 @@ impl Registry {
         v: RuleSetVersion,
     ) -> Result<(String, Option<String>), AppError> {
         let row: Option<(String, Option<String>)> =
-            sqlx::query_as("SELECT rules_text, rules_json FROM rule_sets WHERE version = ?")
+            sqlx::query_as("SELECT rules_text, rules_json FROM rule_sets WHERE version = $1")
                 .bind(i64::from(v.0))
                 .fetch_optional(self.pool())
                 .await
@@ -263,7 +263,7 @@ impl Registry {
     /// The version an alias points at.
     pub async fn alias(&self, alias: &str) -> Result<Option<RuleSetVersion>, AppError> {
         let row: Option<(i64,)> =
-            sqlx::query_as("SELECT rule_set_version FROM rule_set_aliases WHERE alias = ?")
+            sqlx::query_as("SELECT rule_set_version FROM rule_set_aliases WHERE alias = $1")
                 .bind(alias)
                 .fetch_optional(self.pool())
                 .await
@@ -275,7 +275,7 @@ impl Registry {
     pub async fn set_alias(&self, alias: &str, v: RuleSetVersion) -> Result<(), AppError> {
         self.rule_set(v).await?;
         sqlx::query(
-            "INSERT INTO rule_set_aliases (alias, rule_set_version, updated_at_ms) VALUES (?, ?, ?) \
+            "INSERT INTO rule_set_aliases (alias, rule_set_version, updated_at_ms) VALUES ($1, $2, $3) \
              ON CONFLICT (alias) DO UPDATE SET rule_set_version = excluded.rule_set_version, \
              updated_at_ms = excluded.updated_at_ms",
         )

@@ -5,8 +5,7 @@
 //! for rows stored before the migration.
 
 use super::rescan::{detector, record_agent_session, record_human_session};
-use sqlx::sqlite::SqliteConnectOptions;
-use sqlx::{QueryBuilder, Sqlite};
+use sqlx::{Any, QueryBuilder};
 use touchline_flaws::FlawConfig;
 use touchline_store::flaws::{FlawGroupBy, FlawRuleCount, FlawStatsQuery, NewFlaw, FLAW_KINDS};
 use touchline_store::schema::SessionKind;
@@ -57,7 +56,7 @@ async fn reference(store: &Store, by: FlawGroupBy, kind: Option<SessionKind>) ->
             "rule_set_version, rule_index",
         ),
     };
-    let mut sql: QueryBuilder<Sqlite> = QueryBuilder::new(format!(
+    let mut sql: QueryBuilder<Any> = QueryBuilder::new(format!(
         "SELECT {key}, SUM(flaws), SUM(cycles), SUM(trials), SUM(trials_with_flaw) FROM ({}) v",
         reference_view(view)
     ));
@@ -143,7 +142,7 @@ impl Rng {
 }
 
 /// Inserts `n` sessions (rows only, as the bench does) with 0 to 3 episodes of 100 cycles.
-async fn generate_sessions(pool: &sqlx::SqlitePool, rng: &mut Rng, first_id: i64, n: i64) {
+async fn generate_sessions(pool: &sqlx::AnyPool, rng: &mut Rng, first_id: i64, n: i64) {
     let kinds = ["agent", "agent", "synthetic", "human"];
     let scenarios = ["find-ball", "dribble-static", "match"];
     for id in first_id..first_id + n {
@@ -322,14 +321,13 @@ async fn the_migration_backfills_the_totals_of_rows_stored_before_it() {
             std::fs::copy(&path, migrations.path().join(&name)).unwrap();
         }
     }
-    let pool = sqlx::SqlitePool::connect_with(
-        SqliteConnectOptions::new()
-            .filename(dir.path().join(CATALOGUE_FILE))
-            .create_if_missing(true)
-            .foreign_keys(true),
-    )
-    .await
-    .unwrap();
+    // SQLite through the Any driver, as the store's own pool.
+    sqlx::any::install_default_drivers();
+    let url = format!(
+        "sqlite://{}?mode=rwc",
+        dir.path().join(CATALOGUE_FILE).display()
+    );
+    let pool = sqlx::AnyPool::connect(&url).await.unwrap();
     let migrator = sqlx::migrate::Migrator::new(migrations.path())
         .await
         .unwrap();
@@ -349,11 +347,11 @@ async fn the_migration_backfills_the_totals_of_rows_stored_before_it() {
             .bind(flaw_id)
             .bind(id)
             .bind(id)
-            .bind(flaw.first_cycle)
-            .bind(flaw.first_cycle)
+            .bind(i64::from(flaw.first_cycle))
+            .bind(i64::from(flaw.first_cycle))
             .bind(&flaw.kind)
-            .bind(flaw.first_cycle)
-            .bind(flaw.last_cycle)
+            .bind(i64::from(flaw.first_cycle))
+            .bind(i64::from(flaw.last_cycle))
             .execute(&pool)
             .await
             .unwrap();
@@ -363,9 +361,9 @@ async fn the_migration_backfills_the_totals_of_rows_stored_before_it() {
                      fired_count) VALUES (?, ?, ?, ?)",
                 )
                 .bind(flaw_id)
-                .bind(rule.rule_set_version.0)
-                .bind(rule.rule_index)
-                .bind(rule.fired_count)
+                .bind(i64::from(rule.rule_set_version.0))
+                .bind(i64::from(rule.rule_index))
+                .bind(i64::from(rule.fired_count))
                 .execute(&pool)
                 .await
                 .unwrap();

@@ -29,7 +29,9 @@ fn main() -> ExitCode {
     let mut run = SyntheticRun::new(seed, cycles);
     run.flush_every_cycles = Some(args.get(3).and_then(|s| s.parse().ok()).unwrap_or(100));
     run.tags = vec!["writer-helper".into()];
-    let store = match touchline_store::blocking::Store::open(dir) {
+    // The catalogue of the test that started it (PostgreSQL when the tests run on it).
+    let location = touchline_store::testing::location(std::path::Path::new(dir));
+    let store = match touchline_store::blocking::Store::open_at(&location) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");

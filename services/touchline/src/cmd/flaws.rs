@@ -163,8 +163,9 @@ where
         .build()
         .context("starting the async runtime")?;
     let dir = data_dir.resolve();
+    let location = crate::cmd::store_location(&dir)?;
     runtime.block_on(async move {
-        let store = Store::open(&dir)
+        let store = Store::open_at(&location)
             .await
             .with_context(|| format!("opening the session store in {}", dir.display()))?;
         let result = f(store.clone()).await;

@@ -65,6 +65,39 @@ pub fn set_top_data_dir(dir: PathBuf) {
     let _ = TOP_DATA_DIR.set(dir);
 }
 
+/// `--catalogue` and `--mcap-dir` (global flags: before or after the subcommand).
+static STORE_FLAGS: OnceLock<(Option<String>, Option<PathBuf>)> = OnceLock::new();
+
+/// Records `--catalogue` and `--mcap-dir`.
+pub fn set_store_flags(catalogue: Option<String>, mcap_dir: Option<PathBuf>) {
+    let _ = STORE_FLAGS.set((catalogue, mcap_dir));
+}
+
+/// `--catalogue`, else `$TOUCHLINE_CATALOGUE` (unparsed).
+pub fn catalogue_flag() -> Option<String> {
+    STORE_FLAGS.get().and_then(|(c, _)| c.clone())
+}
+
+/// `--mcap-dir`.
+pub fn mcap_dir_flag() -> Option<PathBuf> {
+    STORE_FLAGS.get().and_then(|(_, m)| m.clone())
+}
+
+/// Where the store of `data_dir` lives: `--catalogue` (else `$TOUCHLINE_CATALOGUE`, else the
+/// SQLite file in `data_dir`) and `--mcap-dir` (else `$TOUCHLINE_MCAP_DIR`, else
+/// `data_dir/mcap`).
+pub fn store_location(data_dir: &Path) -> anyhow::Result<touchline_store::StoreLocation> {
+    let env = touchline_daemon::ConfigEnv::from_process();
+    let catalogue = match catalogue_flag().or(env.catalogue) {
+        None => None,
+        Some(text) => Some(touchline_store::Catalogue::parse(&text).context("--catalogue")?),
+    };
+    let mcap_dir = mcap_dir_flag().or(env.mcap_dir);
+    Ok(touchline_store::StoreLocation::new(
+        data_dir, catalogue, mcap_dir,
+    ))
+}
+
 /// The subcommand's own `--data-dir`, else the one given before the subcommand. (Then
 /// `$TOUCHLINE_DATA_DIR`, then `./touchline-data`, where the directory is resolved.)
 pub fn data_dir_flag(own: Option<PathBuf>) -> Option<PathBuf> {

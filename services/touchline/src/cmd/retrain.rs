@@ -74,7 +74,7 @@ pub fn run(args: RetrainArgs) -> anyhow::Result<()> {
         };
         match lock {
             None => {
-                let store = touchline_store::Store::open(&config.data_dir).await?;
+                let store = touchline_store::Store::open_at(&config.store_location()).await?;
                 let registry = Registry::new(store);
                 let job = enqueue_retrain_config(&registry, &retrain).await?;
                 println!(

@@ -171,8 +171,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         } else {
             let runtime = crate::cmd::serve::runtime()?;
             let dir = args.data_dir.resolve();
+            let location = crate::cmd::store_location(&dir)?;
             let store = runtime
-                .block_on(touchline_store::Store::open(&dir))
+                .block_on(touchline_store::Store::open_at(&location))
                 .with_context(|| format!("opening the session store in {}", dir.display()))?;
             // A rule file is registered by content hash on first use (the same rules again get
             // the same version), so its sessions record the rule that fired every cycle.

@@ -5,8 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;
-use touchline_daemon::config::DATA_DIR_ENV;
-use touchline_daemon::{Config, ServeArgs as DaemonArgs};
+use touchline_daemon::{Config, ConfigEnv, ServeArgs as DaemonArgs};
 
 /// Arguments of `touchline serve`.
 #[derive(Debug, Args)]
@@ -38,9 +37,13 @@ pub fn config_from(
         data_dir: crate::cmd::data_dir_flag(data_dir),
         token_file,
         config_file: config,
+        catalogue: crate::cmd::catalogue_flag(),
+        mcap_dir: crate::cmd::mcap_dir_flag(),
     };
-    let env = std::env::var_os(DATA_DIR_ENV).map(PathBuf::from);
-    Ok(Config::from_args(&args, env)?)
+    Ok(Config::from_args_and_env(
+        &args,
+        &ConfigEnv::from_process(),
+    )?)
 }
 
 /// A multi-threaded runtime with one worker per core (tokio's default), not a fixed count

@@ -33,7 +33,9 @@ impl DataDirArg {
     /// Opens the store (creating it when new).
     pub fn open(&self) -> anyhow::Result<Store> {
         let dir = self.resolve();
-        Store::open(&dir).with_context(|| format!("opening the session store in {}", dir.display()))
+        let location = crate::cmd::store_location(&dir)?;
+        Store::open_at(&location)
+            .with_context(|| format!("opening the session store in {}", dir.display()))
     }
 }
 

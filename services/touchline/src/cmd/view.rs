@@ -176,8 +176,9 @@ fn load(args: &SessionArgs) -> anyhow::Result<SessionView> {
         .enable_all()
         .build()
         .context("starting the async runtime")?;
+    let location = crate::cmd::store_location(&dir)?;
     runtime.block_on(async {
-        let store = Store::open(&dir)
+        let store = Store::open_at(&location)
             .await
             .with_context(|| format!("opening the session store in {}", dir.display()))?;
         let view = SessionView::load(&store, id)
