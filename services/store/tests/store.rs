@@ -1197,3 +1197,135 @@ async fn async_api_records_a_session() {
     assert_eq!(row.rule_set_version, Some(RuleSetVersion(3)));
     assert_eq!(row.result, Some(Outcome::Win));
 }
+
+// ---- flaw-stat running totals (0005's triggers, on whichever catalogue the tests run on) ----
+
+#[test]
+fn flaw_stat_totals_follow_inserts_replacements_and_deletes() {
+    use touchline_store::flaws::{
+        FlawGroupBy, FlawGroupKey, FlawRuleCount, FlawStatsQuery, NewFlaw,
+    };
+    let (_dir, store) = open_temp();
+    let a = synthetic(&store, 1, 700, &[]);
+    let b = synthetic(&store, 2, 120, &[]);
+    let episodes_a = store.episodes(a.id).unwrap();
+    let episodes_b = store.episodes(b.id).unwrap();
+    assert!(episodes_a.len() >= 2, "{episodes_a:?}");
+    assert_eq!(a.rule_set_version, b.rule_set_version);
+    assert_ne!(a.rule_set_version, Some(RuleSetVersion(1)));
+    let trials = |eps: &[touchline_store::EpisodeRow]| eps.len().max(1) as u64;
+    let rule = |index: u32, fired: u32| FlawRuleCount {
+        rule_set_version: RuleSetVersion(1),
+        rule_index: index,
+        fired_count: fired,
+    };
+    let flaw =
+        |kind: &str, episode: &touchline_store::EpisodeRow, rules: Vec<FlawRuleCount>| NewFlaw {
+            kind: kind.into(),
+            first_cycle: episode.first_cycle,
+            last_cycle: episode.first_cycle + 1,
+            rules,
+        };
+    let inner = store.inner();
+    store
+        .block_on(inner.insert_flaws(
+            a.id,
+            None,
+            &[
+                flaw("kick-forever", &episodes_a[0], vec![rule(3, 4), rule(2, 1)]),
+                flaw("kick-forever", &episodes_a[0], vec![rule(3, 2)]),
+                flaw("turn-cycle", &episodes_a[1], vec![rule(3, 5)]),
+            ],
+        ))
+        .unwrap();
+    let stats = |by: FlawGroupBy| -> Vec<(FlawGroupKey, u64, u64, u64, u64)> {
+        store
+            .block_on(inner.flaw_stats(&FlawStatsQuery {
+                by,
+                session_kind: None,
+            }))
+            .unwrap()
+            .into_iter()
+            .map(|r| (r.key, r.flaws, r.cycles, r.trials, r.trials_with_flaw))
+            .collect()
+    };
+    let cycles = a.cycles + b.cycles;
+    let all_trials = trials(&episodes_a) + trials(&episodes_b);
+    let kind = |name: &str| FlawGroupKey::Kind(name.into());
+    assert_eq!(
+        stats(FlawGroupBy::Kind),
+        vec![
+            (kind("collision-stuck"), 0, cycles, all_trials, 0),
+            (kind("kick-forever"), 2, cycles, all_trials, 1),
+            (kind("no-effect"), 0, cycles, all_trials, 0),
+            (kind("turn-cycle"), 1, cycles, all_trials, 1),
+        ]
+    );
+    assert_eq!(
+        stats(FlawGroupBy::Version),
+        vec![(
+            FlawGroupKey::Version(a.rule_set_version),
+            3,
+            cycles,
+            all_trials,
+            2
+        )]
+    );
+    let rule_key = |index: u32| FlawGroupKey::Rule {
+        rule_set_version: RuleSetVersion(1),
+        rule_index: index,
+    };
+    // No session played rule set 1: no cycles or trials of its own.
+    assert_eq!(
+        stats(FlawGroupBy::Rule),
+        vec![(rule_key(2), 1, 0, 0, 1), (rule_key(3), 3, 0, 0, 2)]
+    );
+    let top = store.block_on(inner.top_flaw_rules(None, 10)).unwrap();
+    assert_eq!(
+        top.iter()
+            .map(|r| (r.rule_index, r.fired_count, r.flaws))
+            .collect::<Vec<_>>(),
+        vec![(3, 11, 3), (2, 1, 1)]
+    );
+
+    // The identity-changing update 0005 refuses is refused on this catalogue too.
+    let err = store
+        .block_on(
+            sqlx::query("UPDATE flaws SET kind = 'no-effect' WHERE session_id = $1")
+                .bind(a.id.0)
+                .execute(inner.pool()),
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("fixed once stored"), "{err}");
+
+    // Replacing a session's flaws moves its shares; its rules leave with its old flaws.
+    store
+        .block_on(inner.replace_flaws(a.id, None, &[flaw("no-effect", &episodes_a[1], vec![])]))
+        .unwrap();
+    assert_eq!(
+        stats(FlawGroupBy::Kind),
+        vec![
+            (kind("collision-stuck"), 0, cycles, all_trials, 0),
+            (kind("kick-forever"), 0, cycles, all_trials, 0),
+            (kind("no-effect"), 1, cycles, all_trials, 1),
+            (kind("turn-cycle"), 0, cycles, all_trials, 0),
+        ]
+    );
+    assert_eq!(stats(FlawGroupBy::Rule), vec![]);
+
+    // A deleted session leaves every total.
+    store
+        .delete_session(b.id, DeleteOptions::default())
+        .unwrap();
+    assert_eq!(
+        stats(FlawGroupBy::Scenario),
+        vec![(
+            FlawGroupKey::Scenario(a.scenario.clone()),
+            1,
+            a.cycles,
+            trials(&episodes_a),
+            1
+        )]
+    );
+}
