@@ -217,7 +217,16 @@ async fn everything_else(store: &Store) -> Vec<String> {
         if FLAW_TABLES.contains(&table.as_str()) {
             continue;
         }
-        let sql = format!("SELECT * FROM {table}");
+        // The store's pool is sqlx's Any driver, which decodes no DATETIME or BOOLEAN column:
+        // the migrations' install time and success flag are read as SQLite stores them.
+        let sql = if table == "_sqlx_migrations" {
+            "SELECT version, description, CAST(installed_on AS TEXT) AS installed_on, \
+             CAST(success AS INTEGER) AS success, \
+             checksum, execution_time FROM _sqlx_migrations"
+                .to_string()
+        } else {
+            format!("SELECT * FROM {table}")
+        };
         let rows = sqlx::query(&sql).fetch_all(store.pool()).await.unwrap();
         for row in rows {
             use sqlx::{Column, Row, ValueRef};
