@@ -9,6 +9,7 @@ use sqlx::any::AnyPoolOptions;
 use sqlx::AnyPool;
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::str::FromStr as _;
 
 /// Name of the catalogue file inside the data directory.
 pub const CATALOGUE_FILE: &str = "touchline.sqlite";
@@ -448,7 +449,7 @@ async fn connect(catalogue: &Catalogue, name: &str) -> Result<AnyPool, StoreErro
             if !sqlx::Postgres::database_exists(url).await.map_err(db_err)? {
                 // Another process may create it at the same moment: what counts is that it
                 // exists afterwards.
-                if let Err(e) = sqlx::Postgres::create_database(url).await {
+                if let Err(e) = create_postgres_database(url).await {
                     if !sqlx::Postgres::database_exists(url).await.map_err(db_err)? {
                         return Err(db_err(e));
                     }
@@ -461,6 +462,30 @@ async fn connect(catalogue: &Catalogue, name: &str) -> Result<AnyPool, StoreErro
                 .map_err(db_err)
         }
     }
+}
+
+/// Creates the database a PostgreSQL URL names, ordering text by bytes (`C` collation) as
+/// SQLite's BINARY collation does, so that every `ORDER BY` over names (scenarios, kinds,
+/// aliases) lists them in the same order on both engines whatever the server's default.
+async fn create_postgres_database(url: &str) -> Result<(), sqlx::Error> {
+    use sqlx::{ConnectOptions as _, Executor as _};
+    let options = sqlx::postgres::PgConnectOptions::from_str(url)?;
+    let Some(name) = options.get_database().map(str::to_string) else {
+        return Err(sqlx::Error::Configuration(
+            "the URL names no database to create".into(),
+        ));
+    };
+    let mut conn = options.database("postgres").connect().await?;
+    let quoted = name.replace('"', "\"\"");
+    conn.execute(
+        format!(
+            "CREATE DATABASE \"{quoted}\" TEMPLATE template0 ENCODING 'UTF8' \
+             LC_COLLATE 'C' LC_CTYPE 'C'"
+        )
+        .as_str(),
+    )
+    .await?;
+    Ok(())
 }
 
 /// The session store: a catalogue and a folder of MCAP files.

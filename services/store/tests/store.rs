@@ -1288,6 +1288,21 @@ fn flaw_stat_totals_follow_inserts_replacements_and_deletes() {
         vec![(3, 11, 3), (2, 1, 1)]
     );
 
+    // Names order by bytes on both engines (a database the store creates on PostgreSQL has
+    // the `C` collation, as SQLite's BINARY).
+    if testing::on_postgres() {
+        let collation: String = store
+            .block_on(
+                sqlx::query_scalar(
+                    "SELECT CAST(datcollate AS TEXT) FROM pg_database \
+                     WHERE datname = current_database()",
+                )
+                .fetch_one(inner.pool()),
+            )
+            .unwrap();
+        assert_eq!(collation, "C");
+    }
+
     // The identity-changing update 0005 refuses is refused on this catalogue too.
     let err = store
         .block_on(
