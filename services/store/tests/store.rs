@@ -1,4 +1,5 @@
-//! Integration tests of the session store: real SQLite files and MCAP files in temp dirs, the
+//! Integration tests of the session store: real SQLite files (or, with TOUCHLINE_TEST_POSTGRES,
+//! a real PostgreSQL server) and MCAP files in temp dirs, the
 //! official Python `mcap` reader, and a writer process killed with SIGKILL.
 
 // Fixture helpers outside `#[test]` functions are test code too: a panic is the failure report.
@@ -18,13 +19,23 @@ use touchline_store::schema::{
 };
 use touchline_store::synthetic::{record_synthetic, SyntheticRun, SyntheticSession};
 use touchline_store::{
-    read_percept_actions, DeleteOptions, ReadMode, RuleSetVersion, SessionFilter, SessionId,
-    SessionMeta, SessionStatus, StoreError,
+    read_percept_actions, testing, DeleteOptions, ReadMode, RuleSetVersion, SessionFilter,
+    SessionId, SessionMeta, SessionStatus, StoreError,
 };
 
 const REFERENCE_ARFF: &str = include_str!("data/robosoccer_5370.arff");
 
+/// A store in a new temp dir, on the catalogue the tests run on (SQLite, or PostgreSQL when
+/// `TOUCHLINE_TEST_POSTGRES` names a server: see `touchline_store::testing`).
 fn open_temp() -> (tempfile::TempDir, Store) {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
+    (dir, store)
+}
+
+/// A store in a new temp dir on the embedded SQLite catalogue, for the tests of the file
+/// itself.
+fn open_sqlite_temp() -> (tempfile::TempDir, Store) {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(dir.path()).unwrap();
     (dir, store)
@@ -200,7 +211,7 @@ fn recorded_session_reads_back_and_is_catalogued() {
 
     // Reopening finds it complete, not interrupted.
     drop(store);
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         store.session(row.id).unwrap().status,
         SessionStatus::Complete
@@ -268,6 +279,9 @@ fn catalogue_uses_wal_and_filters_sessions() {
         vec![b.id.0]
     );
     store.close();
+    if testing::on_postgres() {
+        return;
+    }
 
     // The catalogue is in WAL mode (read straight from the file with a fresh connection).
     let rt = tokio::runtime::Builder::new_current_thread()
@@ -371,7 +385,7 @@ fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
     assert_eq!(status.signal(), Some(9));
     assert!(flushed >= 200);
 
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     let row = store.session(SessionId(1)).unwrap();
     assert_eq!(row.status, SessionStatus::Interrupted);
     assert!(
@@ -450,7 +464,7 @@ fn live_writer_is_not_marked_interrupted() {
     rec.record_cycle(&SyntheticSession::new(9).next_cycle())
         .unwrap();
     // A second open of the same data directory while the recorder holds its lock.
-    let other = Store::open(dir.path()).unwrap();
+    let other = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         other.session(rec.id()).unwrap().status,
         SessionStatus::Recording
@@ -465,7 +479,7 @@ fn live_writer_is_not_marked_interrupted() {
         .unwrap();
     let id = rec.id();
     drop(rec);
-    let reopened = Store::open(dir.path()).unwrap();
+    let reopened = Store::open_at(&testing::location(dir.path())).unwrap();
     assert_eq!(
         reopened.session(id).unwrap().status,
         SessionStatus::Interrupted
@@ -1011,7 +1025,7 @@ fn arff_with_a_wrong_value_names_file_and_line_and_changes_nothing() {
 
 #[test]
 fn a_lost_catalogue_beside_recordings_is_refused_not_replaced() {
-    let (dir, store) = open_temp();
+    let (dir, store) = open_sqlite_temp();
     synthetic(&store, 1, 20, &[]);
     synthetic(&store, 2, 20, &[]);
     store.close();
@@ -1092,7 +1106,7 @@ fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
         .unwrap();
     let interrupted_id = rec.id();
     drop(rec);
-    let store = Store::open(dir.path()).unwrap();
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
     let interrupted = store.session(interrupted_id).unwrap();
     assert_eq!(interrupted.status, SessionStatus::Interrupted);
     std::fs::write(&interrupted.mcap_path, b"PK\x03\x04 this is a zip file").unwrap();
@@ -1160,7 +1174,9 @@ fn foreign_and_truncated_mcap_files_are_named_and_change_nothing() {
 #[tokio::test]
 async fn async_api_records_a_session() {
     let dir = tempfile::tempdir().unwrap();
-    let store = touchline_store::Store::open(dir.path()).await.unwrap();
+    let store = touchline_store::Store::open_at(&testing::location(dir.path()))
+        .await
+        .unwrap();
     let mut meta = SessionMeta::new(SessionKind::Agent, "dribble-static", 8);
     meta.rule_set_version = Some(RuleSetVersion(3));
     let mut rec = store.begin_session(meta).await.unwrap();
@@ -1181,4 +1197,151 @@ async fn async_api_records_a_session() {
     assert_eq!(row.goals_for, 1);
     assert_eq!(row.rule_set_version, Some(RuleSetVersion(3)));
     assert_eq!(row.result, Some(Outcome::Win));
+}
+
+// ---- flaw-stat running totals (0005's triggers, on whichever catalogue the tests run on) ----
+
+#[test]
+fn flaw_stat_totals_follow_inserts_replacements_and_deletes() {
+    use touchline_store::flaws::{
+        FlawGroupBy, FlawGroupKey, FlawRuleCount, FlawStatsQuery, NewFlaw,
+    };
+    let (_dir, store) = open_temp();
+    let a = synthetic(&store, 1, 700, &[]);
+    let b = synthetic(&store, 2, 120, &[]);
+    let episodes_a = store.episodes(a.id).unwrap();
+    let episodes_b = store.episodes(b.id).unwrap();
+    assert!(episodes_a.len() >= 2, "{episodes_a:?}");
+    assert_eq!(a.rule_set_version, b.rule_set_version);
+    assert_ne!(a.rule_set_version, Some(RuleSetVersion(1)));
+    let trials = |eps: &[touchline_store::EpisodeRow]| eps.len().max(1) as u64;
+    let rule = |index: u32, fired: u32| FlawRuleCount {
+        rule_set_version: RuleSetVersion(1),
+        rule_index: index,
+        fired_count: fired,
+    };
+    let flaw =
+        |kind: &str, episode: &touchline_store::EpisodeRow, rules: Vec<FlawRuleCount>| NewFlaw {
+            kind: kind.into(),
+            first_cycle: episode.first_cycle,
+            last_cycle: episode.first_cycle + 1,
+            rules,
+        };
+    let inner = store.inner();
+    store
+        .block_on(inner.insert_flaws(
+            a.id,
+            None,
+            &[
+                flaw("kick-forever", &episodes_a[0], vec![rule(3, 4), rule(2, 1)]),
+                flaw("kick-forever", &episodes_a[0], vec![rule(3, 2)]),
+                flaw("turn-cycle", &episodes_a[1], vec![rule(3, 5)]),
+            ],
+        ))
+        .unwrap();
+    let stats = |by: FlawGroupBy| -> Vec<(FlawGroupKey, u64, u64, u64, u64)> {
+        store
+            .block_on(inner.flaw_stats(&FlawStatsQuery {
+                by,
+                session_kind: None,
+            }))
+            .unwrap()
+            .into_iter()
+            .map(|r| (r.key, r.flaws, r.cycles, r.trials, r.trials_with_flaw))
+            .collect()
+    };
+    let cycles = a.cycles + b.cycles;
+    let all_trials = trials(&episodes_a) + trials(&episodes_b);
+    let kind = |name: &str| FlawGroupKey::Kind(name.into());
+    assert_eq!(
+        stats(FlawGroupBy::Kind),
+        vec![
+            (kind("collision-stuck"), 0, cycles, all_trials, 0),
+            (kind("kick-forever"), 2, cycles, all_trials, 1),
+            (kind("no-effect"), 0, cycles, all_trials, 0),
+            (kind("turn-cycle"), 1, cycles, all_trials, 1),
+        ]
+    );
+    assert_eq!(
+        stats(FlawGroupBy::Version),
+        vec![(
+            FlawGroupKey::Version(a.rule_set_version),
+            3,
+            cycles,
+            all_trials,
+            2
+        )]
+    );
+    let rule_key = |index: u32| FlawGroupKey::Rule {
+        rule_set_version: RuleSetVersion(1),
+        rule_index: index,
+    };
+    // No session played rule set 1: no cycles or trials of its own.
+    assert_eq!(
+        stats(FlawGroupBy::Rule),
+        vec![(rule_key(2), 1, 0, 0, 1), (rule_key(3), 3, 0, 0, 2)]
+    );
+    let top = store.block_on(inner.top_flaw_rules(None, 10)).unwrap();
+    assert_eq!(
+        top.iter()
+            .map(|r| (r.rule_index, r.fired_count, r.flaws))
+            .collect::<Vec<_>>(),
+        vec![(3, 11, 3), (2, 1, 1)]
+    );
+
+    // Names order by bytes on both engines (a database the store creates on PostgreSQL has
+    // the `C` collation, as SQLite's BINARY).
+    if testing::on_postgres() {
+        let collation: String = store
+            .block_on(
+                sqlx::query_scalar(
+                    "SELECT CAST(datcollate AS TEXT) FROM pg_database \
+                     WHERE datname = current_database()",
+                )
+                .fetch_one(inner.pool()),
+            )
+            .unwrap();
+        assert_eq!(collation, "C");
+    }
+
+    // The identity-changing update 0005 refuses is refused on this catalogue too.
+    let err = store
+        .block_on(
+            sqlx::query("UPDATE flaws SET kind = 'no-effect' WHERE session_id = $1")
+                .bind(a.id.0)
+                .execute(inner.pool()),
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("fixed once stored"), "{err}");
+
+    // Replacing a session's flaws moves its shares; its rules leave with its old flaws.
+    store
+        .block_on(inner.replace_flaws(a.id, None, &[flaw("no-effect", &episodes_a[1], vec![])]))
+        .unwrap();
+    assert_eq!(
+        stats(FlawGroupBy::Kind),
+        vec![
+            (kind("collision-stuck"), 0, cycles, all_trials, 0),
+            (kind("kick-forever"), 0, cycles, all_trials, 0),
+            (kind("no-effect"), 1, cycles, all_trials, 1),
+            (kind("turn-cycle"), 0, cycles, all_trials, 0),
+        ]
+    );
+    assert_eq!(stats(FlawGroupBy::Rule), vec![]);
+
+    // A deleted session leaves every total.
+    store
+        .delete_session(b.id, DeleteOptions::default())
+        .unwrap();
+    assert_eq!(
+        stats(FlawGroupBy::Scenario),
+        vec![(
+            FlawGroupKey::Scenario(a.scenario.clone()),
+            1,
+            a.cycles,
+            trials(&episodes_a),
+            1
+        )]
+    );
 }
