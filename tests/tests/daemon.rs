@@ -1039,7 +1039,7 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
 }
 
 /// The `touchline` binary next to this test executable (`target/<profile>/touchline`).
-fn touchline_binary() -> PathBuf {
+pub(crate) fn touchline_binary() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let profile_dir = exe.parent().and_then(Path::parent).unwrap();
     let bin = profile_dir.join("touchline");
@@ -1053,7 +1053,7 @@ fn touchline_binary() -> PathBuf {
 
 /// A child process killed and reaped when the test lets go of it, pass or fail, so that a
 /// failing assertion never leaves a daemon or a viewer running.
-struct Reaped(Child);
+pub(crate) struct Reaped(pub(crate) Child);
 
 impl std::ops::Deref for Reaped {
     type Target = Child;

@@ -119,7 +119,10 @@ pub fn for_each_parallel<T: Sync>(
     }
 }
 
-fn play_one(
+/// Plays one task (recording it when `config.record`); `None` when `stop` cut it short.
+/// `config.threads` is not used: the caller decides where it runs (a [`play_parallel`]
+/// thread, or an evaluation worker's thread, `crate::worker`).
+pub fn play_one(
     store: &Store,
     handle: &Handle,
     players: &[(RuleSetVersion, PlayableRules)],

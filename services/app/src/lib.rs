@@ -2,7 +2,7 @@
 //! learner, flaw detectors) with the store below and the two front ends above (the daemon's
 //! HTTP API and jobs, the `touchline` binary): playing, recording and judging a session,
 //! the rule-set registry with the evaluations that judged each version, evaluation, the
-//! retrain, and the paper's experiments. Both front ends call these and print what they return.
+//! retrain with its evaluation workers, and the paper's experiments. Both front ends call these and print what they return.
 
 pub mod convert;
 pub mod demonstrations;
@@ -19,5 +19,6 @@ pub mod rules;
 pub mod settings;
 pub mod udp;
 pub mod views;
+pub mod worker;
 
 pub use error::AppError;

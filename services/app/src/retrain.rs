@@ -2,18 +2,20 @@
 //! the new version, evaluate it on fixed seeds (and the champion on the same seeds), compare,
 //! and promote only when better. Every stage is checkpointed in the job row, so a job whose
 //! daemon died resumes where it stopped: training is skipped once the version is registered,
-//! and evaluation episodes already stored are not played again.
+//! and evaluation episodes already stored are not played again. The evaluation's episodes go
+//! through the catalogue's episode queue (`crate::worker`): the job's process plays them on
+//! its own threads beside any `touchline worker` processes, and compares once all are in.
 
 use crate::error::AppError;
-use crate::evaluate::{
-    compare, play_parallel, Comparison, Decision, EpisodeDone, EpisodeFigures, EpisodeTask,
-    PlayConfig,
-};
-use crate::registry::{EvaluationId, JobId, NewMatch, NewRuleSet, Registry, CHAMPION};
+use crate::evaluate::{compare, Comparison, Decision, EpisodeFigures, EpisodeTask, PlayConfig};
+use crate::registry::{EvaluationId, JobId, NewEpisode, NewRuleSet, Registry, CHAMPION};
 use crate::rules::PlayableRules;
-use crate::settings::{LearnerConfig, RetrainConfig};
+use crate::settings::{EvaluationConfig, LearnerConfig, RetrainConfig};
+use crate::worker::{
+    owner_is_dead, run_pool, PoolOptions, PoolState, DEFAULT_LEASE_MS, DEFAULT_POLL_MS,
+};
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use tokio::runtime::Handle;
 use touchline_agent::runner::PerceptionPath;
@@ -287,6 +289,18 @@ pub fn load_rules(
         .map_err(|e| AppError::Unprocessable(format!("rule set version {v}: {e}")))
 }
 
+/// How a job's evaluation episodes are played, whoever plays them: the job's process or any
+/// `touchline worker` (which reads the job's stored params), so that every worker plays an
+/// episode alike. `threads` is 1: each worker thread plays one episode at a time.
+pub fn evaluation_play_config(e: &EvaluationConfig) -> PlayConfig {
+    PlayConfig {
+        threads: 1,
+        record: e.record,
+        perception: PerceptionPath::Text,
+        flaws: FlawConfig::default(),
+    }
+}
+
 /// Runs (or resumes) a retrain job on a blocking thread.
 pub fn run_retrain(
     ctx: &JobContext<'_>,
@@ -374,46 +388,61 @@ pub fn run_retrain(
             }
         }
     }
-    let total = tasks.len().max(1);
-    let done = AtomicUsize::new(0);
+    // The episodes go to the catalogue's queue (a resumed job finds its own there and adds
+    // nothing), and this process plays them as one evaluation worker among any others
+    // (`touchline worker`), then waits until the last one is in: the comparison reads the
+    // stored matches, whoever played them.
+    let queued: Vec<NewEpisode> = tasks
+        .iter()
+        .map(|t| NewEpisode {
+            rule_set_version: players[t.player].0,
+            scenario: t.scenario,
+            seed: t.seed,
+        })
+        .collect();
+    handle.block_on(registry.enqueue_episodes(ctx.job, evaluation, &queued))?;
+    // What this job's killed predecessor held is free at once, not when its leases run out.
+    let freed = handle.block_on(registry.release_dead_claims(evaluation, &owner_is_dead))?;
+    if freed > 0 {
+        tracing::info!(job = %ctx.job, %evaluation, freed, "claims of a stopped process of this job given back");
+    }
     let t_eval = Instant::now();
-    let play = PlayConfig {
+    let pool = PoolOptions {
         threads: config.evaluation.threads as usize,
-        record: config.evaluation.record,
-        perception: PerceptionPath::Text,
-        flaws: FlawConfig::default(),
+        lease_ms: DEFAULT_LEASE_MS,
+        poll_ms: DEFAULT_POLL_MS,
+        evaluation: Some(evaluation),
     };
-    let on_done = |d: &EpisodeDone| -> Result<(), AppError> {
-        let (v, _) = &players[d.task.player];
-        handle.block_on(registry.insert_match(&NewMatch {
-            evaluation_id: evaluation,
-            rule_set_version: *v,
-            session_id: d.session_id,
-            scenario: d.task.scenario.name().to_string(),
-            seed: d.task.seed,
-            goals_for: d.outcome.goals_for,
-            goals_against: d.outcome.goals_against,
-            flaws: d.flaws,
-            cycles: u32::try_from(d.cycles).unwrap_or(u32::MAX),
-            outcome: d.outcome.result.name().to_string(),
-        }))?;
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        ctx.progress(
-            0.2 + 0.78 * n as f64 / total as f64,
-            &format!("evaluation {evaluation}: {n} of {total} episodes played"),
-            None,
-        );
-        Ok(())
+    let mut last_done = u64::MAX;
+    let mut tick = |_: &PoolState| -> Result<bool, AppError> {
+        handle.block_on(registry.fail_abandoned_episodes(evaluation))?;
+        let c = handle.block_on(registry.episode_counts(evaluation))?;
+        if c.done != last_done {
+            last_done = c.done;
+            let total = c.total().max(1);
+            ctx.progress(
+                0.2 + 0.78 * c.done as f64 / total as f64,
+                &format!(
+                    "evaluation {evaluation}: {} of {} episodes played",
+                    c.done,
+                    c.total()
+                ),
+                None,
+            );
+        }
+        Ok(c.queued + c.claimed == 0)
     };
-    play_parallel(
-        registry.store(),
-        handle,
-        &players,
-        &tasks,
-        &play,
-        ctx.stop,
-        &on_done,
-    )?;
+    run_pool(registry, handle, &pool, ctx.stop, &mut tick)?;
+    ctx.check_stop()?;
+    if let Some(f) = handle.block_on(registry.episode_failure(evaluation))? {
+        return Err(AppError::Unprocessable(format!(
+            "evaluation episode {} seed {} of version {} failed: {}",
+            f.scenario,
+            f.seed,
+            f.rule_set_version,
+            f.error.unwrap_or_default()
+        )));
+    }
     let evaluate_secs = t_eval.elapsed().as_secs_f64();
     // 3. Compare over the same episodes and decide.
     let mut cand = Vec::new();
@@ -497,7 +526,7 @@ pub fn run_retrain(
         cycles,
         train_secs: checkpoint.train_secs.unwrap_or(0.0),
         evaluate_secs,
-        episodes_played: done.load(Ordering::Relaxed) as u64,
+        episodes_played: tasks.len() as u64,
     })
 }
 

@@ -50,7 +50,9 @@ pub struct EvaluationConfig {
     pub trials: u32,
     /// The first seed.
     pub first_seed: u64,
-    /// Worker threads (the machine has two cores).
+    /// Threads the job's own process plays its evaluation episodes on (the machine has two
+    /// cores); 0 leaves every episode to `touchline worker` processes sharing the catalogue
+    /// (the job then only queues them and waits).
     pub threads: u32,
     /// Record every evaluation episode as an `agent` session (needed for flaw counts).
     pub record: bool,
@@ -179,10 +181,13 @@ impl RetrainConfig {
             });
         }
         let e = &self.evaluation;
-        if e.threads == 0 || e.threads > 64 {
+        if e.threads > 64 {
             return Err(InvalidSetting {
                 field: "retrain.evaluation.threads",
-                reason: format!("expected 1..=64, got {}", e.threads),
+                reason: format!(
+                    "expected 0..=64 (0 leaves the episodes to `touchline worker` processes), got {}",
+                    e.threads
+                ),
             });
         }
         if e.first_seed

@@ -194,6 +194,20 @@ pub async fn run_claimed(
             JobStatus::Failed
         }
     };
+    if matches!(status, JobStatus::Cancelled | JobStatus::Failed) {
+        // Nobody waits for the rest of its evaluation: workers must not play it. (A job
+        // stopped by shutdown keeps its episodes queued; workers go on with them while the
+        // job waits to resume.)
+        match registry.cancel_episodes(id).await {
+            Ok(0) => {}
+            Ok(n) => {
+                tracing::info!(job = %id, episodes = n, "queued evaluation episodes cancelled")
+            }
+            Err(e) => {
+                tracing::warn!(job = %id, error = %e, "cancelling the job's queued episodes failed")
+            }
+        }
+    }
     Ok(status)
 }
 

@@ -54,6 +54,9 @@ enum Command {
     View(cmd::view::ViewArgs),
     /// Write a recorded session as a rerun `.rrd` recording.
     ExportRrd(cmd::view::ExportRrdArgs),
+    /// An evaluation worker: claim queued evaluation episodes from the catalogue, play,
+    /// record and store them (any number, on any machine sharing the catalogue).
+    Worker(cmd::worker::WorkerArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -79,6 +82,7 @@ fn main() -> std::process::ExitCode {
         Command::Team(args) => cmd::team::run(args),
         Command::View(args) => cmd::view::run(args),
         Command::ExportRrd(args) => cmd::view::run_export(args),
+        Command::Worker(args) => cmd::worker::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

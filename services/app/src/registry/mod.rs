@@ -1,8 +1,10 @@
 //! The daemon's catalogue tables (migrations 0002 and 0004): the rule-set registry with its
-//! aliases, evaluations and their matches, and persisted jobs.
+//! aliases, evaluations and their matches, persisted jobs, and the evaluation episode queue
+//! (migration 0007).
 //!
 //! The store crate owns the connection and the migrations; the queries of these tables live
-//! here, one file per table family: `rule_sets`, `evaluations` (with matches), `jobs`.
+//! here, one file per table family: `rule_sets`, `evaluations` (with matches), `jobs`,
+//! `episodes`.
 
 use crate::error::AppError;
 use serde::{Deserialize, Serialize};
@@ -15,10 +17,12 @@ use touchline_store::{RuleSetVersion, SessionId, Store};
 /// The alias the best rule set so far carries.
 pub const CHAMPION: &str = "champion";
 
+mod episodes;
 mod evaluations;
 mod jobs;
 mod rule_sets;
 
+pub use episodes::*;
 pub use evaluations::*;
 pub use jobs::*;
 pub use rule_sets::*;

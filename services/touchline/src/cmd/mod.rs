@@ -17,6 +17,7 @@ pub mod team;
 pub mod test_support;
 pub mod train;
 pub mod view;
+pub mod worker;
 
 use anyhow::Context;
 use std::io::Read;
