@@ -253,6 +253,26 @@ async fn a_worker_killed_mid_episode_costs_only_that_episode() {
         rows.iter().any(held_by_doomed)
     })
     .await;
+    // Mid-episode: its recording has begun (the only one, as the worker plays alone).
+    let start = Instant::now();
+    let recording = SessionFilter {
+        status: Some(SessionStatus::Recording),
+        tags: vec!["evaluation".into()],
+        ..SessionFilter::default()
+    };
+    while registry
+        .store()
+        .sessions(&recording)
+        .await
+        .unwrap()
+        .is_empty()
+    {
+        assert!(
+            start.elapsed() < DEADLINE,
+            "the doomed worker never began recording"
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
     doomed.kill().unwrap();
     doomed.wait().unwrap();
     let killed_with: BTreeSet<i64> = registry
