@@ -1,8 +1,8 @@
 //! Evaluation workers as real processes sharing one catalogue: a retrain whose own process
 //! plays nothing (`threads = 0`) finishes with the same result and the same matches whether
-//! one `touchline worker` or three play its episodes, and a worker killed with SIGKILL while
-//! it holds an episode costs only that episode, which another worker plays again once the
-//! lease runs out.
+//! one `touchline worker` or three play its episodes; a worker stopped with SIGTERM gives its
+//! episode back at once; and a worker killed with SIGKILL while it holds an episode costs only
+//! that episode, which another worker plays again once the lease runs out.
 
 // Test code: a failed step should stop the test with its backtrace, helpers included.
 #![allow(clippy::unwrap_used)]
@@ -231,7 +231,7 @@ async fn one_worker_and_three_workers_finish_an_evaluation_alike() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_worker_killed_mid_episode_costs_only_that_episode() {
+async fn a_worker_stopped_gives_back_its_episode_and_one_killed_costs_only_that_episode() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     seed_sessions(&data, 1500).await;
@@ -241,38 +241,63 @@ async fn a_worker_killed_mid_episode_costs_only_that_episode() {
     let store = Store::open(&data).await.unwrap();
     let registry = Registry::new(store);
     wait_episodes(&registry, "queued the episodes", &|rows| !rows.is_empty()).await;
-    // The doomed worker starts alone, so it takes the first episode: the match, the longest.
+    // Each worker below starts alone, so it takes the first episode: the match, the longest.
     let lease_secs = 2;
+    let held_by = |pid: u32| {
+        move |r: &EpisodeRow| {
+            r.state == EpisodeState::Claimed && r.lease_owner.as_deref().map(owner_pid) == Some(pid)
+        }
+    };
+    // Mid-episode: its recording has begun (the only one, as the worker plays alone).
+    let wait_recording = || async {
+        let start = Instant::now();
+        let recording = SessionFilter {
+            status: Some(SessionStatus::Recording),
+            tags: vec!["evaluation".into()],
+            ..SessionFilter::default()
+        };
+        while registry
+            .store()
+            .sessions(&recording)
+            .await
+            .unwrap()
+            .is_empty()
+        {
+            assert!(start.elapsed() < DEADLINE, "no worker began recording");
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+    };
+    // First, SIGTERM in the middle of the match: a clean exit that gives the episode back at
+    // once, its attempt too.
+    let mut polite = spawn_worker(&data, lease_secs);
+    let polite_pid = polite.id();
+    wait_episodes(&registry, "claimed by the first worker", &|rows| {
+        rows.iter().any(held_by(polite_pid))
+    })
+    .await;
+    wait_recording().await;
+    let term = Command::new("kill")
+        .args(["-TERM", &polite_pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(term.success());
+    let (status, _) = wait_output(&mut polite);
+    assert!(status.success(), "SIGTERM: {status:?}");
+    let rows = registry.episodes(None, None).await.unwrap();
+    assert!(
+        rows.iter()
+            .all(|r| r.state == EpisodeState::Queued && r.attempts == 0 && r.lease_owner.is_none()),
+        "{rows:?}"
+    );
+    // Then SIGKILL, in the middle of the match again.
     let mut doomed = spawn_worker(&data, lease_secs);
     let doomed_pid = doomed.id();
-    let held_by_doomed = |r: &EpisodeRow| {
-        r.state == EpisodeState::Claimed
-            && r.lease_owner.as_deref().map(owner_pid) == Some(doomed_pid)
-    };
+    let held_by_doomed = held_by(doomed_pid);
     wait_episodes(&registry, "claimed by the doomed worker", &|rows| {
         rows.iter().any(held_by_doomed)
     })
     .await;
-    // Mid-episode: its recording has begun (the only one, as the worker plays alone).
-    let start = Instant::now();
-    let recording = SessionFilter {
-        status: Some(SessionStatus::Recording),
-        tags: vec!["evaluation".into()],
-        ..SessionFilter::default()
-    };
-    while registry
-        .store()
-        .sessions(&recording)
-        .await
-        .unwrap()
-        .is_empty()
-    {
-        assert!(
-            start.elapsed() < DEADLINE,
-            "the doomed worker never began recording"
-        );
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
+    wait_recording().await;
     doomed.kill().unwrap();
     doomed.wait().unwrap();
     let killed_with: BTreeSet<i64> = registry
@@ -321,7 +346,7 @@ async fn a_worker_killed_mid_episode_costs_only_that_episode() {
     assert_eq!(episodes.len(), 6, "{keys:?}");
     registry.store().close().await;
     // The recording the kill cut is kept, marked interrupted (at the next open of the store);
-    // every other evaluation session is complete.
+    // every other evaluation session is complete, the one SIGTERM stopped included (aborted).
     let store = Store::open(&data).await.unwrap();
     let evaluation_sessions: Vec<_> = store
         .sessions(&SessionFilter {
@@ -335,7 +360,7 @@ async fn a_worker_killed_mid_episode_costs_only_that_episode() {
         .iter()
         .filter(|s| s.status != SessionStatus::Complete)
         .collect();
-    assert_eq!(evaluation_sessions.len(), 7, "{evaluation_sessions:?}");
+    assert_eq!(evaluation_sessions.len(), 8, "{evaluation_sessions:?}");
     assert_eq!(cut.len(), 1, "{cut:?}");
     assert_eq!(cut[0].status, SessionStatus::Interrupted);
     store.close().await;
