@@ -543,6 +543,134 @@ mod tests {
         );
     }
 
+    /// A registry in a temp dir with one job, one rule set and one evaluation to queue for.
+    async fn queue_fixture(dir: &std::path::Path) -> (Registry, JobId, EvaluationId) {
+        let store = match Store::open(dir).await {
+            Ok(s) => s,
+            Err(e) => panic!("{e}"),
+        };
+        let r = Registry::new(store);
+        let job = match r
+            .enqueue_job(JobKind::Retrain, &serde_json::json!({}))
+            .await
+        {
+            Ok(j) => j.id,
+            Err(e) => panic!("{e}"),
+        };
+        let (v, _) = match r
+            .register(&NewRuleSet {
+                content_hash: "h".into(),
+                learner_options: serde_json::json!({}),
+                dataset_fingerprint: "f".into(),
+                dataset_sessions: vec![],
+                instances: 1,
+                cv_accuracy: None,
+                rule_count: 1,
+                rules_text: String::new(),
+                rules_json: String::new(),
+                job_id: Some(job),
+            })
+            .await
+        {
+            Ok(v) => v,
+            Err(e) => panic!("{e}"),
+        };
+        let e = match r.create_evaluation(v, None, Some(job)).await {
+            Ok(e) => e,
+            Err(e) => panic!("{e}"),
+        };
+        (r, job, e)
+    }
+
+    fn check_counts(r: &Registry, rt: &tokio::runtime::Runtime, e: EvaluationId, want: [u64; 5]) {
+        let c = rt.block_on(r.episode_counts(e)).unwrap_or_default();
+        assert_eq!(
+            [c.queued, c.claimed, c.done, c.failed, c.cancelled],
+            want,
+            "{c:?}"
+        );
+    }
+
+    /// The queue's rules on a real SQLite catalogue: enqueueing twice adds nothing, two claims
+    /// take two rows, an expired lease is claimed again (attempt 2), a clean release gives the
+    /// attempt back, and an episode finished twice stores one match.
+    #[test]
+    fn claims_leases_and_finishing_twice_on_sqlite() {
+        let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (r, job, e) = rt.block_on(queue_fixture(dir.path()));
+        let v = RuleSetVersion(1);
+        let eps: Vec<NewEpisode> = (1..=3)
+            .map(|seed| NewEpisode {
+                rule_set_version: v,
+                scenario: ScenarioKind::DribbleStatic,
+                seed,
+            })
+            .collect();
+        for _ in 0..2 {
+            rt.block_on(r.enqueue_episodes(job, e, &eps))
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        check_counts(&r, &rt, e, [3, 0, 0, 0, 0]);
+        let claim = |owner: &str, lease_ms: i64| {
+            rt.block_on(r.claim_episode(owner, lease_ms, Some(e)))
+                .unwrap_or_else(|e| panic!("{e}"))
+        };
+        let a = claim("h:1:0", 60_000).unwrap_or_else(|| panic!("nothing to claim"));
+        // An expired lease at once (negative: already past).
+        let b = claim("h:2:0", -1).unwrap_or_else(|| panic!("nothing to claim"));
+        assert_ne!(a.id, b.id);
+        assert_eq!((a.seed, b.seed, a.attempts, b.attempts), (1, 2, 1, 1));
+        // b's lease is past: the next claim takes it again before the queued seed 3.
+        let b2 = claim("h:3:0", 60_000).unwrap_or_else(|| panic!("nothing to claim"));
+        assert_eq!((b2.id, b2.attempts), (b.id, 2));
+        assert!(!rt
+            .block_on(r.renew_episode_lease(b.id, "h:2:0", 60_000))
+            .unwrap_or(true));
+        assert!(rt
+            .block_on(r.renew_episode_lease(b.id, "h:3:0", 60_000))
+            .unwrap_or(false));
+        // A clean release: queued again with its attempt back.
+        rt.block_on(r.release_episode(a.id, "h:1:0"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let a2 = claim("h:4:0", 60_000).unwrap_or_else(|| panic!("nothing to claim"));
+        assert_eq!((a2.id, a2.attempts), (a.id, 1));
+        // Both of b's workers finish it: one match.
+        let m = NewMatch {
+            evaluation_id: e,
+            rule_set_version: v,
+            session_id: None,
+            scenario: "dribble-static".into(),
+            seed: 2,
+            goals_for: 1,
+            goals_against: 0,
+            flaws: 0,
+            cycles: 100,
+            outcome: "goal".into(),
+        };
+        for _ in 0..2 {
+            rt.block_on(r.finish_episode(b.id, &m))
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        let page = Page {
+            limit: 10,
+            offset: 0,
+        };
+        let stored = rt
+            .block_on(r.matches(Some(e), None, page))
+            .unwrap_or_default();
+        assert_eq!(stored.len(), 1);
+        check_counts(&r, &rt, e, [1, 1, 1, 0, 0]);
+        // Cancelling the job cancels what is not done.
+        assert_eq!(rt.block_on(r.cancel_episodes(job)).unwrap_or(0), 2);
+        check_counts(&r, &rt, e, [0, 0, 1, 0, 2]);
+        assert!(claim("h:5:0", 60_000).is_none());
+        rt.block_on(r.store().close());
+    }
+
     #[test]
     fn states_round_trip() {
         for s in ["queued", "claimed", "done", "failed", "cancelled"] {
