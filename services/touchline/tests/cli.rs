@@ -1164,3 +1164,39 @@ fn check_seeded_sessions_record_the_same_messages_as_before() {
     let expected = std::fs::read_to_string(expected_path).unwrap_or_default();
     assert_eq!(got, expected, "new digests:\n{got}");
 }
+
+/// `touchline worker` with nothing queued: it says who it is and, idle, exits 0 with what it
+/// did; bad thread counts and leases are refused by clap (exit 2) with their range.
+#[test]
+fn check_worker_with_nothing_queued_exits_once_idle_and_refuses_bad_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let data = data.to_string_lossy();
+    let out = touchline(&[
+        "--data-dir",
+        &data,
+        "worker",
+        "--threads",
+        "1",
+        "--idle-exit-secs",
+        "0",
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(": 1 thread(s), lease 30 s, catalogue "),
+        "{err}"
+    );
+    assert!(
+        err.contains("stopped: 0 episode(s) played, 0 given back, 0 failed"),
+        "{err}"
+    );
+    for (flag, value, range) in [
+        ("--threads", "0", "1..=64"),
+        ("--lease-secs", "0", "1..=86400"),
+    ] {
+        let out = touchline(&["worker", flag, value, "--data-dir", &data]);
+        assert_eq!(out.status.code(), Some(2), "stderr: {}", stderr(&out));
+        assert!(stderr(&out).contains(range), "{flag}: {}", stderr(&out));
+    }
+}
