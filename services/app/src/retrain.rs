@@ -296,6 +296,7 @@ pub fn evaluation_play_config(e: &EvaluationConfig) -> PlayConfig {
     PlayConfig {
         threads: 1,
         record: e.record,
+        record_cycles: e.record_cycles,
         perception: PerceptionPath::Text,
         flaws: FlawConfig::default(),
     }
