@@ -21,15 +21,17 @@ use touchline_store::{SessionFilter, SessionStatus, Store};
 const DEADLINE: Duration = Duration::from_secs(240);
 
 /// Writes a config whose retrain learns from the synthetic sessions without cross-validation
-/// and leaves its `matches` matches and `trials` trials to workers.
-fn write_config(dir: &Path, matches: u32, trials: u32) -> PathBuf {
+/// and leaves its `matches` matches and `trials` trials to workers, which record every cycle
+/// when `record_cycles` (a full recording: the match takes a second, not a tenth).
+fn write_config(dir: &Path, matches: u32, trials: u32, record_cycles: bool) -> PathBuf {
     let path = dir.join("retrain.toml");
     std::fs::write(
         &path,
         format!(
             "[schedule]\nnightly = \"off\"\n[retrain]\nsession_kind = \"synthetic\"\n\
              [retrain.learner]\ncv_folds = 0\n\
-             [retrain.evaluation]\nmatches = {matches}\ntrials = {trials}\nthreads = 0\n"
+             [retrain.evaluation]\nmatches = {matches}\ntrials = {trials}\nthreads = 0\n\
+             record_cycles = {record_cycles}\n"
         ),
     )
     .unwrap();
@@ -214,7 +216,7 @@ async fn one_worker_and_three_workers_finish_an_evaluation_alike() {
     let (one, three) = (dir.path().join("one"), dir.path().join("three"));
     copy_dir(&seeded, &one);
     copy_dir(&seeded, &three);
-    let config = write_config(dir.path(), 1, 5);
+    let config = write_config(dir.path(), 1, 5, false);
     let (result_1, matches_1, rows_1) = run_with_workers(&one, &config, 1).await;
     let (result_3, matches_3, rows_3) = run_with_workers(&three, &config, 3).await;
     assert_eq!(result_1, result_3);
@@ -235,7 +237,8 @@ async fn a_worker_stopped_gives_back_its_episode_and_one_killed_costs_only_that_
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     seed_sessions(&data, 1500).await;
-    let config = write_config(dir.path(), 1, 5);
+    // Every cycle recorded: the match the workers are stopped in lasts long enough to catch.
+    let config = write_config(dir.path(), 1, 5, true);
     let t0 = Instant::now();
     let mut retrain = spawn_retrain(&data, &config);
     let store = Store::open(&data).await.unwrap();
