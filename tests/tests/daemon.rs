@@ -1041,7 +1041,6 @@ async fn a_token_guards_write_endpoints_and_configs_are_validated() {
     daemon.shutdown().await;
 }
 
-/// The `touchline` binary next to this test executable (`target/<profile>/touchline`).
 /// The daemon's config for `dir` on the catalogue the tests run on (SQLite, or a database of
 /// its own on `TOUCHLINE_TEST_POSTGRES`'s server).
 fn test_config(dir: &Path) -> Config {
@@ -1052,7 +1051,7 @@ fn test_config(dir: &Path) -> Config {
 
 /// The `touchline` binary, told (through its environment, as a password would be) the
 /// catalogue of the store in `dir` when the tests run on PostgreSQL.
-fn touchline_command(dir: &Path) -> Command {
+pub(crate) fn touchline_command(dir: &Path) -> Command {
     let mut command = Command::new(touchline_binary());
     if let Some(catalogue) = testing::catalogue(dir) {
         command.env(touchline_daemon::config::CATALOGUE_ENV, catalogue.url());
@@ -1060,7 +1059,8 @@ fn touchline_command(dir: &Path) -> Command {
     command
 }
 
-fn touchline_binary() -> PathBuf {
+/// The `touchline` binary next to this test executable (`target/<profile>/touchline`).
+pub(crate) fn touchline_binary() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let profile_dir = exe.parent().and_then(Path::parent).unwrap();
     let bin = profile_dir.join("touchline");
@@ -1074,7 +1074,7 @@ fn touchline_binary() -> PathBuf {
 
 /// A child process killed and reaped when the test lets go of it, pass or fail, so that a
 /// failing assertion never leaves a daemon or a viewer running.
-struct Reaped(Child);
+pub(crate) struct Reaped(pub(crate) Child);
 
 impl std::ops::Deref for Reaped {
     type Target = Child;

@@ -242,31 +242,6 @@ impl Registry {
         Ok(raws.into_iter().map(RawEvaluation::into_row).collect())
     }
 
-    /// Stores one evaluation episode (once: a second insert of the same episode is ignored).
-    pub async fn insert_match(&self, m: &NewMatch) -> Result<(), AppError> {
-        sqlx::query(
-            "INSERT INTO matches (evaluation_id, rule_set_version, session_id, scenario, \
-             seed, score, goals_for, goals_against, flaws, cycles, outcome, created_at_ms) \
-             VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12) ON CONFLICT DO NOTHING",
-        )
-        .bind(m.evaluation_id.0)
-        .bind(i64::from(m.rule_set_version.0))
-        .bind(m.session_id.map(|s| s.0))
-        .bind(&m.scenario)
-        .bind(m.seed as i64)
-        .bind(f64::from(m.goals_for) - f64::from(m.goals_against))
-        .bind(i64::from(m.goals_for))
-        .bind(i64::from(m.goals_against))
-        .bind(i64::from(m.flaws))
-        .bind(i64::from(m.cycles))
-        .bind(&m.outcome)
-        .bind(now_ms())
-        .execute(self.pool())
-        .await
-        .map_err(db)?;
-        Ok(())
-    }
-
     /// Matches, oldest first, filtered by evaluation and/or rule set.
     pub async fn matches(
         &self,
