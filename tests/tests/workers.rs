@@ -118,19 +118,6 @@ fn owner_pid(owner: &str) -> u32 {
     owner.rsplit(':').nth(1).unwrap().parse().unwrap()
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
-    }
-}
-
 /// What an evaluation stored, without what depends on who played it (ids, sessions, times):
 /// (version, scenario, seed, goals for, goals against, flaws, cycles, outcome), sorted.
 type MatchKey = (u32, String, u64, u32, u32, u32, u32, Option<String>);
@@ -211,11 +198,13 @@ async fn run_with_workers(
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn one_worker_and_three_workers_finish_an_evaluation_alike() {
     let dir = tempfile::tempdir().unwrap();
-    let seeded = dir.path().join("seeded");
-    seed_sessions(&seeded, 1500).await;
+    // Seeded alike (the demonstrations are deterministic), each on a catalogue of its own: a
+    // copied folder would carry a SQLite catalogue but not a PostgreSQL one.
     let (one, three) = (dir.path().join("one"), dir.path().join("three"));
-    copy_dir(&seeded, &one);
-    copy_dir(&seeded, &three);
+    assert_eq!(
+        seed_sessions(&one, 1500).await,
+        seed_sessions(&three, 1500).await
+    );
     let config = write_config(dir.path(), 1, 5, false);
     let (result_1, matches_1, rows_1) = run_with_workers(&one, &config, 1).await;
     let (result_3, matches_3, rows_3) = run_with_workers(&three, &config, 3).await;

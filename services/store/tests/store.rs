@@ -131,7 +131,8 @@ fn rust_types_and_schema_files_do_not_drift() {
         },
         started_at_ms: 1,
         tags: vec!["a".into()],
-        cycle_messages: true,
+        // Written only when false: the sample shows the field.
+        cycle_messages: false,
     };
     let full_value = json(&full);
     full.policy = None;

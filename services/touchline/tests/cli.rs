@@ -1199,6 +1199,39 @@ fn check_worker_with_nothing_queued_exits_once_idle_and_refuses_bad_flags() {
         assert_eq!(out.status.code(), Some(2), "stderr: {}", stderr(&out));
         assert!(stderr(&out).contains(range), "{flag}: {}", stderr(&out));
     }
+    // The spelling, `touchline worker --catalogue URL`: the catalogue and MCAP folder
+    // named after the subcommand, the catalogue told in the first line.
+    let shared = dir.path().join("shared.sqlite");
+    let catalogue = format!("sqlite:{}", shared.display());
+    let mcap = dir.path().join("shared-mcap");
+    let out = touchline(&[
+        "worker",
+        "--catalogue",
+        &catalogue,
+        "--mcap-dir",
+        &mcap.to_string_lossy(),
+        "--threads",
+        "1",
+        "--idle-exit-secs",
+        "0",
+    ]);
+    assert!(out.status.success(), "stderr: {}", stderr(&out));
+    assert!(
+        stderr(&out).contains(&format!("catalogue {}", shared.display())),
+        "{}",
+        stderr(&out)
+    );
+    assert!(shared.exists() && mcap.is_dir());
+    check_fails_saying(
+        &touchline(&[
+            "worker",
+            "--catalogue",
+            "mysql://db/x",
+            "--idle-exit-secs",
+            "0",
+        ]),
+        &["mysql://db/x"],
+    );
 }
 
 /// A summary recording (`run --record --summary`, what evaluation episodes record by default)
