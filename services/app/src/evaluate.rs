@@ -195,10 +195,23 @@ pub struct Interval {
     pub n: usize,
     /// Sample mean.
     pub mean: f64,
-    /// Lower end of the 95% interval.
+    /// Lower end of the 95% interval (unbounded for one value: `null` in JSON, which has no
+    /// infinities).
+    #[serde(deserialize_with = "unbounded_below")]
     pub low: f64,
-    /// Upper end.
+    /// Upper end (likewise).
+    #[serde(deserialize_with = "unbounded_above")]
     pub high: f64,
+}
+
+/// An interval end written as `null` (serde_json's infinity) reads back unbounded, so that a
+/// one-episode evaluation's result reads as it was stored.
+fn unbounded_below<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NEG_INFINITY))
+}
+
+fn unbounded_above<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// Two-sided 97.5% quantiles of Student's t for 1..=30 degrees of freedom.
@@ -408,6 +421,21 @@ mod tests {
         check_interval(&[1.0, 2.0, 3.0, 4.0], 2.5, 3.182 * (5.0f64 / 12.0).sqrt());
         check_interval(&[2.0, 2.0, 2.0], 2.0, 0.0);
         assert_eq!(mean_interval(&[5.0]).high, f64::INFINITY);
+    }
+
+    #[test]
+    fn a_one_episode_comparison_reads_back_as_stored() {
+        // JSON has no infinities: the unbounded ends of one value's interval are `null`.
+        let c = compare(&figs(&[-1.0], &[0.5]), None);
+        let text = serde_json::to_string(&c).unwrap_or_default();
+        assert!(text.contains(r#""low":null"#), "{text}");
+        let back: Comparison =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+        assert_eq!(back, c);
+        assert_eq!(
+            (back.candidate_goal_diff.low, back.candidate_goal_diff.high),
+            (f64::NEG_INFINITY, f64::INFINITY)
+        );
     }
 
     #[test]

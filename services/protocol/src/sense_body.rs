@@ -305,14 +305,16 @@ mod fast {
     }
 
     impl Scan<'_> {
+        /// The literal `l` next (a fixed-size compare: no `memcmp` call per literal).
         #[inline]
-        fn lit(&mut self, l: &[u8]) -> Option<()> {
-            let end = self.i.checked_add(l.len())?;
-            (self.buf.get(self.i..end)? == l).then(|| self.i = end)
+        fn lit<const N: usize>(&mut self, l: &[u8; N]) -> Option<()> {
+            let end = self.i.checked_add(N)?;
+            let next: &[u8; N] = self.buf.get(self.i..end)?.try_into().ok()?;
+            (next == l).then(|| self.i = end)
         }
 
         #[inline]
-        fn try_lit(&mut self, l: &[u8]) -> bool {
+        fn try_lit<const N: usize>(&mut self, l: &[u8; N]) -> bool {
             self.lit(l).is_some()
         }
 

@@ -463,6 +463,9 @@ fn record_episode(
         meta,
         touchline_store::RecorderConfig {
             cycle_messages: !args.summary,
+            // A summary is played again from its seed, as evaluation episodes are: no
+            // fdatasync per flush (a crash leaves it `interrupted`, never wrong).
+            fsync_on_flush: !args.summary,
             ..touchline_store::RecorderConfig::default()
         },
     ))?;
