@@ -438,14 +438,28 @@ impl Store {
             }
         }
         let path = row.mcap_path.clone();
-        let size_before_bytes = std::fs::metadata(&path)
-            .map_err(StoreError::io(&path))?
-            .len();
         let mut messages = Vec::new();
-        let summary = for_each_message(&path, ReadMode::Tolerant, |m| {
-            messages.push(m);
-            Ok(())
-        })?;
+        let (size_before_bytes, summary) = match std::fs::metadata(&path) {
+            Ok(meta) => {
+                let summary = for_each_message(&path, ReadMode::Tolerant, |m| {
+                    messages.push(m);
+                    Ok(())
+                })?;
+                (meta.len(), summary)
+            }
+            // The writer stopped between filing the session's row and creating its file (a
+            // kill in that window): the file gets the description the row holds, no cycles.
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                messages.push(session_message(&row)?);
+                let summary = ReadSummary {
+                    messages: 1,
+                    cycles: 0,
+                    stopped_early: Some("the file was never created".into()),
+                };
+                (0, summary)
+            }
+            Err(e) => return Err(StoreError::io(&path)(e)),
+        };
         let mut episodes = Vec::new();
         for message in &messages {
             if message.topic == Channel::Episode.topic() {
@@ -483,6 +497,42 @@ impl Store {
             stopped_early: summary.stopped_early,
         })
     }
+}
+
+/// The `/session` message of `row`, as its recorder would have written it first.
+fn session_message(row: &crate::SessionRow) -> Result<ReadMessage, StoreError> {
+    let metadata = crate::schema::SessionMetadata {
+        schema_version: crate::schema::SCHEMA_VERSION,
+        session_id: row.id,
+        kind: row.kind,
+        scenario: row.scenario.clone(),
+        seed: row.seed,
+        policy: row.policy.clone(),
+        rule_set_version: row.rule_set_version,
+        server: row.server.clone(),
+        controlled: row.controlled,
+        started_at_ms: row.started_at_ms,
+        tags: row.tags.clone(),
+        cycle_messages: true,
+    };
+    let data = serde_json::to_vec(&metadata).map_err(|e| StoreError::BadRecord {
+        id: row.id,
+        reason: format!("/session does not serialise: {e}"),
+    })?;
+    let channel = Channel::Session;
+    Ok(ReadMessage {
+        topic: channel.topic().to_string(),
+        schema: Some(Arc::new((
+            channel.schema_name().to_string(),
+            "jsonschema".to_string(),
+            channel.schema_text().as_bytes().to_vec(),
+        ))),
+        message_encoding: "json".to_string(),
+        sequence: 0,
+        log_time_ns: 0,
+        publish_time_ns: 0,
+        data,
+    })
 }
 
 /// Writes `messages` (with their own schemas and channels) as a new finished MCAP file.

@@ -442,6 +442,58 @@ fn killed_writer_leaves_an_interrupted_session_that_repair_fixes() {
     }
 }
 
+/// A writer killed between filing its session's row and creating the file leaves a row with
+/// no file: it is interrupted with no cycles, and repair writes the file its row describes.
+#[test]
+fn a_session_whose_file_was_never_created_is_repaired_from_its_row() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = support::Reaped(
+        std::process::Command::new(env!("CARGO_BIN_EXE_touchline-store-writer"))
+            .arg(dir.path())
+            .args(["22", "forever", "40"])
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert!(lines.next().unwrap().unwrap().starts_with("flushed "));
+    child.kill().unwrap(); // SIGKILL
+    assert_eq!(child.wait().unwrap().signal(), Some(9));
+    // As if the kill had come before the file existed.
+    let file = dir.path().join("mcap/session-000001.mcap");
+    std::fs::remove_file(&file).unwrap();
+
+    let store = Store::open_at(&testing::location(dir.path())).unwrap();
+    let row = store.session(SessionId(1)).unwrap();
+    assert_eq!((row.status, row.cycles), (SessionStatus::Interrupted, 0));
+    let report = store.repair_session(row.id).unwrap();
+    assert_eq!(
+        (report.cycles, report.messages, report.size_before_bytes),
+        (0, 1, 0)
+    );
+    assert_eq!(
+        report.stopped_early.as_deref(),
+        Some("the file was never created")
+    );
+    let summary = support::python_read_mcap(&row.mcap_path);
+    assert_eq!(summary["counts"]["/session"], 1, "{summary}");
+    let mut seen = None;
+    touchline_store::flaws::for_each_session_item(&row.mcap_path, ReadMode::Strict, |item| {
+        if let touchline_store::flaws::SessionItem::Metadata(m) = item {
+            seen = Some(m);
+        }
+        Ok(())
+    })
+    .unwrap();
+    let seen = seen.expect("the repaired file describes its session");
+    assert_eq!((seen.session_id, seen.seed), (row.id, row.seed));
+    assert_eq!(seen.tags, row.tags);
+    let after = store.session(row.id).unwrap();
+    assert!(after.repaired_at_ms.is_some());
+    assert_eq!(after.status, SessionStatus::Interrupted);
+}
+
 #[test]
 fn completed_sessions_are_never_rewritten() {
     let (_dir, store) = open_temp();
