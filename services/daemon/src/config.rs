@@ -399,7 +399,13 @@ impl Config {
             None => None,
             Some(text) => Some(Catalogue::parse(text).map_err(|e| ConfigError::Invalid {
                 field: "catalogue",
-                reason: e.to_string(),
+                // The store's message names the catalogue itself; said once here.
+                reason: match e {
+                    touchline_store::StoreError::BadCatalogue { value, reason } => {
+                        format!("`{value}`: {reason}")
+                    }
+                    other => other.to_string(),
+                },
             })?),
         };
         let mcap_dir = args
@@ -613,7 +619,7 @@ mod tests {
         };
         let err = Config::from_args(&bad, None).unwrap_err().to_string();
         assert!(
-            err.starts_with("catalogue: catalogue mysql://me:***@db/t: unknown kind"),
+            err.starts_with("catalogue: `mysql://me:***@db/t`: unknown kind"),
             "{err}"
         );
         assert!(!err.contains("secret"), "{err}");
