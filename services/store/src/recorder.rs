@@ -531,13 +531,7 @@ impl Recorder {
             })
         };
         let cycle = record.cycle;
-        if let Some(last) = self.last_cycle {
-            if cycle <= last {
-                return reject(format!(
-                    "cycle {cycle} does not follow cycle {last} (cycles must increase)"
-                ));
-            }
-        }
+        self.check_follows(cycle)?;
         let mismatched = [
             ("/world", record.world.as_ref().map(|w| w.cycle)),
             ("/percept", Some(record.percept.cycle)),
@@ -571,7 +565,8 @@ impl Recorder {
     pub fn record_cycle(&mut self, record: &CycleRecord) -> Result<(), StoreError> {
         self.check(record)?;
         if !self.config.cycle_messages {
-            return self.count_cycle(record.cycle);
+            self.note_cycle(record.cycle);
+            return Ok(());
         }
         let log_time_ns = u64::from(record.cycle) * CYCLE_NS;
         if let Some(world) = &record.world {
@@ -590,9 +585,7 @@ impl Recorder {
         for event in &record.events {
             self.write_message(Channel::Events, log_time_ns, event)?;
         }
-        self.last_cycle = Some(record.cycle);
-        self.episode_first_cycle.get_or_insert(record.cycle);
-        self.cycles += 1;
+        self.note_cycle(record.cycle);
         if self.last_flush.elapsed() >= self.config.flush_interval {
             self.last_flush = Instant::now();
             self.unflushed = false;
@@ -614,18 +607,29 @@ impl Recorder {
     /// Counts a cycle of a summary recording (nothing is written for it): the session's
     /// cycle total and the episode's cycle range come out as if it were recorded.
     pub fn count_cycle(&mut self, cycle: u32) -> Result<(), StoreError> {
-        if let Some(last) = self.last_cycle.filter(|&last| cycle <= last) {
-            return Err(StoreError::BadRecord {
+        self.check_follows(cycle)?;
+        self.note_cycle(cycle);
+        Ok(())
+    }
+
+    /// Cycles must increase within a session.
+    fn check_follows(&self, cycle: u32) -> Result<(), StoreError> {
+        match self.last_cycle.filter(|&last| cycle <= last) {
+            Some(last) => Err(StoreError::BadRecord {
                 id: self.id,
                 reason: format!(
                     "cycle {cycle} does not follow cycle {last} (cycles must increase)"
                 ),
-            });
+            }),
+            None => Ok(()),
         }
+    }
+
+    /// The session's cycle total and the episode's range, for a cycle recorded or counted.
+    fn note_cycle(&mut self, cycle: u32) {
         self.last_cycle = Some(cycle);
         self.episode_first_cycle.get_or_insert(cycle);
         self.cycles += 1;
-        Ok(())
     }
 
     /// Ends the current chunk and writes it out (and fsyncs, when configured), so that a

@@ -131,6 +131,14 @@ impl RawMatch {
     }
 }
 
+/// An evaluation row's columns, as `concat!` takes them.
+macro_rules! evaluation_columns {
+    () => {
+        "id, rule_set_version, baseline_version, job_id, status, summary, created_at_ms, \
+         finished_at_ms"
+    };
+}
+
 /// The columns of a row, as `concat!` takes them (static SQL: no query text is built at
 /// run time).
 macro_rules! match_columns {
@@ -209,10 +217,11 @@ impl Registry {
 
     /// One evaluation.
     pub async fn evaluation(&self, id: EvaluationId) -> Result<EvaluationRow, AppError> {
-        let raw: Option<RawEvaluation> = sqlx::query_as(
-            "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
-             created_at_ms, finished_at_ms FROM evaluations WHERE id = $1",
-        )
+        let raw: Option<RawEvaluation> = sqlx::query_as(concat!(
+            "SELECT ",
+            evaluation_columns!(),
+            " FROM evaluations WHERE id = $1"
+        ))
         .bind(id.0)
         .fetch_optional(self.pool())
         .await
@@ -227,11 +236,12 @@ impl Registry {
         of: Option<RuleSetVersion>,
         page: Page,
     ) -> Result<Vec<EvaluationRow>, AppError> {
-        let raws: Vec<RawEvaluation> = sqlx::query_as(
-            "SELECT id, rule_set_version, baseline_version, job_id, status, summary, \
-             created_at_ms, finished_at_ms FROM evaluations WHERE ($1 IS NULL OR rule_set_version = $2) \
-             ORDER BY id DESC LIMIT $3 OFFSET $4",
-        )
+        let raws: Vec<RawEvaluation> = sqlx::query_as(concat!(
+            "SELECT ",
+            evaluation_columns!(),
+            " FROM evaluations WHERE ($1 IS NULL OR rule_set_version = $2) \
+             ORDER BY id DESC LIMIT $3 OFFSET $4"
+        ))
         .bind(of.map(|v| i64::from(v.0)))
         .bind(of.map(|v| i64::from(v.0)))
         .bind(i64::from(page.limit))
