@@ -390,6 +390,8 @@ struct AgentSlot {
     /// The text path's parse buffers, reused every cycle.
     see_message: touchline_protocol::See,
     sight: crate::sense::Sight,
+    /// Its vision noise, as `sim serve` draws it for the same player.
+    draws: SimRng,
 }
 
 const TEAM_NAMES: see_text::TeamNames<'static> = see_text::TeamNames {
@@ -404,7 +406,6 @@ fn perceive(
     slot: &mut AgentSlot,
     spec: &EpisodeSpec,
     step: u32,
-    draws_rng: &mut SimRng,
 ) -> Result<(Option<String>, Option<String>), RunError> {
     let bad = || RunError::BadPlayer {
         side: slot.side,
@@ -424,7 +425,7 @@ fn perceive(
             ball: Some(vision::glue::ball_view(world)),
             players: &slot.scene_players,
         };
-        let mut draws = vision::Draws::Random(draws_rng);
+        let mut draws = vision::Draws::Random(&mut slot.draws);
         vision_sys.see(
             &obs,
             &scene,
@@ -528,6 +529,7 @@ pub fn run_episode(
                 scene_players: Vec::new(),
                 see_message: touchline_protocol::See::default(),
                 sight: crate::sense::Sight::default(),
+                draws: vision::draws_rng(spec.seed, placed.side, placed.unum),
             });
         }
     }
@@ -540,6 +542,11 @@ pub fn run_episode(
     if placement.kick_off {
         world.trainer_start();
     }
+    // On a server the trainer's placement takes a cycle: it is made in one cycle's think
+    // window, and the players first perceive it after the step that follows (time 1 for a
+    // trial, as rcssserver's first percept is). Nobody acts in it, and nothing moves, so it
+    // draws no noise.
+    world.step();
     if let Controller::Agent(p) = &mut own {
         p.reset();
     }
@@ -559,20 +566,23 @@ pub fn run_episode(
         max_cycles.saturating_mul(2)
     };
     let vision_sys = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
-    let mut draws_rng = SimRng::new(spec.seed).fork(0x5ee);
     let mut truth = FieldTruth::default();
     let mut team_commands: Vec<(Side, u8, Command)> = Vec::new();
     let mut step: u32 = 0;
     let mut pending_start = false;
     let result = loop {
-        if pending_start && world.trainer_start() {
-            pending_start = false;
+        // A budget of N cycles is N decisions, as a network client counts them.
+        if step >= max_steps {
+            break if spec.scenario.is_trial() {
+                EpisodeResult::Timeout
+            } else {
+                EpisodeResult::FullTime
+            };
         }
         fill_truth(&world, &mut truth);
         let mut agent_cycle = None;
         if let (Controller::Agent(policy), Some(slot)) = (&mut own, agents.first_mut()) {
-            let (sense_body_text, see_text) =
-                perceive(&world, &vision_sys, slot, spec, step, &mut draws_rng)?;
+            let (sense_body_text, see_text) = perceive(&world, &vision_sys, slot, spec, step)?;
             let percept = slot.model.percept();
             let decision = policy.decide(&percept);
             let command = to_command(decision.action, &percept.action_context);
@@ -607,12 +617,10 @@ pub fn run_episode(
             agent: agent_cycle.as_ref(),
             team_commands: &team_commands,
         });
-        if step >= max_steps {
-            break if spec.scenario.is_trial() {
-                EpisodeResult::Timeout
-            } else {
-                EpisodeResult::FullTime
-            };
+        // The second half's `(start)` comes from a trainer in this cycle's think window, as
+        // on a server: after everyone perceived the half-time state and decided.
+        if pending_start && world.trainer_start() {
+            pending_start = false;
         }
         if let (Some(a), Some(slot)) = (&agent_cycle, agents.first()) {
             if let Some(c) = &a.command {

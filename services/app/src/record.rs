@@ -8,6 +8,7 @@
 use crate::convert::{action_label, outcome_of, store_side, store_vec};
 use crate::error::AppError;
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 use tokio::runtime::Handle;
@@ -261,7 +262,12 @@ pub fn fill_decision<'t>(
     out.action.label = action_label(decision.action);
     out.action.command.clear();
     if let Some(c) = command {
-        out.action.command.push_str(&c.to_text());
+        // The bytes the network client sends: the protocol's formatter, not a second one.
+        let _ = write!(
+            out.action.command,
+            "{}",
+            touchline_agent::wire::to_player_command(c)
+        );
     }
     let fired = match (rule_set_version, &decision.explanation) {
         (Some(v), Some(e)) => e.rule_index.map(|i| (v, i, &e.text)),

@@ -11,7 +11,10 @@ use touchline_agent::geometry::Side as AgentSide;
 use touchline_agent::policy::Policy;
 use touchline_agent::runner::EpisodeOutcome;
 use touchline_flaws::FlawConfig;
-use touchline_net::{run_agent, AgentConfig, AgentSummary, ClientCycle, ClientObserver};
+use touchline_net::{
+    run_agent_against, AgentConfig, AgentSummary, ClientCycle, ClientObserver, Gate, Opponents,
+    TeamSummary,
+};
 use touchline_store::blocking::{Recorder, Store};
 use touchline_store::schema::{ControlledPlayer, Outcome, PlayEvent, PlayEventKind};
 use touchline_store::{EpisodeSummary, SessionMeta, SessionRow, StoreError};
@@ -37,20 +40,24 @@ pub fn play_and_record(
     play_and_record_with(
         cfg,
         policy,
+        None,
         store,
         meta,
         &mut touchline_net::NoClientObserver,
     )
+    .map(|(summary, _, row)| (summary, row))
 }
 
-/// [`play_and_record`] that also tells `also` everything the agent does.
+/// [`play_and_record`] against `opponents` connected as a team of their own
+/// (`touchline_net::run_agent_against`), telling `also` everything the agent does.
 pub fn play_and_record_with(
     cfg: &AgentConfig,
     policy: &mut dyn Policy,
+    opponents: Option<Opponents<'_>>,
     store: Option<&Store>,
     meta: SessionMeta,
     also: &mut dyn ClientObserver,
-) -> Result<(AgentSummary, Option<SessionRow>), AppError> {
+) -> Result<(AgentSummary, Option<TeamSummary>, Option<SessionRow>), AppError> {
     let mut observer = StoreObserver {
         store,
         meta,
@@ -58,9 +65,10 @@ pub fn play_and_record_with(
         failed: None,
         trainer: cfg.episodes.is_some(),
     };
-    let result = run_agent(
+    let result = run_agent_against(
         cfg,
         policy,
+        opponents,
         &mut Both {
             first: &mut observer,
             second: also,
@@ -77,10 +85,8 @@ pub fn play_and_record_with(
     if let Some(e) = observer.failed.take() {
         return Err(e);
     }
-    Ok((
-        result.map_err(|e| AppError::Unavailable(format!("the agent: {e}")))?,
-        recorded,
-    ))
+    let (summary, team) = result.map_err(|e| AppError::Unavailable(format!("the agent: {e}")))?;
+    Ok((summary, team, recorded))
 }
 
 /// Tells two observers everything, the first first.
@@ -93,6 +99,13 @@ impl ClientObserver for Both<'_, '_> {
     fn connected(&mut self, side: AgentSide, unum: u8) {
         self.first.connected(side, unum);
         self.second.connected(side, unum);
+    }
+    fn gate(&mut self) -> Gate {
+        match (self.first.gate(), self.second.gate()) {
+            (Gate::Abandon, _) | (_, Gate::Abandon) => Gate::Abandon,
+            (Gate::Open, Gate::Open) => Gate::Open,
+            _ => Gate::Closed,
+        }
     }
     fn episode_start(&mut self, episode: u32, placement: &touchline_agent::scenario::Placement) {
         self.first.episode_start(episode, placement);

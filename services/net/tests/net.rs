@@ -7,6 +7,7 @@
 
 mod fake;
 mod raw;
+mod same_run;
 
 use raw::RawClient;
 use std::net::UdpSocket;

@@ -126,6 +126,16 @@ pub enum PlayerCommand {
     PointTo(PointTo),
     /// `(attentionto TEAM UNUM)` / `(attentionto off)` (`None`).
     AttentionTo(Option<(AttentionTeam, Unum)>),
+    /// `(ear (on|off [TEAM] [partial|complete]))`: which messages the player hears.
+    /// rcssserver accepts it without a reply; Touchline's players hear everything anyway.
+    Ear {
+        /// `on` or `off`.
+        on: bool,
+        /// The team it applies to (both without).
+        team: Option<AttentionTeam>,
+        /// `complete` (`Some(true)`) or `partial` (`Some(false)`) messages only.
+        complete: Option<bool>,
+    },
     /// `(sense_body)`: ask for a sense_body now.
     SenseBody,
     /// `(score)`: ask for the score.
@@ -544,6 +554,38 @@ impl PlayerCommand {
                     PlayerCommand::AttentionTo(Some((team, Unum::read(&mut c)?)))
                 }
             }
+            b"ear" => {
+                c.open("`(on|off ...)`")?;
+                let on = if c.try_keyword(b"on") {
+                    true
+                } else {
+                    c.keyword(b"off", "`on` or `off`")?;
+                    false
+                };
+                let mut team = None;
+                let mut complete = None;
+                loop {
+                    if c.try_keyword(b"partial") {
+                        complete = Some(false);
+                    } else if c.try_keyword(b"complete") {
+                        complete = Some(true);
+                    } else if team.is_none() && c.try_keyword(b"our") {
+                        team = Some(AttentionTeam::Our);
+                    } else if team.is_none() && c.try_keyword(b"opp") {
+                        team = Some(AttentionTeam::Opp);
+                    } else if team.is_none() && c.try_keyword(b"l") {
+                        team = Some(AttentionTeam::Left);
+                    } else if team.is_none() && c.try_keyword(b"r") {
+                        team = Some(AttentionTeam::Right);
+                    } else if team.is_none() && complete.is_none() && c.at_atom() {
+                        team = Some(AttentionTeam::Named(TeamName::read_atom(&mut c)?));
+                    } else {
+                        break;
+                    }
+                }
+                c.close("`)`")?;
+                PlayerCommand::Ear { on, team, complete }
+            }
             b"sense_body" => PlayerCommand::SenseBody,
             b"score" => PlayerCommand::Score,
             b"synch_see" => PlayerCommand::SynchSee,
@@ -652,6 +694,23 @@ impl fmt::Display for PlayerCommand {
                     AttentionTeam::Named(n) => write!(f, "{n}")?,
                 }
                 write!(f, " {unum})")
+            }
+            PlayerCommand::Ear { on, team, complete } => {
+                f.write_str(if *on { "(ear (on" } else { "(ear (off" })?;
+                match team {
+                    None => {}
+                    Some(AttentionTeam::Our) => f.write_str(" our")?,
+                    Some(AttentionTeam::Opp) => f.write_str(" opp")?,
+                    Some(AttentionTeam::Left) => f.write_str(" l")?,
+                    Some(AttentionTeam::Right) => f.write_str(" r")?,
+                    Some(AttentionTeam::Named(n)) => write!(f, " {n}")?,
+                }
+                match complete {
+                    None => {}
+                    Some(true) => f.write_str(" complete")?,
+                    Some(false) => f.write_str(" partial")?,
+                }
+                f.write_str("))")
             }
             PlayerCommand::SenseBody => f.write_str("(sense_body)"),
             PlayerCommand::Score => f.write_str("(score)"),

@@ -9,10 +9,12 @@
 //! Bad input from the server is logged once per kind with its text and skipped; silence for
 //! [`AgentConfig::silence_timeout`] ends the agent with [`ClientError::Silent`].
 
+mod against;
 mod link;
 mod team;
 mod trainer;
 
+pub use against::{run_agent_against, Opponents};
 pub use team::{run_team, truth_of, TeamClient, TeamConfig, TeamPlayer, TeamSummary};
 
 use crate::datagram::{show, text_of};
@@ -145,10 +147,26 @@ pub struct ClientCycle<'a> {
     pub command: Option<&'a Command>,
 }
 
+/// Whether the trainer may place the next episode now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gate {
+    /// Place it at this decision.
+    Open,
+    /// Not yet: answer the cycle and ask again at the next one (the opponents are still
+    /// connecting, say).
+    Closed,
+    /// Never: the agent leaves (what it waited for failed).
+    Abandon,
+}
+
 /// Receives what the agent does.
 pub trait ClientObserver {
     /// The server accepted the player.
     fn connected(&mut self, _side: Side, _unum: u8) {}
+    /// Asked at each decision before an episode is placed.
+    fn gate(&mut self) -> Gate {
+        Gate::Open
+    }
     /// An episode was placed by the trainer.
     fn episode_start(&mut self, _episode: u32, _placement: &Placement) {}
     /// One decided cycle.
@@ -574,6 +592,14 @@ impl Agent<'_> {
         let sight = self.sight.take();
         self.model.update(&p.body, sight.as_ref());
         if self.place_next {
+            match self.observer.gate() {
+                Gate::Open => {}
+                Gate::Closed => return Ok(()),
+                Gate::Abandon => {
+                    self.finished = true;
+                    return Ok(());
+                }
+            }
             self.place_episode()?;
             self.messages.clear();
             self.referee.clear();

@@ -13,11 +13,12 @@ use super::{handshake, ClientError};
 use crate::datagram::{show, text_of};
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 use touchline_agent::geometry::{Side, Vec2};
 use touchline_agent::scenario::PlacedPlayer;
 use touchline_agent::team::{FieldTruth, PlayerTruth, TeamPolicy};
+use touchline_agent::wire::to_player_command;
 use touchline_protocol as proto;
 
 /// How a team connects and plays.
@@ -118,7 +119,7 @@ pub struct TeamClient {
     links: Vec<Link>,
     side: Side,
     /// Set once the first full state arrived (the server sends the team what it decides on).
-    full_state_seen: AtomicBool,
+    full_state_seen: Arc<AtomicBool>,
 }
 
 impl TeamClient {
@@ -135,7 +136,7 @@ impl TeamClient {
             cfg: cfg.clone(),
             links: Vec::with_capacity(cfg.players.len()),
             side: Side::Left,
-            full_state_seen: AtomicBool::new(false),
+            full_state_seen: Arc::new(AtomicBool::new(false)),
         };
         for (k, p) in cfg.players.iter().enumerate() {
             let mut link = Link::open(cfg.server)?;
@@ -195,7 +196,13 @@ impl TeamClient {
     /// decide (a server started without `server::fullstate_*` for its side sends none, and
     /// `play` ends with an error saying so).
     pub fn has_full_state(&self) -> bool {
-        self.full_state_seen.load(Ordering::Relaxed)
+        self.full_state_seen.load(Ordering::SeqCst)
+    }
+
+    /// The flag [`TeamClient::has_full_state`] reads, for a thread that does not hold the
+    /// client while it plays.
+    pub fn full_state_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.full_state_seen)
     }
 
     /// Plays `policy` until the server goes silent for the configured timeout or `stop` is
@@ -387,7 +394,7 @@ impl TeamClient {
             match msg {
                 proto::ServerMessage::FullState(full) => {
                     summary.full_states += 1;
-                    self.full_state_seen.store(true, Ordering::Relaxed);
+                    self.full_state_seen.store(true, Ordering::SeqCst);
                     summary.last_time = full.cycle;
                     let due = pace.on_full_state(full.cycle, Instant::now());
                     latest = Some(full);
@@ -432,13 +439,23 @@ impl TeamClient {
         let Some(full) = full else {
             return Ok(());
         };
+        if full.cycle == 0
+            && full.play_mode == proto::FullStatePlayMode::Mode(proto::PlayMode::BeforeKickOff)
+        {
+            // The connecting phase: nothing is placed yet and the embedded runner's team has
+            // not started; a command now would move players (and draw the server's noise) a
+            // number of times that depends on how long the others take to connect.
+            return Ok(());
+        }
         summary.score = (full.our_score, full.opp_score);
         summary.cycles += 1;
         for (unum, command) in policy.decide(&truth_of(full)) {
             let Some(k) = self.cfg.players.iter().position(|p| p.unum == unum) else {
                 continue;
             };
-            self.links[k].send(&command.to_text())?;
+            // The protocol's shortest round-trip numbers: the server applies exactly the
+            // command decided, as the embedded runner does.
+            self.links[k].send(&to_player_command(&command).to_string())?;
             summary.commands += 1;
         }
         Ok(())

@@ -105,7 +105,11 @@ impl TrainerLink {
             Side::Left => (x, y, body),
             Side::Right => (-x, -y, touchline_agent::geometry::norm_deg(body + 180.0)),
         };
-        self.command(&proto::TrainerCommand::ChangeMode(proto::PlayMode::PlayOn))?;
+        // A trial starts in play_on; a match with the striker's kick-off once everything is
+        // placed (as the embedded runner's trainer does).
+        if !placement.kick_off {
+            self.command(&proto::TrainerCommand::ChangeMode(proto::PlayMode::PlayOn))?;
+        }
         let opponents = proto::TeamName::new(OPPONENT_TEAM);
         let own = placement.own.first().map(|p| (team, unum, p));
         let others = placement
@@ -137,6 +141,15 @@ impl TrainerLink {
             },
         }))?;
         self.command(&proto::TrainerCommand::Recover)?;
+        if placement.kick_off {
+            // `(change_mode kick_off_X)`, not `(start)`: rcssserver's start also gives every
+            // player a random heterogeneous type at the first kick-off
+            // (`Team::assignPlayerTypes`, as `allow_mult_default_type` is false), where the
+            // embedded match plays everyone as the default type.
+            self.command(&proto::TrainerCommand::ChangeMode(
+                proto::PlayMode::KickOff(crate::datagram::proto_side(side)),
+            ))?;
+        }
         Ok(())
     }
 

@@ -31,6 +31,8 @@ struct PlayerConn {
     protocol: vision::Protocol,
     clock: schedule::SeeClock,
     view: vision::Percept,
+    /// Its vision noise (`vision::draws_rng`), restarted when the game starts.
+    draws: SimRng,
     /// Sees of this cycle due after `(think)` (v<18 in synch mode), sent by `send_late_sees`.
     late_sees: usize,
     done: bool,
@@ -52,7 +54,15 @@ pub(crate) struct Game {
     pub(crate) stats: ServerStats,
     world: sim::World,
     vision: vision::Vision,
-    draws: SimRng,
+    /// The game has left the connecting phase (`before_kick_off` at time 0).
+    started: bool,
+    /// The step the players' visual clocks count from: 0, then the step that started the
+    /// game, so that a seeded game sees on the same cycles however long the connecting took.
+    sensor_origin: u64,
+    /// Synch mode: the think window's player commands, applied at the step in the players'
+    /// order (rcssserver applies them as they arrive; the order they arrive in is not
+    /// seeded, and the turn and kick noise is drawn in it).
+    deferred: Vec<(usize, sim::Command)>,
     main_player: Arc<UdpSocket>,
     main_trainer: Arc<UdpSocket>,
     players: Vec<PlayerConn>,
@@ -210,7 +220,6 @@ impl Game {
             ParamTexts::with_overrides(v18, config.timing.is_synch(), &overrides, &types).messages
         });
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
-        let draws = SimRng::new(config.world.seed).fork(0x5ee);
         let auto = AutoMode::from_params(&config.params);
         let fullstate = super::fullstate::sides_from_params(&config.params);
         let game_log = config.game_log.as_ref().and_then(|c| {
@@ -234,7 +243,9 @@ impl Game {
             announced: (0, 0),
             world,
             vision,
-            draws,
+            started: false,
+            sensor_origin: 0,
+            deferred: Vec::new(),
             main_player,
             main_trainer,
             players: Vec::new(),
@@ -254,6 +265,11 @@ impl Game {
 
     pub(crate) fn in_before_kick_off(&self) -> bool {
         self.world.play_mode() == sim::PlayMode::BeforeKickOff
+    }
+
+    /// Whether the game has ended (`time_over`).
+    pub(crate) fn is_over(&self) -> bool {
+        self.world.play_mode() == sim::PlayMode::TimeOver
     }
 
     /// Whether synch mode has anyone whose `(done)` it waits for.
@@ -294,8 +310,20 @@ impl Game {
 
     /// One simulation step.
     pub(crate) fn step(&mut self) {
+        let starting = !self.started && !self.in_before_kick_off();
+        let mut deferred = std::mem::take(&mut self.deferred);
+        // Stable: one player's commands keep the order it sent them in.
+        deferred.sort_by_key(|(i, _)| *i);
+        for (i, c) in &deferred {
+            self.apply_player_command(*i, c);
+        }
+        self.deferred = deferred;
+        self.deferred.clear();
         self.world.step();
         self.stats.steps += 1;
+        if starting {
+            self.start_sensors();
+        }
         self.announce_new();
         self.deliver_coach_messages();
         self.check_auto_mode();
@@ -312,6 +340,43 @@ impl Game {
             }
         }
         self.publish_truth();
+    }
+
+    /// The game leaves the connecting phase: every player's visual clock and vision noise
+    /// start afresh, as the embedded runner's do when it places an episode, so that the
+    /// first cycle after the placement is everyone's first see.
+    fn start_sensors(&mut self) {
+        self.started = true;
+        self.sensor_origin = self.stats.steps;
+        let seed = self.config.world.seed;
+        for p in &mut self.players {
+            let (width, quality) = self
+                .world
+                .player(p.id)
+                .map_or((sim::ViewWidth::Normal, sim::ViewQuality::High), |w| {
+                    (w.view_width, w.view_quality)
+                });
+            p.clock =
+                schedule::SeeClock::new(&schedule::SeeSchedule::new(p.protocol, width, quality));
+            p.draws = vision::draws_rng(seed, p.id.side, p.id.unum.get());
+        }
+    }
+
+    /// The step number the visual clocks run on.
+    fn sensor_step(&self) -> u64 {
+        self.stats.steps - self.sensor_origin
+    }
+
+    /// Applies one of player `i`'s body commands to the world now.
+    fn apply_player_command(&mut self, i: usize, c: &sim::Command) {
+        let Some(p) = self.players.get(i) else {
+            return;
+        };
+        let (id, socket, peer) = (p.id, Arc::clone(&p.socket), p.peer);
+        let outcome = self.with_events(|w| w.apply_command(id, c));
+        if let Ok(sim::CommandOutcome::TooManyMoves) = outcome {
+            self.send_error(&socket, peer, proto::ServerError::TooManyMoves);
+        }
     }
 
     /// The current cycle's `.rcg` show (protocol 18+ players see 120° with a normal view).
@@ -553,7 +618,7 @@ impl Game {
     /// sense_body to every player, the sees of this cycle (`synch`: only those before
     /// `(think)`), see_global to a trainer with eye on.
     pub(crate) fn send_sensors(&mut self, synch: bool) {
-        let step = self.stats.steps;
+        let step = self.sensor_step();
         let names_l = self.teams[0]
             .map(|t| t.as_str().to_string())
             .unwrap_or_default();
@@ -625,7 +690,7 @@ impl Game {
             ball: Some(vision::glue::ball_view(&self.world)),
             players: &self.scene_players,
         };
-        let mut draws = vision::Draws::Random(&mut self.draws);
+        let mut draws = vision::Draws::Random(&mut p.draws);
         self.vision
             .see(&obs, &scene, vision::Detail::Full, &mut draws, &mut p.view);
         see_text::write_see(
@@ -798,7 +863,7 @@ impl Game {
         // the pattern keeps the captures' phase (v19: even steps; v15: a see before think at
         // steps ≡ 0 and after think at steps ≡ 1 (mod 3)). It repeats every 6 steps.
         let mut clock = schedule::SeeClock::new(&schedule);
-        let first = self.stats.steps + 1;
+        let first = self.sensor_step() + 1;
         for c in first - first % 6..first {
             clock.advance(c, protocol, sim::ViewWidth::Normal, sim::ViewQuality::High);
         }
@@ -810,6 +875,7 @@ impl Game {
             protocol,
             clock,
             view: vision::Percept::default(),
+            draws: vision::draws_rng(self.config.world.seed, side, unum),
             late_sees: 0,
             // Not asked to think yet: a player joining during a think window is not waited
             // for until the next cycle's `(think)`.
@@ -965,9 +1031,12 @@ impl Game {
                     // say, attentionto, clang, gaussian_see, init...: accepted, not modelled.
                     return;
                 };
-                let outcome = self.with_events(|w| w.apply_command(id, &c));
-                if let Ok(sim::CommandOutcome::TooManyMoves) = outcome {
-                    self.send_error(&socket, peer, proto::ServerError::TooManyMoves);
+                let immediate =
+                    !self.config.timing.is_synch() || matches!(c, sim::Command::Move { .. });
+                if immediate {
+                    self.apply_player_command(i, &c);
+                } else {
+                    self.deferred.push((i, c));
                 }
             }
         }

@@ -405,9 +405,15 @@ fn run_game(mut game: Game, rx: &Receiver<Event>, spawner: &mut Spawner) -> Serv
 fn run_synch(game: &mut Game, rx: &Receiver<Event>, spawner: &mut Spawner) {
     const IDLE_WAIT: Duration = Duration::from_millis(50);
     loop {
-        if !game.anyone_to_wait_for() && game.in_before_kick_off() {
-            // Nobody connected before a kick-off: nothing to simulate, wait for an init
-            // (once a game has begun it runs on, as rcssserver's does, to its end).
+        // A shutdown is heard every cycle, also when nobody is there to answer a think.
+        match rx.try_recv() {
+            Ok(Event::Datagram(d)) => game.handle_datagram(d, spawner),
+            Ok(Event::Shutdown) | Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
+            Ok(Event::Tick) | Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        }
+        if !game.anyone_to_wait_for() && (game.in_before_kick_off() || game.is_over()) {
+            // Nobody connected before a kick-off, or after the end: nothing to simulate, wait
+            // for an init (once a game has begun it runs on, as rcssserver's does, to its end).
             match rx.recv_timeout(IDLE_WAIT) {
                 Ok(Event::Datagram(d)) => game.handle_datagram(d, spawner),
                 Ok(Event::Tick) | Err(RecvTimeoutError::Timeout) => {}

@@ -50,3 +50,34 @@ proptest! {
         prop_assert_eq!(parsed, cmds);
     }
 }
+
+/// HELIOS base sends `(ear (off opp))` with its `(clang (ver 7 8))`: rcssserver takes both
+/// without a reply, so the codec must read the ear command and the one after it.
+#[test]
+fn check_ear_commands_read_as_rcssserver_takes_them() {
+    use touchline_protocol::AttentionTeam;
+    let parsed = PlayerCommand::parse_datagram(b"(ear (off opp))(clang (ver 7 8))");
+    assert_eq!(
+        parsed,
+        vec![
+            Ok(PlayerCommand::Ear {
+                on: false,
+                team: Some(AttentionTeam::Opp),
+                complete: None
+            }),
+            Ok(PlayerCommand::Clang {
+                min_ver: 7,
+                max_ver: 8
+            }),
+        ]
+    );
+    assert_eq!(
+        PlayerCommand::parse(b"(ear (on our complete))"),
+        Ok(PlayerCommand::Ear {
+            on: true,
+            team: Some(AttentionTeam::Our),
+            complete: Some(true)
+        })
+    );
+    assert!(PlayerCommand::parse(b"(ear (maybe))").is_err());
+}

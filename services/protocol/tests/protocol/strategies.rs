@@ -71,8 +71,10 @@ pub fn player_command() -> impl Strategy<Value = PlayerCommand> {
         Just(AttentionTeam::Left),
         Just(AttentionTeam::Right),
         team()
-            .prop_filter("not a keyword", |t| !["our", "opp", "l", "r", "off"]
-                .contains(&t.as_str()))
+            .prop_filter("not a keyword", |t| ![
+                "our", "opp", "l", "r", "off", "on", "partial", "complete"
+            ]
+            .contains(&t.as_str()))
             .prop_map(AttentionTeam::Named),
     ];
     prop_oneof![
@@ -103,7 +105,13 @@ pub fn player_command() -> impl Strategy<Value = PlayerCommand> {
             (num(), num()).prop_map(|(dist_m, dir_deg)| PointTo::At { dist_m, dir_deg })
         ]
         .prop_map(PlayerCommand::PointTo),
-        proptest::option::of((attention_team, unum())).prop_map(PlayerCommand::AttentionTo),
+        proptest::option::of((attention_team.clone(), unum())).prop_map(PlayerCommand::AttentionTo),
+        (
+            any::<bool>(),
+            proptest::option::of(attention_team),
+            proptest::option::of(any::<bool>())
+        )
+            .prop_map(|(on, team, complete)| PlayerCommand::Ear { on, team, complete }),
         Just(PlayerCommand::SenseBody),
         Just(PlayerCommand::Score),
         Just(PlayerCommand::SynchSee),

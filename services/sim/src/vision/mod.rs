@@ -27,6 +27,18 @@ pub use crate::geom::Vec2;
 pub use crate::ids::Side;
 pub use crate::world::{ViewQuality, ViewWidth};
 
+/// The vision noise stream of player `side`/`unum` in a world seeded with `seed`: one stream
+/// per player, so that what one player is shown never depends on how many sees the others
+/// got (on a server they connect, and are sent sees, in an order and for a time no seed
+/// fixes). The embedded runner and `sim serve` draw from the same streams.
+pub fn draws_rng(seed: u64, side: Side, unum: u8) -> SimRng {
+    let key = match side {
+        Side::Left => 0u64,
+        Side::Right => 16,
+    } + u64::from(unum);
+    SimRng::new(seed).fork(0x5ee).fork(key)
+}
+
 /// The word for a view width in `change_view` and `sense_body`.
 pub fn view_width_name(width: ViewWidth) -> &'static str {
     match width {

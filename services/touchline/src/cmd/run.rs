@@ -83,7 +83,7 @@ pub struct RunArgs {
     /// Play on an rcssserver-protocol server over UDP (a real rcssserver, or `touchline sim
     /// serve`) instead of the embedded simulator; its trainer places every episode, and the
     /// scenario's opponents connect as clients (then the server needs
-    /// `server::fullstate_l=1`; `--opponents none` plays without them).
+    /// `server::fullstate_r=1`: they play right, the striker left; `--opponents none` plays without them).
     #[arg(long, value_name = "HOST:PORT")]
     server: Option<String>,
     /// The server's trainer port (default: the player port + 1, as rcssserver has it).
@@ -270,9 +270,8 @@ fn run_embedded(
 /// Plays the episodes over UDP: the client places each with the trainer, and the referee's
 /// messages give each episode's goals. Prints the episode lines as they end.
 fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Vec<EpisodeOutcome>> {
-    use std::sync::atomic::{AtomicBool, Ordering};
     use touchline_agent::scenario::OPPONENT_TEAM;
-    use touchline_net::{AgentConfig, ClientObserver, EpisodePlan, TeamClient, TeamConfig};
+    use touchline_net::{AgentConfig, ClientObserver, EpisodePlan, Opponents, TeamConfig};
     use touchline_store::schema::{ServerInfo, ServerMode};
     use touchline_store::SessionMeta;
     let server_addr = crate::cmd::agent::resolve("--server", server)?;
@@ -345,74 +344,53 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
         rule_set_version,
         ..SessionMeta::new(stored_kind(&policy.name()), args.scenario.name(), args.seed)
     };
-    let mut play = |tally: &mut Tally| -> anyhow::Result<()> {
-        let (_, recorded) = touchline_app::udp::play_and_record_with(
-            &cfg,
-            policy.as_mut(),
-            store.as_ref(),
-            meta.clone(),
-            tally,
-        )
-        .with_context(|| format!("playing on {server}"))?;
-        if let (Some(row), Some(store)) = (recorded, store.as_ref()) {
-            crate::cmd::agent::report_recorded(store, &row)?;
-        }
-        Ok(())
+    // The striker connects first and gets the left side, as in the embedded runner; the
+    // scenario's opponents connect after it as a team of their own (the right side, so the
+    // server needs `server::fullstate_r=1`), and the first episode is placed once they have
+    // their first full state. They leave when the striker's episodes are over.
+    let team_cfg = match opponents_kind(args) {
+        Some(kind) => Some((
+            kind,
+            TeamConfig {
+                server: server_addr,
+                team: touchline_protocol::TeamName::new(OPPONENT_TEAM)
+                    .context("opponent team name")?,
+                version: cfg.version,
+                side: None,
+                players: crate::cmd::team::team_players(kind, args.seed),
+                silence_timeout: cfg.silence_timeout,
+            },
+        )),
+        None => None,
     };
-    let Some(kind) = opponents_kind(args) else {
-        play(&mut tally)?;
-        return Ok(tally.outcomes);
+    let make = |side: Side| {
+        team_cfg
+            .as_ref()
+            .map_or(TeamKind::Zone, |(kind, _)| *kind)
+            .policy(side)
     };
-    // The opponents connect first, as clients of their own (they get the left side; the
-    // trainer mirrors the placement to the striker's side), so that the first episode's
-    // placement finds them; they leave when the striker's episodes are over.
-    let team_cfg = TeamConfig {
-        server: server_addr,
-        team: touchline_protocol::TeamName::new(OPPONENT_TEAM).context("opponent team name")?,
-        version: cfg.version,
-        side: None,
-        players: crate::cmd::team::team_players(kind, args.seed),
-        silence_timeout: cfg.silence_timeout,
-    };
-    let team = TeamClient::connect(&team_cfg)
-        .with_context(|| format!("connecting the opponents to {server}"))?;
-    let stop = AtomicBool::new(false);
-    let (played, team_result) = std::thread::scope(|scope| {
-        let opponents = scope.spawn(|| {
-            let played = team.play(kind.policy(team.side()), &stop);
-            // Said at once: a striker already playing goes on without them until its episodes end.
-            if let Err(e) = &played {
-                tracing::error!(error = %e, "the opponents stopped");
-            }
-            played
-        });
-        // The striker starts once the opponents can decide, so that a server without full
-        // state for them fails at once, not after the striker's episodes.
-        while !team.has_full_state() && !opponents.is_finished() {
-            std::thread::sleep(std::time::Duration::from_millis(5));
-        }
-        let played = (!opponents.is_finished()).then(|| play(&mut tally));
-        stop.store(true, Ordering::Relaxed);
-        (played, opponents.join())
+    let opponents = team_cfg.as_ref().map(|(_, config)| Opponents {
+        config: config.clone(),
+        make: &make,
     });
-    match team_result {
-        Ok(Ok(summary)) => tracing::info!(
+    let (_, team, recorded) = touchline_app::udp::play_and_record_with(
+        &cfg,
+        policy.as_mut(),
+        opponents,
+        store.as_ref(),
+        meta,
+        &mut tally,
+    )
+    .with_context(|| format!("playing on {server}"))?;
+    if let (Some(row), Some(store)) = (recorded, store.as_ref()) {
+        crate::cmd::agent::report_recorded(store, &row)?;
+    }
+    if let Some(summary) = team {
+        tracing::info!(
             cycles = summary.cycles,
             commands = summary.commands,
             "the opponents left"
-        ),
-        Ok(Err(e)) => {
-            return Err(anyhow::Error::new(e)).with_context(|| format!("the opponents on {server}"))
-        }
-        Err(_) => anyhow::bail!("the opponents' thread panicked"),
-    }
-    match played {
-        Some(played) => played?,
-        None => anyhow::bail!(
-            "the opponents left {server} before the striker started: no full state came within \
-             {:.1} s of silence",
-            team_cfg.silence_timeout.as_secs_f64()
-        ),
+        );
     }
     Ok(tally.outcomes)
 }
@@ -620,11 +598,12 @@ mod tests {
         run_on_server(&cli.run, &plan, &player)
     }
 
-    /// `run match --server` connects the zone team as four clients of the server (the left
-    /// side, with `server::fullstate_l`), and the trainer places them with the striker.
+    /// `run match --server` connects the striker first (the left side, as embedded), then the
+    /// zone team as four clients of the server (the right side, with `server::fullstate_r`),
+    /// and the trainer places them with the striker.
     #[test]
     fn check_run_match_on_a_server_plays_against_the_zone_team_as_clients() {
-        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_l", "1")]);
+        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_r", "1")]);
         let outcomes = run_match_on(&server).unwrap();
         assert_eq!(outcomes.len(), 1, "{outcomes:?}");
         assert_eq!(outcomes[0].result, EpisodeResult::FullTime);
@@ -637,7 +616,7 @@ mod tests {
         use touchline_sim::Side::{Left, Right};
         assert_eq!(
             sides,
-            [(Left, 1), (Left, 2), (Left, 3), (Left, 4), (Right, 1)]
+            [(Left, 1), (Right, 1), (Right, 2), (Right, 3), (Right, 4)]
         );
         server.shutdown().unwrap();
     }
@@ -647,7 +626,7 @@ mod tests {
     /// goals.
     #[test]
     fn check_run_on_a_server_records_the_session() {
-        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_l", "1")]);
+        let server = crate::cmd::test_support::synch_server_with(&[("fullstate_r", "1")]);
         let dir = tempfile::tempdir().unwrap();
         let data = dir.path().to_string_lossy().to_string();
         let player = server.player_addr().to_string();
@@ -700,7 +679,7 @@ mod tests {
     fn check_run_match_on_a_server_without_full_state_names_the_option() {
         let server = crate::cmd::test_support::synch_server();
         let err = format!("{:#}", run_match_on(&server).unwrap_err());
-        assert!(err.contains("server::fullstate_l=1"), "{err}");
+        assert!(err.contains("server::fullstate_r=1"), "{err}");
         server.shutdown().unwrap();
     }
 
