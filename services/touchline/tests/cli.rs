@@ -1391,3 +1391,43 @@ fn check_a_summary_recording_keeps_episodes_and_flaws_without_cycles() {
         ],
     );
 }
+
+/// The episode line `touchline run` prints for its one episode.
+fn episode_line(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .find(|l| l.starts_with("episode 1 "))
+        .unwrap_or_default()
+        .to_string()
+}
+
+/// `touchline run SCENARIO --seed S` and the same with `--server` on `touchline sim serve
+/// --synch --seed S` are the same run (issue 36): the same episode, to the cycle and the goal,
+/// with the scenario's opponents connected as clients on the right.
+fn check_run_on_sim_serve_is_the_embedded_run(scenario: &str, seed: &str, policy: &str) {
+    let embedded = touchline(&["run", scenario, "--seed", seed, "--policy", policy]);
+    assert!(embedded.status.success(), "stderr: {}", stderr(&embedded));
+    let (_server, line) = spawn_sim_serve(&[
+        "--synch",
+        "--seed",
+        seed,
+        "server::port=0",
+        "server::coach_port=0",
+        "server::fullstate_r=1",
+    ]);
+    let (players, trainer) = (word_after(&line, "players"), word_after(&line, "trainer"));
+    let udp = touchline(&[
+        "run", scenario, "--seed", seed, "--policy", policy, "--server", &players, "--trainer",
+        &trainer,
+    ]);
+    assert!(udp.status.success(), "stderr: {}", stderr(&udp));
+    let want = episode_line(&embedded);
+    assert!(want.contains(&format!("seed={seed} ")), "{want}");
+    assert_eq!(episode_line(&udp), want, "{scenario} seed {seed} with {policy}");
+}
+
+#[test]
+fn check_run_on_sim_serve_gives_the_embedded_runs_episode() {
+    check_run_on_sim_serve_is_the_embedded_run("dribble-static", "7700", "demonstrator");
+    check_run_on_sim_serve_is_the_embedded_run("find-ball", "7702", "demonstrator");
+}
