@@ -19,7 +19,7 @@ pub mod server;
 pub use client::{
     run_agent, run_agent_against, run_team, AgentConfig, AgentSummary, ClientCycle, ClientError,
     ClientObserver, EpisodePlan, Gate, NoClientObserver, Opponents, TeamClient, TeamConfig,
-    TeamPlayer, TeamSummary,
+    TeamPerception, TeamPlayer, TeamSummary,
 };
 pub use server::{
     param_lines_v19, rcg_stamp, GameLogConfig, ParamOverrides, Server, ServerConfig, ServerError,

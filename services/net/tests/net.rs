@@ -1,6 +1,7 @@
 //! Loopback tests of `touchline-net`: our client against our server over real UDP sockets on
 //! ephemeral ports (synch and real-time, protocol 15 and 19, trainer placement), the server's
-//! replies to raw datagrams, and the client's handling of bad and silent servers.
+//! replies to raw datagrams, the client's handling of bad and silent servers, and the zone
+//! team playing from its sights.
 
 // Test helpers outside `#[test]` functions unwrap too: a failed socket call fails the test.
 #![allow(clippy::unwrap_used)]
@@ -8,6 +9,7 @@
 mod fake;
 mod raw;
 mod same_run;
+mod team_see;
 
 use raw::RawClient;
 use std::net::UdpSocket;
@@ -20,7 +22,7 @@ use touchline_agent::scenario::{place, OwnTeam, ScenarioKind, OPPONENT_TEAM};
 use touchline_agent::team::{four_zone_formation, ZoneConfig, ZoneTeam};
 use touchline_net::{
     run_agent, AgentConfig, AgentSummary, ClientError, EpisodePlan, NoClientObserver, Server,
-    ServerConfig, ServerHandle, TeamClient, TeamConfig, TeamPlayer, Timing,
+    ServerConfig, ServerHandle, TeamClient, TeamConfig, TeamPerception, TeamPlayer, Timing,
 };
 use touchline_protocol::{ProtocolVersion, TeamName};
 use touchline_sim as sim;
@@ -643,6 +645,7 @@ fn zone_team_config(server: &ServerHandle) -> TeamConfig {
             &place(ScenarioKind::Match, 1, OwnTeam::Striker).opponents,
         ),
         silence_timeout: Duration::from_secs(3),
+        perception: TeamPerception::FullState,
     }
 }
 
@@ -666,7 +669,7 @@ fn the_zone_team_plays_as_clients_from_the_full_state() {
                 &stop,
             )
         });
-        while !team.has_full_state() {
+        while !team.is_ready() {
             assert!(!zone.is_finished(), "the team ended before any full state");
             std::thread::sleep(Duration::from_millis(2));
         }
@@ -732,7 +735,7 @@ fn a_team_without_full_state_is_told_the_option_it_needs() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("server::fullstate_l=1"), "{err}");
-    assert!(!team.has_full_state());
+    assert!(!team.is_ready());
 }
 
 /// A monitor (`dispinit version 5`, as rcssmonitor and soccerwindow2 send it) gets the

@@ -58,7 +58,7 @@ enum Command {
     /// rcssserver or `touchline sim serve`), optionally with a trainer and recording.
     Agent(cmd::agent::AgentArgs),
     /// Connect a scenario's team (the zone defence or the static 11) to an rcssserver-protocol
-    /// server as player clients, deciding from the server's full state.
+    /// server as player clients, deciding from the server's full state or the players' sights.
     Team(cmd::team::TeamArgs),
     /// Open a recorded session in a rerun viewer (spawned, or one already running).
     View(cmd::view::ViewArgs),

@@ -26,7 +26,7 @@ pub struct Opponents<'a> {
 struct Shared {
     /// The striker has its side and number.
     striker_connected: AtomicBool,
-    /// The team's "a full state arrived" flag, once the team is connected.
+    /// The team's "ready to decide" flag, once the team is connected.
     team_ready: OnceLock<Arc<AtomicBool>>,
     /// The team stopped (failed, or left).
     team_over: AtomicBool,
@@ -36,8 +36,9 @@ struct Shared {
 
 /// Plays `policy` as in [`run_agent`] against `opponents` connected as a team of their own:
 /// the striker connects first, the team once it has, and the trainer places the first
-/// episode once the team has its first full state. The team leaves when the striker's
-/// episodes are over. Without opponents this is [`run_agent`].
+/// episode once the team can decide (its first full state, or every player's first
+/// `sense_body` when it plays from its sights). The team leaves when the striker's episodes
+/// are over. Without opponents this is [`run_agent`].
 pub fn run_agent_against(
     cfg: &AgentConfig,
     policy: &mut dyn Policy,
@@ -98,7 +99,7 @@ fn play_team(opponents: &Opponents<'_>, shared: &Shared) -> Result<TeamSummary, 
         std::thread::sleep(Duration::from_millis(2));
     }
     let team = TeamClient::connect(&opponents.config)?;
-    let _ = shared.team_ready.set(team.full_state_flag());
+    let _ = shared.team_ready.set(team.ready_flag());
     team.play((opponents.make)(team.side()), &shared.stop)
 }
 

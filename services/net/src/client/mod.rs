@@ -15,7 +15,9 @@ mod team;
 mod trainer;
 
 pub use against::{run_agent_against, Opponents};
-pub use team::{run_team, truth_of, TeamClient, TeamConfig, TeamPlayer, TeamSummary};
+pub use team::{
+    run_team, truth_of, TeamClient, TeamConfig, TeamPerception, TeamPlayer, TeamSummary,
+};
 
 use crate::datagram::{show, text_of};
 use link::Link;

@@ -223,6 +223,7 @@ fn check_same_run(scenario: ScenarioKind, which: &str, seed: u64, max_cycles: Op
             .opponents,
         ),
         silence_timeout: Duration::from_secs(5),
+        perception: touchline_net::TeamPerception::FullState,
     });
     let mut policy = make_policy(which);
     let mut udp = UdpLog::default();

@@ -359,6 +359,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
                 side: None,
                 players: crate::cmd::team::team_players(kind, args.seed),
                 silence_timeout: cfg.silence_timeout,
+                perception: touchline_net::TeamPerception::FullState,
             },
         )),
         None => None,

@@ -1,7 +1,9 @@
-//! `touchline team --server HOST:PORT --policy zone|static [--side l|r]`: connects one of the
-//! scenarios' ground-truth teams to an rcssserver-protocol server as ordinary player clients,
-//! deciding from the full state the server sends (`server::fullstate_l=1` / `fullstate_r=1`),
-//! to play against a person, an agent, or someone else's team.
+//! `touchline team --server HOST:PORT --policy zone|static [--side l|r] [--perception
+//! fullstate|see]`: connects one of the scenarios' ground-truth teams to an rcssserver-protocol
+//! server as ordinary player clients, deciding from the full state the server sends
+//! (`server::fullstate_l=1` / `fullstate_r=1`, the default) or from each player's own
+//! `sense_body` and `see` (on any server, a competition's included), to play against a person,
+//! an agent, or someone else's team.
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -9,7 +11,7 @@ use std::sync::atomic::AtomicBool;
 use touchline_agent::geometry::Side;
 use touchline_agent::scenario::{place, OwnTeam, OPPONENT_TEAM};
 use touchline_agent::team::TeamKind;
-use touchline_net::{TeamClient, TeamConfig, TeamPlayer};
+use touchline_net::{TeamClient, TeamConfig, TeamPerception, TeamPlayer};
 use touchline_protocol::{ProtocolVersion, TeamName};
 
 /// A team the scenarios play against.
@@ -37,6 +39,24 @@ pub fn team_players(kind: TeamKind, seed: u64) -> Vec<TeamPlayer> {
     TeamPlayer::from_placement(&place(kind.scenario(), seed, OwnTeam::Striker).opponents)
 }
 
+/// What the team decides from, on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PerceptionArg {
+    /// The server's full state (start it with `server::fullstate_l=1` or `fullstate_r=1`).
+    Fullstate,
+    /// Each player's own `sense_body` and `see`, on any server.
+    See,
+}
+
+impl From<PerceptionArg> for TeamPerception {
+    fn from(p: PerceptionArg) -> Self {
+        match p {
+            PerceptionArg::Fullstate => TeamPerception::FullState,
+            PerceptionArg::See => TeamPerception::See,
+        }
+    }
+}
+
 /// A side letter on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SideArg {
@@ -49,10 +69,15 @@ pub enum SideArg {
 /// Arguments of `touchline team`.
 #[derive(Debug, Args)]
 pub struct TeamArgs {
-    /// The server's player port (a real rcssserver, or `touchline sim serve`), started with
-    /// `server::fullstate_l=1` or `server::fullstate_r=1` for the side this team gets.
+    /// The server's player port (a real rcssserver, or `touchline sim serve`); with
+    /// `--perception fullstate`, started with `server::fullstate_l=1` or
+    /// `server::fullstate_r=1` for the side this team gets.
     #[arg(long, value_name = "HOST:PORT")]
     server: String,
+    /// What the team decides from: the server's full state (exact, what the embedded runner's
+    /// opponents use), or each player's own `sense_body` and `see` (no server option needed).
+    #[arg(long, value_enum, default_value = "fullstate")]
+    perception: PerceptionArg,
     /// Which team.
     #[arg(long, value_enum)]
     policy: TeamPolicyArg,
@@ -99,6 +124,7 @@ pub fn run(args: TeamArgs) -> anyhow::Result<()> {
         }),
         players: team_players(args.policy.kind(), args.seed),
         silence_timeout: std::time::Duration::from_secs_f64(args.silence_s),
+        perception: args.perception.into(),
     };
     let client = TeamClient::connect(&cfg)
         .with_context(|| format!("connecting team {} to {}", args.team, args.server))?;
@@ -113,11 +139,12 @@ pub fn run(args: TeamArgs) -> anyhow::Result<()> {
         .play(args.policy.kind().policy(client.side()), &stop)
         .with_context(|| format!("playing team {} on {}", args.team, args.server))?;
     println!(
-        "team {} left: cycles={} commands={} full_states={} score={}-{} last_time={}",
+        "team {} left: cycles={} commands={} full_states={} sees={} score={}-{} last_time={}",
         args.team,
         summary.cycles,
         summary.commands,
         summary.full_states,
+        summary.sees,
         summary.score.0,
         summary.score.1,
         summary.last_time
