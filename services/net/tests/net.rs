@@ -5,6 +5,7 @@
 // Test helpers outside `#[test]` functions unwrap too: a failed socket call fails the test.
 #![allow(clippy::unwrap_used)]
 
+mod attention;
 mod fake;
 mod raw;
 mod same_run;

@@ -124,8 +124,10 @@ pub enum PlayerCommand {
     Say(SayText),
     /// `(pointto DIST DIR)` / `(pointto off)`.
     PointTo(PointTo),
-    /// `(attentionto TEAM UNUM)` / `(attentionto off)` (`None`).
-    AttentionTo(Option<(AttentionTeam, Unum)>),
+    /// `(attentionto TEAM UNUM)` / `(attentionto off)` (`None`). The number is any integer,
+    /// as rcssserver's grammar reads it: one that names nobody is refused by the server
+    /// without an answer, not as a malformed command.
+    AttentionTo(Option<(AttentionTeam, i32)>),
     /// `(ear (on|off [TEAM] [partial|complete]))`: which messages the player hears.
     /// rcssserver accepts it without a reply; Touchline's players hear everything anyway.
     Ear {
@@ -544,14 +546,14 @@ impl PlayerCommand {
                         AttentionTeam::Our
                     } else if c.try_keyword(b"opp") {
                         AttentionTeam::Opp
-                    } else if c.try_keyword(b"l") {
+                    } else if c.try_keyword(b"l") || c.try_keyword(b"left") {
                         AttentionTeam::Left
-                    } else if c.try_keyword(b"r") {
+                    } else if c.try_keyword(b"r") || c.try_keyword(b"right") {
                         AttentionTeam::Right
                     } else {
                         AttentionTeam::Named(TeamName::read_atom(&mut c)?)
                     };
-                    PlayerCommand::AttentionTo(Some((team, Unum::read(&mut c)?)))
+                    PlayerCommand::AttentionTo(Some((team, c.int("a uniform number")?)))
                 }
             }
             b"ear" => {
@@ -573,9 +575,9 @@ impl PlayerCommand {
                         team = Some(AttentionTeam::Our);
                     } else if team.is_none() && c.try_keyword(b"opp") {
                         team = Some(AttentionTeam::Opp);
-                    } else if team.is_none() && c.try_keyword(b"l") {
+                    } else if team.is_none() && (c.try_keyword(b"l") || c.try_keyword(b"left")) {
                         team = Some(AttentionTeam::Left);
-                    } else if team.is_none() && c.try_keyword(b"r") {
+                    } else if team.is_none() && (c.try_keyword(b"r") || c.try_keyword(b"right")) {
                         team = Some(AttentionTeam::Right);
                     } else if team.is_none() && complete.is_none() && c.at_atom() {
                         team = Some(AttentionTeam::Named(TeamName::read_atom(&mut c)?));

@@ -313,6 +313,23 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// An optionally signed integer that fits `i32` (rcssserver's `[+-]?[0-9]+`).
+    pub(crate) fn int(&mut self, expected: &'static str) -> Result<i32, ParseError> {
+        self.skip_ws();
+        let start = self.pos;
+        let a = self.atom(expected)?;
+        match std::str::from_utf8(a)
+            .ok()
+            .and_then(|t| t.parse::<i32>().ok())
+        {
+            Some(v) => Ok(v),
+            None => {
+                self.pos = start;
+                Err(self.err(expected))
+            }
+        }
+    }
+
     /// Skips one element (a word, a quoted string or a balanced expression).
     pub(crate) fn skip_element(&mut self, expected: &'static str) -> Result<(), ParseError> {
         match self.peek() {

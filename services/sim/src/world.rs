@@ -148,6 +148,11 @@ pub struct CommandCounts {
     pub tackle: u32,
     /// Arm pointings.
     pub point_to: u32,
+    /// Says short enough to be sent (rcssserver's `M_say_count`).
+    pub say: u32,
+    /// Accepted `attentionto` commands, `off` included (rcssserver's `M_attentionto_count`,
+    /// which the monitors show and a reconnection keeps).
+    pub attention_to: u32,
 }
 
 /// One leg's part of a pending dash, already clamped and rounded.
@@ -205,6 +210,11 @@ pub struct Player {
     pub flags: PlayerFlags,
     /// Cumulative command counts.
     pub counts: CommandCounts,
+    /// The player it attends to (`attentionto`), if any.
+    pub attention: Option<PlayerId>,
+    /// Accepted `attentionto` commands since the player last connected: sense_body's focus
+    /// count, which rcssserver keeps in the audio sender a reconnection renews.
+    pub attention_count: u32,
     /// Its heterogeneous type (type 0 until a coach or the first kick-off changes it).
     pub ptype: PlayerType,
     /// Whether a coach (or the kick-off assignment) has set its type (rcssserver's
@@ -255,6 +265,8 @@ impl Player {
             catch_ban_cycles: 0,
             flags: PlayerFlags::default(),
             counts: CommandCounts::default(),
+            attention: None,
+            attention_count: 0,
             ptype: ptype.clone(),
             substituted: false,
             accel: Vec2::ZERO,
@@ -485,6 +497,57 @@ impl World {
         p.substituted = true;
         p.recover(params);
         p.tackle_cycles_left = 0;
+        Ok(())
+    }
+
+    /// Player `id` said a message of `len_chars` characters (rcssserver's `Player::say`):
+    /// counted when it is at most `say_msg_size_chars` long, as only such a message is sent.
+    /// Returns whether it counted.
+    pub fn note_say(
+        &mut self,
+        id: PlayerId,
+        len_chars: usize,
+        say_msg_size_chars: usize,
+    ) -> Result<bool, WorldError> {
+        let i = self.require(id)?;
+        if len_chars > say_msg_size_chars {
+            return Ok(false);
+        }
+        self.players[i].counts.say += 1;
+        Ok(true)
+    }
+
+    /// Player `id`'s `(attentionto SIDE UNUM)` (`Some`) or `(attentionto off)` (`None`), as
+    /// rcssserver's `Player::attentionto`: `off` always counts; a target that is the player
+    /// itself or nobody on the field is refused silently and not counted. Returns whether it
+    /// was accepted.
+    pub fn attention_to(
+        &mut self,
+        id: PlayerId,
+        target: Option<(Side, u8)>,
+    ) -> Result<bool, WorldError> {
+        let i = self.require(id)?;
+        let target = match target {
+            None => None,
+            Some((side, unum)) => match self.find(side, unum) {
+                Some(t) if t != id => Some(t),
+                _ => return Ok(false),
+            },
+        };
+        let p = &mut self.players[i];
+        p.attention = target;
+        p.attention_count += 1;
+        p.counts.attention_to += 1;
+        Ok(true)
+    }
+
+    /// Player `id` reconnected: rcssserver gives it a new audio sender, which forgets the
+    /// attention target and its count (the monitors' attentionto count stays).
+    pub fn reconnect(&mut self, id: PlayerId) -> Result<(), WorldError> {
+        let i = self.require(id)?;
+        let p = &mut self.players[i];
+        p.attention = None;
+        p.attention_count = 0;
         Ok(())
     }
 

@@ -4,6 +4,8 @@
 // Test code only: a panic is how a helper reports a failed check.
 #![allow(clippy::unwrap_used)]
 
+#[path = "sim/attention.rs"]
+mod attention;
 #[path = "sim/common.rs"]
 mod common;
 #[path = "sim/determinism.rs"]

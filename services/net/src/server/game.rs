@@ -94,6 +94,8 @@ pub(crate) struct Game {
     type_books: [coach::TypeBook; 2],
     /// When play_on last began (free-form windows).
     last_play_on_start: u32,
+    /// `server::say_msg_size`: a longer player say is neither sent nor counted.
+    say_msg_size_chars: usize,
 }
 
 /// rcssserver's auto mode (`Stadium::checkAutoMode`): the waits, in cycles, as configured and
@@ -222,6 +224,11 @@ impl Game {
         let vision = vision::Vision::new(vision::VisionParams::from_server_params(world.params()));
         let auto = AutoMode::from_params(&config.params);
         let fullstate = super::fullstate::sides_from_params(&config.params);
+        let say_msg_size_chars = config
+            .params
+            .server_number("say_msg_size")
+            .filter(|v| *v >= 0.0)
+            .map_or(10, |v| v as usize);
         let game_log = config.game_log.as_ref().and_then(|c| {
             super::gamelog::GameLog::create(c, &param_texts[1])
                 .map_err(|e| tracing::error!(dir = %c.dir.display(), error = %e, "no game log: cannot create it"))
@@ -233,6 +240,7 @@ impl Game {
             olcoaches: [None, None],
             type_books: Default::default(),
             last_play_on_start: 0,
+            say_msg_size_chars,
             auto,
             game_log,
             fullstate,
@@ -917,8 +925,11 @@ impl Game {
                 let p = &mut self.players[i];
                 p.peer = from;
                 p.connected = true;
+                let id = p.id;
                 let side = p.id.side.letter();
                 send_to(&p.socket, p.peer, &format!("(reconnect {side} {mode})"));
+                // The reconnection's new audio sender forgets the attention.
+                let _ = self.world.reconnect(id);
             }
             _ => self.send_error(&main, from, proto::ServerError::ReconnectFailed),
         }
@@ -1009,6 +1020,27 @@ impl Game {
                 );
             }
             P::SynchSee => send_to(&socket, peer, "(ok synch_see)"),
+            P::Say(text) => {
+                // Counted at once: rcssserver counts a say as it reads it, in synch mode too.
+                let _ = self
+                    .world
+                    .note_say(id, text.as_str().len(), self.say_msg_size_chars);
+            }
+            P::AttentionTo(target) => {
+                let target = match target {
+                    None => None,
+                    // rcssserver ignores a team it does not know, without an answer.
+                    Some((team, unum)) => {
+                        let side = self.attention_side(id.side, team);
+                        match (side, u8::try_from(*unum)) {
+                            (Some(side), Ok(unum)) => Some((side, unum)),
+                            _ => return,
+                        }
+                    }
+                };
+                // A refused target is ignored silently, as rcssserver does.
+                let _ = self.world.attention_to(id, target);
+            }
             P::Clang { min_ver, max_ver } => self.player_clang(i, *min_ver, *max_ver),
             P::Compression(_) => send_to(
                 &socket,
@@ -1028,7 +1060,7 @@ impl Game {
                     .player(id)
                     .map_or(sim::ViewQuality::High, |p| p.view_quality);
                 let Some(c) = sim_command(cmd, quality) else {
-                    // say, attentionto, clang, gaussian_see, init...: accepted, not modelled.
+                    // gaussian_see, ear, init...: accepted, not modelled.
                     return;
                 };
                 let immediate =
@@ -1040,6 +1072,25 @@ impl Game {
                 }
             }
         }
+    }
+
+    /// The side an `attentionto` from a player of `own` names (rcssserver's
+    /// `Player::attentionto`: `our`, `opp`, `l`, `r`, else the left team's name, then the
+    /// right's); `None` for a name no team has.
+    fn attention_side(&self, own: sim::Side, team: &proto::AttentionTeam) -> Option<sim::Side> {
+        use proto::AttentionTeam as A;
+        Some(match team {
+            A::Our => own,
+            A::Opp => match own {
+                sim::Side::Left => sim::Side::Right,
+                sim::Side::Right => sim::Side::Left,
+            },
+            A::Left => sim::Side::Left,
+            A::Right => sim::Side::Right,
+            A::Named(name) if self.teams[0].as_ref() == Some(name) => sim::Side::Left,
+            A::Named(name) if self.teams[1].as_ref() == Some(name) => sim::Side::Right,
+            A::Named(_) => return None,
+        })
     }
 
     /// The public trainer port: `(init ...)` opens the trainer's dedicated port; anything

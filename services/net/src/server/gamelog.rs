@@ -299,6 +299,9 @@ pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) ->
                     sim::ViewWidth::Wide => normal * 2.0,
                 },
                 focus: (p.focus_dist_m, p.focus_dir_deg),
+                attention: p
+                    .attention
+                    .map(|t| (crate::datagram::proto_side(t.side), t.unum.get())),
                 stamina: p.stamina,
                 effort: p.effort,
                 recovery: p.recovery,
@@ -311,10 +314,10 @@ pub(crate) fn show_of(world: &sim::World, wide_normal: impl Fn(sim::PlayerId) ->
                     c.moves,
                     c.turn_neck,
                     c.change_view,
-                    0,
+                    c.say,
                     c.tackle,
                     c.point_to,
-                    0,
+                    c.attention_to,
                     c.change_focus,
                 ],
                 ..RcgPlayer::absent(side, unum)

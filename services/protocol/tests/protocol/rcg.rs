@@ -107,3 +107,22 @@ fn check_damaged_logs_are_refused_by_line() {
         }
     }
 }
+
+/// A player attending to another carries rcssserver's `(f SIDE UNUM)` between its stamina
+/// and its counts (`DispSenderLoggerV4::sendShow`), and reads and writes back unchanged.
+#[test]
+fn check_an_attention_focus_reads_and_writes_back() {
+    let line = "(show 5 ((b) 0 0 0 0) ((l 1) 0 0x1 -10 5 0 0 30 0 (v h 90) (fp 0 0) \
+                (s 8000 1 1 130600) (f l 2) (c 0 0 0 0 0 0 0 2 0 0 1 0)) ((l 2) 0 0x1 -20 5 \
+                0 0 0 0 (v h 90) (fp 0 0) (s 8000 1 1 130600) (c 0 0 0 0 0 0 0 0 0 0 0 0)))";
+    let Ok(RcgLine::Show(show)) = touchline_protocol::parse_rcg_line(line) else {
+        panic!("not a show: {line}");
+    };
+    let (l1, l2) = (show.players[0], show.players[1]);
+    assert_eq!(
+        (l1.attention, l1.counts[7], l1.counts[10]),
+        (Some((Side::Left, 2)), 2, 1)
+    );
+    assert_eq!((l2.attention, l2.counts[7], l2.counts[10]), (None, 0, 0));
+    assert_eq!(RcgLine::Show(show).to_string(), line);
+}

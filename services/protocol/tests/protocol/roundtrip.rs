@@ -81,3 +81,29 @@ fn check_ear_commands_read_as_rcssserver_takes_them() {
     );
     assert!(PlayerCommand::parse(b"(ear (maybe))").is_err());
 }
+
+/// rcssserver's grammar takes any integer after the team and `left`/`right` for `l`/`r`:
+/// a number that names nobody is the server's to refuse, not a malformed command.
+#[test]
+fn check_attentionto_reads_as_rcssservers_grammar_takes_it() {
+    use touchline_protocol::AttentionTeam;
+    let read = |text: &[u8]| PlayerCommand::parse(text);
+    assert_eq!(
+        read(b"(attentionto l 12)"),
+        Ok(PlayerCommand::AttentionTo(Some((AttentionTeam::Left, 12))))
+    );
+    assert_eq!(
+        read(b"(attentionto right -3)"),
+        Ok(PlayerCommand::AttentionTo(Some((AttentionTeam::Right, -3))))
+    );
+    assert_eq!(
+        read(b"(attentionto opp +4)"),
+        Ok(PlayerCommand::AttentionTo(Some((AttentionTeam::Opp, 4))))
+    );
+    assert_eq!(
+        read(b"(attentionto off)"),
+        Ok(PlayerCommand::AttentionTo(None))
+    );
+    assert!(read(b"(attentionto l 2.5)").is_err());
+    assert!(read(b"(attentionto l)").is_err());
+}

@@ -72,7 +72,7 @@ pub fn player_command() -> impl Strategy<Value = PlayerCommand> {
         Just(AttentionTeam::Right),
         team()
             .prop_filter("not a keyword", |t| ![
-                "our", "opp", "l", "r", "off", "on", "partial", "complete"
+                "our", "opp", "l", "r", "left", "right", "off", "on", "partial", "complete"
             ]
             .contains(&t.as_str()))
             .prop_map(AttentionTeam::Named),
@@ -105,7 +105,8 @@ pub fn player_command() -> impl Strategy<Value = PlayerCommand> {
             (num(), num()).prop_map(|(dist_m, dir_deg)| PointTo::At { dist_m, dir_deg })
         ]
         .prop_map(PlayerCommand::PointTo),
-        proptest::option::of((attention_team.clone(), unum())).prop_map(PlayerCommand::AttentionTo),
+        proptest::option::of((attention_team.clone(), any::<i32>()))
+            .prop_map(PlayerCommand::AttentionTo),
         (
             any::<bool>(),
             proptest::option::of(attention_team),

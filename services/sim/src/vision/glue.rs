@@ -76,8 +76,8 @@ pub fn observer(world: &World, id: PlayerId, protocol: Protocol) -> Option<Obser
 
 /// The `sense_body` state of player `id` of `world`, if that player exists.
 ///
-/// The world keeps no say counter, no arm timers (movable/expires), no attentionto target and
-/// no fouls or cards, so those are reported as zero / none.
+/// The world keeps no arm timers (movable/expires) and no fouls or cards, so those are
+/// reported as zero / none.
 pub fn body_state(world: &World, id: PlayerId, protocol: Protocol) -> Option<BodyState> {
     let p = world.player(id)?;
     let c = &p.counts;
@@ -111,7 +111,7 @@ pub fn body_state(world: &World, id: PlayerId, protocol: Protocol) -> Option<Bod
         kick: c.kick,
         dash: c.dash,
         turn: c.turn,
-        say: 0,
+        say: c.say,
         turn_neck: c.turn_neck,
         catch: c.catch,
         moves: c.moves,
@@ -126,6 +126,8 @@ pub fn body_state(world: &World, id: PlayerId, protocol: Protocol) -> Option<Bod
         player: p.flags.player_collision,
         post: p.flags.post_collision,
     };
+    body.focus_target = p.attention.map(|t| (t.side, t.unum.get()));
+    body.focus_count = p.attention_count;
     body.focus_dist_m = p.focus_dist_m;
     body.focus_dir_deg = p.focus_dir_deg;
     Some(body)
