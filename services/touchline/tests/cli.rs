@@ -1417,13 +1417,25 @@ fn check_run_on_sim_serve_is_the_embedded_run(scenario: &str, seed: &str, policy
     ]);
     let (players, trainer) = (word_after(&line, "players"), word_after(&line, "trainer"));
     let udp = touchline(&[
-        "run", scenario, "--seed", seed, "--policy", policy, "--server", &players, "--trainer",
+        "run",
+        scenario,
+        "--seed",
+        seed,
+        "--policy",
+        policy,
+        "--server",
+        &players,
+        "--trainer",
         &trainer,
     ]);
     assert!(udp.status.success(), "stderr: {}", stderr(&udp));
     let want = episode_line(&embedded);
     assert!(want.contains(&format!("seed={seed} ")), "{want}");
-    assert_eq!(episode_line(&udp), want, "{scenario} seed {seed} with {policy}");
+    assert_eq!(
+        episode_line(&udp),
+        want,
+        "{scenario} seed {seed} with {policy}"
+    );
 }
 
 #[test]
