@@ -48,6 +48,9 @@ pub struct EpisodeSpec {
     pub perception: PerceptionPath,
     /// Protocol of the controlled players (v19 by default).
     pub protocol: vision::Protocol,
+    /// Seed of the simulator's noise and the vision draws when it is not `seed` (`None`):
+    /// the same placement under other noise, as `touchline sim serve --seed K` gives it.
+    pub noise_seed: Option<u64>,
 }
 
 impl EpisodeSpec {
@@ -59,6 +62,7 @@ impl EpisodeSpec {
             max_cycles: None,
             perception: PerceptionPath::Text,
             protocol: vision::Protocol::V19,
+            noise_seed: None,
         }
     }
 }
@@ -503,8 +507,9 @@ pub fn run_episode(
         Controller::Team(_) => OwnTeam::Mirrored,
     };
     let placement = place(spec.scenario, spec.seed, own_team);
+    let noise_seed = spec.noise_seed.unwrap_or(spec.seed);
     let mut world = sim::World::new(sim::WorldConfig {
-        seed: spec.seed,
+        seed: noise_seed,
         referee: sim::RefereeMode::On,
         ..sim::WorldConfig::default()
     });
@@ -529,7 +534,7 @@ pub fn run_episode(
                 scene_players: Vec::new(),
                 see_message: touchline_protocol::See::default(),
                 sight: crate::sense::Sight::default(),
-                draws: vision::draws_rng(spec.seed, placed.side, placed.unum),
+                draws: vision::draws_rng(noise_seed, placed.side, placed.unum),
             });
         }
     }

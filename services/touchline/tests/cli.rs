@@ -1404,13 +1404,23 @@ fn episode_line(out: &std::process::Output) -> String {
 /// `touchline run SCENARIO --seed S` and the same with `--server` on `touchline sim serve
 /// --synch --seed S` are the same run (issue 36): the same episode, to the cycle and the goal,
 /// with the scenario's opponents connected as clients on the right.
-fn check_run_on_sim_serve_is_the_embedded_run(scenario: &str, seed: &str, policy: &str) {
-    let embedded = touchline(&["run", scenario, "--seed", seed, "--policy", policy]);
+/// With `noise`, the embedded run takes `--noise-seed` and the server that seed.
+fn check_run_on_sim_serve_is_the_embedded_run(
+    scenario: &str,
+    seed: &str,
+    noise: Option<&str>,
+    policy: &str,
+) {
+    let mut args = vec!["run", scenario, "--seed", seed, "--policy", policy];
+    if let Some(k) = noise {
+        args.extend(["--noise-seed", k]);
+    }
+    let embedded = touchline(&args);
     assert!(embedded.status.success(), "stderr: {}", stderr(&embedded));
     let (_server, line) = spawn_sim_serve(&[
         "--synch",
         "--seed",
-        seed,
+        noise.unwrap_or(seed),
         "server::port=0",
         "server::coach_port=0",
         "server::fullstate_r=1",
@@ -1440,6 +1450,6 @@ fn check_run_on_sim_serve_is_the_embedded_run(scenario: &str, seed: &str, policy
 
 #[test]
 fn check_run_on_sim_serve_gives_the_embedded_runs_episode() {
-    check_run_on_sim_serve_is_the_embedded_run("dribble-static", "7700", "demonstrator");
-    check_run_on_sim_serve_is_the_embedded_run("find-ball", "7702", "demonstrator");
+    check_run_on_sim_serve_is_the_embedded_run("dribble-static", "7700", None, "demonstrator");
+    check_run_on_sim_serve_is_the_embedded_run("find-ball", "7702", Some("11"), "demonstrator");
 }

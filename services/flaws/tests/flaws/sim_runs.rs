@@ -41,11 +41,12 @@ fn windows(
 #[test]
 fn an_agent_that_kicks_forever_is_one_flaw_over_the_whole_trial() {
     // find-ball places the ball at least metres away and the agent never moves: every cycle
-    // from 0 to the budget's last (1000) kicks at an unkickable ball.
+    // from 1 (the first after the trainer's placement, as on a server) to the budget's last
+    // (1000) kicks at an unkickable ball.
     for seed in 1..=3 {
         assert_eq!(
             windows(ScenarioKind::FindBall, seed, &mut Always(Action::Kick60)),
-            vec![(FlawKind::KickForever, 0, 1000)],
+            vec![(FlawKind::KickForever, 1, 1000)],
             "seed {seed}"
         );
     }
@@ -56,7 +57,7 @@ fn an_agent_that_spins_is_one_turn_cycle_over_the_whole_trial() {
     for seed in 1..=3 {
         assert_eq!(
             windows(ScenarioKind::FindBall, seed, &mut Always(Action::Turn10)),
-            vec![(FlawKind::TurnCycle, 0, 1000)],
+            vec![(FlawKind::TurnCycle, 1, 1000)],
             "seed {seed}"
         );
     }

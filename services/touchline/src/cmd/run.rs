@@ -86,9 +86,25 @@ pub struct RunArgs {
     /// `server::fullstate_r=1`: they play right, the striker left; `--opponents none` plays without them).
     #[arg(long, value_name = "HOST:PORT")]
     server: Option<String>,
+    /// Embedded: seed the simulator's noise with K + episode instead of the placement's seed
+    /// (the same placements under other noise draws; episode 1 with `--noise-seed K` is the
+    /// run `touchline sim serve --seed K` gives over UDP).
+    #[arg(long, value_name = "K", conflicts_with_all = ["server", "record"])]
+    noise_seed: Option<u64>,
     /// The server's trainer port (default: the player port + 1, as rcssserver has it).
     #[arg(long, value_name = "HOST:PORT", requires = "server")]
     trainer: Option<String>,
+    /// What the opponents decide from over UDP: the server's full state (`fullstate`, the
+    /// embedded run's ground truth) or each player's own `see` (`see`, on a server started
+    /// without `server::fullstate_r`).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "fullstate",
+        value_name = "fullstate|see",
+        requires = "server"
+    )]
+    opponents_perception: crate::cmd::team::PerceptionArg,
     #[command(flatten)]
     data_dir: DataDirArg,
 }
@@ -248,6 +264,7 @@ fn run_embedded(
         let spec = EpisodeSpec {
             max_cycles: args.max_cycles,
             perception,
+            noise_seed: args.noise_seed.map(|k| k.wrapping_add(u64::from(i))),
             ..EpisodeSpec::new(args.scenario, seed)
         };
         let mut own = own_for(args, plan, seed)?;
@@ -359,7 +376,7 @@ fn run_on_server(args: &RunArgs, plan: &Plan, server: &str) -> anyhow::Result<Ve
                 side: None,
                 players: crate::cmd::team::team_players(kind, args.seed),
                 silence_timeout: cfg.silence_timeout,
-                perception: touchline_net::TeamPerception::FullState,
+                perception: args.opponents_perception.into(),
             },
         )),
         None => None,
