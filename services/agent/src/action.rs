@@ -101,28 +101,6 @@ pub enum Command {
     },
 }
 
-impl Command {
-    /// The command text as a client sends it, e.g. `(turn -10)`.
-    pub fn to_text(&self) -> String {
-        match *self {
-            Command::Turn { moment_deg } => format!("(turn {})", fmt_num(moment_deg)),
-            Command::Dash { power } => format!("(dash {})", fmt_num(power)),
-            Command::Kick { power, dir_deg } => {
-                format!("(kick {} {})", fmt_num(power), fmt_num(dir_deg))
-            }
-        }
-    }
-}
-
-/// Up to 4 decimals, trailing zeros trimmed, no `-0`.
-fn fmt_num(v: f64) -> String {
-    let r = (v * 1e4).round() / 1e4;
-    let r = if r == 0.0 { 0.0 } else { r };
-    let s = format!("{r:.4}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
-}
-
 /// The player state an action's command depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ActionContext {
@@ -186,7 +164,8 @@ mod tests {
             Some(Command::Turn { moment_deg: -30.0 })
         );
         assert_eq!(
-            to_command(Action::TurnMinus10, &ActionContext::default()).map(|c| c.to_text()),
+            to_command(Action::TurnMinus10, &ActionContext::default())
+                .map(|c| crate::wire::to_player_command(&c).to_string()),
             Some("(turn 10)".to_string())
         );
         assert_eq!(
@@ -197,7 +176,7 @@ mod tests {
                     ..ActionContext::default()
                 }
             )
-            .map(|c| c.to_text()),
+            .map(|c| crate::wire::to_player_command(&c).to_string()),
             Some("(kick 99 -35.25)".to_string())
         );
         assert_eq!("turnminus10".parse::<Action>(), Ok(Action::TurnMinus10));
