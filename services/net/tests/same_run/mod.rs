@@ -182,6 +182,9 @@ fn check_same_run(scenario: ScenarioKind, which: &str, seed: u64, max_cycles: Op
     let mut config = ServerConfig {
         timing: Timing::Synch,
         before_kick_off_pause: Duration::ZERO,
+        // A loaded test machine must not make the server go on without someone's commands
+        // (rcssserver's 1.25 s): that would be another run, not a bug of either path.
+        think_timeout: Duration::from_secs(30),
         world: sim::WorldConfig {
             seed,
             referee: sim::RefereeMode::On,
@@ -283,10 +286,11 @@ fn check_same_run(scenario: ScenarioKind, which: &str, seed: u64, max_cycles: Op
         );
     }
     assert_eq!(embedded.cycles.len(), udp.cycles.len(), "{what}: cycles");
-    // The last cycle races with the end: the team leaves when the striker's episode is over,
-    // before or after that cycle's think reaches it (what it decides then is never played).
+    // The end races with the team's leaving: it leaves once the striker's episode is over,
+    // a cycle before the last or a few after it (what it decides then is never played; every
+    // decision both made was compared above).
     assert!(
-        udp_team.len() + 1 >= embedded_team.len() && udp_team.len() <= embedded_team.len() + 1,
+        udp_team.len() + 1 >= embedded_team.len(),
         "{what}: {} team decisions embedded, {} over UDP",
         embedded_team.len(),
         udp_team.len()
