@@ -101,11 +101,7 @@ impl ClientObserver for Both<'_, '_> {
         self.second.connected(side, unum);
     }
     fn gate(&mut self) -> Gate {
-        match (self.first.gate(), self.second.gate()) {
-            (Gate::Abandon, _) | (_, Gate::Abandon) => Gate::Abandon,
-            (Gate::Open, Gate::Open) => Gate::Open,
-            _ => Gate::Closed,
-        }
+        self.first.gate().and(self.second.gate())
     }
     fn episode_start(&mut self, episode: u32, placement: &touchline_agent::scenario::Placement) {
         self.first.episode_start(episode, placement);

@@ -127,11 +127,7 @@ impl ClientObserver for Gated<'_, '_> {
         } else {
             Gate::Closed
         };
-        match (ours, self.inner.gate()) {
-            (Gate::Abandon, _) | (_, Gate::Abandon) => Gate::Abandon,
-            (Gate::Open, Gate::Open) => Gate::Open,
-            _ => Gate::Closed,
-        }
+        ours.and(self.inner.gate())
     }
     fn episode_start(&mut self, episode: u32, placement: &Placement) {
         self.inner.episode_start(episode, placement);

@@ -161,6 +161,17 @@ pub enum Gate {
     Abandon,
 }
 
+impl Gate {
+    /// Both gates at once: open when both are, abandoned when either is.
+    pub fn and(self, other: Gate) -> Gate {
+        match (self, other) {
+            (Gate::Abandon, _) | (_, Gate::Abandon) => Gate::Abandon,
+            (Gate::Open, Gate::Open) => Gate::Open,
+            _ => Gate::Closed,
+        }
+    }
+}
+
 /// Receives what the agent does.
 pub trait ClientObserver {
     /// The server accepted the player.

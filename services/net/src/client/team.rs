@@ -313,6 +313,14 @@ pub fn run_team(
     team.play(make(team.side()), stop)
 }
 
+/// Whether the game is still in its connecting phase (`before_kick_off` at time 0): nothing
+/// is placed yet and the embedded runner's team has not started; a command now would move
+/// players (and draw the server's noise) a number of times that depends on how long the
+/// others take to connect, so the team sends none.
+fn connecting(time: u32, mode: proto::PlayMode) -> bool {
+    time == 0 && mode == proto::PlayMode::BeforeKickOff
+}
+
 /// A player that got this many `sense_body`s and no full state is on a server that sends
 /// none.
 const NO_FULL_STATE_LIMIT: u32 = 20;
@@ -588,12 +596,8 @@ impl TeamClient {
         let Some(full) = full else {
             return Ok(());
         };
-        if full.cycle == 0
-            && full.play_mode == proto::FullStatePlayMode::Mode(proto::PlayMode::BeforeKickOff)
+        if matches!(full.play_mode, proto::FullStatePlayMode::Mode(m) if connecting(full.cycle, m))
         {
-            // The connecting phase: nothing is placed yet and the embedded runner's team has
-            // not started; a command now would move players (and draw the server's noise) a
-            // number of times that depends on how long the others take to connect.
             return Ok(());
         }
         summary.score = (full.our_score, full.opp_score);
@@ -771,9 +775,7 @@ impl TeamClient {
     ) -> Result<(), ClientError> {
         // Taken in also while connecting: the players localise from their first sees.
         let truth = sight.estimate();
-        if seen.time == 0 && seen.play_mode == proto::PlayMode::BeforeKickOff {
-            // The connecting phase, as with full state: no command moves a player before the
-            // game (or the trainer) starts.
+        if connecting(seen.time, seen.play_mode) {
             return Ok(());
         }
         summary.cycles += 1;
